@@ -1,0 +1,202 @@
+"""`simplan` command line. Exit status: 0 success, 1 ran but failed (contact or goal missed), 2 bad input.
+
+Bad input always ends in one line on stderr, never a traceback. Planner-owned commands (dataset, train,
+...) plug in through the `simplan.commands` entry-point group.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from simplan.errors import UserError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (and exit 2) like every other bad input."""
+
+    def error(self, message):
+        raise UserError(f"{self.prog}: {message} (see --help)")
+
+
+def _add_planner_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--planner", default=None, help="registered planner name (default: diffusion if installed)"
+    )
+    p.add_argument(
+        "--prior",
+        default=None,
+        help="diffusion prior: none | uniform-sparse:K | prefix-ratio:R | file:PATH | planner:NAME",
+    )
+    p.add_argument("--steps", type=int, default=None, help="diffusion sampling steps (DDIM)")
+    p.add_argument("--preset", default=None, help="planner preset, e.g. fast | paper")
+    p.add_argument("--seed", type=int, default=0)
+
+
+def _planner_options(args) -> dict:
+    return {"prior": args.prior, "steps": args.steps, "preset": args.preset}
+
+
+def _default_planner() -> str:
+    from simplan.registry import planner_names
+
+    return "diffusion" if "diffusion" in planner_names() else "straight"
+
+
+def _prepare_video(path: str | None) -> Path | None:
+    if path is None:
+        return None
+    from simplan.plan import safe_output_path
+    from simplan.render import select_gl_backend
+
+    out = safe_output_path(path)
+    if out.suffix.lower() not in (".mp4", ".gif"):
+        raise UserError(f"--video {path}: use a .mp4 or .gif file name")
+    select_gl_backend()  # must happen before mujoco is imported
+    return out
+
+
+def _summarise(report: dict, out_dir: Path) -> None:
+    ex, pl, tm = report["execution"], report["plan"], report["timing"]
+    verdict = "SUCCESS" if report["success"] else "FAILED"
+    reached = sum(ex["reached"])
+    md = pl["min_robot_distance_m"]
+    print(
+        f"{report['scenario']} · {report['planner']} · seed {report['seed']}: {verdict} — "
+        f"{ex['robot_robot_contacts']} robot–robot and {ex['robot_obstacle_contacts']} robot–obstacle "
+        f"contacts, goals reached {reached}/{len(ex['reached'])}"
+    )
+    wall = pl.get("wall_seconds")
+    print(
+        f"  plan {pl['seconds']:.1f} s, length mean {pl['length_m']['mean']:.2f} m"
+        + (f", min distance {md:.3f} m" if md is not None else "")
+        + (f", planned in {wall:.2f} s" if wall is not None else "")
+        + f" · timed {tm['duration_s']:.1f} s (stretch {tm['stretch']:.2f})"
+        + f" · executed min distance {ex['min_robot_distance_m']:.3f} m"
+    )
+    print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
+
+
+def cmd_run(args) -> int:
+    from simplan import pipeline
+    from simplan.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    planner = args.planner or _default_planner()
+    out_dir = pipeline.fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
+    video = _prepare_video(args.video)
+    plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
+    stages = pipeline.execute_plan(scenario, plan, video=video, progress=True)
+    report = pipeline.build_report(scenario, plan, planner, args.seed, stages, wall, video)
+    pipeline.write_outputs(out_dir, report, plan)
+    _summarise(report, out_dir)
+    return EXIT_OK if report["success"] else EXIT_FAILED
+
+
+def cmd_plan(args) -> int:
+    from simplan import pipeline
+    from simplan.plan import plan_metrics, safe_output_path, save_plan
+    from simplan.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    out = safe_output_path(args.output)
+    if out.suffix != ".npz":
+        raise UserError(f"-o {args.output}: plan files end in .npz")
+    planner = args.planner or _default_planner()
+    plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
+    save_plan(plan, out)
+    m = plan_metrics(plan, scenario)
+    md = m["min_robot_distance_m"]
+    print(
+        f"{scenario.name} · {planner} · seed {args.seed}: {plan.n_robots} robots × {plan.horizon} waypoints "
+        f"in {wall:.2f} s; length mean {m['length_m']['mean']:.2f} m"
+        + (f", min distance {md:.3f} m" if md is not None else "")
+        + f" → {out}"
+    )
+    return EXIT_OK
+
+
+def cmd_execute(args) -> int:
+    from simplan import pipeline
+    from simplan.plan import load_plan
+    from simplan.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    plan = load_plan(args.plan, n_robots=scenario.n_robots)
+    out_dir = pipeline.fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
+    video = _prepare_video(args.video)
+    stages = pipeline.execute_plan(scenario, plan, video=video, progress=True)
+    label = plan.info.get("planner", f"file:{args.plan}")
+    report = pipeline.build_report(scenario, plan, label, plan.info.get("seed"), stages, None, video)
+    pipeline.write_outputs(out_dir, report, plan)
+    _summarise(report, out_dir)
+    return EXIT_OK if report["success"] else EXIT_FAILED
+
+
+def cmd_scenarios(args) -> int:
+    from simplan.scenario import builtin, builtin_names
+
+    for name in builtin_names():
+        s = builtin(name)
+        print(f"{name:18s} {s.n_robots:3d} robots  {len(s.obstacles)} obstacles")
+    print("swap-N works for any N ≥ 2; or pass a path to a YAML scenario file (see README).")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from simplan import __version__
+    from simplan.registry import command_plugins
+
+    parser = _Parser(prog="simplan", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"simplan {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("run", help="plan, time, execute in MuJoCo, report (and video)")
+    p.add_argument("scenario", help="builtin name (see `simplan scenarios`) or YAML file")
+    _add_planner_args(p)
+    p.add_argument("--out", default=None, help="output folder (default runs/<scenario>-<planner>-seed<S>)")
+    p.add_argument("--video", default=None, help="write an mp4 (or .gif) of the execution")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("plan", help="plan only, write plan.npz")
+    p.add_argument("scenario")
+    p.add_argument("-o", "--output", required=True, help="plan file to write (.npz)")
+    _add_planner_args(p)
+    p.set_defaults(func=cmd_plan)
+
+    p = sub.add_parser("execute", help="validate any plan file in physics")
+    p.add_argument("scenario")
+    p.add_argument("plan", help=".npz with positions (N, T, 2) metres and dt seconds")
+    p.add_argument("--out", default=None)
+    p.add_argument("--video", default=None)
+    p.set_defaults(func=cmd_execute)
+
+    p = sub.add_parser("scenarios", help="list builtin scenarios")
+    p.set_defaults(func=cmd_scenarios)
+
+    for add in command_plugins():
+        add(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return EXIT_BAD_INPUT
+        return int(args.func(args))
+    except UserError as e:
+        print(f"simplan: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("simplan: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

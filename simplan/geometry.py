@@ -1,0 +1,165 @@
+"""Exact signed distance of the obstacle primitives (circles, rotated boxes), in numpy and torch.
+
+One obstacle description feeds the planner's SDF (numpy for metrics and data generation, torch for
+differentiable guidance) and the MuJoCo geoms, so planner and physics see one world. Distances are in
+metres, negative inside an obstacle; with no obstacles the SDF is +inf.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: tuple[float, float]
+    radius: float
+
+    def to_dict(self) -> dict:
+        return {"type": "circle", "center": list(self.center), "radius": self.radius}
+
+
+@dataclass(frozen=True)
+class Box:
+    center: tuple[float, float]
+    size: tuple[float, float]  # full side lengths
+    yaw: float = 0.0  # radians, counter-clockwise
+
+    def to_dict(self) -> dict:
+        return {"type": "box", "center": list(self.center), "size": list(self.size), "yaw": self.yaw}
+
+
+Obstacle = Circle | Box
+
+
+class ObstacleField:
+    """Obstacles packed into arrays so the SDF of many points is one vectorised expression."""
+
+    def __init__(self, obstacles: tuple[Obstacle, ...] | list[Obstacle]):
+        self.obstacles = tuple(obstacles)
+        circles = [o for o in self.obstacles if isinstance(o, Circle)]
+        boxes = [o for o in self.obstacles if isinstance(o, Box)]
+        self.circle_centers = np.array([c.center for c in circles], float).reshape(-1, 2)
+        self.circle_radii = np.array([c.radius for c in circles], float)
+        self.box_centers = np.array([b.center for b in boxes], float).reshape(-1, 2)
+        self.box_half = np.array([b.size for b in boxes], float).reshape(-1, 2) / 2.0
+        yaw = np.array([b.yaw for b in boxes], float)
+        self.box_cos, self.box_sin = np.cos(yaw), np.sin(yaw)
+        self._torch_cache: dict = {}
+
+    def __len__(self) -> int:
+        return len(self.obstacles)
+
+    def sdf(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance (..., ) of points (..., 2); +inf when there are no obstacles."""
+        p = np.asarray(points, float)
+        out = np.full(p.shape[:-1], np.inf)
+        if len(self.circle_radii):
+            d = np.linalg.norm(p[..., None, :] - self.circle_centers, axis=-1) - self.circle_radii
+            out = np.minimum(out, d.min(axis=-1))
+        if len(self.box_half):
+            rel = p[..., None, :] - self.box_centers
+            # rotate into each box's frame (inverse rotation)
+            lx = self.box_cos * rel[..., 0] + self.box_sin * rel[..., 1]
+            ly = -self.box_sin * rel[..., 0] + self.box_cos * rel[..., 1]
+            qx = np.abs(lx) - self.box_half[:, 0]
+            qy = np.abs(ly) - self.box_half[:, 1]
+            outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+            inside = np.minimum(np.maximum(qx, qy), 0.0)
+            out = np.minimum(out, (outside + inside).min(axis=-1))
+        return out
+
+    def _tensors(self, device, dtype):
+        key = (str(device), dtype)
+        if key not in self._torch_cache:
+            import torch
+
+            def t(a):
+                return torch.as_tensor(a, device=device, dtype=dtype)
+
+            self._torch_cache[key] = (
+                t(self.circle_centers),
+                t(self.circle_radii),
+                t(self.box_centers),
+                t(self.box_half),
+                t(self.box_cos),
+                t(self.box_sin),
+            )
+        return self._torch_cache[key]
+
+    def sdf_torch(self, points):
+        """Differentiable signed distance of a torch tensor of points (..., 2), batched over all points.
+
+        Same formula as `sdf`; the norm of the outside part is smoothed by 1e-12 m² so its gradient is
+        finite exactly on a box edge (the value changes by at most 1e-6 m).
+        """
+        import torch
+
+        cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
+        out = torch.full(points.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)
+        if cr.numel():
+            diff = points[..., None, :] - cc
+            d = torch.sqrt((diff * diff).sum(-1) + 1e-12) - cr
+            out = torch.minimum(out, d.min(dim=-1).values)
+        if bh.numel():
+            rel = points[..., None, :] - bc
+            lx = bcos * rel[..., 0] + bsin * rel[..., 1]
+            ly = -bsin * rel[..., 0] + bcos * rel[..., 1]
+            qx = lx.abs() - bh[:, 0]
+            qy = ly.abs() - bh[:, 1]
+            outside = torch.sqrt(qx.clamp(min=0) ** 2 + qy.clamp(min=0) ** 2 + 1e-12)
+            inside = torch.maximum(qx, qy).clamp(max=0)
+            out = torch.minimum(out, (outside + inside).min(dim=-1).values)
+        return out
+
+
+@dataclass(frozen=True)
+class SdfGrid:
+    """SDF sampled on a regular grid: values[i, j] is the SDF at (x0 + j·res, y0 + i·res)."""
+
+    values: np.ndarray  # (H, W)
+    origin: tuple[float, float]  # world coordinates of cell (0, 0)
+    resolution: float
+
+    def world_to_cell(self, points: np.ndarray) -> np.ndarray:
+        """(..., 2) world points → (..., 2) integer (row, col) of the nearest cell."""
+        p = np.asarray(points, float)
+        col = np.rint((p[..., 0] - self.origin[0]) / self.resolution).astype(int)
+        row = np.rint((p[..., 1] - self.origin[1]) / self.resolution).astype(int)
+        return np.stack([row, col], axis=-1)
+
+    def cell_to_world(self, cells: np.ndarray) -> np.ndarray:
+        c = np.asarray(cells, float)
+        return np.stack(
+            [self.origin[0] + c[..., 1] * self.resolution, self.origin[1] + c[..., 0] * self.resolution],
+            axis=-1,
+        )
+
+
+def rasterize(
+    field: ObstacleField,
+    lower: tuple[float, float],
+    upper: tuple[float, float],
+    resolution: float = 0.05,
+) -> SdfGrid:
+    """Exact SDF at the centres of a grid covering [lower, upper] at `resolution` metres per cell."""
+    xs = np.arange(lower[0], upper[0] + 0.5 * resolution, resolution)
+    ys = np.arange(lower[1], upper[1] + 0.5 * resolution, resolution)
+    gx, gy = np.meshgrid(xs, ys)
+    values = field.sdf(np.stack([gx, gy], axis=-1))
+    return SdfGrid(values=values, origin=(float(xs[0]), float(ys[0])), resolution=resolution)
+
+
+def segment_points(path: np.ndarray, max_step: float = 0.02) -> np.ndarray:
+    """Points along a polyline (T, 2), including the vertices, no farther apart than max_step metres.
+
+    Used to check clearance between waypoints too, not only at them.
+    """
+    path = np.asarray(path, float)
+    seg = np.diff(path, axis=0)
+    n = np.maximum(1, np.ceil(np.linalg.norm(seg, axis=1) / max_step).astype(int))
+    pts = [path[i] + np.outer(np.arange(k) / k, seg[i]) for i, k in enumerate(n)]
+    pts.append(path[-1:])
+    return np.concatenate(pts, axis=0)

@@ -1,0 +1,114 @@
+"""run = plan → time → execute → report. Each stage takes the previous stage's value; none reaches back."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from simplan.errors import UserError
+from simplan.plan import Plan, plan_metrics, save_plan
+from simplan.registry import make_planner
+from simplan.scenario import Scenario
+
+REPORT_NAME = "report.json"
+PLAN_NAME = "plan.npz"
+
+
+def make_plan(scenario: Scenario, planner: str, seed: int = 0, **options) -> tuple[Plan, float]:
+    """Plan with a registered planner; returns the plan and the planning wall time in seconds."""
+    p = make_planner(planner, **options)
+    t0 = time.perf_counter()
+    plan = p.plan(scenario, seed=seed)
+    wall = time.perf_counter() - t0
+    if plan.n_robots != scenario.n_robots:
+        raise UserError(f"planner '{planner}' returned {plan.n_robots} robots for {scenario.n_robots}")
+    return plan, wall
+
+
+def execute_plan(
+    scenario: Scenario,
+    plan: Plan,
+    *,
+    video: Path | None = None,
+    goal_tolerance: float = 0.1,
+    progress: bool = False,
+) -> dict:
+    """Time the plan with ruckig, execute it in MuJoCo; returns the timing and execution sections."""
+    from simplan.sim import execute  # imported late: MUJOCO_GL must be chosen before mujoco loads
+    from simplan.timing import time_plan
+
+    reference = time_plan(plan, scenario.limits)
+    execution = execute(scenario, reference, goal_tolerance=goal_tolerance, video=video, progress=progress)
+    timing = {
+        "duration_s": reference.duration_s,
+        "stretch": reference.stretch,
+        "max_path_deviation_m": reference.max_path_deviation_m,
+        "control_dt": reference.control_dt,
+    }
+    return {"timing": timing, "execution": execution.to_dict()}
+
+
+def build_report(
+    scenario: Scenario,
+    plan: Plan,
+    planner: str,
+    seed: int | None,
+    stages: dict,
+    plan_wall_s: float | None = None,
+    video: Path | None = None,
+) -> dict:
+    """Assemble report.json; `success` = no physics contact and every robot reached its goal."""
+    ex = stages["execution"]
+    success = ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0 and all(ex["reached"])
+    metrics = plan_metrics(plan, scenario)
+    metrics["wall_seconds"] = plan_wall_s
+    if plan.info:
+        metrics["planner_info"] = plan.info
+    return {
+        "scenario": scenario.name,
+        "planner": planner,
+        "seed": seed,
+        "robots": scenario.n_robots,
+        "success": bool(success),
+        "plan": metrics,
+        "timing": stages["timing"],
+        "execution": ex,
+        "video": str(video) if video else None,
+        "scenario_spec": scenario.to_dict(),
+    }
+
+
+def write_outputs(out_dir: Path, report: dict, plan: Plan) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    save_plan(plan, out_dir / PLAN_NAME)
+    (out_dir / REPORT_NAME).write_text(json.dumps(report, indent=2, default=_json_default) + "\n")
+
+
+def _json_default(x):
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    raise TypeError(f"not JSON-serialisable: {type(x).__name__}")
+
+
+def fresh_out_dir(requested: str | None, default_name: str) -> Path:
+    """An output folder that holds no earlier results.
+
+    An explicit --out that already holds results is refused (never overwrite a user's data); the default
+    folder under runs/ gets a fresh numbered sibling instead.
+    """
+    if requested is not None:
+        out = Path(requested)
+        if out.exists() and (not out.is_dir() or any(out.iterdir())):
+            raise UserError(f"output folder {out} already holds files; refusing to overwrite (pick another)")
+        return out
+    base = Path("runs") / default_name
+    out, k = base, 1
+    while out.exists() and any(out.iterdir()):
+        k += 1
+        out = base.with_name(f"{base.name}-{k}")
+    return out

@@ -1,0 +1,164 @@
+"""Plans: N robot paths of T waypoints in world metres, dt seconds apart, plus their file format and metrics.
+
+A plan from anywhere (our planners, a file, someone else's code) enters the pipeline here and is
+validated the same way. File format: `.npz` with `positions` (N, T, 2) float and `dt` (s); extra arrays
+(diagnostics a planner recorded) may ride along under other keys and are ignored by loaders.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from simplan.errors import UserError
+from simplan.geometry import segment_points
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    positions: np.ndarray  # (N, T, 2) world metres
+    dt: float  # seconds between waypoints
+    info: dict = field(default_factory=dict)  # JSON-able facts from the planner (lands in report.json)
+    arrays: dict = field(default_factory=dict)  # extra numpy arrays saved beside positions in plan.npz
+
+    def __post_init__(self):
+        p = np.asarray(self.positions, float)
+        if p.ndim != 3 or p.shape[2] != 2 or p.shape[1] < 2 or p.shape[0] < 1:
+            raise UserError(f"plan positions: expected shape (N, T≥2, 2), got {tuple(p.shape)}")
+        if not np.all(np.isfinite(p)):
+            raise UserError("plan positions: contain NaN or infinite values")
+        if not (isinstance(self.dt, (int, float, np.floating)) and np.isfinite(self.dt) and self.dt > 0):
+            raise UserError(f"plan dt: must be a finite number > 0, got {self.dt!r}")
+        object.__setattr__(self, "positions", p)
+        object.__setattr__(self, "dt", float(self.dt))
+
+    @property
+    def n_robots(self) -> int:
+        return self.positions.shape[0]
+
+    @property
+    def horizon(self) -> int:
+        return self.positions.shape[1]
+
+    @property
+    def seconds(self) -> float:
+        return (self.horizon - 1) * self.dt
+
+
+def save_plan(plan: Plan, path: str | Path) -> None:
+    """Write plan.npz (positions, dt, info as JSON text, and any extra arrays). Never pickles."""
+    extra = {f"extra_{k}": np.asarray(v) for k, v in plan.arrays.items()}
+    np.savez(
+        path,
+        positions=plan.positions,
+        dt=np.float64(plan.dt),
+        info=np.array(json.dumps(plan.info, default=float)),
+        **extra,
+    )
+
+
+def load_plan(path: str | Path, n_robots: int | None = None) -> Plan:
+    """Read and validate a plan file; `n_robots` (from the scenario) must match when given."""
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"plan file not found: {path}")
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            keys = set(f.files)
+            missing = {"positions", "dt"} - keys
+            if missing:
+                raise UserError(f"{path}: plan file lacks '{sorted(missing)[0]}' (needs positions and dt)")
+            positions = np.asarray(f["positions"])
+            dt_arr = np.asarray(f["dt"])
+            info = json.loads(str(f["info"])) if "info" in keys else {}
+    except UserError:
+        raise
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        raise UserError(f"{path}: not a readable .npz plan file ({type(e).__name__})") from None
+    if dt_arr.size != 1 or not np.issubdtype(dt_arr.dtype, np.number):
+        raise UserError(f"{path}: dt must be a single number")
+    if not np.issubdtype(positions.dtype, np.number):
+        raise UserError(f"{path}: positions must be numeric, got dtype {positions.dtype}")
+    plan = Plan(positions=positions, dt=float(dt_arr.reshape(())), info=info)
+    if n_robots is not None and plan.n_robots != n_robots:
+        raise UserError(f"{path}: plan has {plan.n_robots} robots, the scenario has {n_robots}")
+    return plan
+
+
+def safe_output_path(path: str | Path) -> Path:
+    """Refuse to overwrite a user's file."""
+    path = Path(path)
+    if path.exists():
+        raise UserError(f"{path} exists; refusing to overwrite it (choose another name or delete it)")
+    if not path.parent.exists() or not os.access(path.parent, os.W_OK):
+        raise UserError(f"cannot write {path}: folder {path.parent} does not exist or is not writable")
+    return path
+
+
+# ---------------------------------------------------------------- metrics
+
+
+def path_lengths(positions: np.ndarray) -> np.ndarray:
+    """Length in metres of each robot's polyline, (N,)."""
+    return np.linalg.norm(np.diff(positions, axis=1), axis=-1).sum(axis=1)
+
+
+def min_pairwise_distance(positions: np.ndarray) -> tuple[float, tuple[int, int], float]:
+    """Smallest centre distance between any two robots over time, between waypoints too.
+
+    Between waypoints t and t+1 both robots move linearly, so their offset d(s) = d0 + s·(d1 − d0) is
+    linear in s ∈ [0, 1] and its minimum norm has a closed form. Returns (distance, (i, j), t + s).
+    """
+    n = positions.shape[0]
+    if n < 2:
+        return float("inf"), (-1, -1), 0.0
+    i, j = np.triu_indices(n, k=1)
+    d = positions[i] - positions[j]  # (P, T, 2)
+    d0, d1 = d[:, :-1], d[:, 1:]
+    e = d1 - d0
+    ee = (e * e).sum(-1)
+    s = np.clip(-(d0 * e).sum(-1) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
+    closest = np.linalg.norm(d0 + s[..., None] * e, axis=-1)  # (P, T-1)
+    p, t = np.unravel_index(np.argmin(closest), closest.shape)
+    return float(closest[p, t]), (int(i[p]), int(j[p])), float(t + s[p, t])
+
+
+def min_obstacle_clearance(positions: np.ndarray, obstacle_field) -> float:
+    """Smallest SDF of any robot centre along its path (sampled every 2 cm); inf with no obstacles.
+
+    This is centre-to-surface distance: the disc touches an obstacle when it falls below robot_radius.
+    """
+    if len(obstacle_field) == 0:
+        return float("inf")
+    return float(min(obstacle_field.sdf(segment_points(p)).min() for p in positions))
+
+
+def plan_metrics(plan: Plan, scenario) -> dict:
+    """The `plan` section of report.json."""
+    lengths = path_lengths(plan.positions)
+    dmin, pair, when = min_pairwise_distance(plan.positions)
+    goal_err = np.linalg.norm(plan.positions[:, -1] - scenario.goals, axis=-1)
+    start_err = np.linalg.norm(plan.positions[:, 0] - scenario.starts, axis=-1)
+    return {
+        "seconds": plan.seconds,
+        "waypoints": plan.horizon,
+        "dt": plan.dt,
+        "length_m": {"min": float(lengths.min()), "mean": float(lengths.mean()), "max": float(lengths.max())},
+        "min_robot_distance_m": _finite_or_none(dmin),
+        "min_robot_distance_pair": list(pair) if np.isfinite(dmin) else None,
+        "min_robot_distance_time_s": when * plan.dt if np.isfinite(dmin) else None,
+        "min_obstacle_clearance_m": _finite_or_none(
+            min_obstacle_clearance(plan.positions, scenario.obstacle_field)
+        ),
+        "goal_error_m": {"max": float(goal_err.max()), "per_robot": goal_err.tolist()},
+        "start_error_m": {"max": float(start_err.max())},
+    }
+
+
+def _finite_or_none(x: float):
+    return float(x) if np.isfinite(x) else None

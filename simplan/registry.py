@@ -1,0 +1,29 @@
+"""Find planners and planner-owned CLI commands by name through entry points.
+
+The core never imports `planners/` by name; installed distributions declare
+`[project.entry-points."simplan.planners"]` and `"simplan.commands"`.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import entry_points
+
+from simplan.errors import UserError
+
+
+def planner_names() -> list[str]:
+    return sorted({ep.name for ep in entry_points(group="simplan.planners")})
+
+
+def make_planner(name: str, **options):
+    """Construct the planner registered as `name` with keyword options (None values mean 'default')."""
+    eps = {ep.name: ep for ep in entry_points(group="simplan.planners")}
+    if name not in eps:
+        raise UserError(f"unknown planner '{name}' (choices: {', '.join(sorted(eps)) or 'none installed'})")
+    cls = eps[name].load()
+    return cls(**options)
+
+
+def command_plugins():
+    """Callables `add(subparsers)` that register planner-owned subcommands (dataset, train, ...)."""
+    return [ep.load() for ep in sorted(entry_points(group="simplan.commands"), key=lambda e: e.name)]

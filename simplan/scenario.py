@@ -1,0 +1,264 @@
+"""Scenarios: who starts where, who goes where, what is in the way, how fast robots may move.
+
+A scenario comes from a YAML file (loaded with `yaml.safe_load`) or from a builtin name. Every field is
+validated here, with one-line errors that name the field, so later stages can trust their input.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from simplan.errors import UserError
+from simplan.geometry import Box, Circle, Obstacle, ObstacleField
+
+
+@dataclass(frozen=True)
+class Limits:
+    v_max: float = 1.0  # m/s, 2D speed
+    a_max: float = 2.0  # m/s², 2D norm
+    j_max: float = 10.0  # m/s³, 2D norm
+
+    def to_dict(self) -> dict:
+        return {"v_max": self.v_max, "a_max": self.a_max, "j_max": self.j_max}
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    name: str
+    starts: np.ndarray  # (N, 2) metres
+    goals: np.ndarray  # (N, 2) metres
+    robot_radius: float = 0.3
+    obstacles: tuple[Obstacle, ...] = ()
+    limits: Limits = field(default_factory=Limits)
+
+    @property
+    def n_robots(self) -> int:
+        return len(self.starts)
+
+    @cached_property
+    def obstacle_field(self) -> ObstacleField:
+        return ObstacleField(self.obstacles)
+
+    def bounds(self, margin: float = 1.0) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Axis-aligned box around starts, goals and obstacles, grown by `margin` metres."""
+        pts = [self.starts, self.goals]
+        for o in self.obstacles:
+            ext = o.radius if isinstance(o, Circle) else 0.5 * math.hypot(*o.size)
+            c = np.asarray(o.center)
+            pts.append(np.stack([c - ext, c + ext]))
+        allp = np.concatenate(pts, axis=0)
+        lo, hi = allp.min(axis=0) - margin, allp.max(axis=0) + margin
+        return (float(lo[0]), float(lo[1])), (float(hi[0]), float(hi[1]))
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "robot_radius": self.robot_radius,
+            "robots": [
+                {"start": [float(s[0]), float(s[1])], "goal": [float(g[0]), float(g[1])]}
+                for s, g in zip(self.starts, self.goals)
+            ],
+            "obstacles": [o.to_dict() for o in self.obstacles],
+            "limits": self.limits.to_dict(),
+        }
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(yaml.safe_dump(self.to_dict(), sort_keys=False))
+
+
+# ---------------------------------------------------------------- parsing and validation
+
+_TOP_KEYS = {"name", "robot_radius", "robots", "obstacles", "limits"}
+_ROBOT_KEYS = {"start", "goal"}
+_OBSTACLE_KEYS = {"circle": {"type", "center", "radius"}, "box": {"type", "center", "size", "yaw"}}
+_LIMIT_KEYS = {"v_max", "a_max", "j_max"}
+
+
+def _number(value, where: str, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise UserError(f"{where}: expected a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise UserError(f"{where}: must be finite, got {value!r}")
+    if positive and v <= 0:
+        raise UserError(f"{where}: must be > 0, got {value!r}")
+    return v
+
+
+def _point(value, where: str) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise UserError(f"{where}: expected [x, y], got {value!r}")
+    return (_number(value[0], f"{where}[0]"), _number(value[1], f"{where}[1]"))
+
+
+def _mapping(value, where: str, allowed: set[str]) -> dict:
+    if not isinstance(value, dict):
+        raise UserError(f"{where}: expected a mapping, got {type(value).__name__}")
+    unknown = sorted(set(map(str, value)) - allowed)
+    if unknown:
+        raise UserError(f"{where}: unknown key '{unknown[0]}' (allowed: {', '.join(sorted(allowed))})")
+    return value
+
+
+def _obstacle(value, where: str) -> Obstacle:
+    if not isinstance(value, dict) or value.get("type") not in _OBSTACLE_KEYS:
+        kind = value.get("type") if isinstance(value, dict) else value
+        raise UserError(f"{where}.type: expected 'circle' or 'box', got {kind!r}")
+    _mapping(value, where, _OBSTACLE_KEYS[value["type"]])
+    for key in _OBSTACLE_KEYS[value["type"]] - {"yaw"}:
+        if key not in value:
+            raise UserError(f"{where}: missing '{key}'")
+    center = _point(value["center"], f"{where}.center")
+    if value["type"] == "circle":
+        return Circle(center=center, radius=_number(value["radius"], f"{where}.radius", positive=True))
+    size = _point(value["size"], f"{where}.size")
+    if min(size) <= 0:
+        raise UserError(f"{where}.size: side lengths must be > 0, got {list(size)}")
+    return Box(center=center, size=size, yaw=_number(value.get("yaw", 0.0), f"{where}.yaw"))
+
+
+def scenario_from_dict(data, source: str = "scenario") -> Scenario:
+    """Build and validate a Scenario from the YAML schema of DESIGN.md."""
+    data = _mapping(data, source, _TOP_KEYS)
+    name = data.get("name", Path(source).stem)
+    if not isinstance(name, str) or not name:
+        raise UserError(f"{source}: name: expected a non-empty string, got {name!r}")
+    radius = _number(data.get("robot_radius", 0.3), f"{source}: robot_radius", positive=True)
+    robots = data.get("robots")
+    if not isinstance(robots, list) or len(robots) < 1:
+        raise UserError(f"{source}: robots: expected a list of at least 1 robot")
+    starts, goals = [], []
+    for i, r in enumerate(robots):
+        where = f"{source}: robots[{i}]"
+        _mapping(r, where, _ROBOT_KEYS)
+        for key in ("start", "goal"):
+            if key not in r:
+                raise UserError(f"{where}: missing '{key}'")
+        starts.append(_point(r["start"], f"{where}.start"))
+        goals.append(_point(r["goal"], f"{where}.goal"))
+    obstacles = data.get("obstacles") or []
+    if not isinstance(obstacles, list):
+        raise UserError(f"{source}: obstacles: expected a list")
+    obstacles = tuple(_obstacle(o, f"{source}: obstacles[{i}]") for i, o in enumerate(obstacles))
+    lim = _mapping(data.get("limits") or {}, f"{source}: limits", _LIMIT_KEYS)
+    limits = Limits(**{k: _number(v, f"{source}: limits.{k}", positive=True) for k, v in lim.items()})
+    scenario = Scenario(
+        name=name,
+        starts=np.array(starts, float),
+        goals=np.array(goals, float),
+        robot_radius=radius,
+        obstacles=obstacles,
+        limits=limits,
+    )
+    validate_layout(scenario, source)
+    return scenario
+
+
+def validate_layout(s: Scenario, source: str = "scenario") -> None:
+    """Starts (and goals) pairwise ≥ 2·radius apart; none inside or touching an obstacle."""
+    for label, pts in (("start", s.starts), ("goal", s.goals)):
+        if len(pts) > 1:
+            d = np.linalg.norm(pts[:, None] - pts[None], axis=-1) + np.eye(len(pts)) * 1e9
+            i, j = np.unravel_index(np.argmin(d), d.shape)
+            if d[i, j] < 2 * s.robot_radius:
+                raise UserError(
+                    f"{source}: robots[{i}].{label} and robots[{j}].{label} are {d[i, j]:.3f} m apart, "
+                    f"closer than 2·robot_radius = {2 * s.robot_radius:.3f} m"
+                )
+        if s.obstacles:
+            clearance = s.obstacle_field.sdf(pts)
+            i = int(np.argmin(clearance))
+            if clearance[i] <= s.robot_radius:
+                raise UserError(
+                    f"{source}: robots[{i}].{label} {pts[i].tolist()} is inside or touching an obstacle "
+                    f"(clearance {clearance[i]:.3f} m ≤ robot_radius {s.robot_radius} m)"
+                )
+
+
+# ---------------------------------------------------------------- builtins
+
+
+def swap_radius(n: int) -> float:
+    """Circle radius of swap-N: 3 m up to 8 robots, 4 m up to 16, then 1.25 m of arc per robot."""
+    if n <= 8:
+        return 3.0
+    if n <= 16:
+        return 4.0
+    return n * 1.25 / (2 * math.pi)
+
+
+def circle_swap(n: int, radius: float, name: str, obstacles: tuple[Obstacle, ...] = ()) -> Scenario:
+    """N robots evenly on a circle, each going to the antipodal point."""
+    ang = 2 * math.pi * np.arange(n) / n
+    starts = radius * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    return Scenario(name=name, starts=starts, goals=-starts, obstacles=obstacles)
+
+
+def _multimodal() -> Scenario:
+    """One robot, several obstacles between start and goal: many homotopy classes to choose from."""
+    obstacles = (
+        Circle((0.0, 0.0), 0.9),
+        Circle((-1.6, 1.5), 0.6),
+        Circle((1.6, -1.5), 0.6),
+        Box((0.0, 2.6), (1.4, 0.6), 0.3),
+        Box((0.0, -2.6), (1.4, 0.6), -0.3),
+    )
+    return Scenario(
+        name="multimodal-1",
+        starts=np.array([[-3.0, 0.0]]),
+        goals=np.array([[3.0, 0.0]]),
+        obstacles=obstacles,
+    )
+
+
+_BUILTINS = {
+    "obstacle-swap-4": lambda: circle_swap(4, 3.0, "obstacle-swap-4", (Circle((0.0, 0.0), 1.0),)),
+    "obstacle-swap-6": lambda: circle_swap(6, 3.0, "obstacle-swap-6", (Circle((0.0, 0.0), 1.0),)),
+    "multimodal-1": _multimodal,
+}
+_SWAP = re.compile(r"^swap-(\d+)$")
+
+
+def builtin_names() -> list[str]:
+    """Names shown by `simplan scenarios`; swap-N works for any N ≥ 2 (a few are listed)."""
+    return [f"swap-{n}" for n in (2, 4, 6, 8, 10, 16, 32)] + sorted(_BUILTINS)
+
+
+def builtin(name: str) -> Scenario:
+    m = _SWAP.match(name)
+    if m:
+        n = int(m.group(1))
+        if n < 2:
+            raise UserError(f"scenario '{name}': swap-N needs N ≥ 2")
+        return circle_swap(n, swap_radius(n), name)
+    if name in _BUILTINS:
+        return _BUILTINS[name]()
+    raise UserError(
+        f"unknown scenario '{name}' (builtins: swap-N for N ≥ 2, {', '.join(sorted(_BUILTINS))}; "
+        "or a path to a .yaml file)"
+    )
+
+
+def load_scenario(spec: str | Path) -> Scenario:
+    """A builtin name or a path to a YAML scenario file."""
+    spec = str(spec)
+    path = Path(spec)
+    if not (spec.endswith((".yaml", ".yml")) or path.exists()):
+        return builtin(spec)
+    if not path.is_file():
+        raise UserError(f"scenario file not found: {spec}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError) as e:
+        raise UserError(f"cannot read scenario file {spec}: {e}") from None
+    except yaml.YAMLError as e:
+        first = str(e).strip().splitlines()[0]
+        raise UserError(f"{spec}: not valid YAML ({first})") from None
+    return scenario_from_dict(data, source=spec)
