@@ -1,0 +1,176 @@
+"""The guided reverse process of the paper (Sec. IV-C..E, Appendix), all N robots in one batch.
+
+One reverse step, data frame (start at origin, ÷ scale):
+    X_k → x̂0 = (X_k − √(1−ᾱ_k) ε_θ) / √ᾱ_k
+        → x̂0_mask = M⊙(w_t X^prior + (1−w_t) x̂0) + (1−M)⊙x̂0
+        → x̂0^g   = x̂0_mask − η ∇ C(x̂0_mask)          (C in world metres; gradient only through C)
+        → X_{k−1}^pred from q(X_{k−1} | X_k, x̂0^g)  (DDPM posterior, or DDIM with ε implied by x̂0^g)
+        → X_{k−1} = M⊙(w_t X_{k−1}^prior + (1−w_t) X_{k−1}^pred) + (1−M)⊙X_{k−1}^pred,
+          X_{k−1}^prior = √ᾱ_{k−1} X^prior + √(1−ᾱ_{k−1}) ε.
+w_t = ½ (e^{λ t/K} − 1)/(e^λ − 1), t the paper's step number (t = K first, 0.5; → 0 at the clean end).
+The start waypoint is the robot's start exactly (origin of the data frame) after every operation.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import torch
+
+from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
+from planners.diffusion.priors import Prior
+from planners.diffusion.process import DiffusionSchedule
+from simplan.errors import UserError
+from simplan.geometry import ObstacleField
+
+
+def prior_weight(t, K: int, lam: float = 2.0):
+    """w_t = ½ (exp(λ t/K) − 1) / (exp(λ) − 1): 0.5 at t = K, 0 at t = 0, convex in t."""
+    return 0.5 * (math.exp(lam * t / K) - 1.0) / (math.exp(lam) - 1.0)
+
+
+@dataclass(frozen=True)
+class SamplerConfig:
+    steps: int = 300  # DDIM steps (ignored by DDPM, which takes all K)
+    method: str = "ddim"  # "ddim" | "ddpm"
+    guidance_step: float = 0.0025  # η
+    prior_lambda: float = 2.0  # λ of w_t
+    cost: CostConfig = field(default_factory=CostConfig)
+    pin_goal: bool = False  # force the last waypoint onto the goal after each step (off in the paper)
+    clip_x0: float | None = 3.0  # bound on |x̂0| in the data frame (3 = 30 m); None disables
+    scale: float = 10.0  # data frame: metres per unit
+    record_steps: tuple[int, ...] = ()  # reverse-step indices (0 = first) at which to keep x̂0^g
+    start_level: int | None = None  # warm start: begin at this DDIM step index from the noised prior
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class SampleResult:
+    positions: np.ndarray  # (N, T, 2) world metres
+    cost_history: dict[str, np.ndarray]  # term → (S,) values at x̂0_mask per step
+    snapshots: dict[int, np.ndarray]  # step index → (N, T, 2) world x̂0^g
+    wall_seconds: float
+    network_seconds: float
+
+
+def _timesteps(schedule: DiffusionSchedule, config: SamplerConfig) -> list[int]:
+    if config.method == "ddpm":
+        return list(range(schedule.K - 1, -1, -1))
+    if config.method != "ddim":
+        raise UserError(f"sampler method must be ddim or ddpm, got {config.method!r}")
+    if not 1 <= config.steps <= schedule.K:
+        raise UserError(f"--steps {config.steps}: must be in 1..{schedule.K}")
+    return schedule.ddim_timesteps(config.steps)
+
+
+@torch.no_grad()
+def guided_sample(
+    model: torch.nn.Module,
+    schedule: DiffusionSchedule,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    obstacles: ObstacleField,
+    prior: Prior | None,
+    config: SamplerConfig,
+    generator: torch.Generator,
+    horizon: int = 60,
+) -> SampleResult:
+    """Sample N trajectories (one per robot) jointly; returns world-metre positions and diagnostics."""
+    dev = next(model.parameters()).device
+    n = len(starts)
+    scale = config.scale
+    start_t = torch.as_tensor(starts, dtype=torch.float32, device=dev)[:, None]  # (N, 1, 2)
+    cost = PlanningCost(config.cost, torch.as_tensor(goals, dtype=torch.float32, device=dev), obstacles)
+    ts = _timesteps(schedule, config)
+
+    if prior is not None:
+        x_prior = (torch.as_tensor(prior.trajectory, dtype=torch.float32, device=dev) - start_t) / scale
+        mask = torch.as_tensor(prior.mask, device=dev)[..., None].to(torch.float32)  # (N, T, 1)
+        mask[:, 0] = 0.0  # the start is pinned exactly anyway
+    shape = (n, horizon, 2)
+
+    def randn():
+        return torch.randn(shape, generator=generator, device=generator.device).to(dev)
+
+    def pin(x, goal_frame=None):
+        x = x.clone()
+        x[:, 0] = 0.0
+        if goal_frame is not None:
+            x[:, -1] = goal_frame
+        return x
+
+    goal_frame = (cost.goals - start_t[:, 0]) / scale if config.pin_goal else None
+    x = randn()
+    first = 0
+    if config.start_level is not None:
+        if prior is None:
+            raise UserError("a warm start needs a prior to start from")
+        first = int(config.start_level)
+        if not 0 <= first < len(ts):
+            raise UserError(f"warm start level {first} outside 0..{len(ts) - 1}")
+        x = schedule.q_sample(x_prior, ts[first], x)
+    x = pin(x, goal_frame)
+
+    history = {name: [] for name in TERMS + ("total",)}
+    snapshots: dict[int, np.ndarray] = {}
+    t_wall = time.perf_counter()
+    t_net = 0.0
+    kk = torch.empty(n, dtype=torch.long, device=dev)
+    for i in range(first, len(ts)):
+        k = ts[i]
+        k_prev = ts[i + 1] if i + 1 < len(ts) else -1
+        w = prior_weight(k + 1, schedule.K, config.prior_lambda)  # index k is the paper's step k+1
+
+        t0 = time.perf_counter()
+        eps = model(x, kk.fill_(k))
+        t_net += time.perf_counter() - t0
+        x0 = schedule.predict_x0(x, k, eps)
+        if config.clip_x0 is not None:
+            x0 = x0.clamp(-config.clip_x0, config.clip_x0)
+        x0 = pin(x0, goal_frame)
+        if prior is not None:
+            x0 = x0 + mask * w * (x_prior - x0)
+
+        # one gradient step on the planning cost, evaluated in world metres
+        with torch.enable_grad():
+            xg = x0.detach().requires_grad_(True)
+            terms = cost.terms(xg * scale + start_t)
+            total = cost.total(terms)
+            (grad,) = torch.autograd.grad(total, xg)
+        x0g = pin(x0 - config.guidance_step * grad, goal_frame)
+        for name, v in terms.items():
+            history[name].append(float(v))
+        history["total"].append(float(total))
+        if i in config.record_steps:
+            snapshots[i] = (x0g * scale + start_t).cpu().numpy()
+
+        if config.method == "ddim":
+            x_pred = schedule.ddim_step(x, k, k_prev, x0g, schedule.eps_from_x0(x, k, x0g))
+        else:
+            x_pred = schedule.ddpm_step(x, k, x0g, randn())
+        if prior is not None:
+            ab_prev = float(schedule.ab_ext[k_prev + 1])
+            x_prior_noisy = math.sqrt(ab_prev) * x_prior + math.sqrt(1.0 - ab_prev) * randn()
+            x_pred = x_pred + mask * w * (x_prior_noisy - x_pred)
+        x = pin(x_pred, goal_frame)
+        if not torch.isfinite(x).all():
+            raise UserError(
+                f"sampling produced NaN/inf at reverse step {i} (diffusion index {k}); no plan returned"
+            )
+
+    positions = (x * scale + start_t).cpu().numpy().astype(np.float64)
+    positions[:, 0] = starts  # exact, not float32-rounded
+    if config.pin_goal:
+        positions[:, -1] = goals
+    return SampleResult(
+        positions=positions,
+        cost_history={k: np.asarray(v) for k, v in history.items()},
+        snapshots=snapshots,
+        wall_seconds=time.perf_counter() - t_wall,
+        network_seconds=t_net,
+    )

@@ -1,0 +1,119 @@
+"""The `diffusion` planner: shipped (or given) U-Net weights + the guided sampler, N robots in one batch.
+
+Presets bundle sampler settings:
+  paper   the paper's constants exactly (300 DDIM steps, η = 0.0025, its cost weights)
+  default the tuned setting `simplan run` uses (see docs/RESULTS.md for what changed and why)
+  fast    fewest steps that still meet the swap targets on 2 CPU cores
+Without --prior the planner picks the paper's choice: Uniform-Sparse 30 in free space, 6 among obstacles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import torch
+
+from planners.diffusion.costs import CostConfig
+from planners.diffusion.guided import SamplerConfig, guided_sample
+from planners.diffusion.priors import make_prior
+from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
+from planners.diffusion.weights import load_default, load_weights
+from simplan.errors import UserError
+from simplan.plan import Plan
+from simplan.scenario import Scenario
+
+PRESETS: dict[str, SamplerConfig] = {
+    "paper": SamplerConfig(steps=300),
+    "default": SamplerConfig(steps=100),
+    "fast": SamplerConfig(steps=25),
+}
+
+
+def default_prior(scenario: Scenario) -> str:
+    return "uniform-sparse:6" if scenario.obstacles else "uniform-sparse:30"
+
+
+class DiffusionPlanner:
+    name = "diffusion"
+
+    def __init__(
+        self,
+        prior: str | None = None,
+        steps: int | None = None,
+        preset: str | None = None,
+        weights: str | None = None,
+        device: str = "cpu",
+        method: str | None = None,
+        pin_goal: bool | None = None,
+        record_steps: tuple[int, ...] = (),
+        cost: CostConfig | None = None,
+        **options,
+    ):
+        unknown = [k for k, v in options.items() if v is not None]
+        if unknown:
+            raise UserError(f"planner 'diffusion' takes no option '{unknown[0]}'")
+        preset = preset or "default"
+        if preset not in PRESETS:
+            raise UserError(f"unknown preset '{preset}' (choices: {', '.join(PRESETS)})")
+        config = PRESETS[preset]
+        changes = {"record_steps": tuple(record_steps)}
+        if steps is not None:
+            changes["steps"] = int(steps)
+        if method is not None:
+            changes["method"] = method
+        if pin_goal is not None:
+            changes["pin_goal"] = bool(pin_goal)
+        if cost is not None:
+            changes["cost"] = cost
+        self.config = replace(config, **changes)
+        self.preset = preset
+        self.prior_spec = prior
+        self.device = torch.device(device)
+        self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)
+        self.model.eval()
+        self.schedule = DiffusionSchedule(
+            ScheduleConfig.from_dict(self.meta.get("schedule", {})), self.device
+        )
+        self.horizon = int(self.meta.get("horizon", 60))
+        self.dt = float(self.meta.get("dt", 0.1))
+        self.config = replace(self.config, scale=float(self.meta.get("scale", 10.0)))
+        if self.config.method == "ddim" and not 1 <= self.config.steps <= self.schedule.K:
+            raise UserError(f"--steps {self.config.steps}: must be in 1..{self.schedule.K}")
+
+    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
+        spec = self.prior_spec or default_prior(scenario)
+        prior = make_prior(spec, scenario, self.horizon, seed=seed)
+        config = self.config
+        if config.cost.dt != self.dt:
+            config = replace(config, cost=replace(config.cost, dt=self.dt))
+        config = replace(config, cost=replace(config.cost, v_max=scenario.limits.v_max))
+        generator = torch.Generator(device="cpu").manual_seed(int(seed))
+        result = guided_sample(
+            self.model,
+            self.schedule,
+            scenario.starts,
+            scenario.goals,
+            scenario.obstacle_field,
+            prior,
+            config,
+            generator,
+            horizon=self.horizon,
+        )
+        info = {
+            "planner": self.name,
+            "seed": seed,
+            "preset": self.preset,
+            "prior": prior.describe() if prior else {"spec": "none"},
+            "prior_chosen_by_default": self.prior_spec is None,
+            "steps": config.steps if config.method == "ddim" else self.schedule.K,
+            "method": config.method,
+            "pin_goal": config.pin_goal,
+            "sampling_wall_seconds": result.wall_seconds,
+            "network_seconds": result.network_seconds,
+            "final_cost": {k: float(v[-1]) for k, v in result.cost_history.items()},
+            "weights": {k: self.meta.get(k) for k in ("steps_trained", "final_loss", "dataset_sha256")},
+        }
+        arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
+        for i, snap in result.snapshots.items():
+            arrays[f"x0_step{i}"] = snap
+        return Plan(positions=result.positions, dt=self.dt, info=info, arrays=arrays)
