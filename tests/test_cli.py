@@ -1,0 +1,145 @@
+"""The command line as a user types it: exit codes, one-line errors, never a traceback, never overwrite."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
+
+
+def simplan(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "simplan.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env=ENV,
+        timeout=300,
+    )
+
+
+def assert_bad_input(r, fragment):
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert "Traceback" not in r.stderr
+    assert fragment in lines[0], lines[0]
+
+
+@pytest.fixture
+def plan_file(tmp_path):
+    path = tmp_path / "two.npz"
+    t = np.linspace(0, 1, 41)[:, None]
+    a = np.array([-2.0, 0.0]) + t * np.array([4.0, 0.0])
+    b = np.array([2.0, 1.5]) + t * np.array([-4.0, 0.0])  # parallel lanes 1.5 m apart
+    np.savez(path, positions=np.stack([a, b]), dt=0.1)
+    return path
+
+
+def test_scenarios_lists_builtins():
+    r = simplan("scenarios")
+    assert r.returncode == 0
+    assert "swap-8" in r.stdout and "obstacle-swap-4" in r.stdout and "multimodal-1" in r.stdout
+
+
+def test_help_shows_commands():
+    r = simplan("--help")
+    assert r.returncode == 0
+    for cmd in ("run", "plan", "execute", "scenarios"):
+        assert cmd in r.stdout
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["run", "swop-4"], "unknown scenario 'swop-4'"),
+        (["run", "missing.yaml"], "scenario file not found"),
+        (["run", "swap-4", "--planner", "nope"], "unknown planner 'nope' (choices:"),
+        (["run", "swap-4", "--planner", "straight", "--prior", "none"], "takes no option 'prior'"),
+        (["run", "swap-4", "--seed", "x"], "invalid int value"),
+        (["execute", "swap-4", "missing.npz"], "plan file not found"),
+        (["plan", "swap-4", "-o", "nodir/p.npz", "--planner", "straight"], "does not exist"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, args, fragment):
+    assert_bad_input(simplan(*args, cwd=tmp_path), fragment)
+
+
+def test_bad_yaml_and_wrong_robot_count(tmp_path, plan_file):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("robots:\n  - {start: [0, 0], goal: [1, oops]}\n")
+    assert_bad_input(simplan("run", bad, cwd=tmp_path), "robots[0].goal[1]: expected a number")
+    assert_bad_input(simplan("execute", "swap-4", plan_file, cwd=tmp_path), "2 robots, the scenario has 4")
+
+
+def test_plan_refuses_to_overwrite(tmp_path):
+    out = tmp_path / "p.npz"
+    out.write_bytes(b"precious")
+    assert_bad_input(simplan("plan", "swap-4", "--planner", "straight", "-o", out), "refusing to overwrite")
+    assert out.read_bytes() == b"precious"
+
+
+def test_plan_writes_a_loadable_file(tmp_path):
+    out = tmp_path / "p.npz"
+    r = simplan("plan", "swap-4", "--planner", "straight", "-o", out)
+    assert r.returncode == 0, r.stderr
+    with np.load(out) as f:
+        assert f["positions"].shape[0] == 4 and float(f["dt"]) == pytest.approx(0.1)
+
+
+def test_run_refuses_an_out_dir_with_results(tmp_path):
+    out = tmp_path / "res"
+    out.mkdir()
+    (out / "report.json").write_text("{}")
+    assert_bad_input(simplan("run", "swap-2", "--planner", "straight", "--out", out), "already holds files")
+    assert (out / "report.json").read_text() == "{}"
+
+
+def test_run_straight_swap_collides_exit_1_and_report_has_every_key(tmp_path):
+    r = simplan("run", "swap-2", "--planner", "straight", "--out", tmp_path / "o", cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    assert "FAILED" in r.stdout
+    rep = json.loads((tmp_path / "o" / "report.json").read_text())
+    for key in ("scenario", "planner", "seed", "robots", "success", "plan", "timing", "execution", "video"):
+        assert key in rep
+    for key in ("seconds", "length_m", "min_robot_distance_m", "min_obstacle_clearance_m", "goal_error_m"):
+        assert key in rep["plan"]
+    assert {"duration_s", "stretch"} <= set(rep["timing"])
+    ex = rep["execution"]
+    for key in (
+        "robot_robot_contacts",
+        "robot_obstacle_contacts",
+        "contacts",
+        "min_robot_distance_m",
+        "max_tracking_error_m",
+        "goal_error_m",
+        "reached",
+        "sim_seconds",
+        "wall_seconds",
+    ):
+        assert key in ex
+    assert rep["success"] is False and ex["robot_robot_contacts"] >= 1
+    # the default output folder never reuses one with results
+    r1 = simplan("run", "swap-2", "--planner", "straight", cwd=tmp_path)
+    r2 = simplan("run", "swap-2", "--planner", "straight", cwd=tmp_path)
+    assert r1.returncode == r2.returncode == 1
+    assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == [
+        "swap-2-straight-seed0",
+        "swap-2-straight-seed0-2",
+    ]
+
+
+def test_execute_validates_a_user_plan(tmp_path, plan_file):
+    scen = tmp_path / "two.yaml"
+    scen.write_text(
+        "name: two\nrobots:\n  - {start: [-2.0, 0.0], goal: [2.0, 0.0]}\n  - {start: [2.0, 1.5], goal: [-2.0, 1.5]}\n"
+    )
+    r = simplan("execute", scen, plan_file, "--out", tmp_path / "ex")
+    assert r.returncode == 0, r.stdout + r.stderr
+    rep = json.loads((tmp_path / "ex" / "report.json").read_text())
+    assert rep["success"] is True and rep["execution"]["robot_robot_contacts"] == 0
