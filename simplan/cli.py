@@ -146,6 +146,37 @@ def cmd_scenarios(args) -> int:
     return EXIT_OK
 
 
+def _seeds(text: str) -> list[int]:
+    """'0-9' or '0,3,5'."""
+    try:
+        if "-" in text:
+            a, b = text.split("-", 1)
+            return list(range(int(a), int(b) + 1))
+        return [int(x) for x in text.split(",")]
+    except ValueError:
+        raise UserError(f"--seeds {text!r}: expected A-B or a comma list of integers") from None
+
+
+def cmd_bench(args) -> int:
+    from simplan.bench import Variant, run_bench, write_tables
+
+    scenarios = [s for s in args.scenarios.split(",") if s]
+    variants = [Variant.parse(v) for v in args.planners.split(";") if v]
+    from simplan.registry import planner_names
+
+    for v in variants:
+        if v.planner not in planner_names():
+            raise UserError(f"unknown planner '{v.planner}' (choices: {', '.join(planner_names())})")
+    out = Path(args.out)
+    rows = run_bench(
+        scenarios, variants, _seeds(args.seeds), out, workers=args.workers, timeout_s=args.timeout
+    )
+    csv_path, md_path = write_tables(rows, out)
+    print(md_path.read_text())
+    print(f"wrote {csv_path} and {md_path} (cells kept in {out / 'cells'}; rerun to resume)")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     from simplan import __version__
     from simplan.registry import command_plugins
@@ -176,6 +207,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("scenarios", help="list builtin scenarios")
     p.set_defaults(func=cmd_scenarios)
+
+    p = sub.add_parser("bench", help="scenarios × planners × seeds → one table (resumable)")
+    p.add_argument("--scenarios", default="swap-4,swap-6,swap-8,swap-10,obstacle-swap-4,obstacle-swap-6")
+    p.add_argument(
+        "--planners",
+        default="straight;diffusion",
+        help="';'-separated variants: NAME or NAME:key=value,key=value or LABEL=NAME:key=value",
+    )
+    p.add_argument("--seeds", default="0-4", help="A-B or a comma list")
+    p.add_argument("--out", default="runs/bench", help="folder for cells/, results.csv, results.md")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument(
+        "--timeout", type=float, default=600.0, help="seconds per cell before it is recorded failed"
+    )
+    p.set_defaults(func=cmd_bench)
 
     for add in command_plugins():
         add(sub)

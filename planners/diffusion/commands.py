@@ -1,0 +1,83 @@
+"""`simplan train`: plugged into the core CLI through the `simplan.commands` entry-point group."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+
+from planners.diffusion.training import TrainConfig
+
+
+def add_train_command(subparsers) -> argparse.ArgumentParser:
+    cpu = TrainConfig()
+    paper = TrainConfig.paper()
+    p = subparsers.add_parser(
+        "train",
+        help="train the diffusion planner's U-Net on a trajectory dataset",
+        description=(
+            "Train the ε-prediction U-Net on a dataset written by 'simplan dataset'. "
+            f"Default is the CPU config (dim {cpu.model.dim}, {cpu.steps} steps); --paper is the paper's "
+            f"(dim {paper.model.dim}, {paper.steps} steps). Writes OUT/weights.safetensors + weights.json, "
+            "loss.png, samples.png, and a checkpoint every --checkpoint-every steps (resume with --resume)."
+        ),
+    )
+    p.add_argument("--data", required=True, metavar="PATH", help=".npz with 'trajectories' (M, 60, 2)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory (new or empty, or --resume)")
+    p.add_argument(
+        "--steps", type=int, metavar="N", help=f"training steps (default {cpu.steps}; --paper {paper.steps})"
+    )
+    p.add_argument("--paper", action="store_true", help="paper config: dim 64, 150k steps")
+    p.add_argument(
+        "--dim", type=int, metavar="D", help=f"U-Net base channels (default {cpu.model.dim}; paper 64)"
+    )
+    p.add_argument(
+        "--lr", type=float, metavar="LR", help=f"Adam learning rate (default {cpu.lr:g}, paper 1e-4)"
+    )
+    p.add_argument("--batch", type=int, metavar="B", help=f"batch size (default {cpu.batch})")
+    p.add_argument("--seed", type=int, metavar="S", help=f"seed (default {cpu.seed})")
+    p.add_argument("--checkpoint-every", type=int, metavar="N", help=f"default {cpu.checkpoint_every}")
+    p.add_argument("--device", default="cpu", help="cpu or cuda (default cpu)")
+    p.add_argument("--threads", type=int, metavar="N", help="torch CPU threads (default: torch's choice)")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.safetensors")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_train)
+    return p
+
+
+def config_from_args(args) -> TrainConfig:
+    cfg = TrainConfig.paper() if args.paper else TrainConfig()
+    over = {"device": args.device}
+    for name in ("steps", "batch", "lr", "seed", "checkpoint_every"):
+        if getattr(args, name) is not None:
+            over[name] = getattr(args, name)
+    if args.dim is not None:
+        over["model"] = replace(cfg.model, dim=args.dim)
+    return replace(cfg, **over)
+
+
+def run_train(args) -> int:
+    import torch
+
+    from planners.diffusion.training import train
+    from simplan.errors import UserError
+
+    if args.threads is not None:
+        if args.threads <= 0:
+            raise UserError(f"--threads must be positive, got {args.threads}")
+        torch.set_num_threads(args.threads)
+    cfg = config_from_args(args)
+    try:
+        meta = train(args.data, args.out, cfg, resume=args.resume, progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(
+            f"simplan: interrupted; continue from the last checkpoint with the same command plus --resume "
+            f"({args.out}/checkpoint.safetensors)",
+            file=sys.stderr,
+        )
+        return 130
+    print(
+        f"trained {meta['steps_trained']} steps in {meta['wall_time_s']:.0f} s, "
+        f"final loss {meta['final_loss']:.5f}; weights in {args.out}/weights.safetensors"
+    )
+    return 0

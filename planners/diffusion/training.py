@@ -1,0 +1,352 @@
+"""Train the ε-network on single-robot trajectories (paper Sec. V-A: Adam 1e-4, batch 128).
+
+Reproducibility contract: every random draw (init, batch indices, k, ε) comes from seeded CPU
+generators whose states are checkpointed, so a run resumed from a checkpoint is bit-identical to an
+uninterrupted run with the same seed (on CPU; CUDA kernels themselves may be non-deterministic).
+A kill loses at most the steps since the last checkpoint. Checkpoints are one safetensors file
+(tensors + JSON metadata in its header), replaced atomically — never pickle.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import sys
+import time
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+import numpy as np
+import torch
+from safetensors import SafetensorError, safe_open
+from safetensors.torch import load_file
+from tqdm import tqdm
+
+from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
+from planners.diffusion.unet import UNet, UNetConfig
+from planners.diffusion.weights import atomic_save_tensors, save_weights
+from simplan.errors import UserError
+
+SCALE_M = 10.0  # data frame: start at the origin, divided by 10 m
+DT = 0.1
+CHECKPOINT = "checkpoint.safetensors"
+CHECKPOINT_FORMAT = "simplan-train-checkpoint"
+# Fields that change the numbers a run produces; a resume must match them exactly.
+RESULT_FIELDS = ("batch", "lr", "ema_decay", "ema_start", "grad_clip", "seed", "model", "schedule")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    steps: int = 30_000
+    batch: int = 128
+    lr: float = 1e-4
+    ema_decay: float = 0.995
+    ema_start: int = 1000  # before this many steps the EMA just copies the weights (Diffuser)
+    grad_clip: float = 1.0
+    seed: int = 0
+    checkpoint_every: int = 1000
+    log_every: int = 100
+    device: str = "cpu"
+    model: UNetConfig = field(default_factory=UNetConfig)
+    schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
+    preview_samples: int = 64  # samples.png
+    preview_ddim_steps: int = 100
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["model"], d["schedule"] = self.model.to_dict(), self.schedule.to_dict()
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> TrainConfig:
+        d = {k: v for k, v in d.items() if k in {f.name for f in fields(cls)}}
+        d["model"] = UNetConfig.from_dict(d.get("model", {}))
+        d["schedule"] = ScheduleConfig.from_dict(d.get("schedule", {}))
+        return cls(**d)
+
+    @classmethod
+    def paper(cls, **overrides) -> TrainConfig:
+        """The paper's configuration: base dim 64 (~4.4 M params), 150k iterations."""
+        return replace(cls(steps=150_000, model=UNetConfig(dim=64)), **overrides)
+
+    def validate(self) -> None:
+        for name in ("steps", "batch", "checkpoint_every", "log_every", "preview_ddim_steps"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or v <= 0:
+                raise UserError(f"{name.replace('_', '-')} must be a positive integer, got {v!r}")
+        if not (self.lr > 0 and math.isfinite(self.lr)):
+            raise UserError(f"lr must be positive, got {self.lr!r}")
+        if not 0.0 <= self.ema_decay < 1.0:
+            raise UserError(f"ema-decay must be in [0, 1), got {self.ema_decay!r}")
+        if self.device.startswith("cuda") and not torch.cuda.is_available():
+            raise UserError(f"device {self.device!r} requested but CUDA is not available")
+        if self.device != "cpu" and not self.device.startswith("cuda"):
+            raise UserError(f"device must be cpu or cuda, got {self.device!r}")
+
+
+# ---- data ------------------------------------------------------------------------------------
+
+
+def load_dataset(path, horizon: int) -> tuple[np.ndarray, str]:
+    """trajectories (M, T, 2) float32 in the data frame, and the file's sha256."""
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"dataset {p} not found")
+    raw = p.read_bytes()
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            if "trajectories" not in z.files:
+                raise UserError(f"dataset {p} has no 'trajectories' array (keys: {', '.join(z.files)})")
+            x = z["trajectories"]
+    except UserError:
+        raise
+    except Exception as e:  # zipfile / pickle-refusal / format errors all mean "not our .npz"
+        raise UserError(f"dataset {p} is not a readable .npz file: {type(e).__name__}: {e}") from None
+    if x.ndim != 3 or x.shape[1:] != (horizon, 2) or x.shape[0] == 0:
+        raise UserError(f"dataset {p}: 'trajectories' must have shape (M>0, {horizon}, 2), got {x.shape}")
+    if not np.issubdtype(x.dtype, np.floating):
+        raise UserError(f"dataset {p}: 'trajectories' must be floating point, got {x.dtype}")
+    x = x.astype(np.float32)
+    if not np.isfinite(x).all():
+        raise UserError(f"dataset {p}: 'trajectories' contains non-finite values")
+    if np.abs(x[:, 0]).max() > 1e-4:
+        raise UserError(f"dataset {p}: trajectories must start at the origin (normalised data frame)")
+    if np.abs(x).max() > 10.0:  # > 100 m from the start in 6 s: not divided by 10 m
+        raise UserError(
+            f"dataset {p}: values up to {np.abs(x).max():.1f}; expected positions divided by 10 m"
+        )
+    return x, hashlib.sha256(raw).hexdigest()
+
+
+# ---- state -----------------------------------------------------------------------------------
+
+
+def _seeds(seed: int) -> tuple[int, int, int]:
+    """Independent streams for init, batch indices and diffusion noise."""
+    a, b, c = (int(s.generate_state(1, np.uint64)[0] >> 1) for s in np.random.SeedSequence(seed).spawn(3))
+    return a, b, c
+
+
+class _State:
+    def __init__(self, cfg: TrainConfig):
+        s_init, s_data, s_noise = _seeds(cfg.seed)
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(s_init)
+            self.model = UNet(cfg.model)
+        self.model.to(cfg.device)
+        self.ema = copy.deepcopy(self.model).requires_grad_(False)
+        self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)
+        self.g_data = torch.Generator().manual_seed(s_data)
+        self.g_noise = torch.Generator().manual_seed(s_noise)
+        self.step = 0
+        self.losses: list[float] = []
+        self.wall = 0.0
+
+    def tensors(self) -> dict:
+        t = {f"model.{k}": v for k, v in self.model.state_dict().items()}
+        t.update({f"ema.{k}": v for k, v in self.ema.state_dict().items()})
+        for i, st in self.opt.state_dict()["state"].items():
+            t.update({f"optim.{i}.{k}": torch.as_tensor(v) for k, v in st.items()})
+        t["rng.data"], t["rng.noise"] = self.g_data.get_state(), self.g_noise.get_state()
+        t["loss_history"] = torch.tensor(self.losses, dtype=torch.float32)
+        return t
+
+    def load(self, t: dict) -> None:
+        pick = lambda prefix: {k[len(prefix) :]: v for k, v in t.items() if k.startswith(prefix)}  # noqa: E731
+        self.model.load_state_dict(pick("model."))
+        self.ema.load_state_dict(pick("ema."))
+        state: dict[int, dict] = {}
+        for k, v in pick("optim.").items():
+            i, name = k.split(".", 1)
+            state.setdefault(int(i), {})[name] = v
+        self.opt.load_state_dict({"state": state, "param_groups": self.opt.state_dict()["param_groups"]})
+        self.g_data.set_state(t["rng.data"])
+        self.g_noise.set_state(t["rng.noise"])
+        self.losses = t["loss_history"].tolist()
+
+    @torch.no_grad()
+    def update_ema(self, decay: float, start: int) -> None:
+        for e, p in zip(self.ema.parameters(), self.model.parameters(), strict=True):
+            if self.step < start:
+                e.copy_(p)
+            else:
+                e.lerp_(p, 1.0 - decay)
+
+
+def _save_checkpoint(path: Path, st: _State, cfg: TrainConfig, sha: str) -> None:
+    meta = {"format": CHECKPOINT_FORMAT, "version": 1, "step": st.step, "config": cfg.to_dict()}
+    meta.update(dataset_sha256=sha, wall_time_s=st.wall)
+    atomic_save_tensors(path, st.tensors(), metadata={"json": json.dumps(meta)})
+
+
+def _load_checkpoint(path: Path, st: _State, cfg: TrainConfig, sha: str) -> None:
+    try:
+        with safe_open(str(path), "pt") as f:
+            meta = json.loads((f.metadata() or {})["json"])
+        tensors = load_file(str(path))
+    except (SafetensorError, OSError, KeyError, ValueError, RuntimeError) as e:
+        raise UserError(f"checkpoint {path} is unreadable: {type(e).__name__}: {e}") from None
+    if meta.get("format") != CHECKPOINT_FORMAT:
+        raise UserError(f"{path} is not a training checkpoint")
+    old = meta["config"]
+    new = cfg.to_dict()
+    diff = [k for k in RESULT_FIELDS if old.get(k) != new[k]]
+    if diff:
+        k = diff[0]
+        raise UserError(
+            f"checkpoint {path} was made with a different config: {k} {old.get(k)!r} != {new[k]!r}"
+        )
+    if meta["dataset_sha256"] != sha:
+        raise UserError(f"checkpoint {path} was trained on a different dataset (sha256 differs)")
+    if meta["step"] > cfg.steps:
+        raise UserError(f"checkpoint {path} is at step {meta['step']}, past the requested {cfg.steps} steps")
+    try:
+        st.load(tensors)
+    except (RuntimeError, KeyError, ValueError) as e:
+        raise UserError(f"checkpoint {path} does not match the model: {str(e).splitlines()[0]}") from None
+    st.step, st.wall = int(meta["step"]), float(meta["wall_time_s"])
+
+
+# ---- outputs ---------------------------------------------------------------------------------
+
+
+def _weights_meta(st: _State, cfg: TrainConfig, sha: str, complete: bool) -> dict:
+    tail = st.losses[-100:]
+    return {
+        "schedule": cfg.schedule.to_dict(),
+        "scale_m": SCALE_M,
+        "horizon": cfg.model.horizon,
+        "dt": DT,
+        "dataset_sha256": sha,
+        "steps_trained": st.step,
+        "complete": complete,
+        "final_loss": float(np.mean(tail)) if tail else None,
+        "wall_time_s": round(st.wall, 3),
+        "torch_version": torch.__version__,
+        "train_config": cfg.to_dict(),
+    }
+
+
+def plot_loss(losses: list[float], path: Path) -> None:
+    from matplotlib.figure import Figure  # no pyplot: no global backend state
+
+    y = np.asarray(losses, dtype=np.float64)
+    fig = Figure(figsize=(6, 4))
+    ax = fig.add_subplot()
+    x = np.arange(1, len(y) + 1)
+    ax.plot(x, y, color="tab:blue", alpha=0.25, lw=0.5, label="per step")
+    w = max(1, len(y) // 100)
+    if len(y) >= w > 1:
+        sm = np.convolve(y, np.ones(w) / w, mode="valid")
+        ax.plot(x[w - 1 :], sm, color="tab:blue", lw=1.5, label=f"mean of {w}")
+    ax.set_yscale("log")
+    ax.set_xlabel("step")
+    ax.set_ylabel("ε-MSE")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def plot_samples(traj_m: np.ndarray, path: Path, title: str) -> None:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6, 6))
+    ax = fig.add_subplot()
+    for tr in traj_m:
+        ax.plot(tr[:, 0], tr[:, 1], lw=0.8, alpha=0.8)
+        ax.plot(tr[-1, 0], tr[-1, 1], ".", ms=3, color="k")
+    ax.plot(0, 0, "o", color="tab:red", ms=6)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def _write_outputs(out: Path, st: _State, cfg: TrainConfig, sha: str, schedule: DiffusionSchedule) -> dict:
+    meta = _weights_meta(st, cfg, sha, complete=True)
+    save_weights(out / "weights", st.ema, meta)
+    plot_loss(st.losses, out / "loss.png")
+    g = torch.Generator().manual_seed(_seeds(cfg.seed)[2] ^ 0x5A5A)  # not a training stream
+    shape = (cfg.preview_samples, cfg.model.horizon, cfg.model.transition_dim)
+    xs = sample_ddim(st.ema.eval(), schedule, shape, cfg.preview_ddim_steps, g)
+    title = f"{cfg.preview_samples} DDIM-{cfg.preview_ddim_steps} samples, EMA weights, step {st.step}"
+    plot_samples(xs.cpu().numpy() * SCALE_M, out / "samples.png", title)
+    return meta
+
+
+# ---- the loop --------------------------------------------------------------------------------
+
+
+def train(data_path, out_dir, config: TrainConfig | None = None, resume=False, progress=True, callback=None):
+    """Train, checkpoint, and write weights.{safetensors,json}, loss.png, samples.png into out_dir.
+
+    callback(step, loss) runs after every step (tests use it to simulate a kill). Returns the
+    weights metadata dict.
+    """
+    cfg = config or TrainConfig()
+    cfg.validate()
+    data_np, sha = load_dataset(data_path, cfg.model.horizon)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"output {out} exists and is not a directory")
+    ckpt = out / CHECKPOINT
+    has_content = out.is_dir() and any(out.iterdir())
+    if has_content and not resume:
+        raise UserError(f"output directory {out} is not empty; pass --resume to continue it or pick another")
+    if resume and has_content and not ckpt.is_file():
+        raise UserError(f"cannot resume: no {CHECKPOINT} in {out}")
+    out.mkdir(parents=True, exist_ok=True)
+
+    dev = torch.device(cfg.device)
+    st = _State(cfg)
+    if resume and ckpt.is_file():
+        _load_checkpoint(ckpt, st, cfg, sha)
+    schedule = DiffusionSchedule(cfg.schedule, dev)
+    data = torch.from_numpy(data_np).to(dev)
+    st.model.train()
+
+    tty = sys.stderr.isatty()
+    bar = tqdm(
+        total=cfg.steps,
+        initial=st.step,
+        unit="step",
+        disable=not progress,
+        mininterval=0.5 if tty else 30.0,  # keep logs of background runs short
+        dynamic_ncols=True,
+    )
+    t0 = time.perf_counter()
+    wall0 = st.wall
+    try:
+        while st.step < cfg.steps:
+            idx = torch.randint(data.shape[0], (cfg.batch,), generator=st.g_data).to(dev)
+            loss = schedule.loss(st.model, data[idx], st.g_noise)
+            st.opt.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(st.model.parameters(), cfg.grad_clip)
+            st.opt.step()
+            st.step += 1
+            st.update_ema(cfg.ema_decay, cfg.ema_start)
+            lv = loss.item()
+            if not math.isfinite(lv):
+                raise RuntimeError(f"training diverged: loss {lv} at step {st.step}")
+            st.losses.append(lv)
+            bar.update(1)
+            if st.step % cfg.log_every == 0:
+                bar.set_postfix(loss=f"{np.mean(st.losses[-cfg.log_every :]):.4f}", refresh=False)
+            if st.step % cfg.checkpoint_every == 0 or st.step == cfg.steps:
+                st.wall = wall0 + time.perf_counter() - t0
+                _save_checkpoint(ckpt, st, cfg, sha)
+                # usable weights even if the run is killed later
+                save_weights(out / "weights", st.ema, _weights_meta(st, cfg, sha, complete=False))
+            if callback is not None:
+                callback(st.step, lv)
+    finally:
+        bar.close()
+    st.wall = wall0 + time.perf_counter() - t0
+    return _write_outputs(out, st, cfg, sha, schedule)

@@ -1,0 +1,85 @@
+"""Benchmark the diffusion U-Net on this machine: training steps/s and forward-pass latency.
+
+    python scripts/bench_model.py [--dims 16 32 64] [--threads 1 2] [--steps 5] [--batch 128]
+
+Training step = the real loop body (ε-loss, backward, clip, Adam). Reported numbers are medians
+over --steps timed repetitions after one warm-up. Forward latency is measured at N = 1, 10, 32
+trajectories (one robot team per batch), as the sampler calls the network once per DDIM step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+
+import torch
+
+from planners.diffusion.process import DiffusionSchedule
+from planners.diffusion.unet import UNet, UNetConfig, count_parameters
+
+
+def _median_time(fn, reps: int) -> float:
+    fn()  # warm-up (allocator, oneDNN kernel selection)
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def bench(dim: int, threads: int, steps: int, batch: int, forward_ns: list[int]) -> dict:
+    torch.set_num_threads(threads)
+    torch.manual_seed(0)
+    model = UNet(UNetConfig(dim=dim))
+    sched = DiffusionSchedule()
+    opt = torch.optim.Adam(model.parameters(), lr=1e-4)
+    g = torch.Generator().manual_seed(0)
+    x0 = torch.randn(batch, 60, 2) * 0.2
+
+    def train_step():
+        loss = sched.loss(model, x0, g)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+
+    row = {"dim": dim, "params": count_parameters(model), "threads": threads}
+    row["train_steps_per_s"] = 1.0 / _median_time(train_step, steps)
+    model.eval()
+    for n in forward_ns:
+        x = torch.randn(n, 60, 2)
+        k = torch.full((n,), 500, dtype=torch.long)
+        with torch.no_grad():
+            row[f"fwd_ms_N{n}"] = 1e3 * _median_time(lambda x=x, k=k: model(x, k), max(steps, 5))
+    return row
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dims", type=int, nargs="+", default=[16, 32, 64])
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--steps", type=int, default=5, help="timed training steps per config (median)")
+    ap.add_argument("--batch", type=int, default=128)
+    ap.add_argument("--forward-n", type=int, nargs="+", default=[1, 10, 32])
+    a = ap.parse_args()
+    print(f"platform: {platform.platform()}  python {platform.python_version()}  torch {torch.__version__}")
+    print(
+        f"cpu: {platform.processor() or platform.machine()}  os.cpu_count={os.cpu_count()}  "
+        f"affinity={len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else '?'}  "
+        f"torch default threads={torch.get_num_threads()}"
+    )
+    fwd = " ".join(f"fwd N={n:<3d}" for n in a.forward_n)
+    print(f"{'dim':>4} {'params':>9} {'thr':>3} {'steps/s@' + str(a.batch):>13}  {fwd}   (forward in ms)")
+    for dim in a.dims:
+        for thr in a.threads:
+            r = bench(dim, thr, a.steps, a.batch, a.forward_n)
+            f = " ".join(f"{r[f'fwd_ms_N{n}']:9.2f}" for n in a.forward_n)
+            print(f"{dim:>4} {r['params']:>9,} {thr:>3} {r['train_steps_per_s']:>13.2f}  {f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
