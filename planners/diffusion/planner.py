@@ -80,13 +80,41 @@ class DiffusionPlanner:
         if self.config.method == "ddim" and not 1 <= self.config.steps <= self.schedule.K:
             raise UserError(f"--steps {self.config.steps}: must be in 1..{self.schedule.K}")
 
+    def _config_for(self, scenario: Scenario) -> SamplerConfig:
+        cost = replace(self.config.cost, dt=self.dt, v_max=scenario.limits.v_max)
+        return replace(self.config, cost=cost)
+
+    def sample_single_agent(self, scenario: Scenario, samples: int, robot: int = 0, seed: int = 0):
+        """Single-agent multimodality (paper Sec. V-B): `samples` copies of one robot's task in one batch,
+        collision term off, so they are candidate solutions, not robots. Returns (SampleResult, Prior)."""
+        one = replace(
+            scenario,
+            name=f"{scenario.name}-robot{robot}x{samples}",
+            starts=scenario.starts[[robot] * samples],
+            goals=scenario.goals[[robot] * samples],
+        )
+        spec = self.prior_spec or default_prior(scenario)
+        prior = make_prior(spec, one, self.horizon, seed=seed)
+        config = self._config_for(one)
+        config = replace(config, cost=config.cost.without_collision())
+        generator = torch.Generator(device="cpu").manual_seed(int(seed))
+        result = guided_sample(
+            self.model,
+            self.schedule,
+            one.starts,
+            one.goals,
+            one.obstacle_field,
+            prior,
+            config,
+            generator,
+            horizon=self.horizon,
+        )
+        return result, prior
+
     def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
         spec = self.prior_spec or default_prior(scenario)
         prior = make_prior(spec, scenario, self.horizon, seed=seed)
-        config = self.config
-        if config.cost.dt != self.dt:
-            config = replace(config, cost=replace(config.cost, dt=self.dt))
-        config = replace(config, cost=replace(config.cost, v_max=scenario.limits.v_max))
+        config = self._config_for(scenario)
         generator = torch.Generator(device="cpu").manual_seed(int(seed))
         result = guided_sample(
             self.model,
