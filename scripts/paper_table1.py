@@ -49,7 +49,9 @@ def main() -> None:
     seeds = _seeds(args.seeds)
     out = Path(args.out)
     variants = {
-        k: Variant("diffusion", {"prior": f"uniform-sparse:{k}", "preset": args.preset}, f"us{k}-{args.preset}")
+        k: Variant(
+            "diffusion", {"prior": f"uniform-sparse:{k}", "preset": args.preset}, f"us{k}-{args.preset}"
+        )
         for k in waypoints
     }
     rows = run_bench([f"swap-{n}" for n in agents], list(variants.values()), seeds, out, workers=args.workers)

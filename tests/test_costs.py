@@ -81,7 +81,7 @@ def test_total_is_the_weighted_sum_with_paper_weights_and_gradient_is_finite():
     terms = cost.terms(x)
     total = cost.total(terms)
     expected = sum(getattr(cfg, k) * v.item() for k, v in terms.items())
-    assert float(total) == pytest.approx(expected, rel=1e-12)
+    assert total.item() == pytest.approx(expected, rel=1e-12)
     total.backward()
     assert torch.isfinite(x.grad).all() and x.grad.abs().sum() > 0
     assert cfg.without_collision().col == 0.0

@@ -40,7 +40,11 @@ class SamplerConfig:
     prior_lambda: float = 2.0  # λ of w_t
     cost: CostConfig = field(default_factory=CostConfig)
     pin_goal: bool = False  # force the last waypoint onto the goal after each step (off in the paper)
-    clip_x0: float | None = 3.0  # bound on |x̂0| in the data frame (3 = 30 m); None disables
+    clip_x0: float | None = 2.0  # bound on |x̂0| in the data frame (data reach 1.73); None disables
+    # Largest guidance displacement of one waypoint in one step, metres (None = the paper's plain step).
+    # With η = 0.0025 the velocity term's step × curvature is ~40 on zig-zag modes, so a poorly denoised
+    # x̂0 makes the plain step diverge; bounding it keeps every well-behaved step exactly the paper's.
+    max_guidance_m: float | None = None
     scale: float = 10.0  # data frame: metres per unit
     record_steps: tuple[int, ...] = ()  # reverse-step indices (0 = first) at which to keep x̂0^g
     start_level: int | None = None  # warm start: begin at this DDIM step index from the noised prior
@@ -142,7 +146,12 @@ def guided_sample(
             terms = cost.terms(xg * scale + start_t)
             total = cost.total(terms)
             (grad,) = torch.autograd.grad(total, xg)
-        x0g = pin(x0 - config.guidance_step * grad, goal_frame)
+        step = config.guidance_step * grad
+        if config.max_guidance_m is not None:
+            limit = config.max_guidance_m / scale
+            norm = torch.sqrt((step * step).sum(-1, keepdim=True) + 1e-20)
+            step = step * torch.clamp(limit / norm, max=1.0)
+        x0g = pin(x0 - step, goal_frame)
         for name, v in terms.items():
             history[name].append(float(v))
         history["total"].append(float(total))

@@ -1,0 +1,102 @@
+"""`cost-only`: the diffusion planner's planning cost minimised directly, with no diffusion model.
+
+Same cost (the paper's weights, `CostConfig()` with v_max from the scenario), same horizon (T = 60,
+Δt = 0.1 s) and same starting point as the diffusion planner's prior (the straight line start→goal cut
+into T waypoints); the start waypoint stays fixed and every other waypoint is optimised by gradient
+descent (Adam, learning rate decayed to zero so it settles instead of oscillating). What it lacks is the
+learned prior over trajectories, so comparing it with `diffusion` shows what the model adds.
+
+Symmetry: on a symmetric swap the straight lines meet head-on and the collision gradient of every pair
+points exactly along its line, so the sideways gradient is exactly zero and plain descent would never
+leave the line. A tiny seeded perturbation (Gaussian, `jitter` = 1 mm by default, on the interior
+waypoints) breaks the tie; it makes the plan depend on the seed, deterministically.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import torch
+
+from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
+from planners.diffusion.priors import straight_line
+from simplan.errors import UserError
+from simplan.plan import Plan
+from simplan.scenario import Scenario
+
+HORIZON = 60
+DT = 0.1
+
+
+def _option(option: str, value, default, kind, lo: float, hi: float):
+    """Option values may arrive as strings (bench / CLI); accept what `kind` reads, in range."""
+    if value is None:
+        return default
+    try:
+        v = kind(float(value)) if kind is int else kind(value)
+    except (TypeError, ValueError):
+        raise UserError(f"planner 'cost-only': option '{option}' must be a number, got {value!r}") from None
+    if not (math.isfinite(v) and lo <= v <= hi) or (kind is int and float(value) != v):
+        raise UserError(f"planner 'cost-only': option '{option}' must be in [{lo}, {hi}], got {value!r}")
+    return v
+
+
+class CostOnlyPlanner:
+    name = "cost-only"
+
+    def __init__(self, iters=None, lr=None, jitter=None, cost: CostConfig | None = None, **options):
+        unknown = [k for k, v in options.items() if v is not None]
+        if unknown:
+            raise UserError(f"planner 'cost-only' takes no option '{unknown[0]}'")
+        self.iters = _option("iters", iters, 1000, int, 1, 1_000_000)
+        self.lr = _option("lr", lr, 0.02, float, 1e-6, 10.0)
+        self.jitter = _option("jitter", jitter, 1e-3, float, 0.0, 1.0)
+        self.cost_config = cost or CostConfig()
+
+    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
+        config = replace(self.cost_config, dt=DT, v_max=scenario.limits.v_max)
+        goals = torch.as_tensor(scenario.goals, dtype=torch.float64)
+        cost = PlanningCost(config, goals, scenario.obstacle_field)
+
+        init = straight_line(scenario.starts, scenario.goals, HORIZON)  # (N, T, 2)
+        rng = np.random.default_rng(seed)
+        init[:, 1:-1] += self.jitter * rng.standard_normal(init[:, 1:-1].shape)
+        start = torch.as_tensor(init[:, :1], dtype=torch.float64)
+        free = torch.nn.Parameter(torch.as_tensor(init[:, 1:], dtype=torch.float64))
+
+        opt = torch.optim.Adam([free], lr=self.lr)
+        # linear decay to zero: Adam's steps are ~lr in size, so a constant lr never settles
+        sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda k: 1.0 - k / self.iters)
+        history = []
+        for _ in range(self.iters):
+            opt.zero_grad()
+            total = cost(torch.cat([start, free], dim=1))
+            total.backward()
+            opt.step()
+            sched.step()
+            history.append(total.item())
+
+        with torch.no_grad():
+            x = torch.cat([start, free], dim=1)
+            terms = cost.terms(x)
+            final = {k: float(terms[k]) for k in TERMS}
+            final["total"] = float(cost.total(terms))
+        info = {
+            "planner": self.name,
+            "seed": seed,
+            "iters": self.iters,
+            "lr": self.lr,
+            "jitter_m": self.jitter,
+            "horizon": HORIZON,
+            "cost_weights": config.to_dict(),
+            "initial_cost": history[0],
+            "final_cost": final,
+        }
+        return Plan(
+            positions=x.numpy().copy(),
+            dt=DT,
+            info=info,
+            arrays={"cost_total": np.asarray(history)},
+        )
