@@ -48,6 +48,7 @@ class SamplerConfig:
     scale: float = 10.0  # data frame: metres per unit
     record_steps: tuple[int, ...] = ()  # reverse-step indices (0 = first) at which to keep x̂0^g
     start_level: int | None = None  # warm start: begin at this DDIM step index from the noised prior
+    polish_iters: int = 0  # cost-gradient steps on the final sample, no network (0 = the paper)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -70,6 +71,21 @@ def _timesteps(schedule: DiffusionSchedule, config: SamplerConfig) -> list[int]:
     if not 1 <= config.steps <= schedule.K:
         raise UserError(f"--steps {config.steps}: must be in 1..{schedule.K}")
     return schedule.ddim_timesteps(config.steps)
+
+
+def _limit(step: torch.Tensor, config: SamplerConfig, scale: float) -> torch.Tensor:
+    """Bound each waypoint's guidance displacement to max_guidance_m (no-op when None)."""
+    if config.max_guidance_m is None:
+        return step
+    norm = torch.sqrt((step * step).sum(-1, keepdim=True) + 1e-20)
+    return step * torch.clamp(config.max_guidance_m / scale / norm, max=1.0)
+
+
+def _bounded_step(cost, x, scale, start_t, config) -> torch.Tensor:
+    with torch.enable_grad():
+        xg = x.detach().requires_grad_(True)
+        (grad,) = torch.autograd.grad(cost(xg * scale + start_t), xg)
+    return _limit(config.guidance_step * grad, config, scale)
 
 
 @torch.no_grad()
@@ -146,12 +162,7 @@ def guided_sample(
             terms = cost.terms(xg * scale + start_t)
             total = cost.total(terms)
             (grad,) = torch.autograd.grad(total, xg)
-        step = config.guidance_step * grad
-        if config.max_guidance_m is not None:
-            limit = config.max_guidance_m / scale
-            norm = torch.sqrt((step * step).sum(-1, keepdim=True) + 1e-20)
-            step = step * torch.clamp(limit / norm, max=1.0)
-        x0g = pin(x0 - step, goal_frame)
+        x0g = pin(x0 - _limit(config.guidance_step * grad, config, scale), goal_frame)
         for name, v in terms.items():
             history[name].append(float(v))
         history["total"].append(float(total))
@@ -171,6 +182,9 @@ def guided_sample(
             raise UserError(
                 f"sampling produced NaN/inf at reverse step {i} (diffusion index {k}); no plan returned"
             )
+
+    for _ in range(config.polish_iters):
+        x = pin(x - _bounded_step(cost, x, scale, start_t, config), goal_frame)
 
     positions = (x * scale + start_t).cpu().numpy().astype(np.float64)
     positions[:, 0] = starts  # exact, not float32-rounded

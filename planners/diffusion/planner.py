@@ -22,10 +22,24 @@ from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Scenario
 
+# Why `default` departs from the paper (numbers in docs/RESULTS.md):
+# - vel 0.2 → 0.005: with η = 0.0025 in the 10 m data frame, the velocity term's step × curvature is ~40 on
+#   zig-zag modes, so each guidance step amplifies waypoint jitter instead of removing it; 0.005 makes it
+#   ~1. Speed limits are enforced downstream anyway (ruckig timing stretches the plan).
+# - smooth 0.002 → 0.05, col 0.25 → 1.0, sdf 0.1 → 1.0: still stable steps (≤ 1), strong enough to act
+#   within 50 steps instead of 300.
+# - warm start: begin at DDIM step 20 of 50 (diffusion index ≈ 590) from the noised prior, skipping the
+#   high-noise steps where a CPU-trained model's x̂0 is least reliable; halves the network calls.
+# - pin_goal: the last waypoint is the goal (inpainting, as Diffuser conditions on goals).
+# - polish: 60 network-free cost-gradient steps on the final sample, each waypoint moving ≤ 0.2 m a step.
+_TUNED_COST = CostConfig(vel=0.005, sdf=1.0, col=1.0, smooth=0.05)
+_TUNED = SamplerConfig(
+    steps=50, start_level=20, pin_goal=True, max_guidance_m=0.2, polish_iters=60, cost=_TUNED_COST
+)
 PRESETS: dict[str, SamplerConfig] = {
     "paper": SamplerConfig(steps=300),
-    "default": SamplerConfig(steps=100),
-    "fast": SamplerConfig(steps=25),
+    "default": _TUNED,
+    "fast": replace(_TUNED, steps=25, start_level=10),
 }
 
 
@@ -59,6 +73,8 @@ class DiffusionPlanner:
         changes = {"record_steps": tuple(record_steps)}
         if steps is not None:
             changes["steps"] = int(steps)
+            if config.start_level is not None:  # keep the warm start at the same noise level
+                changes["start_level"] = round(config.start_level * int(steps) / config.steps)
         if method is not None:
             changes["method"] = method
         if pin_goal is not None:
@@ -80,9 +96,14 @@ class DiffusionPlanner:
         if self.config.method == "ddim" and not 1 <= self.config.steps <= self.schedule.K:
             raise UserError(f"--steps {self.config.steps}: must be in 1..{self.schedule.K}")
 
-    def _config_for(self, scenario: Scenario) -> SamplerConfig:
+    def _config_for(self, scenario: Scenario, has_prior: bool = True) -> SamplerConfig:
         cost = replace(self.config.cost, dt=self.dt, v_max=scenario.limits.v_max)
-        return replace(self.config, cost=cost)
+        config = replace(self.config, cost=cost)
+        if not has_prior:  # a warm start needs something to start from: begin at pure noise
+            config = replace(config, start_level=None)
+        if config.start_level is not None and config.start_level >= config.steps:
+            raise UserError(f"--steps {config.steps}: the preset warm-starts at step {config.start_level}")
+        return config
 
     def sample_single_agent(self, scenario: Scenario, samples: int, robot: int = 0, seed: int = 0):
         """Single-agent multimodality (paper Sec. V-B): `samples` copies of one robot's task in one batch,
@@ -95,7 +116,7 @@ class DiffusionPlanner:
         )
         spec = self.prior_spec or default_prior(scenario)
         prior = make_prior(spec, one, self.horizon, seed=seed)
-        config = self._config_for(one)
+        config = self._config_for(one, prior is not None)
         config = replace(config, cost=config.cost.without_collision())
         generator = torch.Generator(device="cpu").manual_seed(int(seed))
         result = guided_sample(
@@ -114,7 +135,7 @@ class DiffusionPlanner:
     def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
         spec = self.prior_spec or default_prior(scenario)
         prior = make_prior(spec, scenario, self.horizon, seed=seed)
-        config = self._config_for(scenario)
+        config = self._config_for(scenario, prior is not None)
         generator = torch.Generator(device="cpu").manual_seed(int(seed))
         result = guided_sample(
             self.model,
@@ -134,6 +155,7 @@ class DiffusionPlanner:
             "prior": prior.describe() if prior else {"spec": "none"},
             "prior_chosen_by_default": self.prior_spec is None,
             "steps": config.steps if config.method == "ddim" else self.schedule.K,
+            "sampler": {k: v for k, v in config.to_dict().items() if k != "record_steps"},
             "method": config.method,
             "pin_goal": config.pin_goal,
             "sampling_wall_seconds": result.wall_seconds,
