@@ -180,3 +180,36 @@ def test_nan_during_sampling_is_reported_with_the_step(tiny):
             SamplerConfig(steps=10, clip_x0=None),
             torch.Generator(),
         )
+
+
+def test_warm_start_from_the_prior_stays_near_it(tiny):
+    model, sched = tiny
+    s = builtin("swap-4")
+    prior = make_prior("uniform-sparse:30", s, 60)
+    cfg = SamplerConfig(steps=20, start_level=19, guidance_step=0.0)
+    res = guided_sample(model, sched, s.starts, s.goals, ObstacleField([]), prior, cfg, torch.Generator())
+    assert np.abs(res.positions - prior.trajectory).max() < 0.3
+    with pytest.raises(UserError, match="warm start needs a prior"):
+        guided_sample(model, sched, s.starts, s.goals, ObstacleField([]), None, cfg, torch.Generator())
+
+
+def test_polish_lowers_the_cost_and_bounded_steps_are_bounded(tiny):
+    from planners.diffusion.guided import _limit
+
+    model, sched = tiny
+    s = builtin("swap-4")
+    finals = {}
+    for iters in (0, 30):
+        cfg = SamplerConfig(steps=10, polish_iters=iters, max_guidance_m=0.2)
+        res = guided_sample(
+            model, sched, s.starts, s.goals, ObstacleField([]), None, cfg, torch.Generator().manual_seed(2)
+        )
+        from planners.diffusion.costs import PlanningCost
+
+        cost = PlanningCost(cfg.cost, torch.tensor(s.goals), ObstacleField([]))
+        finals[iters] = float(cost(torch.tensor(res.positions)))
+    assert finals[30] < finals[0]
+    step = torch.tensor([[[3.0, 4.0], [0.003, 0.004]]])
+    out = _limit(step, SamplerConfig(max_guidance_m=0.1), 10.0)
+    np.testing.assert_allclose(out[0, 0].norm().item(), 0.01, rtol=1e-6)  # 0.1 m = 0.01 data units
+    assert torch.equal(out[0, 1], step[0, 1])
