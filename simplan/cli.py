@@ -148,7 +148,10 @@ def cmd_scenarios(args) -> int:
     for name in builtin_names():
         s = builtin(name)
         print(f"{name:18s} {s.n_robots:3d} robots  {len(s.obstacles)} obstacles")
-    print("swap-N works for any N ≥ 2; or pass a path to a YAML scenario file (see README).")
+    print(
+        "swap-N works for any N ≥ 2, field-N-sSEED for seeded random obstacle fields (1 ≤ N ≤ 12);\n"
+        "or pass a path to a YAML scenario file (see README)."
+    )
     return EXIT_OK
 
 

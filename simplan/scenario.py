@@ -224,11 +224,45 @@ _BUILTINS = {
     "multimodal-1": _multimodal,
 }
 _SWAP = re.compile(r"^swap-(\d+)$")
+_FIELD = re.compile(r"^field-(\d+)-s(\d+)$")
+
+
+def random_field(n: int, seed: int) -> Scenario:
+    """field-N-sS: N robots with random starts and goals among 3–6 random obstacles in a 10 m square.
+
+    Deterministic in (N, S); draws are rejected until the layout passes validation (bounded tries).
+    """
+    rng = np.random.default_rng([n, seed])
+    half = 5.0
+    for _ in range(200):
+        obstacles = []
+        for _ in range(int(rng.integers(3, 7))):
+            c = tuple(float(v) for v in rng.uniform(-3.0, 3.0, 2))
+            if rng.random() < 0.5:
+                obstacles.append(Circle(c, float(rng.uniform(0.3, 0.8))))
+            else:
+                size = tuple(float(v) for v in rng.uniform(0.4, 1.4, 2))
+                obstacles.append(Box(c, size, float(rng.uniform(-np.pi, np.pi))))
+        f = ObstacleField(obstacles)
+        pts = []
+        for _ in range(2000):
+            if len(pts) == 2 * n:
+                break
+            p = rng.uniform(-half, half, 2)
+            if f.sdf(p) > 0.6 and all(np.linalg.norm(p - q) > 1.0 for q in pts):
+                pts.append(p)
+        if len(pts) < 2 * n:
+            continue
+        starts, goals = np.array(pts[:n]), np.array(pts[n:])
+        if np.linalg.norm(goals - starts, axis=1).min() < 3.0:
+            continue
+        return Scenario(name=f"field-{n}-s{seed}", starts=starts, goals=goals, obstacles=tuple(obstacles))
+    raise UserError(f"field-{n}-s{seed}: no valid layout found; use fewer robots")
 
 
 def builtin_names() -> list[str]:
     """Names shown by `simplan scenarios`; swap-N works for any N ≥ 2 (a few are listed)."""
-    return [f"swap-{n}" for n in (2, 4, 6, 8, 10, 16, 32)] + sorted(_BUILTINS)
+    return [f"swap-{n}" for n in (2, 4, 6, 8, 10, 16, 32)] + sorted(_BUILTINS) + ["field-6-s0"]
 
 
 def builtin(name: str) -> Scenario:
@@ -238,10 +272,16 @@ def builtin(name: str) -> Scenario:
         if n < 2:
             raise UserError(f"scenario '{name}': swap-N needs N ≥ 2")
         return circle_swap(n, swap_radius(n), name)
+    m = _FIELD.match(name)
+    if m:
+        n = int(m.group(1))
+        if not 1 <= n <= 12:
+            raise UserError(f"scenario '{name}': field-N-sS takes 1 ≤ N ≤ 12 robots")
+        return random_field(n, int(m.group(2)))
     if name in _BUILTINS:
         return _BUILTINS[name]()
     raise UserError(
-        f"unknown scenario '{name}' (builtins: swap-N for N ≥ 2, {', '.join(sorted(_BUILTINS))}; "
+        f"unknown scenario '{name}' (builtins: swap-N for N ≥ 2, field-N-sSEED, {', '.join(sorted(_BUILTINS))}; "
         "or a path to a .yaml file)"
     )
 

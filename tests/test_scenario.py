@@ -115,3 +115,13 @@ def test_bad_names_and_files(tmp_path):
     lst.write_text(yaml.safe_dump([1, 2]))
     with pytest.raises(UserError, match="expected a mapping"):
         load_scenario(lst)
+
+
+def test_random_fields_are_seeded_valid_and_distinct():
+    a, b, c = builtin("field-6-s3"), builtin("field-6-s3"), builtin("field-6-s4")
+    assert np.array_equal(a.starts, b.starts) and a.obstacles == b.obstacles
+    assert not np.array_equal(a.starts, c.starts)
+    assert 3 <= len(a.obstacles) <= 6 and a.n_robots == 6
+    scenario_from_dict(a.to_dict())
+    with pytest.raises(UserError, match="1 ≤ N ≤ 12"):
+        builtin("field-40-s0")
