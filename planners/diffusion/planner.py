@@ -11,11 +11,12 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
 import torch
 
 from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
-from planners.diffusion.priors import make_prior
+from planners.diffusion.priors import Prior, make_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
@@ -26,15 +27,15 @@ from simplan.scenario import Scenario
 # - vel 0.2 → 0.005: with η = 0.0025 in the 10 m data frame, the velocity term's step × curvature is ~40 on
 #   zig-zag modes, so each guidance step amplifies waypoint jitter instead of removing it; 0.005 makes it
 #   ~1. Speed limits are enforced downstream anyway (ruckig timing stretches the plan).
-# - smooth 0.002 → 0.05, col 0.25 → 1.0, sdf 0.1 → 1.0: still stable steps (≤ 1), strong enough to act
-#   within 50 steps instead of 300.
+# - smooth 0.002 → 0.05, col 0.25 → 1.5, sdf 0.1 → 1.0: still stable steps (≤ 1.5), strong enough to act
+#   within 50 steps instead of 300; d_robot 1.0 → 1.1 m so the hinge's resting point clears 1.0 m.
 # - warm start: begin at DDIM step 20 of 50 (diffusion index ≈ 590) from the noised prior, skipping the
 #   high-noise steps where a CPU-trained model's x̂0 is least reliable; halves the network calls.
 # - pin_goal: the last waypoint is the goal (inpainting, as Diffuser conditions on goals).
-# - polish: 60 network-free cost-gradient steps on the final sample, each waypoint moving ≤ 0.2 m a step.
-_TUNED_COST = CostConfig(vel=0.005, sdf=1.0, col=1.0, smooth=0.05)
+# - polish: 150 network-free cost-gradient steps on the final sample, each waypoint moving ≤ 0.2 m a step.
+_TUNED_COST = CostConfig(vel=0.005, sdf=1.0, col=1.5, smooth=0.05, d_robot=1.1)
 _TUNED = SamplerConfig(
-    steps=50, start_level=20, pin_goal=True, max_guidance_m=0.2, polish_iters=60, cost=_TUNED_COST
+    steps=50, start_level=20, pin_goal=True, max_guidance_m=0.2, polish_iters=150, cost=_TUNED_COST
 )
 PRESETS: dict[str, SamplerConfig] = {
     "paper": SamplerConfig(steps=300),
@@ -132,9 +133,14 @@ class DiffusionPlanner:
         )
         return result, prior
 
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
-        spec = self.prior_spec or default_prior(scenario)
-        prior = make_prior(spec, scenario, self.horizon, seed=seed)
+    def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
+        """prior: an object with `trajectory` (N, T, 2) world metres and `mask` (N, T) bool (e.g. a
+        closed loop's shifted remainder of its last plan); it overrides the --prior spec."""
+        if prior is not None:
+            prior = _as_prior(prior, scenario.n_robots, self.horizon)
+        else:
+            spec = self.prior_spec or default_prior(scenario)
+            prior = make_prior(spec, scenario, self.horizon, seed=seed)
         config = self._config_for(scenario, prior is not None)
         generator = torch.Generator(device="cpu").manual_seed(int(seed))
         result = guided_sample(
@@ -167,3 +173,12 @@ class DiffusionPlanner:
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
         return Plan(positions=result.positions, dt=self.dt, info=info, arrays=arrays)
+
+
+def _as_prior(prior, n: int, horizon: int) -> Prior:
+    traj = np.asarray(prior.trajectory, float)
+    mask = np.asarray(prior.mask, bool)
+    if traj.shape != (n, horizon, 2) or mask.shape != (n, horizon):
+        raise UserError(f"prior: expected trajectory ({n}, {horizon}, 2) and mask ({n}, {horizon}), "
+                        f"got {traj.shape} and {mask.shape}")
+    return Prior(trajectory=traj, mask=mask, spec=str(getattr(prior, "spec", "programmatic")))
