@@ -247,3 +247,42 @@ def write_tables(rows: list[dict], out_dir: Path, title: str = "simplan bench") 
         )
     md_path.write_text("\n".join(lines) + "\n")
     return csv_path, md_path
+
+
+def write_plots(rows: list[dict], out_dir: Path) -> list[Path]:
+    """success / mean length / plan time vs number of robots, one line per planner (swap-N scenarios)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    agg = [a for a in aggregate(rows) if re.match(r"^swap-\d+$", a["scenario"])]
+    if not agg:
+        return []
+    planners = sorted({a["planner"] for a in agg})
+    paths = []
+    for key, label, fname in (
+        ("success_rate", "success rate (MuJoCo)", "success_vs_n.png"),
+        ("length_mean_m", "mean path length (m)", "length_vs_n.png"),
+        ("plan_wall_s", "plan wall time (s)", "plan_time_vs_n.png"),
+    ):
+        fig, ax = plt.subplots(figsize=(5, 3.5))
+        for p in planners:
+            pts = sorted(
+                (int(a["scenario"].split("-")[1]), a[key] if key == "success_rate" else a[key][0])
+                for a in agg
+                if a["planner"] == p and (key == "success_rate" or a[key][0] is not None)
+            )
+            if pts:
+                ax.plot(*zip(*pts), "o-", label=p)
+        ax.set_xlabel("robots (swap-N)")
+        ax.set_ylabel(label)
+        if key == "plan_wall_s":
+            ax.set_yscale("log")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        path = out_dir / fname
+        fig.savefig(path, dpi=80)
+        plt.close(fig)
+        paths.append(path)
+    return paths

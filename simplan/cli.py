@@ -167,7 +167,7 @@ def _seeds(text: str) -> list[int]:
 
 
 def cmd_bench(args) -> int:
-    from simplan.bench import Variant, run_bench, write_tables
+    from simplan.bench import Variant, run_bench, write_plots, write_tables
 
     scenarios = [s for s in args.scenarios.split(",") if s]
     variants = [Variant.parse(v) for v in args.planners.split(";") if v]
@@ -181,6 +181,7 @@ def cmd_bench(args) -> int:
         scenarios, variants, _seeds(args.seeds), out, workers=args.workers, timeout_s=args.timeout
     )
     csv_path, md_path = write_tables(rows, out)
+    write_plots(rows, out)
     print(md_path.read_text())
     print(f"wrote {csv_path} and {md_path} (cells kept in {out / 'cells'}; rerun to resume)")
     return EXIT_OK
