@@ -93,7 +93,7 @@ class DiffusionPlanner:
         )
         self.horizon = int(self.meta.get("horizon", 60))
         self.dt = float(self.meta.get("dt", 0.1))
-        self.config = replace(self.config, scale=float(self.meta.get("scale", 10.0)))
+        self.config = replace(self.config, scale=float(self.meta.get("scale_m", 10.0)))
         if self.config.method == "ddim" and not 1 <= self.config.steps <= self.schedule.K:
             raise UserError(f"--steps {self.config.steps}: must be in 1..{self.schedule.K}")
 
