@@ -11,23 +11,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
 
 from planners.data.dataset import DatasetConfig, build_dataset
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+from simplan.machine import machine_line
 
 
 def main() -> None:
@@ -36,7 +26,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--seed", type=int, default=12345)
     args = ap.parse_args()
-    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, python {platform.python_version()}")
+    print(machine_line())
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     # chunks of 25 so both workers stay busy to the end of a short run; same per-chunk work otherwise
     cfg = replace(DatasetConfig(n=args.n, seed=args.seed), chunk_size=25)

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import statistics
 import sys
 import tempfile
@@ -24,17 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from simplan.machine import machine_line
 from simplan.render import select_gl_backend
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def rotate_plan(scenario, dt=0.1):
@@ -141,7 +131,7 @@ def main() -> None:
     import mujoco
     import ruckig
 
-    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, python {platform.python_version()}")
+    print(machine_line())
     print(f"mujoco {mujoco.__version__}, ruckig {getattr(ruckig, '__version__', '?')}, GL backend {backend}")
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     bench_execution(args.repeats)

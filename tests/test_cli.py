@@ -8,6 +8,8 @@ import sys
 import numpy as np
 import pytest
 
+from tests.test_sim import REQUIRED_KEYS
+
 ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
 
 
@@ -111,18 +113,7 @@ def test_run_straight_swap_collides_exit_1_and_report_has_every_key(tmp_path):
         assert key in rep["plan"]
     assert {"duration_s", "stretch"} <= set(rep["timing"])
     ex = rep["execution"]
-    for key in (
-        "robot_robot_contacts",
-        "robot_obstacle_contacts",
-        "contacts",
-        "min_robot_distance_m",
-        "max_tracking_error_m",
-        "goal_error_m",
-        "reached",
-        "sim_seconds",
-        "wall_seconds",
-    ):
-        assert key in ex
+    assert REQUIRED_KEYS <= set(ex)
     assert rep["success"] is False and ex["robot_robot_contacts"] >= 1
     # the default output folder never reuses one with results
     r1 = simplan("run", "swap-2", "--planner", "straight", cwd=tmp_path)
