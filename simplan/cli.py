@@ -94,11 +94,52 @@ def cmd_run(args) -> int:
     planner = args.planner or _default_planner()
     out_dir = pipeline.fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
     video = _prepare_video(args.video)
+    if args.closed_loop:
+        return _run_closed_loop(args, scenario, planner, out_dir, video)
     plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
     stages = pipeline.execute_plan(scenario, plan, video=video, progress=True)
     report = pipeline.build_report(scenario, plan, planner, args.seed, stages, wall, video)
     pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
+    return EXIT_OK if report["success"] else EXIT_FAILED
+
+
+def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
+    from simplan import pipeline
+    from simplan.loop import run_closed_loop
+    from simplan.registry import make_planner
+
+    if args.replan_period <= 0 or args.time_limit <= 0:
+        raise UserError("--replan-period and --time-limit must be > 0")
+    planner = make_planner(planner_name, **_planner_options(args))
+    report = run_closed_loop(
+        scenario,
+        planner,
+        seed=args.seed,
+        replan_period=args.replan_period,
+        time_limit=args.time_limit,
+        replan_on_events=args.replan_on_events,
+        video=video,
+        log=print,
+    )
+    report["planner"] = planner_name
+    plan = report.pop("_first_plan", None)
+    if plan is None:
+        raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
+    pipeline.write_outputs(out_dir, report, plan)
+    ex, cl = report["execution"], report["closed_loop"]
+    print(
+        f"{scenario.name} · {planner_name} · seed {args.seed} · closed loop: "
+        f"{'SUCCESS' if report['success'] else 'FAILED'} — {ex['robot_robot_contacts']} robot–robot and "
+        f"{ex['robot_obstacle_contacts']} robot–obstacle contacts, working robots at goal "
+        f"{cl['working_robots_reached']}/{cl['working_robots']} after {ex['sim_seconds']:.1f} s ({cl['ended']})"
+    )
+    w = cl["replan_wall_seconds"]
+    print(
+        f"  {cl['replans']} replans, {w['mean']:.2f} s mean / {w['max']:.2f} s max wall, "
+        f"{cl['mode_changes']} mode changes"
+    )
+    print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
     return EXIT_OK if report["success"] else EXIT_FAILED
 
 
@@ -200,6 +241,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_planner_args(p)
     p.add_argument("--out", default=None, help="output folder (default runs/<scenario>-<planner>-seed<S>)")
     p.add_argument("--video", default=None, help="write an mp4 (or .gif) of the execution")
+    p.add_argument(
+        "--closed-loop",
+        action="store_true",
+        help="replan from the simulated state every --replan-period (the last plan is the prior)",
+    )
+    p.add_argument(
+        "--replan-period", type=float, default=1.0, help="closed loop: sim seconds between replans"
+    )
+    p.add_argument("--time-limit", type=float, default=60.0, help="closed loop: give up after this sim time")
+    p.add_argument(
+        "--replan-on-events",
+        action="store_true",
+        help="closed loop: also replan right after each scenario event",
+    )
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("plan", help="plan only, write plan.npz")

@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 
 from simplan.errors import UserError
+from simplan.events import parse_events, validate_events
 from simplan.geometry import Box, Circle, Obstacle, ObstacleField
 
 
@@ -37,6 +38,7 @@ class Scenario:
     robot_radius: float = 0.3
     obstacles: tuple[Obstacle, ...] = ()
     limits: Limits = field(default_factory=Limits)
+    events: tuple = ()  # simplan.events.Event, sorted by time (optional `events:` list)
 
     @property
     def n_robots(self) -> int:
@@ -67,6 +69,7 @@ class Scenario:
             ],
             "obstacles": [o.to_dict() for o in self.obstacles],
             "limits": self.limits.to_dict(),
+            **({"events": [e.to_dict() for e in self.events]} if self.events else {}),
         }
 
     def save(self, path: str | Path) -> None:
@@ -75,7 +78,7 @@ class Scenario:
 
 # ---------------------------------------------------------------- parsing and validation
 
-_TOP_KEYS = {"name", "robot_radius", "robots", "obstacles", "limits"}
+_TOP_KEYS = {"name", "robot_radius", "robots", "obstacles", "limits", "events"}
 _ROBOT_KEYS = {"start", "goal"}
 _OBSTACLE_KEYS = {"circle": {"type", "center", "radius"}, "box": {"type", "center", "size", "yaw"}}
 _LIMIT_KEYS = {"v_max", "a_max", "j_max"}
@@ -156,8 +159,10 @@ def scenario_from_dict(data, source: str = "scenario") -> Scenario:
         robot_radius=radius,
         obstacles=obstacles,
         limits=limits,
+        events=parse_events(data.get("events"), source, len(starts)),
     )
     validate_layout(scenario, source)
+    validate_events(scenario, source)
     return scenario
 
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from controllers.pd import PDController
 from mjcf import TEMPLATE_DIR
+from simplan.events import EventRunner, physics_scenario
 from simplan.geometry import Circle
 from simplan.scenario import Scenario
 
@@ -129,6 +130,7 @@ class Execution:
     times: np.ndarray = field(repr=False)  # (K,) control instants
     positions: np.ndarray = field(repr=False)  # (N, K, 2) executed positions at those instants
     video: str | None = None
+    events: list = field(default_factory=list)  # what the scenario's events did (EventRunner.log)
 
     @property
     def robot_robot_contacts(self) -> int:
@@ -158,6 +160,7 @@ class Execution:
             "real_time_factor": self.sim_seconds / self.wall_seconds if self.wall_seconds > 0 else None,
             "physics_dt": self.physics_dt,
             "control_dt": self.control_dt,
+            **({"events": self.events} if self.events else {}),
         }
 
 
@@ -178,7 +181,8 @@ class Simulation:
         self.scenario = scenario
         self.controller = controller or PDController(mass=ROBOT_MASS)
         self.physics_dt, self.control_dt, self._substeps = physics_dt, control_dt, substeps
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(scenario, physics_dt, visuals=False))
+        self._scene = physics_scenario(scenario)  # + hidden obstacles that appear by events
+        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self._scene, physics_dt, visuals=False))
         self.data = mujoco.MjData(self.model)
         self._visual_model = None
         # (N, 2) views onto MuJoCo's own buffers: no reshape per control step
@@ -188,7 +192,7 @@ class Simulation:
         self.data.qpos[:] = np.asarray(scenario.starts, float).reshape(-1)
         mujoco.mj_forward(self.model, self.data)
         # Collision geom id → code: robot i → i, obstacle j → N + j, anything else −1 (never collides).
-        n_obs = len(scenario.obstacles)
+        n_obs = len(self._scene.obstacles)
         self._names = [f"robot{i}" for i in range(self.n)] + [f"obstacle{j}" for j in range(n_obs)]
         self._code = np.full(self.model.ngeom, -1, dtype=np.int64)
         for code, name in enumerate(self._names):
@@ -207,6 +211,7 @@ class Simulation:
         self._no_ref = np.full((self.n, 2), np.nan)
         self._wall = 0.0
         self._frame_cb, self._next_frame = None, 0.0
+        self.events = EventRunner(self)  # the scenario's timed disturbances, applied at control steps
 
     # ------------------------------------------------------------ state
 
@@ -223,8 +228,9 @@ class Simulation:
     def visual_model(self) -> mujoco.MjModel:
         """The same scene with floor, robot discs and goal marks, for cameras (same qpos layout)."""
         if self._visual_model is None:
-            xml = build_mjcf(self.scenario, self.physics_dt, visuals=True)
+            xml = build_mjcf(self._scene, self.physics_dt, visuals=True)
             self._visual_model = mujoco.MjModel.from_xml_string(xml)
+            self.events.hide(self._visual_model)
         return self._visual_model
 
     def active_contacts(self) -> list[Contact]:
@@ -269,6 +275,8 @@ class Simulation:
 
     def _control(self) -> None:
         t = self._steps * self.physics_dt
+        if t >= self.events.next_time - 1e-9:
+            self.events.apply_due(self, t)
         self._times.append(t)
         self._pos.append(self._qpos.copy())
         if self._reference is None:
@@ -276,6 +284,8 @@ class Simulation:
             self._ref_pos.append(self._no_ref)
             return
         p_ref, v_ref, a_ref = self._reference.sample(t - self._ref_t0)
+        if self.events.active:
+            p_ref, v_ref, a_ref = self.events.filter(p_ref, v_ref, a_ref, self.control_dt)
         self._ctrl[:] = self.controller.command(self._qpos, self._qvel, p_ref, v_ref, a_ref)
         self._ref_pos.append(p_ref.copy())
 
@@ -356,6 +366,7 @@ class Simulation:
             control_dt=self.control_dt,
             times=times,
             positions=pos,
+            events=list(self.events.log),
         )
 
 

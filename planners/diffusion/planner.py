@@ -179,6 +179,8 @@ def _as_prior(prior, n: int, horizon: int) -> Prior:
     traj = np.asarray(prior.trajectory, float)
     mask = np.asarray(prior.mask, bool)
     if traj.shape != (n, horizon, 2) or mask.shape != (n, horizon):
-        raise UserError(f"prior: expected trajectory ({n}, {horizon}, 2) and mask ({n}, {horizon}), "
-                        f"got {traj.shape} and {mask.shape}")
+        raise UserError(
+            f"prior: expected trajectory ({n}, {horizon}, 2) and mask ({n}, {horizon}), "
+            f"got {traj.shape} and {mask.shape}"
+        )
     return Prior(trajectory=traj, mask=mask, spec=str(getattr(prior, "spec", "programmatic")))

@@ -1,0 +1,106 @@
+"""Open loop vs closed loop under a push: swap-2, robot 0 shoved 3 m/s toward robot 1 shortly before
+they pass. Writes runs/closed_loop_push/{open,closed}/report.json (+ video.mp4) and prints the comparison.
+
+    python scripts/closed_loop_push.py [--weights PATH] [--no-video] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
+def parse_args(default_out: str):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--weights", default=None, help="diffusion weights (default: the shipped ones)")
+    ap.add_argument("--preset", default="fast")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--time-limit", type=float, default=60.0)
+    ap.add_argument("--no-video", action="store_true")
+    ap.add_argument("--out", default=default_out)
+    return ap.parse_args()
+
+
+def compare(scenario, args, **loop_options) -> dict:
+    """Plan once, execute it open loop (events applied), then run the closed loop; both reports."""
+    import torch
+
+    torch.set_num_threads(1)
+    if not args.no_video:
+        from simplan.render import select_gl_backend
+
+        select_gl_backend()
+    from planners.diffusion.planner import DiffusionPlanner
+    from simplan.loop import run_closed_loop
+    from simplan.pipeline import build_report, execute_plan, write_outputs
+
+    out = Path(args.out)
+    planner = DiffusionPlanner(preset=args.preset, weights=args.weights)
+    plan = planner.plan(scenario, seed=args.seed)
+    video = None if args.no_video else out / "open" / "video.mp4"
+    if video:
+        video.parent.mkdir(parents=True, exist_ok=True)
+    stages = execute_plan(scenario, plan, video=video)
+    wall = plan.info.get("sampling_wall_seconds")
+    opened = build_report(scenario, plan, "diffusion", args.seed, stages, wall, video)
+    write_outputs(out / "open", opened, plan)
+    video = None if args.no_video else out / "closed" / "video.mp4"
+    if video:
+        video.parent.mkdir(parents=True, exist_ok=True)
+    closed = run_closed_loop(
+        scenario, planner, seed=args.seed, time_limit=args.time_limit, video=video, **loop_options
+    )
+    write_outputs(out / "closed", closed, closed.pop("_first_plan"))
+    stopped = set(closed["closed_loop"]["stopped_robots"])
+    for label, rep in (("open loop", opened), ("closed loop", closed)):
+        ex = rep["execution"]
+        working = [i for i in range(len(ex["reached"])) if i not in stopped]
+        line = (
+            f"{label:12s} contacts robot–robot {ex['robot_robot_contacts']}, robot–obstacle "
+            f"{ex['robot_obstacle_contacts']}; working robots at goal {sum(ex['reached'][i] for i in working)}"
+            f"/{len(working)}; sim {ex['sim_seconds']:.1f} s; min distance {ex['min_robot_distance_m']:.3f} m"
+        )
+        if "closed_loop" in rep:
+            c = rep["closed_loop"]
+            line += (
+                f"; {c['replans']} replans ({c['replan_wall_seconds']['mean']:.2f} s mean wall), "
+                f"{c['mode_changes']} mode changes"
+            )
+        print(line)
+    print(f"reports in {out}/open and {out}/closed")
+    return {"open": opened, "closed": closed}
+
+
+def main():
+    args = parse_args("runs/closed_loop_push")
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    import numpy as np
+
+    from planners.diffusion.planner import DiffusionPlanner
+    from simplan.events import Event
+    from simplan.scenario import builtin
+    from simplan.sim import execute
+    from simplan.timing import time_plan
+
+    s0 = builtin("swap-2")
+    # Aim the push with the undisturbed execution: 0.6 s before the closest approach, toward the other.
+    plan = DiffusionPlanner(preset=args.preset, weights=args.weights).plan(s0, seed=args.seed)
+    ex = execute(s0, time_plan(plan, s0.limits))
+    d = np.linalg.norm(ex.positions[0] - ex.positions[1], axis=-1)
+    k = int(np.searchsorted(ex.times, ex.times[int(d.argmin())] - 0.6))
+    toward = ex.positions[1, k] - ex.positions[0, k]
+    dv = tuple(float(x) for x in 3.0 * toward / np.linalg.norm(toward))
+    push = Event("push", float(round(ex.times[k], 2)), robot=0, dv=dv)
+    print("event:", json.dumps(push.to_dict()))
+    compare(dataclasses.replace(s0, name="swap-2-push", events=(push,)), args, replan_on_events=True)
+
+
+if __name__ == "__main__":
+    main()

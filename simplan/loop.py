@@ -1,0 +1,355 @@
+"""Closed loop (receding horizon): plan → time → execute one replan period → read the simulated state →
+replan from it, with the unexecuted remainder of the last plan as the prior → ... until every working
+robot is at its goal or the time limit passes.
+
+- Hand-over is seamless: each new reference starts at the robots' current positions and velocities
+  (`time_plan(..., initial_velocity=)`), followed from the current sim time; physics never stops.
+- The prior is the last plan shifted by the *plan* time executed so far (the ruckig phase runs slower
+  than the plan: stretch, ramp-up), which is read off the reference itself (`plan_index_reached`),
+  then held at its last waypoint to fill the horizon, with a uniform-sparse mask (K = 60 by default).
+  It keeps the team in the coordination mode it was in; `mode_change` in each replan record says
+  whether some pair's passing side (sign of r × ṙ at the pair's closest approach) flipped anyway.
+- Stopped robots (event `stop`) are done: they leave the planning problem and become circular
+  obstacles of radius robot_radius at their positions. Appeared obstacles join the planner's world.
+  A speed-limited robot slows the whole team's timing (team v_max = min of the limits).
+- Goals farther than one horizon can reach are no special case: each plan goes as far as it goes.
+- Plans are timed on a 4x faster clock (one team time scale, so coordination is kept) and robots
+  within capture_m (0.5 m) of their goals leave the planning and run straight in (ruckig), being
+  obstacles to the others meanwhile: measured with the current weights, without these two the loop
+  closes in on its goals only geometrically (each fresh 60-waypoint plan wanders near the goal).
+- The default mask is uniform-sparse with K = 60 (every waypoint): with K = 30 swap-4 had not
+  converged after 40 s of sim time; with K = 60 it finished with 0 mode changes.
+- The planner is duck-typed: `plan(scenario, seed)`; the prior is passed (`prior=`) only to planners
+  whose `plan` accepts it (the diffusion planner does), others just replan from the current state.
+
+`success` of the loop = no contact of either kind and every robot that did not fail (stop) within the
+goal tolerance at the end. The planning wall time is measured per replan; physics pauses meanwhile.
+"""
+
+from __future__ import annotations
+
+import inspect
+import time as _time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from simplan.geometry import Circle
+from simplan.plan import Plan, plan_metrics
+from simplan.scenario import Scenario
+from simplan.timing import Reference, time_plan
+
+
+@dataclass(frozen=True, eq=False)
+class TrajectoryPrior:
+    """A partial trajectory prior (duck-compatible with the diffusion planner's Prior)."""
+
+    trajectory: np.ndarray  # (N, T, 2) world metres
+    mask: np.ndarray  # (N, T) bool
+    spec: str = "closed-loop-remainder"
+
+    def describe(self) -> dict:
+        return {"spec": self.spec, "masked_waypoints": int(self.mask[0].sum())}
+
+
+# ---------------------------------------------------------------- pure helpers (tested)
+
+
+def sparse_mask(horizon: int, k: int) -> np.ndarray:
+    """K waypoints spread evenly over the horizon, both ends included."""
+    k = int(np.clip(k, 1, horizon))
+    mask = np.zeros(horizon, bool)
+    mask[[horizon - 1] if k == 1 else np.round(np.linspace(0, horizon - 1, k)).astype(int)] = True
+    return mask
+
+
+def shifted_remainder(positions: np.ndarray, shift: float, horizon: int | None = None) -> np.ndarray:
+    """(N, T', 2) plan → (N, T, 2): waypoint j of the result is the plan at fractional index shift + j
+    (linear between waypoints), held at the last waypoint past the plan's end."""
+    positions = np.asarray(positions, float)
+    n, t_src, _ = positions.shape
+    horizon = t_src if horizon is None else int(horizon)
+    x = np.clip(float(shift) + np.arange(horizon), 0.0, t_src - 1)
+    i = np.minimum(np.floor(x).astype(int), t_src - 2) if t_src > 1 else np.zeros(horizon, int)
+    f = (x - i)[None, :, None] if t_src > 1 else np.zeros((1, horizon, 1))
+    j = np.minimum(i + 1, t_src - 1)
+    return positions[:, i] + f * (positions[:, j] - positions[:, i])
+
+
+def plan_index_reached(plan_positions: np.ndarray, where: np.ndarray, max_index: float) -> float:
+    """The fractional waypoint index (plan time / dt) the team's reference is at, fitted to `where`
+    (N, 2): one team clock, so the index whose plan positions are closest to all robots at once.
+    Searched in [0, max_index] (the phase never runs faster than the plan: index ≤ elapsed / dt)."""
+    t_src = plan_positions.shape[1]
+    hi = float(np.clip(max_index, 0.0, t_src - 1))
+    grid = np.linspace(0.0, hi, max(2, int(hi / 0.02) + 1))
+    pts = shifted_remainder(plan_positions, 0.0, t_src)  # (N, T, 2)
+    i = np.minimum(np.floor(grid).astype(int), t_src - 2)
+    f = (grid - i)[None, :, None]
+    interp = pts[:, i] + f * (pts[:, i + 1] - pts[:, i])  # (N, G, 2)
+    err = ((interp - np.asarray(where)[:, None]) ** 2).sum(axis=(0, 2))
+    return float(grid[int(np.argmin(err))])
+
+
+def straight_rows(starts, goals, horizon: int) -> np.ndarray:
+    return starts[:, None] + np.linspace(0.0, 1.0, horizon)[None, :, None] * (goals - starts)[:, None]
+
+
+def remainder_prior(plan_positions, shift: float, horizon: int, k: int = 30) -> TrajectoryPrior:
+    traj = shifted_remainder(plan_positions, shift, horizon)
+    mask = np.broadcast_to(sparse_mask(horizon, k), traj.shape[:2]).copy()
+    return TrajectoryPrior(traj, mask, spec=f"closed-loop-remainder:uniform-sparse:{k}")
+
+
+def passing_sides(traj: np.ndarray, near_m: float) -> np.ndarray:
+    """(N, N) sign of r × ṙ (r = p_j − p_i) at each pair's closest approach; 0 for pairs that never
+    come within near_m (they do not interact) or do not turn."""
+    traj = np.asarray(traj, float)
+    n, t, _ = traj.shape
+    out = np.zeros((n, n), int)
+    for a in range(n):
+        r = traj[a + 1 :] - traj[a]  # (M, T, 2)
+        d = np.linalg.norm(r, axis=-1)
+        k = d.argmin(axis=1)
+        lo, hi = np.maximum(k - 1, 0), np.minimum(k + 1, t - 1)
+        m = np.arange(len(r))
+        rdot = r[m, hi] - r[m, lo]
+        cross = r[m, k, 0] * rdot[:, 1] - r[m, k, 1] * rdot[:, 0]
+        sign = np.where((d[m, k] < near_m) & (np.abs(cross) > 1e-6), np.sign(cross), 0).astype(int)
+        out[a, a + 1 :], out[a + 1 :, a] = sign, sign
+    return out
+
+
+def mode_flips(prev_traj, new_traj, near_m: float) -> int:
+    """How many pairs pass each other on the other side in new_traj than in prev_traj (same robots)."""
+    a, b = passing_sides(prev_traj, near_m), passing_sides(new_traj, near_m)
+    return int(np.triu((a != 0) & (b != 0) & (a != b), 1).sum())
+
+
+def _accepts_prior(planner) -> bool:
+    try:
+        params = inspect.signature(planner.plan).parameters
+    except (TypeError, ValueError):
+        return False
+    return "prior" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+
+
+def _straight_reference(starts, goals, limits, control_dt, v0) -> Reference:
+    """Time-optimal straight runs start → goal (ruckig at the limits), from the current velocities."""
+    line = starts[:, None] + np.linspace(0.0, 1.0, 20)[None, :, None] * (goals - starts)[:, None]
+    return time_plan(Plan(positions=line, dt=0.005), limits, control_dt, initial_velocity=v0)
+
+
+def _full_reference(parts: list[tuple[list[int], Reference]], hold: np.ndarray, control_dt: float):
+    """The team reference: each (robots, reference) part's rows, everyone else held at `hold` (N, 2);
+    parts shorter than the longest hold their last (resting) sample."""
+    s = max([len(ref.t) for _, ref in parts] + [1])
+    pos = np.repeat(hold[:, None], s, axis=1)
+    vel, acc = np.zeros_like(pos), np.zeros_like(pos)
+    for rows, ref in parts:
+        k = len(ref.t)
+        pos[rows, :k], vel[rows, :k], acc[rows, :k] = ref.positions, ref.velocities, ref.accelerations
+        pos[rows, k:] = ref.positions[:, -1:]
+    stretch = max([ref.stretch for _, ref in parts] + [1.0])
+    dev = max([ref.max_path_deviation_m for _, ref in parts] + [0.0])
+    t = np.arange(s) * control_dt
+    return Reference(t, pos, vel, acc, control_dt, stretch, float(t[-1]), dev)
+
+
+# ---------------------------------------------------------------- the loop
+
+
+def run_closed_loop(
+    scenario: Scenario,
+    planner,
+    *,
+    seed: int = 0,
+    replan_period: float = 1.0,
+    time_limit: float = 60.0,
+    goal_tolerance: float = 0.1,
+    prior_waypoints: int = 60,
+    replan_on_events: bool = False,
+    settle_s: float = 1.0,
+    timing_speedup: float = 4.0,
+    capture_m: float = 0.5,
+    video=None,
+    log=None,
+) -> dict:
+    """Run the receding-horizon loop in MuJoCo; returns the report dict (see module docstring).
+
+    replan_on_events: also replan one control step after each scenario event (not just on the clock).
+    video: None, a path, or an on_frame recorder. log: optional callable(str) for progress lines.
+    """
+    from simplan.sim import Simulation
+
+    if replan_period <= 0 or time_limit <= 0:
+        raise ValueError("replan_period and time_limit must be > 0")
+    sim = Simulation(scenario)
+    recorder, owned = video, False
+    if video is not None and not callable(video):
+        from simplan.render import VideoRecorder
+
+        recorder, owned = VideoRecorder(video), True
+    with_prior = _accepts_prior(planner)
+    n, r = scenario.n_robots, scenario.robot_radius
+    replans: list[dict] = []
+    captured: set[int] = set()
+    last = None  # (team reference, its start time)
+    first = None  # (plan, reference, wall) of the first plan, for the report's plan/timing sections
+    prev = None  # (plan, active, reference, t0)
+    done, reason = False, "time limit"
+    try:
+        while sim.time < time_limit - 1e-9:
+            now, pos, vel = sim.time, sim.positions(), sim.velocities()
+            stopped = sim.events.stopped
+            active = [i for i in range(n) if i not in stopped]
+            err = np.linalg.norm(pos - scenario.goals, axis=-1)
+            if not active or all(err[i] <= goal_tolerance for i in active):
+                done, reason = True, "all working robots at their goals"
+                break
+            # Captured robots (near their goals) run straight in; pushed far off, they are released.
+            captured = {
+                i for i in active if err[i] <= capture_m or (i in captured and err[i] <= 2 * capture_m)
+            }
+            planned = [i for i in active if i not in captured]
+            limits = replace(
+                scenario.limits,
+                v_max=min(
+                    [scenario.limits.v_max] + [v for i, v in sim.events.speed_limits.items() if i in active]
+                ),
+            )
+            parts, plan, wall, prior, shift, flips = [], None, 0.0, None, None, None
+            if planned:
+                obstacles = tuple(sim.events.obstacles) + tuple(Circle(tuple(pos[i]), r) for i in stopped)
+                obstacles += tuple(
+                    Circle(tuple(p), r) for i in sorted(captured) for p in (pos[i], scenario.goals[i])
+                )
+                sub = Scenario(
+                    name=f"{scenario.name}@{now:.2f}s",
+                    starts=pos[planned],
+                    goals=scenario.goals[planned],
+                    robot_radius=r,
+                    obstacles=obstacles,
+                    limits=limits,
+                )
+                if prev is not None:
+                    p_plan, p_rows, p_ref, p_t0 = prev
+                    elapsed = now - p_t0
+                    at = p_ref.sample(elapsed)[0][p_rows]
+                    shift = plan_index_reached(p_plan.positions, at, elapsed / p_plan.dt + 1e-6)
+                    rest = shifted_remainder(p_plan.positions, shift, p_plan.horizon)
+                    fill = straight_rows(pos, scenario.goals, p_plan.horizon)  # robots without a last plan
+                    traj = np.stack([rest[p_rows.index(i)] if i in p_rows else fill[i] for i in planned])
+                    mask = np.broadcast_to(
+                        sparse_mask(p_plan.horizon, prior_waypoints), traj.shape[:2]
+                    ).copy()
+                    prior = TrajectoryPrior(
+                        traj, mask, f"closed-loop-remainder:uniform-sparse:{prior_waypoints}"
+                    )
+                wall0 = _time.perf_counter()
+                if prior is not None and with_prior:
+                    plan = planner.plan(sub, seed=seed + len(replans), prior=prior)
+                else:
+                    plan = planner.plan(sub, seed=seed + len(replans))
+                wall = _time.perf_counter() - wall0
+                # Timed on a faster clock (dt / speedup): ruckig never speeds a plan up, so a slow plan
+                # would crawl and the loop would close in on its goals only geometrically (Zeno). One
+                # team-wide time scale keeps the coordination; the limits then set the actual speed.
+                fast = Plan(positions=plan.positions, dt=plan.dt / timing_speedup, info=plan.info)
+                ref = time_plan(fast, limits, sim.control_dt, initial_velocity=vel[planned])
+                parts.append((planned, ref))
+                if prior is not None:
+                    flips = mode_flips(prior.trajectory, plan.positions, near_m=4 * r)
+                if first is None:
+                    first = (plan, ref, wall)
+            if captured:
+                rows = sorted(captured)
+                parts.append(
+                    (
+                        rows,
+                        _straight_reference(
+                            pos[rows], scenario.goals[rows], limits, sim.control_dt, vel[rows]
+                        ),
+                    )
+                )
+            team_ref = _full_reference(parts, pos, sim.control_dt)
+            sim.follow(team_ref)
+            last = (team_ref, now)
+            replans.append(
+                {
+                    "time_s": round(now, 4),
+                    "wall_seconds": wall,
+                    "mode_change": bool(flips),
+                    "mode_flips": flips or 0,
+                    "robots_planned": len(planned),
+                    "robots_captured": len(captured),
+                    "prior": prior.spec if prior is not None and with_prior else None,
+                    "plan_index_shift": shift,
+                    "duration_s": team_ref.duration_s,
+                    "stretch": team_ref.stretch,
+                }
+            )
+            prev = (fast, planned, team_ref, now) if planned else None
+            if log:
+                log(
+                    f"  t={now:5.2f} s  replan {len(replans)}: {len(planned)} planned, {len(captured)} captured, "
+                    f"{wall:.2f} s wall, stretch {team_ref.stretch:.2f}"
+                    + (f", {flips} pair(s) switched sides" if flips else "")
+                )
+            t_next = now + replan_period
+            if replan_on_events and sim.events.next_time < t_next:
+                t_next = max(sim.events.next_time + sim.control_dt, now + sim.control_dt)
+            sim.run_until(min(t_next, time_limit), on_frame=recorder)
+        if done and last is not None:  # let the last reference finish and the robots settle
+            end = last[1] + last[0].duration_s + settle_s
+            sim.run_until(min(max(end, sim.time), time_limit), on_frame=recorder)
+    finally:
+        if owned:
+            recorder.close()
+    execution = sim.execution(goal_tolerance)
+    ex = execution.to_dict()
+    working = [i for i in range(n) if i not in sim.events.stopped]
+    success = not execution.contacts and all(ex["reached"][i] for i in working)
+    walls = [p["wall_seconds"] for p in replans]
+    report = {
+        "scenario": scenario.name,
+        "planner": getattr(planner, "name", type(planner).__name__),
+        "seed": seed,
+        "robots": n,
+        "success": bool(success),
+        "mode": "closed-loop",
+        "closed_loop": {
+            "replan_period_s": replan_period,
+            "time_limit_s": time_limit,
+            "replan_on_events": replan_on_events,
+            "prior_to_planner": with_prior,
+            "ended": reason,
+            "replans": len(replans),
+            "mode_changes": sum(p["mode_change"] for p in replans),
+            "replan_wall_seconds": {
+                "total": float(sum(walls)),
+                "mean": float(np.mean(walls)) if walls else None,
+                "max": float(max(walls)) if walls else None,
+            },
+            "stopped_robots": sorted(sim.events.stopped),
+            "working_robots_reached": int(sum(ex["reached"][i] for i in working)),
+            "working_robots": len(working),
+        },
+        "replans": replans,
+        "execution": ex,
+        "video": str(video) if video is not None and not callable(video) else None,
+        "scenario_spec": scenario.to_dict(),
+    }
+    if first is not None:
+        metrics = plan_metrics(first[0], _first_scenario(scenario, first[0]))
+        metrics["wall_seconds"] = first[2]
+        report["plan"], report["timing"] = metrics, first[1].to_dict()
+        report["_first_plan"] = first[0]  # a Plan, not JSON: callers pop it
+    return report
+
+
+def _first_scenario(scenario: Scenario, plan: Plan) -> Scenario:
+    """The scenario the first plan was made for (all robots, unless some were stopped at t = 0)."""
+    if plan.n_robots == scenario.n_robots:
+        return scenario
+    return replace(scenario, starts=plan.positions[:, 0], goals=plan.positions[:, -1])

@@ -1,0 +1,251 @@
+"""Closed loop (simplan.loop) and scenario events (simplan.events)."""
+
+import dataclasses
+import os
+
+import numpy as np
+import pytest
+import yaml
+
+from simplan.errors import UserError
+from simplan.events import Event
+from simplan.loop import (
+    passing_sides,
+    plan_index_reached,
+    remainder_prior,
+    run_closed_loop,
+    shifted_remainder,
+)
+from simplan.plan import Plan
+from simplan.scenario import builtin, load_scenario, scenario_from_dict
+from simplan.sim import Simulation, execute
+from simplan.timing import time_plan
+
+BASE = {"name": "t", "robots": [{"start": [-2, 0], "goal": [2, 0]}, {"start": [-2, 2], "goal": [2, 2]}]}
+
+
+def _with_events(*events):
+    return {**BASE, "events": list(events)}
+
+
+def _line(s, horizon=60):
+    return s.starts[:, None] + np.linspace(0, 1, horizon)[None, :, None] * (s.goals - s.starts)[:, None]
+
+
+# ---------------------------------------------------------------- the prior: pure functions
+
+
+def test_shifted_remainder_is_the_plan_from_the_shift_on_held_at_the_end():
+    rng = np.random.default_rng(0)
+    pos = rng.normal(size=(3, 60, 2))
+    out = shifted_remainder(pos, 10.0, 60)
+    assert np.allclose(out[:, :50], pos[:, 10:]) and np.allclose(out[:, 50:], pos[:, -1:])
+    half = shifted_remainder(pos, 2.5, 60)
+    assert np.allclose(half[:, 0], 0.5 * (pos[:, 2] + pos[:, 3]))
+    assert np.allclose(shifted_remainder(pos, 0.0, 60), pos)
+    prior = remainder_prior(pos, 10.0, 60, k=30)
+    assert np.allclose(prior.trajectory, out) and prior.mask.shape == (3, 60) and prior.mask[0].sum() == 30
+
+
+def test_plan_index_reached_reads_plan_time_off_the_reference():
+    s = builtin("swap-2")
+    plan = Plan(positions=_line(s), dt=0.1)
+    ref = time_plan(plan, s.limits)
+    for t in (0.0, 2.0, 4.0):
+        at = ref.sample(t)[0]
+        k = plan_index_reached(plan.positions, at, t / plan.dt + 1e-6)
+        expect = (
+            np.linalg.norm(at - s.starts, axis=-1).mean() / np.linalg.norm(s.goals - s.starts, axis=-1).mean()
+        )
+        assert k == pytest.approx(expect * 59, abs=0.05)
+
+
+def test_passing_side_flips_when_a_pair_passes_the_other_way():
+    t = np.linspace(-1, 1, 21)
+    a = np.stack([t * 3, np.zeros_like(t)], -1)
+    b_left = np.stack([-t * 3, np.full_like(t, 0.8)], -1)
+    b_right = np.stack([-t * 3, np.full_like(t, -0.8)], -1)
+    left = passing_sides(np.stack([a, b_left]), near_m=2.0)
+    right = passing_sides(np.stack([a, b_right]), near_m=2.0)
+    assert left[0, 1] == -right[0, 1] != 0
+    assert passing_sides(np.stack([a, b_left + [0, 5]]), near_m=2.0)[0, 1] == 0  # never close
+
+
+class _SpyPlanner:
+    """Straight lines; records what the loop passes."""
+
+    name = "spy"
+
+    def __init__(self):
+        self.calls = []
+
+    def plan(self, scenario, seed=0, prior=None):
+        self.calls.append((scenario, prior))
+        return Plan(positions=_line(scenario), dt=0.1)
+
+
+def test_each_replan_gets_the_shifted_remainder_of_the_last_plan():
+    s = builtin("swap-2")
+    s = dataclasses.replace(s, starts=s.starts + [[0, 0.6], [0, 0.6]])  # lanes apart: no contact
+    spy = _SpyPlanner()
+    rep = run_closed_loop(s, spy, replan_period=1.0, time_limit=4.0, timing_speedup=1.0)
+    assert len(spy.calls) >= 3 and spy.calls[0][1] is None
+    for k in range(1, len(spy.calls)):
+        prev_scn, _ = spy.calls[k - 1]
+        _, prior = spy.calls[k]
+        shift = rep["replans"][k]["plan_index_shift"]
+        assert np.allclose(prior.trajectory, shifted_remainder(_line(prev_scn), shift, 60))
+        assert 0 < shift < 60
+    assert all(r["mode_change"] is False for r in rep["replans"])
+
+
+def test_robots_already_at_their_goals_end_the_loop_at_once():
+    s = builtin("swap-2")
+    s = dataclasses.replace(s, starts=s.goals.copy())
+    spy = _SpyPlanner()
+    rep = run_closed_loop(s, spy, time_limit=5.0)
+    assert rep["success"] and not spy.calls and rep["closed_loop"]["replans"] == 0
+
+
+# ---------------------------------------------------------------- events: schema
+
+
+def test_old_scenario_files_load_unchanged(tmp_path):
+    f = tmp_path / "old.yaml"
+    f.write_text(yaml.safe_dump(BASE))
+    s = load_scenario(f)
+    assert s.events == () and "events" not in s.to_dict()
+    assert scenario_from_dict(s.to_dict()).to_dict() == s.to_dict()
+
+
+def test_events_parse_sorted_and_round_trip():
+    s = scenario_from_dict(
+        _with_events(
+            {"type": "stop", "time": 3.0, "robot": 1},
+            {"type": "push", "time": 2.0, "robot": 1, "dv": [0.0, 1.5]},
+            {"type": "speed_limit", "time": 1.0, "robot": 0, "v_max": 0.3},
+            {
+                "type": "obstacle",
+                "time": 2.0,
+                "obstacle": {"type": "circle", "center": [0, 1], "radius": 0.3},
+            },
+        )
+    )
+    assert [e.type for e in s.events] == ["speed_limit", "push", "obstacle", "stop"]
+    assert scenario_from_dict(s.to_dict()).to_dict() == s.to_dict()
+
+
+@pytest.mark.parametrize(
+    "event, words",
+    [
+        ({"type": "push", "time": -1, "robot": 0, "dv": [1, 0]}, "events[0].time"),
+        ({"type": "push", "time": 1, "robot": 5, "dv": [1, 0]}, "events[0].robot"),
+        ({"type": "teleport", "time": 1, "robot": 0}, "events[0].type"),
+        ({"type": "stop", "time": 1, "robot": 0, "why": "x"}, "unknown key 'why'"),
+        ({"type": "push", "time": 1, "robot": 0}, "missing 'dv'"),
+        ({"type": "speed_limit", "time": 1, "robot": 0, "v_max": 0}, "events[0].v_max"),
+        (
+            {"type": "obstacle", "time": 1, "obstacle": {"type": "circle", "center": [2, 0], "radius": 0.5}},
+            "covers robots[0].goal",
+        ),
+    ],
+)
+def test_bad_events_are_one_line_user_errors(event, words):
+    with pytest.raises(UserError) as e:
+        scenario_from_dict(_with_events(event))
+    assert words in str(e.value) and "\n" not in str(e.value)
+
+
+def test_cli_bad_event_exits_2_with_one_line(tmp_path, capsys):
+    from simplan.cli import main
+
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(_with_events({"type": "push", "time": 1, "robot": 9, "dv": [1, 0]})))
+    assert main(["run", str(f), "--planner", "straight", "--closed-loop"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "events[0].robot" in err and len(err.splitlines()) == 1
+
+
+# ---------------------------------------------------------------- events: physics
+
+
+def test_push_stop_speed_limit_and_appearing_obstacle_in_physics():
+    s = scenario_from_dict(
+        _with_events(
+            {"type": "push", "time": 0.5, "robot": 1, "dv": [0.0, 1.0]},
+            {
+                "type": "obstacle",
+                "time": 1.0,
+                "obstacle": {"type": "circle", "center": [0.5, 0.0], "radius": 0.3},
+            },
+            {
+                "type": "obstacle",
+                "time": 0.2,
+                "obstacle": {"type": "circle", "center": [-2.0, 2.0], "radius": 0.3},
+            },
+        )
+    )
+    ref = time_plan(Plan(positions=_line(s), dt=0.1), s.limits)
+    ex = execute(s, ref)
+    log = {(e["type"], e["time"]): e for e in ex.events}
+    assert log[("obstacle", 0.2)]["applied"] is False and "robot 1" in log[("obstacle", 0.2)]["warning"]
+    assert log[("obstacle", 1.0)]["applied"] and log[("push", 0.5)]["applied"]
+    # appearing obstacles are geoms in event-time order: obstacle0 (t = 0.2, skipped), obstacle1 (t = 1.0)
+    assert any(c.b == "obstacle1" and c.a == "robot0" for c in ex.contacts)  # robot 0 runs into it
+    assert not any(c.b == "obstacle0" for c in ex.contacts)  # the skipped one never appeared
+
+    s2 = scenario_from_dict(
+        _with_events(
+            {"type": "stop", "time": 1.0, "robot": 0},
+            {"type": "speed_limit", "time": 0.0, "robot": 1, "v_max": 0.2},
+        )
+    )
+    sim = Simulation(s2)
+    sim.follow(time_plan(Plan(positions=_line(s2), dt=0.1), s2.limits))
+    sim.run_until(1.0)
+    held = sim.positions()[0]
+    sim.run_until(4.0)
+    assert np.linalg.norm(sim.positions()[0] - held) < 0.02
+    assert sim.positions()[1, 0] - (-2.0) < 0.2 * 4.0 + 0.05  # never faster than its limit
+
+
+def test_closed_loop_plans_around_a_stopped_robot():
+    s = scenario_from_dict(_with_events({"type": "stop", "time": 0.0, "robot": 1}))
+    spy = _SpyPlanner()
+    rep = run_closed_loop(s, spy, time_limit=2.0)
+    scn, _ = spy.calls[-1]
+    assert scn.n_robots == 1 and any(np.allclose(o.center, [-2, 2]) for o in scn.obstacles)
+    assert rep["closed_loop"]["stopped_robots"] == [1]
+
+
+# ---------------------------------------------------------------- diffusion in the loop
+
+
+def _planner():
+    from planners.diffusion.planner import DiffusionPlanner
+
+    return DiffusionPlanner(preset="fast", weights=os.environ.get("SIMPLAN_TEST_WEIGHTS"))
+
+
+@pytest.mark.slow
+def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
+    """swap-2, fast preset: robot 0 is shoved (3 m/s) toward robot 1 0.6 s before their closest
+    approach. Open loop PD drags it back into robot 1; the closed loop (replanning right after the
+    event) lets both replan. Push time and direction come from the open-loop execution itself."""
+    planner = _planner()
+    s0 = builtin("swap-2")
+    plan = planner.plan(s0, seed=0)
+    ref = time_plan(plan, s0.limits)
+    ex = execute(s0, ref)
+    d = np.linalg.norm(ex.positions[0] - ex.positions[1], axis=-1)
+    k = int(np.searchsorted(ex.times, ex.times[int(d.argmin())] - 0.6))
+    toward = ex.positions[1, k] - ex.positions[0, k]
+    push = Event(
+        "push", float(round(ex.times[k], 2)), robot=0, dv=tuple(3.0 * toward / np.linalg.norm(toward))
+    )
+    s = dataclasses.replace(s0, events=(push,))
+    open_loop = execute(s, ref)
+    assert open_loop.robot_robot_contacts >= 1, "premise: the push causes a contact open loop"
+    rep = run_closed_loop(s, planner, time_limit=50.0, replan_on_events=True)
+    assert rep["execution"]["robot_robot_contacts"] == 0
+    assert rep["success"], rep["closed_loop"]
