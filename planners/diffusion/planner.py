@@ -106,6 +106,20 @@ class DiffusionPlanner:
             raise UserError(f"--steps {config.steps}: the preset warm-starts at step {config.start_level}")
         return config
 
+    def _sample(self, scenario: Scenario, prior: Prior | None, config: SamplerConfig, seed: int):
+        generator = torch.Generator(device="cpu").manual_seed(int(seed))
+        return guided_sample(
+            self.model,
+            self.schedule,
+            scenario.starts,
+            scenario.goals,
+            scenario.obstacle_field,
+            prior,
+            config,
+            generator,
+            horizon=self.horizon,
+        )
+
     def sample_single_agent(self, scenario: Scenario, samples: int, robot: int = 0, seed: int = 0):
         """Single-agent multimodality (paper Sec. V-B): `samples` copies of one robot's task in one batch,
         collision term off, so they are candidate solutions, not robots. Returns (SampleResult, Prior)."""
@@ -115,22 +129,9 @@ class DiffusionPlanner:
             starts=scenario.starts[[robot] * samples],
             goals=scenario.goals[[robot] * samples],
         )
-        spec = self.prior_spec or default_prior(scenario)
-        prior = make_prior(spec, one, self.horizon, seed=seed)
+        prior = make_prior(self.prior_spec or default_prior(scenario), one, self.horizon, seed=seed)
         config = self._config_for(one, prior is not None)
-        config = replace(config, cost=config.cost.without_collision())
-        generator = torch.Generator(device="cpu").manual_seed(int(seed))
-        result = guided_sample(
-            self.model,
-            self.schedule,
-            one.starts,
-            one.goals,
-            one.obstacle_field,
-            prior,
-            config,
-            generator,
-            horizon=self.horizon,
-        )
+        result = self._sample(one, prior, replace(config, cost=config.cost.without_collision()), seed)
         return result, prior
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
@@ -142,18 +143,7 @@ class DiffusionPlanner:
             spec = self.prior_spec or default_prior(scenario)
             prior = make_prior(spec, scenario, self.horizon, seed=seed)
         config = self._config_for(scenario, prior is not None)
-        generator = torch.Generator(device="cpu").manual_seed(int(seed))
-        result = guided_sample(
-            self.model,
-            self.schedule,
-            scenario.starts,
-            scenario.goals,
-            scenario.obstacle_field,
-            prior,
-            config,
-            generator,
-            horizon=self.horizon,
-        )
+        result = self._sample(scenario, prior, config, seed)
         info = {
             "planner": self.name,
             "seed": seed,
