@@ -32,15 +32,15 @@ from simplan.scenario import Scenario
 # - warm start: begin at DDIM step 20 of 50 (diffusion index ≈ 590) from the noised prior, skipping the
 #   high-noise steps where a CPU-trained model's x̂0 is least reliable; halves the network calls.
 # - pin_goal: the last waypoint is the goal (inpainting, as Diffuser conditions on goals).
-# - polish: 150 network-free cost-gradient steps on the final sample, each waypoint moving ≤ 0.2 m a step.
+# - polish: 300 network-free cost-gradient steps on the final sample, each waypoint moving ≤ 0.2 m a step.
 _TUNED_COST = CostConfig(vel=0.005, sdf=1.0, col=1.5, smooth=0.05, d_robot=1.1)
 _TUNED = SamplerConfig(
-    steps=50, start_level=20, pin_goal=True, max_guidance_m=0.2, polish_iters=150, cost=_TUNED_COST
+    steps=50, start_level=20, pin_goal=True, max_guidance_m=0.2, polish_iters=300, cost=_TUNED_COST
 )
 PRESETS: dict[str, SamplerConfig] = {
     "paper": SamplerConfig(steps=300),
     "default": _TUNED,
-    "fast": replace(_TUNED, steps=25, start_level=10),
+    "fast": replace(_TUNED, steps=25, start_level=10, polish_iters=150),  # ≤ 0.5 s replans at N = 10
 }
 
 
