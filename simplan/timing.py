@@ -99,12 +99,15 @@ def time_plan(
     control_dt: float = 0.01,
     initial_velocity: np.ndarray | None = None,
     waypoint_tolerance: float = 0.015,
+    segments: int = 12,
 ) -> Reference:
     """Turn a Plan into a Reference at `control_dt` that starts (and ends) at rest, within `limits`.
 
     initial_velocity (N, 2): the robots' current velocities, so a closed loop hands over without
     stopping: the phase starts moving (see below). Default: at rest.
     waypoint_tolerance: how far a smoothing spline may pass from a waypoint (0 → always interpolate).
+    segments: the phase may cruise at a different rate in each of this many equal stretches of plan
+    time (1 → one rate for the whole plan); the faster of the two timings is kept.
     """
     # Coarse plans are the polyline through their waypoints: add points on it (≤ 0.1 s apart), so the
     # spline follows the segments instead of swinging wide between few knots.
@@ -133,17 +136,13 @@ def time_plan(
                 spline, (rate, acc, jerk) = clamped, limits_c
                 rate0 = min(rate0, rate)
 
-    for _attempt in range(12):
-        phase = _solve_phase(t_plan, rate0, rate, acc, jerk)
-        ref_t, pos, vel, accel = _sample(spline, phase, t_plan, control_dt)
-        worst = _worst_ratio(vel, accel, control_dt, limits)
-        if worst <= 1.0:
-            break
-        # Shrink everything; the kinematic terms scale like τ̇, τ̇², τ̇³ so a cube root suffices.
-        shrink = worst ** (-1.0 / 3.0) * 0.98
-        rate, acc, jerk = rate * shrink, acc * shrink**2, jerk * shrink**3
-
-    stretch = 1.0 / rate if rate < 1.0 - 1e-9 else 1.0
+    constant = _time_constant(spline, t_plan, rate0, (rate, acc, jerk), control_dt, limits)
+    best = constant
+    if segments > 1 and t_plan > 0:
+        varied = _time_segmented(spline, tau, t_plan, rate0, segments, control_dt, limits)
+        if varied is not None and varied[0][-1] < constant[0][-1]:
+            best = varied  # never slower than the one-rate phase
+    ref_t, pos, vel, accel, stretch = best
     return Reference(
         t=ref_t,
         positions=pos,
@@ -151,7 +150,7 @@ def time_plan(
         accelerations=accel,
         control_dt=float(control_dt),
         stretch=float(stretch),
-        duration_s=float(phase.duration),
+        duration_s=float(ref_t[-1]),
         max_path_deviation_m=_path_deviation(spline, plan.positions),
     )
 
@@ -305,13 +304,18 @@ def _solve_phase(t_plan, rate0, rate, acc, jerk) -> Trajectory:
 
 
 def _sample(spline: BSpline, phase: Trajectory, t_plan: float, dt: float):
-    n2 = spline.c.shape[1]
     steps = int(np.ceil(phase.duration / dt - 1e-9)) + 1
     t = np.arange(steps) * dt
     s = np.empty((steps, 3))
     for k, tk in enumerate(t):
         p, v, a = phase.at_time(min(tk, phase.duration))
         s[k] = p[0], v[0], a[0]
+    return _map_phase(spline, t, s)
+
+
+def _map_phase(spline: BSpline, t: np.ndarray, s: np.ndarray):
+    """(τ, τ̇, τ̈) samples → positions, velocities, accelerations of every robot (chain rule)."""
+    n2, steps = spline.c.shape[1], len(t)
     # Past the end of its domain (a fast hand-over that overshoots) the spline extrapolates smoothly.
     tau, rate, acc = s[:, 0], s[:, 1:2], s[:, 2:3]
     d0, d1, d2 = (spline.derivative(o)(tau) if o else spline(tau) for o in (0, 1, 2))
@@ -323,6 +327,86 @@ def _sample(spline: BSpline, phase: Trajectory, t_plan: float, dt: float):
         return x.reshape(steps, n2 // 2, 2).transpose(1, 0, 2).copy()
 
     return t, shape(pos), shape(vel), shape(accel)
+
+
+def _time_constant(spline, t_plan, rate0, phase_limits, dt, limits):
+    """One ruckig phase with one cruise rate; limits shrunk until the samples satisfy them."""
+    rate, acc, jerk = phase_limits
+    for _attempt in range(12):
+        phase = _solve_phase(t_plan, rate0, rate, acc, jerk)
+        ref_t, pos, vel, accel = _sample(spline, phase, t_plan, dt)
+        worst = _worst_ratio(vel, accel, dt, limits)
+        if worst <= 1.0:
+            break
+        # Shrink everything; the kinematic terms scale like τ̇, τ̇², τ̇³ so a cube root suffices.
+        shrink = worst ** (-1.0 / 3.0) * 0.98
+        rate, acc, jerk = rate * shrink, acc * shrink**2, jerk * shrink**3
+    stretch = 1.0 / rate if rate < 1.0 - 1e-9 else 1.0
+    return ref_t, pos, vel, accel, stretch
+
+
+def _time_segmented(spline, tau, t_plan, rate0, segments, dt, limits):
+    """The phase split into equal stretches of plan time, each with its own cruise rate and ruckig limits
+    from its own derivative bounds, joined state to state at rest-free boundaries (τ̈ = 0 there).
+
+    Boundary rates are capped by what the neighbouring stretch can brake or speed up to (a forward and a
+    backward pass, with half the acceleration budget as margin for the jerk ramps). Still one team phase:
+    every robot stays on its planned path on the same clock. None when it cannot satisfy the limits.
+    """
+    edges = np.linspace(0.0, t_plan, segments + 1)
+    local = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        inside = tau[(tau >= a - 1e-9) & (tau <= b + 1e-9)]
+        grid = np.unique(np.r_[a, inside, b])
+        local.append(_phase_limits(_derivative_bounds(spline, grid), limits))
+    scale = 1.0
+    for _attempt in range(8):
+        lims = [(r * scale, ac * scale**2, j * scale**3) for r, ac, j in local]
+        lengths = np.diff(edges)
+        v = np.array(
+            [min(rate0, lims[0][0])] + [min(lims[k][0], lims[k + 1][0]) for k in range(segments - 1)] + [0.0]
+        )
+        for k in range(segments):  # forward: reachable from the left
+            v[k + 1] = min(v[k + 1], np.sqrt(v[k] ** 2 + lims[k][1] * lengths[k]))
+        for k in range(segments - 1, -1, -1):  # backward: able to brake for the right
+            v[k] = min(v[k], np.sqrt(v[k + 1] ** 2 + lims[k][1] * lengths[k])) if k > 0 else v[k]
+        try:
+            pieces = [
+                _solve_segment(edges[k], edges[k + 1], v[k], v[k + 1], *lims[k]) for k in range(segments)
+            ]
+        except RuntimeError:
+            return None
+        ref_t, pos, vel, accel = _sample_pieces(spline, pieces, dt)
+        worst = _worst_ratio(vel, accel, dt, limits)
+        if worst <= 1.0:
+            stretch = max(1.0, 1.0 / min(r for r, _, _ in lims))
+            return ref_t, pos, vel, accel, stretch
+        scale *= worst ** (-1.0 / 3.0) * 0.98
+    return None
+
+
+def _solve_segment(a, b, v_a, v_b, rate, acc, jerk) -> Trajectory:
+    inp = InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [a], [v_a], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [b], [v_b], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [max(rate, v_a, v_b)], [acc], [jerk]
+    traj = Trajectory(1)
+    if Ruckig(1).calculate(inp, traj) not in (Result.Working, Result.Finished):
+        raise RuntimeError("ruckig could not join two phase stretches")
+    return traj
+
+
+def _sample_pieces(spline: BSpline, pieces: list, dt: float):
+    """Sample consecutive 1D phase trajectories on one clock, then map through the spline like _sample."""
+    starts = np.cumsum([0.0] + [p.duration for p in pieces])
+    steps = int(np.ceil(starts[-1] / dt - 1e-9)) + 1
+    t = np.arange(steps) * dt
+    s = np.empty((steps, 3))
+    for k, tk in enumerate(t):
+        i = min(int(np.searchsorted(starts, tk, side="right")) - 1, len(pieces) - 1)
+        p, v, a = pieces[i].at_time(min(tk - starts[i], pieces[i].duration))
+        s[k] = p[0], v[0], a[0]
+    return _map_phase(spline, t, s)
 
 
 def _worst_ratio(vel, accel, dt, limits: Limits) -> float:

@@ -155,3 +155,16 @@ def test_sample_interpolates_and_holds_at_the_ends():
     p, _, _ = ref.sample((ref.t[k] + ref.t[k + 1]) / 2)
     np.testing.assert_allclose(p, (ref.positions[:, k] + ref.positions[:, k + 1]) / 2)
     assert p.shape == (2, 2)
+
+
+def test_per_stretch_rates_keep_limits_path_and_are_never_slower():
+    # a path that is gentle for most of its length and sharp in one place: one global rate would crawl
+    t = np.linspace(0, 1, 61)
+    x = 6.0 * t
+    y = 0.6 * np.exp(-(((t - 0.8) / 0.03) ** 2))
+    plan = Plan(positions=np.stack([x, y], axis=-1)[None], dt=0.1)
+    one = time_plan(plan, LIMITS, segments=1)
+    many = time_plan(plan, LIMITS)
+    assert_within_limits(many)
+    assert many.duration_s < 0.9 * one.duration_s
+    assert waypoint_misses(many, plan).max() <= 0.02
