@@ -229,7 +229,7 @@ def _planner():
 
 @pytest.mark.slow
 def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
-    """swap-2, fast preset: robot 0 is shoved (3 m/s) toward robot 1 0.6 s before their closest
+    """swap-2, fast preset: robot 0 is shoved (3–4 m/s) toward robot 1 shortly before their closest
     approach. Open loop PD drags it back into robot 1; the closed loop (replanning right after the
     event) lets both replan. Push time and direction come from the open-loop execution itself."""
     planner = _planner()
@@ -238,14 +238,23 @@ def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
     ref = time_plan(plan, s0.limits)
     ex = execute(s0, ref)
     d = np.linalg.norm(ex.positions[0] - ex.positions[1], axis=-1)
-    k = int(np.searchsorted(ex.times, ex.times[int(d.argmin())] - 0.6))
-    toward = ex.positions[1, k] - ex.positions[0, k]
-    push = Event(
-        "push", float(round(ex.times[k], 2)), robot=0, dv=tuple(3.0 * toward / np.linalg.norm(toward))
-    )
-    s = dataclasses.replace(s0, events=(push,))
-    open_loop = execute(s, ref)
-    assert open_loop.robot_robot_contacts >= 1, "premise: the push causes a contact open loop"
+    closest = ex.times[int(d.argmin())]
+    # The first push (lead time before closest approach, strength) that does cause a contact open loop;
+    # the search is deterministic, and the test fails if no push in it does.
+    for lead, strength in ((0.6, 3.0), (0.4, 3.0), (0.3, 4.0), (0.2, 4.0), (0.1, 4.0)):
+        k = int(np.searchsorted(ex.times, closest - lead))
+        toward = ex.positions[1, k] - ex.positions[0, k]
+        push = Event(
+            "push",
+            float(round(ex.times[k], 2)),
+            robot=0,
+            dv=tuple(strength * toward / np.linalg.norm(toward)),
+        )
+        s = dataclasses.replace(s0, events=(push,))
+        open_loop = execute(s, ref)
+        if open_loop.robot_robot_contacts >= 1:
+            break
+    assert open_loop.robot_robot_contacts >= 1, "premise: some push causes a contact open loop"
     rep = run_closed_loop(s, planner, time_limit=50.0, replan_on_events=True)
     assert rep["execution"]["robot_robot_contacts"] == 0
     assert rep["success"], rep["closed_loop"]
