@@ -4,8 +4,10 @@ where open loop fails in most).
     python scripts/closed_loop_bench.py --seeds 0-4 --out docs/closed_loop.md
 
 Disturbances, per seed (both deterministic in the seed):
-  push      swap-4; one robot (seed-chosen) is shoved toward its nearest neighbour shortly before that
-            pair's closest approach in the open-loop execution (first of a fixed list that breaks it)
+  push-toward    swap-4; a seed-chosen robot is shoved 3–3.5 m/s toward its nearest neighbour 0.5–0.8 s
+                 before their closest approach (first of a fixed list that breaks the open loop)
+  push-sideways  swap-4; shoved 2.5 m/s sideways; first of a fixed list (time, side) whose open loop
+                 collides ≥ 0.8 s later or misses a goal (the last one tried if none does)
   obstacle  swap-4; a 0.5 m disc appears at t = 2 s where a seed-chosen robot will be 1.5 s later
 Success = no contact of either kind and every robot at its goal. Replan wall times are reported too.
 """
@@ -31,16 +33,20 @@ def _open_loop(s0, planner, seed):
     return ref, execute(s0, ref)
 
 
-def _breaks(s, ref) -> bool:
+def _breaks(s, ref, after: float) -> bool:
+    """Open loop fails: a contact at least `after` s past the push (a shove that collides at once is
+    beyond any planner at the robots' force limit), or a goal missed."""
     from simplan.sim import execute
 
     ex = execute(s, ref)
-    return ex.robot_robot_contacts + ex.robot_obstacle_contacts > 0 or not all(ex.reached)
+    if ex.contacts:
+        return min(c.time_s for c in ex.contacts) >= after
+    return not all(ex.reached)
 
 
-def push_scenario(s0, planner, seed: int):
-    """The first push in a fixed list (lead time before the pair's closest approach, strength) that breaks
-    the open loop; the last one tried if none does (the table then shows open-loop success)."""
+def push_toward_scenario(s0, planner, seed: int):
+    """A seed-chosen robot is shoved toward its nearest neighbour before their closest approach: the first
+    of a fixed list (lead time, strength) that breaks the open loop at all (often at once)."""
     from simplan.events import Event
 
     ref, ex = _open_loop(s0, planner, seed)
@@ -52,9 +58,29 @@ def push_scenario(s0, planner, seed: int):
         k = int(np.searchsorted(ex.times, ex.times[k_min] - lead))
         toward = ex.positions[other, k] - ex.positions[robot, k]
         dv = tuple(strength * toward / max(np.linalg.norm(toward), 1e-9))
-        s = dataclasses.replace(s0, events=(Event("push", float(round(ex.times[k], 2)), robot=robot, dv=dv),))
-        if _breaks(s, ref):
+        s = dataclasses.replace(s0, events=(Event("push", float(ex.times[k]), robot=robot, dv=dv),))
+        if _breaks(s, ref, after=0.0):
             break
+    return s
+
+
+def push_sideways_scenario(s0, planner, seed: int):
+    """A seed-chosen robot is shoved 2.5 m/s sideways (perpendicular to its motion); the first push in a
+    fixed list of times and sides that breaks the open loop at least 0.8 s later is used (the last one
+    tried if none does — the table then shows open-loop success)."""
+    from simplan.events import Event
+
+    ref, ex = _open_loop(s0, planner, seed)
+    robot = seed % s0.n_robots
+    for t_push in (1.5, 2.5, 3.5, 4.5):
+        k = int(np.searchsorted(ex.times, t_push))
+        v = ex.positions[robot, k + 1] - ex.positions[robot, k - 1]
+        side = np.array([-v[1], v[0]]) / max(np.linalg.norm(v), 1e-9)
+        for sign in (1.0, -1.0):
+            dv = tuple(2.5 * sign * side)
+            s = dataclasses.replace(s0, events=(Event("push", float(ex.times[k]), robot=robot, dv=dv),))
+            if _breaks(s, ref, after=float(ex.times[k]) + 0.8):
+                return s
     return s
 
 
@@ -71,6 +97,13 @@ def obstacle_scenario(s0, planner, seed: int):
         {"type": "obstacle", "time": 2.0, "obstacle": {"type": "circle", "center": c, "radius": 0.5}}
     ]
     return scenario_from_dict(spec, source="obstacle-appears")
+
+
+KINDS = {
+    "push-toward": push_toward_scenario,
+    "push-sideways": push_sideways_scenario,
+    "obstacle": obstacle_scenario,
+}
 
 
 def main() -> None:
@@ -92,8 +125,8 @@ def main() -> None:
     s0 = builtin("swap-4")
     rows = []
     for seed in _seeds(args.seeds):
-        for kind in ("push", "obstacle"):
-            s = push_scenario(s0, planner, seed) if kind == "push" else obstacle_scenario(s0, planner, seed)
+        for kind, make in KINDS.items():
+            s = make(s0, planner, seed)
             ex = execute_plan(s, planner.plan(s0, seed=seed))["execution"]
             open_ok = ex["robot_robot_contacts"] + ex["robot_obstacle_contacts"] == 0 and all(ex["reached"])
             rep = run_closed_loop(s, planner, seed=seed, time_limit=60.0, replan_on_events=True)
@@ -119,7 +152,7 @@ def main() -> None:
         "| disturbance | open-loop success | closed-loop success | closed-loop sim time (s) | replan wall mean / max (s) |",
         "|---|---|---|---|---|",
     ]
-    for kind in ("push", "obstacle"):
+    for kind in KINDS:
         rs = [r for r in rows if r["kind"] == kind]
         lines.append(
             f"| {kind} | {sum(r['open'] for r in rs)}/{len(rs)} | {sum(r['closed'] for r in rs)}/{len(rs)} | "
