@@ -159,18 +159,6 @@ def _full_reference(parts: list[tuple[list[int], Reference]], hold: np.ndarray, 
 # ---------------------------------------------------------------- the loop
 
 
-def _handover(vel: np.ndarray, last, now: float, jump: float = 0.5) -> np.ndarray:
-    """Velocities the next reference starts from: the measured ones (no stop at a replan), except for
-    robots knocked off their reference by more than `jump` m/s (a push): those hand over the velocity
-    they were tracking, and the PD controller — which may brake at 4·a_max — absorbs the shove,
-    instead of a reference that would keep the robot flying on at the planning limits."""
-    if last is None:
-        return vel
-    ref_vel = last[0].sample(now - last[1])[1]
-    knocked = np.linalg.norm(vel - ref_vel, axis=-1) > jump
-    return np.where(knocked[:, None], ref_vel, vel)
-
-
 def run_closed_loop(
     scenario: Scenario,
     planner,
@@ -268,9 +256,7 @@ def run_closed_loop(
                 # would crawl and the loop would close in on its goals only geometrically (Zeno). One
                 # team-wide time scale keeps the coordination; the limits then set the actual speed.
                 fast = Plan(positions=plan.positions, dt=plan.dt / timing_speedup, info=plan.info)
-                ref = time_plan(
-                    fast, limits, sim.control_dt, initial_velocity=_handover(vel, last, now)[planned]
-                )
+                ref = time_plan(fast, limits, sim.control_dt, initial_velocity=vel[planned])
                 parts.append((planned, ref))
                 if prior is not None:
                     flips = mode_flips(prior.trajectory, plan.positions, near_m=4 * r)
