@@ -39,11 +39,14 @@ def _add_planner_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--steps", type=int, default=None, help="diffusion sampling steps (DDIM)")
     p.add_argument("--preset", default=None, help="planner preset, e.g. fast | paper")
+    p.add_argument(
+        "--weights", default=None, help="diffusion weights (PATH.safetensors + PATH.json; default: shipped)"
+    )
     p.add_argument("--seed", type=int, default=0)
 
 
 def _planner_options(args) -> dict:
-    return {"prior": args.prior, "steps": args.steps, "preset": args.preset}
+    return {"prior": args.prior, "steps": args.steps, "preset": args.preset, "weights": args.weights}
 
 
 def _default_planner() -> str:
