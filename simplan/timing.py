@@ -22,8 +22,12 @@ and ruckig 0.19 community has no intermediate waypoints):
    The limits are then verified on the samples (finite differences for jerk) and all shrunk and
    re-solved if violated. stretch = 1/τ̇max ≥ 1 (the plan is never sped up).
 
-Known cost of one constant-limit phase: the stretch is global, so one sharp corner anywhere slows the
-whole plan (a 90° corner at 0.1 s waypoints: stretch ≈ 3.4). Smooth plans are barely affected.
+4. One cruise rate for the whole plan lets one sharp corner slow everything (a 90° corner at 0.1 s
+   waypoints: stretch ≈ 3.4), so the phase is also timed in 12 equal stretches of plan time, each with its
+   own rate and limits from its own derivative bounds, joined state to state (ruckig, τ̈ = 0 at the
+   joints) with boundary rates capped by what the neighbours can brake or speed up to. Still one phase for
+   the whole team. Whichever of the two is faster (and within the limits on the samples) is used; on
+   diffusion plans the stretched one is 10–40 % shorter. `stretch` is then the slowest stretch's factor.
 """
 
 from __future__ import annotations
