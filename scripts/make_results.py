@@ -35,6 +35,7 @@ SECTIONS = [
         "sample_quality.md",
         "python scripts/sample_quality.py --data data/val.npz --out docs/sample_quality.md",
     ),
+    ("Closed loop under disturbances", "closed_loop.md", "python scripts/closed_loop_bench.py --seeds 0-4"),
     ("Scaling with N", "scaling.md", "python scripts/bench_scaling.py"),
     ("Machine benchmarks", "benchmarks.md", "scripts/bench_*.py (see README)"),
 ]
