@@ -12,4 +12,5 @@ simplan bench --scenarios swap-4,swap-6,swap-8,swap-10,swap-16,swap-32,obstacle-
 python scripts/bench_planner_speed.py --seeds 0-4 --out docs/speed
 python scripts/paper_figures.py --out docs/figures
 python scripts/bench_scaling.py --out docs/scaling.md
+python scripts/closed_loop_bench.py --seeds 0-4 --out docs/closed_loop.md
 python scripts/make_results.py
