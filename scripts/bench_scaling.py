@@ -75,8 +75,8 @@ def profile_diffusion(n: int = 10) -> str:
     grad = cum("terms", "costs.py") + cum("grad", "autograd")  # cost forward + its backward
     lines = [
         f"Profile of one `diffusion` (preset default) plan of swap-{n}: sampler {total:.3f} s, of which U-Net "
-        f"forward {net:.3f} s ({100 * net / total:.0f} %), planning cost forward + backward {grad:.3f} s "
-        f"({100 * grad / total:.0f} %), the rest (blends, posterior, bookkeeping, polish) "
+        f"forward {net:.3f} s ({100 * net / total:.0f} %), planning cost forward + backward (guidance steps and polish) {grad:.3f} s "
+        f"({100 * grad / total:.0f} %), the rest (blends, posterior, bookkeeping) "
         f"{max(total - net - grad, 0):.3f} s.",
         "",
         "Top functions by cumulative time:",
