@@ -21,9 +21,9 @@ import numpy as np
 import torch
 
 from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
-from planners.diffusion.priors import straight_line
 from simplan.errors import UserError
 from simplan.plan import Plan
+from simplan.prior import straight_line
 from simplan.scenario import Scenario
 
 HORIZON = 60

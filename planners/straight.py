@@ -12,6 +12,7 @@ import numpy as np
 
 from planners.base import reject_options
 from simplan.plan import Plan
+from simplan.prior import straight_line
 from simplan.scenario import Scenario
 
 
@@ -26,6 +27,5 @@ class StraightPlanner:
         dist = np.linalg.norm(scenario.goals - scenario.starts, axis=1)
         seconds = max(dist.max() / scenario.limits.v_max, self.dt)
         t = max(2, math.ceil(seconds / self.dt - 1e-9) + 1)
-        s = np.linspace(0.0, 1.0, t)[None, :, None]
-        positions = scenario.starts[:, None] + s * (scenario.goals - scenario.starts)[:, None]
+        positions = straight_line(scenario.starts, scenario.goals, t)
         return Plan(positions=positions, dt=self.dt, info={"planner": self.name})

@@ -30,37 +30,15 @@ from __future__ import annotations
 
 import inspect
 import time as _time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from simplan.geometry import Circle
 from simplan.plan import Plan, plan_metrics
+from simplan.prior import Prior, straight_line, uniform_sparse_mask
 from simplan.scenario import Scenario
 from simplan.timing import Reference, time_plan
-
-
-@dataclass(frozen=True, eq=False)
-class TrajectoryPrior:
-    """A partial trajectory prior (duck-compatible with the diffusion planner's Prior)."""
-
-    trajectory: np.ndarray  # (N, T, 2) world metres
-    mask: np.ndarray  # (N, T) bool
-    spec: str = "closed-loop-remainder"
-
-    def describe(self) -> dict:
-        return {"spec": self.spec, "masked_waypoints": int(self.mask[0].sum())}
-
-
-# ---------------------------------------------------------------- pure helpers (tested)
-
-
-def sparse_mask(horizon: int, k: int) -> np.ndarray:
-    """K waypoints spread evenly over the horizon, both ends included."""
-    k = int(np.clip(k, 1, horizon))
-    mask = np.zeros(horizon, bool)
-    mask[[horizon - 1] if k == 1 else np.round(np.linspace(0, horizon - 1, k)).astype(int)] = True
-    return mask
 
 
 def shifted_remainder(positions: np.ndarray, shift: float, horizon: int | None = None) -> np.ndarray:
@@ -91,14 +69,16 @@ def plan_index_reached(plan_positions: np.ndarray, where: np.ndarray, max_index:
     return float(grid[int(np.argmin(err))])
 
 
-def straight_rows(starts, goals, horizon: int) -> np.ndarray:
-    return starts[:, None] + np.linspace(0.0, 1.0, horizon)[None, :, None] * (goals - starts)[:, None]
+def masked_prior(traj: np.ndarray, k: int) -> Prior:
+    """The closed loop's prior: `traj` (N, T, 2) with K waypoints spread evenly as its mask."""
+    mask = uniform_sparse_mask(traj.shape[1], min(max(int(k), 1), traj.shape[1]))
+    return Prior(
+        traj, np.broadcast_to(mask, traj.shape[:2]).copy(), f"closed-loop-remainder:uniform-sparse:{k}"
+    )
 
 
-def remainder_prior(plan_positions, shift: float, horizon: int, k: int = 30) -> TrajectoryPrior:
-    traj = shifted_remainder(plan_positions, shift, horizon)
-    mask = np.broadcast_to(sparse_mask(horizon, k), traj.shape[:2]).copy()
-    return TrajectoryPrior(traj, mask, spec=f"closed-loop-remainder:uniform-sparse:{k}")
+def remainder_prior(plan_positions, shift: float, horizon: int, k: int = 30) -> Prior:
+    return masked_prior(shifted_remainder(plan_positions, shift, horizon), k)
 
 
 def passing_sides(traj: np.ndarray, near_m: float) -> np.ndarray:
@@ -238,14 +218,9 @@ def run_closed_loop(
                     at = p_ref.sample(elapsed)[0][p_rows]
                     shift = plan_index_reached(p_plan.positions, at, elapsed / p_plan.dt + 1e-6)
                     rest = shifted_remainder(p_plan.positions, shift, p_plan.horizon)
-                    fill = straight_rows(pos, scenario.goals, p_plan.horizon)  # robots without a last plan
+                    fill = straight_line(pos, scenario.goals, p_plan.horizon)  # robots without a last plan
                     traj = np.stack([rest[p_rows.index(i)] if i in p_rows else fill[i] for i in planned])
-                    mask = np.broadcast_to(
-                        sparse_mask(p_plan.horizon, prior_waypoints), traj.shape[:2]
-                    ).copy()
-                    prior = TrajectoryPrior(
-                        traj, mask, f"closed-loop-remainder:uniform-sparse:{prior_waypoints}"
-                    )
+                    prior = masked_prior(traj, prior_waypoints)
                 wall0 = _time.perf_counter()
                 if prior is not None and with_prior:
                     plan = planner.plan(sub, seed=seed + len(replans), prior=prior)

@@ -21,10 +21,10 @@ import numpy as np
 import torch
 
 from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
-from planners.diffusion.priors import Prior
 from planners.diffusion.process import DiffusionSchedule
 from simplan.errors import UserError
 from simplan.geometry import ObstacleField
+from simplan.prior import Prior
 
 
 def prior_weight(t, K: int, lam: float = 2.0):
