@@ -81,11 +81,16 @@ def _limit(step: torch.Tensor, config: SamplerConfig, scale: float) -> torch.Ten
     return step * torch.clamp(config.max_guidance_m / scale / norm, max=1.0)
 
 
-def _bounded_step(cost, x, scale, start_t, config) -> torch.Tensor:
+def _guidance_step(cost, x, scale, start_t, config) -> tuple[torch.Tensor, torch.Tensor]:
+    """η ∇C at x (data frame, C in world metres), bounded per waypoint; and the detached cost values
+    (the terms in TERMS order, then the total) as one tensor, so recording them costs one sync."""
     with torch.enable_grad():
         xg = x.detach().requires_grad_(True)
-        (grad,) = torch.autograd.grad(cost(xg * scale + start_t), xg)
-    return _limit(config.guidance_step * grad, config, scale)
+        terms = cost.terms(xg * scale + start_t)
+        total = cost.total(terms)
+        (grad,) = torch.autograd.grad(total, xg)
+    values = torch.stack([terms[name] for name in TERMS] + [total]).detach()
+    return _limit(config.guidance_step * grad, config, scale), values
 
 
 @torch.no_grad()
@@ -157,15 +162,10 @@ def guided_sample(
             x0 = x0 + mask * w * (x_prior - x0)
 
         # one gradient step on the planning cost, evaluated in world metres
-        with torch.enable_grad():
-            xg = x0.detach().requires_grad_(True)
-            terms = cost.terms(xg * scale + start_t)
-            total = cost.total(terms)
-            (grad,) = torch.autograd.grad(total, xg)
-        x0g = pin(x0 - _limit(config.guidance_step * grad, config, scale), goal_frame)
-        for name, v in terms.items():
-            history[name].append(float(v))
-        history["total"].append(float(total))
+        step, values = _guidance_step(cost, x0, scale, start_t, config)
+        x0g = pin(x0 - step, goal_frame)
+        for name, v in zip(TERMS + ("total",), values.tolist()):
+            history[name].append(v)
         if i in config.record_steps:
             snapshots[i] = (x0g * scale + start_t).cpu().numpy()
 
@@ -184,7 +184,7 @@ def guided_sample(
             )
 
     for _ in range(config.polish_iters):
-        x = pin(x - _bounded_step(cost, x, scale, start_t, config), goal_frame)
+        x = pin(x - _guidance_step(cost, x, scale, start_t, config)[0], goal_frame)
 
     positions = (x * scale + start_t).cpu().numpy().astype(np.float64)
     positions[:, 0] = starts  # exact, not float32-rounded
