@@ -11,8 +11,7 @@ import argparse
 import platform
 from pathlib import Path
 
-from simplan.bench import Variant, run_bench, write_tables
-from simplan.cli import _seeds
+from simplan.bench import Variant, parse_seeds, run_bench, write_tables
 
 
 def main() -> None:
@@ -27,7 +26,7 @@ def main() -> None:
     variants += [Variant("diffusion", {"steps": int(n)}, f"default-{n}") for n in args.steps.split(",")]
     variants += [Variant("diffusion", {"preset": "fast"}, "fast")]
     out = Path(args.out)
-    rows = run_bench([args.scenario], variants, _seeds(args.seeds), out, workers=args.workers)
+    rows = run_bench([args.scenario], variants, parse_seeds(args.seeds), out, workers=args.workers)
     _, md = write_tables(rows, out, title=f"Plan time vs DDIM steps — {args.scenario}")
     with md.open("a") as f:
         f.write(

@@ -116,7 +116,7 @@ def main() -> None:
 
     torch.set_num_threads(1)
     from planners.diffusion.planner import DiffusionPlanner
-    from simplan.cli import _seeds
+    from simplan.bench import parse_seeds
     from simplan.loop import run_closed_loop
     from simplan.pipeline import execute_plan
     from simplan.scenario import builtin
@@ -124,7 +124,7 @@ def main() -> None:
     planner = DiffusionPlanner(preset=args.preset)
     s0 = builtin("swap-4")
     rows = []
-    for seed in _seeds(args.seeds):
+    for seed in parse_seeds(args.seeds):
         for kind, make in KINDS.items():
             s = make(s0, planner, seed)
             ex = execute_plan(s, planner.plan(s0, seed=seed))["execution"]

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simplan.bench import Variant, run_bench
-from simplan.cli import _seeds
+from simplan.bench import Variant, parse_seeds, run_bench
 
 # Table I of the paper: (agents, waypoints) → (len max, mean, min, min dist)
 PAPER = {
@@ -46,7 +45,7 @@ def main() -> None:
 
     agents = [int(a) for a in args.agents.split(",")]
     waypoints = [int(k) for k in args.waypoints.split(",")]
-    seeds = _seeds(args.seeds)
+    seeds = parse_seeds(args.seeds)
     out = Path(args.out)
     variants = {
         k: Variant(

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.pipeline import json_default
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,17 @@ class Variant:
                 raise UserError(f"planner variant '{text}': options are key=value, got '{item}'")
             options[key] = int(value) if value.lstrip("-").isdigit() else value
         return Variant(planner, options, label)
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'0-9' or '0,3,5'."""
+    try:
+        if "-" in text:
+            a, b = text.split("-", 1)
+            return list(range(int(a), int(b) + 1))
+        return [int(x) for x in text.split(",")]
+    except ValueError:
+        raise UserError(f"--seeds {text!r}: expected A-B or a comma list of integers") from None
 
 
 def cell_key(scenario: str, variant: Variant, seed: int) -> str:
@@ -162,7 +174,7 @@ def run_bench(
                 rep = fut.result()
                 path = cells_dir / f"{cell_key(s, v, seed)}.json"
                 tmp = path.with_suffix(".tmp")
-                tmp.write_text(json.dumps(rep, indent=1, default=_jsonable))
+                tmp.write_text(json.dumps(rep, indent=1, default=json_default))
                 os.replace(tmp, path)  # a killed bench never leaves a half-written cell
                 bar.update(1)
         bar.close()
@@ -173,14 +185,6 @@ def run_bench(
                 rep = json.loads((cells_dir / f"{cell_key(s, v, seed)}.json").read_text())
                 rows.append(row_from_report(rep))
     return rows
-
-
-def _jsonable(x):
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    return str(x)
 
 
 # ---------------------------------------------------------------- tables

@@ -199,19 +199,8 @@ def cmd_scenarios(args) -> int:
     return EXIT_OK
 
 
-def _seeds(text: str) -> list[int]:
-    """'0-9' or '0,3,5'."""
-    try:
-        if "-" in text:
-            a, b = text.split("-", 1)
-            return list(range(int(a), int(b) + 1))
-        return [int(x) for x in text.split(",")]
-    except ValueError:
-        raise UserError(f"--seeds {text!r}: expected A-B or a comma list of integers") from None
-
-
 def cmd_bench(args) -> int:
-    from simplan.bench import Variant, run_bench, write_plots, write_tables
+    from simplan.bench import Variant, parse_seeds, run_bench, write_plots, write_tables
 
     scenarios = [s for s in args.scenarios.split(",") if s]
     variants = [Variant.parse(v) for v in args.planners.split(";") if v]
@@ -222,7 +211,7 @@ def cmd_bench(args) -> int:
             raise UserError(f"unknown planner '{v.planner}' (choices: {', '.join(planner_names())})")
     out = Path(args.out)
     rows = run_bench(
-        scenarios, variants, _seeds(args.seeds), out, workers=args.workers, timeout_s=args.timeout
+        scenarios, variants, parse_seeds(args.seeds), out, workers=args.workers, timeout_s=args.timeout
     )
     csv_path, md_path = write_tables(rows, out)
     write_plots(rows, out)

@@ -84,15 +84,16 @@ def build_report(
 def write_outputs(out_dir: Path, report: dict, plan: Plan) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     save_plan(plan, out_dir / PLAN_NAME)
-    (out_dir / REPORT_NAME).write_text(json.dumps(report, indent=2, default=_json_default) + "\n")
+    (out_dir / REPORT_NAME).write_text(json.dumps(report, indent=2, default=json_default) + "\n")
 
 
-def _json_default(x):
-    if isinstance(x, (np.floating, np.integer)):
+def json_default(x):
+    """numpy scalars and arrays as JSON; anything else a planner put in its info as its string."""
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
         return x.item()
     if isinstance(x, np.ndarray):
         return x.tolist()
-    raise TypeError(f"not JSON-serialisable: {type(x).__name__}")
+    return str(x)
 
 
 def fresh_out_dir(requested: str | None, default_name: str) -> Path:
