@@ -10,6 +10,7 @@ from planners.diffusion.costs import (
     CostConfig,
     PlanningCost,
     collision_cost,
+    energy_cost,
     goal_cost,
     sdf_cost,
     smoothness_cost,
@@ -71,6 +72,18 @@ def test_smoothness_cost_loop():
         for k in range(1, X.shape[1] - 1):
             ref += float(np.sum((X[i, k + 1] - 2 * X[i, k] + X[i, k - 1]) ** 2))
     assert float(smoothness_cost(t(X))) == pytest.approx(ref, rel=1e-12)
+
+
+def test_energy_cost_loop_and_straight_line_is_its_minimum():
+    ref = 0.0
+    for i in range(len(X)):
+        for k in range(X.shape[1] - 1):
+            ref += math.dist(X[i, k + 1], X[i, k]) ** 2
+    assert float(energy_cost(t(X))) == pytest.approx(ref, rel=1e-12)
+    line = np.linspace(X[:, 0], X[:, -1], X.shape[1], axis=1)
+    bent = line.copy()
+    bent[:, 1:-1] += RNG.normal(scale=0.05, size=bent[:, 1:-1].shape)
+    assert float(energy_cost(t(line))) < float(energy_cost(t(bent)))
 
 
 def test_total_is_the_weighted_sum_with_paper_weights_and_gradient_is_finite():

@@ -23,6 +23,7 @@ class CostConfig:
     goal: float = 1.0
     col: float = 0.25
     smooth: float = 0.002
+    energy: float = 0.0  # not in the paper: path energy Σ‖Δx‖², pulls paths straight and evenly spaced
     v_max: float = 1.0  # m/s
     d_safe: float = 1.0  # m, desired centre clearance from obstacles
     d_robot: float = 1.0  # m, desired centre distance between robots
@@ -72,7 +73,14 @@ def smoothness_cost(x: torch.Tensor) -> torch.Tensor:
     return (acc * acc).sum()
 
 
-TERMS = ("vel", "sdf", "goal", "col", "smooth")
+def energy_cost(x: torch.Tensor) -> torch.Tensor:
+    """Σ_i Σ_t ‖x_{t+1} − x_t‖²: with fixed ends its minimum is the evenly spaced straight line, and by
+    Cauchy–Schwarz it bounds length² / (T − 1), so lowering it shortens detours (not in the paper)."""
+    d = x[:, 1:] - x[:, :-1]
+    return (d * d).sum()
+
+
+TERMS = ("vel", "sdf", "goal", "col", "smooth", "energy")
 
 
 class PlanningCost:
@@ -93,6 +101,7 @@ class PlanningCost:
             "goal": goal_cost(x, self.goals) if c.goal else zero,
             "col": collision_cost(x, c.d_robot) if c.col else zero,
             "smooth": smoothness_cost(x) if c.smooth else zero,
+            "energy": energy_cost(x) if c.energy else zero,
         }
 
     def total(self, terms: dict[str, torch.Tensor]) -> torch.Tensor:

@@ -22,6 +22,7 @@ import torch
 
 from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
 from planners.diffusion.process import DiffusionSchedule
+from planners.diffusion.refine import refine
 from simplan.errors import UserError
 from simplan.geometry import ObstacleField
 from simplan.prior import Prior
@@ -49,6 +50,9 @@ class SamplerConfig:
     record_steps: tuple[int, ...] = ()  # reverse-step indices (0 = first) at which to keep x̂0^g
     start_level: int | None = None  # warm start: begin at this DDIM step index from the noised prior
     polish_iters: int = 0  # cost-gradient steps on the final sample, no network (0 = the paper)
+    # L-BFGS iterations on the final sample (refine.py), with refine_cost's weights (None: `cost`)
+    refine_iters: int = 0
+    refine_cost: CostConfig | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -190,6 +194,9 @@ def guided_sample(
     positions[:, 0] = starts  # exact, not float32-rounded
     if config.pin_goal:
         positions[:, -1] = goals
+    if config.refine_iters > 0:
+        refine_cost = config.refine_cost or config.cost
+        positions = refine(positions, goals, obstacles, refine_cost, config.refine_iters, config.pin_goal)
     return SampleResult(
         positions=positions,
         cost_history={k: np.asarray(v) for k, v in history.items()},

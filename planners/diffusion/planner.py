@@ -4,7 +4,9 @@ Presets bundle sampler settings:
   paper   the paper's constants exactly (300 DDIM steps, η = 0.0025, its cost weights)
   default the tuned setting `simplan run` uses (see docs/RESULTS.md for what changed and why)
   fast    fewest steps that still meet the swap targets on 2 CPU cores
-Without --prior the planner picks the paper's choice: Uniform-Sparse 30 in free space, 6 among obstacles.
+Without --prior the planner picks Uniform-Sparse 30 of the straight line in free space (the paper's choice)
+and, among obstacles, Uniform-Sparse 6 of the A* paths (the paper's "coarse planning procedure"; its own
+choice, 6 waypoints of the straight line, warm-starts robots inside obstacles on random fields).
 """
 
 from __future__ import annotations
@@ -32,20 +34,30 @@ from simplan.scenario import Scenario
 # - warm start: begin at DDIM step 20 of 50 (diffusion index ≈ 590) from the noised prior, skipping the
 #   high-noise steps where a CPU-trained model's x̂0 is least reliable; halves the network calls.
 # - pin_goal: the last waypoint is the goal (inpainting, as Diffuser conditions on goals).
-# - polish: 300 network-free cost-gradient steps on the final sample, each waypoint moving ≤ 0.2 m a step.
+# - refine: instead of the paper's nothing (and our earlier 300 plain polish steps), 100 L-BFGS iterations of
+#   the same cost plus path energy (refine.py) on the final sample: keeps the sampled mode, removes the
+#   model's detours and jitter, and shortens Table I paths (docs/NOTES.md). The collision hinge weighs 20
+#   against the energy's 1.0 so that shortening never pulls two centres under 1.0 m.
 _TUNED_COST = CostConfig(vel=0.005, sdf=1.0, col=1.5, smooth=0.05, d_robot=1.1)
+_REFINE_COST = replace(_TUNED_COST, col=20.0, energy=1.0)
 _TUNED = SamplerConfig(
-    steps=50, start_level=20, pin_goal=True, max_guidance_m=0.2, polish_iters=300, cost=_TUNED_COST
+    steps=50,
+    start_level=20,
+    pin_goal=True,
+    max_guidance_m=0.2,
+    cost=_TUNED_COST,
+    refine_iters=100,
+    refine_cost=_REFINE_COST,
 )
 PRESETS: dict[str, SamplerConfig] = {
     "paper": SamplerConfig(steps=300),
     "default": _TUNED,
-    "fast": replace(_TUNED, steps=25, start_level=10, polish_iters=150),  # ≤ 0.5 s replans at N = 10
+    "fast": replace(_TUNED, steps=25, start_level=10, refine_iters=60),  # ≤ 0.5 s replans at N = 10
 }
 
 
 def default_prior(scenario: Scenario) -> str:
-    return "uniform-sparse:6" if scenario.obstacles else "uniform-sparse:30"
+    return "planner:astar:6" if scenario.obstacles else "uniform-sparse:30"
 
 
 class DiffusionPlanner:
@@ -100,6 +112,10 @@ class DiffusionPlanner:
     def _config_for(self, scenario: Scenario, has_prior: bool = True) -> SamplerConfig:
         cost = replace(self.config.cost, dt=self.dt, v_max=scenario.limits.v_max)
         config = replace(self.config, cost=cost)
+        if config.refine_cost is not None:
+            config = replace(
+                config, refine_cost=replace(config.refine_cost, dt=self.dt, v_max=scenario.limits.v_max)
+            )
         if not has_prior:  # a warm start needs something to start from: begin at pure noise
             config = replace(config, start_level=None)
         if config.start_level is not None and config.start_level >= config.steps:
@@ -131,7 +147,9 @@ class DiffusionPlanner:
         )
         prior = make_prior(self.prior_spec or default_prior(scenario), one, self.horizon, seed=seed)
         config = self._config_for(one, prior is not None)
-        result = self._sample(one, prior, replace(config, cost=config.cost.without_collision()), seed)
+        refine_cost = config.refine_cost.without_collision() if config.refine_cost else None
+        config = replace(config, cost=config.cost.without_collision(), refine_cost=refine_cost)
+        result = self._sample(one, prior, config, seed)
         return result, prior
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
