@@ -30,14 +30,20 @@ def refine(
     if iters <= 0 or x.shape[1] < 3:
         return x.numpy().copy()
     end = x.shape[1] - 1 if pin_goal else x.shape[1]
-    free = x[:, 1:end].clone().requires_grad_(True)
+    base = x[:, 1:end]
+    chol = _energy_cholesky(end - 1, pin_goal)
+    z = torch.zeros_like(base, requires_grad=True)
     planning_cost = PlanningCost(cost, torch.as_tensor(goals, dtype=torch.float64), obstacles)
 
-    def full(free_part):
+    def full(zz):
+        # x_free = base + R⁻¹ z with RᵀR the path-energy Hessian: in z the energy is isotropic, so
+        # L-BFGS needs no iterations to learn the path Laplacian's 1/T² spread of curvatures (CHOMP's
+        # covariant metric, as a change of variables).
+        free_part = base + torch.linalg.solve_triangular(chol, zz, upper=True)
         return torch.cat([x[:, :1], free_part, x[:, end:]], dim=1)
 
     opt = torch.optim.LBFGS(
-        [free],
+        [z],
         lr=1.0,
         max_iter=int(iters),
         history_size=20,
@@ -48,13 +54,25 @@ def refine(
 
     def closure():
         opt.zero_grad()
-        value = planning_cost(full(free))
+        value = planning_cost(full(z))
         value.backward()
         return value
 
     with torch.enable_grad():
         opt.step(closure)
-    out = full(free.detach()).numpy()
+    with torch.no_grad():
+        out = full(z).numpy()
     if not np.isfinite(out).all():  # never hand back a broken plan; the sample itself is still valid
         return x.numpy().copy()
     return out
+
+
+def _energy_cholesky(m: int, pin_goal: bool) -> torch.Tensor:
+    """Upper Cholesky factor R of the (m × m) Hessian ½∇² Σ‖Δx‖² over the free waypoints: tridiagonal
+    (−1, 2, −1); the last diagonal entry is 1 when the goal waypoint is free (one neighbour)."""
+    h = 2.0 * torch.eye(m, dtype=torch.float64)
+    idx = torch.arange(m - 1)
+    h[idx, idx + 1] = h[idx + 1, idx] = -1.0
+    if not pin_goal:
+        h[-1, -1] = 1.0
+    return torch.linalg.cholesky(h).mT
