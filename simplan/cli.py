@@ -86,7 +86,26 @@ def _summarise(report: dict, out_dir: Path) -> None:
         + f" · timed {tm['duration_s']:.1f} s (stretch {tm['stretch']:.2f})"
         + f" · executed min distance {ex['min_robot_distance_m']:.3f} m"
     )
+    _summarise_safety(ex)
     print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
+
+
+def _summarise_safety(ex: dict) -> None:
+    sf = ex.get("safety_filter")
+    if sf:
+        busy = [i for i, k in enumerate(sf["interventions"]) if k]
+        print(
+            f"  safety filter: {sf['total_interventions']} interventions (control steps × robots)"
+            + (f", robots {busy}" if busy else "")
+        )
+
+
+def _add_safety_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--safety-filter",
+        action="store_true",
+        help="brake and dodge at control rate when a collision is imminent (CBF filter on the PD command)",
+    )
 
 
 def cmd_run(args) -> int:
@@ -100,7 +119,9 @@ def cmd_run(args) -> int:
     if args.closed_loop:
         return _run_closed_loop(args, scenario, planner, out_dir, video)
     plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
-    stages = pipeline.execute_plan(scenario, plan, video=video, progress=True)
+    stages = pipeline.execute_plan(
+        scenario, plan, video=video, progress=True, safety_filter=args.safety_filter
+    )
     report = pipeline.build_report(scenario, plan, planner, args.seed, stages, wall, video)
     pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
@@ -122,6 +143,7 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
         replan_period=args.replan_period,
         time_limit=args.time_limit,
         replan_on_events=args.replan_on_events,
+        safety_filter=args.safety_filter,
         video=video,
         log=print,
     )
@@ -142,6 +164,7 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
         f"  {cl['replans']} replans, {w['mean']:.2f} s mean / {w['max']:.2f} s max wall, "
         f"{cl['mode_changes']} mode changes"
     )
+    _summarise_safety(ex)
     print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
     return EXIT_OK if report["success"] else EXIT_FAILED
 
@@ -178,7 +201,9 @@ def cmd_execute(args) -> int:
     plan = load_plan(args.plan, n_robots=scenario.n_robots)
     out_dir = pipeline.fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
     video = _prepare_video(args.video)
-    stages = pipeline.execute_plan(scenario, plan, video=video, progress=True)
+    stages = pipeline.execute_plan(
+        scenario, plan, video=video, progress=True, safety_filter=args.safety_filter
+    )
     label = plan.info.get("planner", f"file:{args.plan}")
     report = pipeline.build_report(scenario, plan, label, plan.info.get("seed"), stages, None, video)
     pipeline.write_outputs(out_dir, report, plan)
@@ -247,6 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="closed loop: also replan right after each scenario event",
     )
+    _add_safety_arg(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("plan", help="plan only, write plan.npz")
@@ -260,6 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("plan", help=".npz with positions (N, T, 2) metres and dt seconds")
     p.add_argument("--out", default=None)
     p.add_argument("--video", default=None)
+    _add_safety_arg(p)
     p.set_defaults(func=cmd_execute)
 
     p = sub.add_parser("scenarios", help="list builtin scenarios")

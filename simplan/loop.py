@@ -152,19 +152,22 @@ def run_closed_loop(
     settle_s: float = 1.0,
     timing_speedup: float = 4.0,
     capture_m: float = 0.5,
+    safety_filter: bool = False,
     video=None,
     log=None,
 ) -> dict:
     """Run the receding-horizon loop in MuJoCo; returns the report dict (see module docstring).
 
     replan_on_events: also replan one control step after each scenario event (not just on the clock).
+    safety_filter: run the CBF safety filter (controllers/safety.py) between controller and actuators.
     video: None, a path, or an on_frame recorder. log: optional callable(str) for progress lines.
     """
+    from controllers.safety import SafetyFilter
     from simplan.sim import Simulation
 
     if replan_period <= 0 or time_limit <= 0:
         raise ValueError("replan_period and time_limit must be > 0")
-    sim = Simulation(scenario)
+    sim = Simulation(scenario, safety=SafetyFilter() if safety_filter else None)
     recorder, owned = video, False
     if video is not None and not callable(video):
         from simplan.render import VideoRecorder

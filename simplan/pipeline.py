@@ -35,13 +35,22 @@ def execute_plan(
     video: Path | None = None,
     goal_tolerance: float = 0.1,
     progress: bool = False,
+    safety_filter: bool = False,
 ) -> dict:
-    """Time the plan with ruckig, execute it in MuJoCo; returns the timing and execution sections."""
+    """Time the plan with ruckig, execute it in MuJoCo; returns the timing and execution sections.
+
+    safety_filter: run the CBF safety filter (controllers/safety.py) between controller and actuators;
+    the execution section then has a `safety_filter` entry (config, interventions per robot).
+    """
+    from controllers.safety import SafetyFilter
     from simplan.sim import execute  # imported late: MUJOCO_GL must be chosen before mujoco loads
     from simplan.timing import time_plan
 
     reference = time_plan(plan, scenario.limits)
-    execution = execute(scenario, reference, goal_tolerance=goal_tolerance, video=video, progress=progress)
+    safety = SafetyFilter() if safety_filter else None
+    execution = execute(
+        scenario, reference, goal_tolerance=goal_tolerance, video=video, progress=progress, safety=safety
+    )
     timing = {
         "duration_s": reference.duration_s,
         "stretch": reference.stretch,

@@ -5,7 +5,8 @@ scenario's geometry. Physics runs at `physics_dt` (2 ms), control at `control_dt
 Contacts are episodes: a pair touching over consecutive physics steps is one contact (and so is a
 rebound that touches again within 0.25 s), recorded with its start time and largest penetration
 depth. `Simulation` is incremental (follow a reference, run to a time, look at the state, follow
-another), so a closed loop can replan from simulated state.
+another), so a closed loop can replan from simulated state. An optional safety filter
+(`safety=SafetyFilter()`, controllers/safety.py) sits between controller and actuators; off by default.
 """
 
 from __future__ import annotations
@@ -20,9 +21,10 @@ import mujoco
 import numpy as np
 
 from controllers.pd import PDController
+from controllers.safety import SafetyFilter
 from mjcf import TEMPLATE_DIR
 from simplan.events import EventRunner, physics_scenario
-from simplan.geometry import Circle
+from simplan.geometry import Circle, ObstacleField
 from simplan.scenario import Scenario
 
 ROBOT_MASS = 10.0  # kg
@@ -131,6 +133,7 @@ class Execution:
     positions: np.ndarray = field(repr=False)  # (N, K, 2) executed positions at those instants
     video: str | None = None
     events: list = field(default_factory=list)  # what the scenario's events did (EventRunner.log)
+    safety_filter: dict | None = None  # the safety filter's config and interventions, when it was on
 
     @property
     def robot_robot_contacts(self) -> int:
@@ -161,6 +164,7 @@ class Execution:
             "physics_dt": self.physics_dt,
             "control_dt": self.control_dt,
             **({"events": self.events} if self.events else {}),
+            **({"safety_filter": self.safety_filter} if self.safety_filter is not None else {}),
         }
 
 
@@ -173,7 +177,12 @@ class Simulation:
     contact_merge_s = 0.25
 
     def __init__(
-        self, scenario: Scenario, controller=None, physics_dt: float = 0.002, control_dt: float = 0.01
+        self,
+        scenario: Scenario,
+        controller=None,
+        physics_dt: float = 0.002,
+        control_dt: float = 0.01,
+        safety: SafetyFilter | None = None,
     ):
         substeps = round(control_dt / physics_dt)
         if physics_dt <= 0 or substeps < 1 or abs(substeps * physics_dt - control_dt) > 1e-9:
@@ -212,6 +221,17 @@ class Simulation:
         self._wall = 0.0
         self._frame_cb, self._next_frame = None, 0.0
         self.events = EventRunner(self)  # the scenario's timed disturbances, applied at control steps
+        # Optional CBF safety filter between the controller and the actuators (controllers/safety.py).
+        self._mass = float(getattr(self.controller, "mass", ROBOT_MASS))
+        self._force_limit = float(getattr(self.controller, "force_limit", math.inf))
+        self.safety = None
+        if safety is not None:
+            limit = self._force_limit if math.isfinite(self._force_limit) else PDController().force_limit
+            self.safety = safety.resolved(scenario.robot_radius, self._mass, limit)
+            self._safety_count = np.zeros(self.n, np.int64)  # control steps where it changed the command
+            self._safety_fallback = np.zeros(self.n, np.int64)  # of those: infeasible QP / inside margin
+            self._safety_h = np.full(self.n, np.inf)  # smallest barrier value seen
+            self._safety_field = (None, -1)  # (ObstacleField, how many obstacles it holds)
 
     # ------------------------------------------------------------ state
 
@@ -280,14 +300,51 @@ class Simulation:
         self._times.append(t)
         self._pos.append(self._qpos.copy())
         if self._reference is None:
-            self._ctrl[:] = 0.0
+            self._ctrl[:] = 0.0 if self.safety is None else self._safe(np.zeros((self.n, 2)))
             self._ref_pos.append(self._no_ref)
             return
         p_ref, v_ref, a_ref = self._reference.sample(t - self._ref_t0)
         if self.events.active:
             p_ref, v_ref, a_ref = self.events.filter(p_ref, v_ref, a_ref, self.control_dt)
-        self._ctrl[:] = self.controller.command(self._qpos, self._qvel, p_ref, v_ref, a_ref)
+        force = self.controller.command(self._qpos, self._qvel, p_ref, v_ref, a_ref)
+        self._ctrl[:] = force if self.safety is None else self._safe(force)
         self._ref_pos.append(p_ref.copy())
+
+    def _safe(self, force: np.ndarray) -> np.ndarray:
+        """The controller's forces through the safety filter; only changed rows are rewritten, so a step
+        without an active constraint sends exactly the controller's forces."""
+        obstacles = self.events.obstacles  # the scenario's plus those that have appeared
+        if self._safety_field[1] != len(obstacles):
+            self._safety_field = (ObstacleField(obstacles) if obstacles else None, len(obstacles))
+        res = self.safety.solve(
+            self._qpos, self._qvel, force / self._mass, self._safety_field[0], self.events.stopped
+        )
+        np.minimum(self._safety_h, res.h_min, out=self._safety_h)
+        if not res.changed.any():
+            return force
+        rows = res.changed
+        f = res.acc[rows] * self._mass
+        norm = np.hypot(f[:, 0], f[:, 1])
+        over = norm > self._force_limit  # the actuator limit stays the last word
+        f[over] *= (self._force_limit / norm[over])[:, None]
+        force = force.copy()
+        force[rows] = f
+        self._safety_count += rows
+        self._safety_fallback += rows & res.infeasible
+        return force
+
+    def safety_summary(self) -> dict | None:
+        """report.json's `execution.safety_filter`: config, per-robot interventions, lowest barrier."""
+        if self.safety is None:
+            return None
+        return {
+            "enabled": True,
+            **self.safety.to_dict(),
+            "interventions": self._safety_count.tolist(),
+            "fallback_steps": self._safety_fallback.tolist(),
+            "total_interventions": int(self._safety_count.sum()),
+            "min_barrier": [float(h) if np.isfinite(h) else None for h in self._safety_h],
+        }
 
     def _record_contacts(self) -> None:
         """Open, extend or close contact episodes from this step's contacts.
@@ -367,6 +424,7 @@ class Simulation:
             times=times,
             positions=pos,
             events=list(self.events.log),
+            safety_filter=self.safety_summary(),
         )
 
 
@@ -380,12 +438,16 @@ def execute(
     progress: bool = False,
     controller=None,
     physics_dt: float = 0.002,
+    safety: SafetyFilter | None = None,
 ) -> Execution:
     """Run `reference` from the scenario's starts until its end plus `settle_s`; report what happened.
 
     video: None, a path (.mp4, or .gif) to render to, or a recorder object called with on_frame(sim).
+    safety: a SafetyFilter between controller and actuators (None: off, the default).
     """
-    sim = Simulation(scenario, controller=controller, physics_dt=physics_dt, control_dt=reference.control_dt)
+    sim = Simulation(
+        scenario, controller=controller, physics_dt=physics_dt, control_dt=reference.control_dt, safety=safety
+    )
     sim.follow(reference)
     t_end = reference.duration_s + settle_s
     recorder, owned = video, False
