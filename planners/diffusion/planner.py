@@ -52,7 +52,8 @@ _TUNED = SamplerConfig(
 PRESETS: dict[str, SamplerConfig] = {
     "paper": SamplerConfig(steps=300),
     "default": _TUNED,
-    "fast": replace(_TUNED, steps=25, start_level=10, refine_iters=60),  # ≤ 0.5 s replans at N = 10
+    # 25 DDIM steps, warm start at 20: 5 network calls from diffusion index ≈ 200 (docs/warm_start.md)
+    "fast": replace(_TUNED, steps=25, start_level=20, refine_iters=60),
 }
 
 
