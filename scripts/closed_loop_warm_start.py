@@ -1,5 +1,5 @@
 """What the warm start saves in the closed loop, and what it costs: the `fast` preset's replans started
-from the prior noised to DDIM step L of 25 (L = 10 is the preset) against a cold start from pure noise
+from the prior noised to DDIM step L of 25 (the preset has L = 20) against a cold start from pure noise
 (all 25 steps; the prior still guides every step through w_t).
 
     python scripts/closed_loop_warm_start.py --seeds 0-4 --out docs/warm_start.md
