@@ -24,6 +24,9 @@ def parse_args(default_out: str):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--no-video", action="store_true")
+    ap.add_argument(
+        "--no-safety-filter", action="store_true", help="closed loop without its CBF safety layer"
+    )
     ap.add_argument("--out", default=default_out)
     return ap.parse_args()
 
@@ -54,6 +57,7 @@ def compare(scenario, args, **loop_options) -> dict:
     video = None if args.no_video else out / "closed" / "video.mp4"
     if video:
         video.parent.mkdir(parents=True, exist_ok=True)
+    loop_options.setdefault("safety_filter", not args.no_safety_filter)
     closed = run_closed_loop(
         scenario, planner, seed=args.seed, time_limit=args.time_limit, video=video, **loop_options
     )

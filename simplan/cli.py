@@ -103,8 +103,10 @@ def _summarise_safety(ex: dict) -> None:
 def _add_safety_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--safety-filter",
-        action="store_true",
-        help="brake and dodge at control rate when a collision is imminent (CBF filter on the PD command)",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="brake and dodge at control rate when a collision is imminent (CBF filter on the PD command); "
+        "default: on with --closed-loop, off otherwise (open loop validates the plan itself)",
     )
 
 
@@ -120,7 +122,7 @@ def cmd_run(args) -> int:
         return _run_closed_loop(args, scenario, planner, out_dir, video)
     plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
     stages = pipeline.execute_plan(
-        scenario, plan, video=video, progress=True, safety_filter=args.safety_filter
+        scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
     )
     report = pipeline.build_report(scenario, plan, planner, args.seed, stages, wall, video)
     pipeline.write_outputs(out_dir, report, plan)
@@ -143,7 +145,7 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
         replan_period=args.replan_period,
         time_limit=args.time_limit,
         replan_on_events=args.replan_on_events,
-        safety_filter=args.safety_filter,
+        safety_filter=args.safety_filter is not False,  # a closed loop has its safety layer unless told
         video=video,
         log=print,
     )
@@ -202,7 +204,7 @@ def cmd_execute(args) -> int:
     out_dir = pipeline.fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
     video = _prepare_video(args.video)
     stages = pipeline.execute_plan(
-        scenario, plan, video=video, progress=True, safety_filter=args.safety_filter
+        scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
     )
     label = plan.info.get("planner", f"file:{args.plan}")
     report = pipeline.build_report(scenario, plan, label, plan.info.get("seed"), stages, None, video)

@@ -17,6 +17,11 @@ robot is at its goal or the time limit passes.
   within capture_m (0.5 m) of their goals leave the planning and run straight in (ruckig), being
   obstacles to the others meanwhile: measured with the current weights, without these two the loop
   closes in on its goals only geometrically (each fresh 60-waypoint plan wanders near the goal).
+- Captured robots are discs of radius captured_radius (0.1 m) at their position and goal for the
+  planner, not full-size: the diffusion cost keeps 1.0 m of clearance from obstacle surfaces, so a
+  0.3 m disc would demand 1.3 m between centres, more than neighbouring goals are apart on swap-32's
+  circle (1.26 m), and the last robots never settled (19/32 and 4/32 at their goals after 60 s); at
+  0.1 m the keep-out is 1.1 m, the planner's own robot–robot distance, and swap-32 finishes.
 - The default mask is uniform-sparse with K = 60 (every waypoint): with K = 30 swap-4 had not
   converged after 40 s of sim time; with K = 60 it finished with 0 mode changes.
 - The planner is duck-typed: `plan(scenario, seed)`; the prior is passed (`prior=`) only to planners
@@ -152,6 +157,7 @@ def run_closed_loop(
     settle_s: float = 1.0,
     timing_speedup: float = 4.0,
     capture_m: float = 0.5,
+    captured_radius: float = 0.1,
     safety_filter: bool = False,
     video=None,
     log=None,
@@ -205,7 +211,9 @@ def run_closed_loop(
             if planned:
                 obstacles = tuple(sim.events.obstacles) + tuple(Circle(tuple(pos[i]), r) for i in stopped)
                 obstacles += tuple(
-                    Circle(tuple(p), r) for i in sorted(captured) for p in (pos[i], scenario.goals[i])
+                    Circle(tuple(p), captured_radius)
+                    for i in sorted(captured)
+                    for p in (pos[i], scenario.goals[i])
                 )
                 sub = Scenario(
                     name=f"{scenario.name}@{now:.2f}s",

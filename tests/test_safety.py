@@ -294,3 +294,14 @@ def test_closed_loop_passes_the_filter_to_its_simulation():
     rep = run_closed_loop(s, StraightPlanner(), time_limit=1.5, safety_filter=True)
     assert rep["execution"]["safety_filter"]["enabled"]
     assert "safety_filter" not in run_closed_loop(s, StraightPlanner(), time_limit=0.5)["execution"]
+
+
+def test_closed_loop_cli_has_the_filter_on_unless_told_off(tmp_path):
+    from simplan.cli import main
+
+    for flags, enabled in (([], True), (["--no-safety-filter"], False)):
+        out = tmp_path / f"cl{len(flags)}"
+        args = ["run", "swap-2", "--planner", "straight", "--closed-loop", "--time-limit", "1.0"]
+        main(args + flags + ["--out", str(out)])
+        ex = json.loads((out / "report.json").read_text())["execution"]
+        assert ("safety_filter" in ex) is enabled
