@@ -19,6 +19,11 @@ SECTIONS = [
         "python scripts/paper_table1.py --seeds 0-9 --preset default --out docs/table1",
     ),
     (
+        "Table I — preset `fast` (5 network calls per plan)",
+        "table1-fast/table1.md",
+        "python scripts/paper_table1.py --seeds 0-9 --preset fast --out docs/table1-fast",
+    ),
+    (
         "Table I — the paper's exact constants (preset `paper`)",
         "table1-paper/table1.md",
         "python scripts/paper_table1.py --seeds 0-4 --preset paper --out docs/table1-paper",
@@ -35,7 +40,23 @@ SECTIONS = [
         "sample_quality.md",
         "python scripts/sample_quality.py --data data/val.npz --out docs/sample_quality.md",
     ),
-    ("Closed loop under disturbances", "closed_loop.md", "python scripts/closed_loop_bench.py --seeds 0-4"),
+    (
+        "Obstacle swaps and random obstacle fields, more seeds",
+        "bench-obstacles/results.md",
+        "simplan bench --scenarios obstacle-swap-4,obstacle-swap-6 --planners diffusion --seeds 0-9",
+    ),
+    (
+        "Random obstacle fields beyond the suite",
+        "bench-fields/results.md",
+        "simplan bench --scenarios field-8-s1,field-8-s2,field-10-s3,field-6-s2 --planners 'orca-bias;diffusion' --seeds 0-3",
+    ),
+    ("Closed loop under disturbances", "closed_loop.md", "python scripts/closed_loop_bench.py --seeds 0-9"),
+    (
+        "Warm starts in the closed loop",
+        "warm_start.md",
+        "python scripts/closed_loop_warm_start.py --seeds 0-4",
+    ),
+    ("Safety filter", "safety_filter.md", "python scripts/bench_safety_filter.py"),
     ("Scaling with N", "scaling.md", "python scripts/bench_scaling.py"),
     ("Machine benchmarks", "benchmarks.md", "scripts/bench_*.py (see README)"),
 ]

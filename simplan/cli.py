@@ -40,13 +40,25 @@ def _add_planner_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--steps", type=int, default=None, help="diffusion sampling steps (DDIM)")
     p.add_argument("--preset", default=None, help="planner preset, e.g. fast | paper")
     p.add_argument(
+        "--pin-goal",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="diffusion: hold the last waypoint on the goal after every step (default/fast: on; paper: off)",
+    )
+    p.add_argument(
         "--weights", default=None, help="diffusion weights (PATH.safetensors + PATH.json; default: shipped)"
     )
     p.add_argument("--seed", type=int, default=0)
 
 
 def _planner_options(args) -> dict:
-    return {"prior": args.prior, "steps": args.steps, "preset": args.preset, "weights": args.weights}
+    return {
+        "prior": args.prior,
+        "steps": args.steps,
+        "preset": args.preset,
+        "weights": args.weights,
+        "pin_goal": args.pin_goal,
+    }
 
 
 def _default_planner() -> str:

@@ -62,6 +62,7 @@ def test_help_shows_commands():
         (["run", "missing.yaml"], "scenario file not found"),
         (["run", "swap-4", "--planner", "nope"], "unknown planner 'nope' (choices:"),
         (["run", "swap-4", "--planner", "straight", "--prior", "none"], "takes no option 'prior'"),
+        (["run", "swap-4", "--planner", "straight", "--no-pin-goal"], "takes no option 'pin_goal'"),
         (["run", "swap-4", "--seed", "x"], "invalid int value"),
         (["execute", "swap-4", "missing.npz"], "plan file not found"),
         (["plan", "swap-4", "-o", "nodir/p.npz", "--planner", "straight"], "does not exist"),
@@ -92,6 +93,18 @@ def test_plan_writes_a_loadable_file(tmp_path):
     assert r.returncode == 0, r.stderr
     with np.load(out) as f:
         assert f["positions"].shape[0] == 4 and float(f["dt"]) == pytest.approx(0.1)
+
+
+def test_pin_goal_flag_reaches_the_diffusion_planner(tmp_path):
+    from simplan.plan import load_plan
+
+    pinned = {}
+    for flag in ("--pin-goal", "--no-pin-goal"):
+        out = tmp_path / f"{flag}.npz"
+        r = simplan("plan", "swap-2", "--preset", "fast", flag, "-o", out)
+        assert r.returncode == 0, r.stderr
+        pinned[flag] = load_plan(out).info["pin_goal"]
+    assert pinned == {"--pin-goal": True, "--no-pin-goal": False}
 
 
 def test_run_refuses_an_out_dir_with_results(tmp_path):
