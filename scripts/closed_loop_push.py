@@ -28,7 +28,12 @@ def parse_args(default_out: str):
         "--no-safety-filter", action="store_true", help="closed loop without its CBF safety layer"
     )
     ap.add_argument("--out", default=default_out)
-    return ap.parse_args()
+    args = ap.parse_args()
+    if not args.no_video:  # the GL backend must be chosen before anything imports mujoco
+        from simplan.render import select_gl_backend
+
+        select_gl_backend()
+    return args
 
 
 def compare(scenario, args, **loop_options) -> dict:
@@ -36,10 +41,6 @@ def compare(scenario, args, **loop_options) -> dict:
     import torch
 
     torch.set_num_threads(1)
-    if not args.no_video:
-        from simplan.render import select_gl_backend
-
-        select_gl_backend()
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.loop import run_closed_loop
     from simplan.pipeline import build_report, execute_plan, write_outputs

@@ -79,8 +79,15 @@ def _alarm(signum, frame):
     raise _Timeout()
 
 
+_WARMED: set[str] = set()  # variants this worker process has already planned once
+
+
 def run_cell(scenario_spec: str, variant: Variant, seed: int, timeout_s: float) -> dict:
-    """Worker: one full pipeline run; never raises (failures become the cell's `error`)."""
+    """Worker: one full pipeline run; never raises (failures become the cell's `error`).
+
+    Plan times are steady-state: the first cell of each variant in a worker process is planned once
+    untimed first (torch's one-time start-up, ~1 s, would otherwise land on whichever cell came first;
+    planners are deterministic, so the timed plan is the same plan)."""
     import torch
 
     torch.set_num_threads(1)  # one process per core; torch's pool spin-waits when cores are shared
@@ -92,6 +99,9 @@ def run_cell(scenario_spec: str, variant: Variant, seed: int, timeout_s: float) 
     signal.setitimer(signal.ITIMER_REAL, timeout_s)
     try:
         scenario = load_scenario(scenario_spec)
+        if variant.name not in _WARMED:
+            pipeline.make_plan(scenario, variant.planner, seed=seed, **variant.options)
+            _WARMED.add(variant.name)
         plan, wall = pipeline.make_plan(scenario, variant.planner, seed=seed, **variant.options)
         stages = pipeline.execute_plan(scenario, plan)
         report = pipeline.build_report(scenario, plan, variant.name, seed, stages, wall)
