@@ -1,5 +1,6 @@
-"""Open loop vs closed loop under a push: swap-2, robot 0 shoved 3 m/s toward robot 1 shortly before
-they pass. Writes runs/closed_loop_push/{open,closed}/report.json (+ video.mp4) and prints the comparison.
+"""Open loop vs closed loop under a push: swap-4, a robot shoved 3-3.5 m/s toward its nearest neighbour
+shortly before they pass (the push of scripts/closed_loop_bench.py for --seed). Writes
+runs/closed_loop_push/{open,closed}/report.json (+ video.mp4) and prints the comparison.
 
     python scripts/closed_loop_push.py [--weights PATH] [--no-video] [--seed 0]
 """
@@ -85,26 +86,18 @@ def compare(scenario, args, **loop_options) -> dict:
 
 def main():
     args = parse_args("runs/closed_loop_push")
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-    import numpy as np
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from closed_loop_bench import push_toward_scenario
 
     from planners.diffusion.planner import DiffusionPlanner
-    from simplan.events import Event
     from simplan.scenario import builtin
-    from simplan.sim import execute
-    from simplan.timing import time_plan
 
-    s0 = builtin("swap-2")
-    # Aim the push with the undisturbed execution: 0.6 s before the closest approach, toward the other.
-    plan = DiffusionPlanner(preset=args.preset, weights=args.weights).plan(s0, seed=args.seed)
-    ex = execute(s0, time_plan(plan, s0.limits))
-    d = np.linalg.norm(ex.positions[0] - ex.positions[1], axis=-1)
-    k = int(np.searchsorted(ex.times, ex.times[int(d.argmin())] - 0.6))
-    toward = ex.positions[1, k] - ex.positions[0, k]
-    dv = tuple(float(x) for x in 3.0 * toward / np.linalg.norm(toward))
-    push = Event("push", float(round(ex.times[k], 2)), robot=0, dv=dv)
-    print("event:", json.dumps(push.to_dict()))
-    compare(dataclasses.replace(s0, name="swap-2-push", events=(push,)), args, replan_on_events=True)
+    # The bench's push: a seed-chosen robot shoved 3-3.5 m/s toward its nearest neighbour shortly
+    # before their closest approach, the first of a fixed list that breaks the open loop.
+    planner = DiffusionPlanner(preset=args.preset, weights=args.weights)
+    s = push_toward_scenario(builtin("swap-4"), planner, args.seed)
+    print("event:", json.dumps(s.events[0].to_dict()))
+    compare(dataclasses.replace(s, name="swap-4-push"), args, replan_on_events=True)
 
 
 if __name__ == "__main__":
