@@ -1,0 +1,142 @@
+"""Prioritised space-time A*: collision-free plans that execute contact-free, waiting or stepping aside
+where the independent A* baseline collides, the reservation table, failures reported, not raised."""
+
+import numpy as np
+import pytest
+
+from planners.astar_planner import AStarPlanner
+from planners.prioritized_astar import Grid, PrioritizedAStarPlanner, ReservationTable
+from simplan.errors import UserError
+from simplan.geometry import Box, SdfGrid
+from simplan.pipeline import execute_plan
+from simplan.plan import min_pairwise_distance, plan_metrics
+from simplan.scenario import Scenario, load_scenario, validate_layout
+
+
+def corridor(bay: bool) -> Scenario:
+    """Two robots head-on in a closed corridor 1.1 m wide (too narrow to pass: separation 0.7 m needs
+    lateral room), optionally with a pocket above it at x ∈ [1, 2] where one of them can wait."""
+    walls = [Box((0.0, -0.8), (8.0, 0.5)), Box((-3.75, 0.0), (0.5, 2.1)), Box((3.75, 0.0), (0.5, 2.1))]
+    if bay:
+        walls += [
+            Box((-1.25, 0.8), (4.5, 0.5)),
+            Box((2.75, 0.8), (1.5, 0.5)),
+            Box((0.75, 1.5), (0.5, 1.9)),
+            Box((2.25, 1.5), (0.5, 1.9)),
+            Box((1.5, 2.25), (2.0, 0.5)),
+        ]
+    else:
+        walls.append(Box((0.0, 0.8), (8.0, 0.5)))
+    ends = np.array([[-2.8, 0.0], [2.8, 0.0]])
+    s = Scenario("corridor", ends, ends[::-1].copy(), obstacles=tuple(walls))
+    validate_layout(s)
+    return s
+
+
+def assert_exact_ends(plan, scenario):
+    np.testing.assert_array_equal(plan.positions[:, 0], scenario.starts)
+    np.testing.assert_array_equal(plan.positions[:, -1], scenario.goals)
+
+
+@pytest.mark.parametrize("name", ["swap-4", "obstacle-swap-4"])
+def test_plans_are_collision_free_and_execute_contact_free(name):
+    scenario = load_scenario(name)
+    r = scenario.robot_radius
+    plan = PrioritizedAStarPlanner().plan(scenario)
+    assert plan.info["planner"] == "prioritized-astar" and plan.info["failed_robots"] == []
+    assert plan.dt == pytest.approx(0.2 / scenario.limits.v_max)  # one cell per step at v_max
+    assert_exact_ends(plan, scenario)
+    m = plan_metrics(plan, scenario)
+    assert m["min_robot_distance_m"] >= 2 * r + 0.05  # smoothing keeps at least half the 0.1 m margin
+    assert m["min_obstacle_clearance_m"] is None or m["min_obstacle_clearance_m"] > r
+    # the raw grid plan keeps the full separation 2r + margin between waypoints, not only at them
+    raw = PrioritizedAStarPlanner(smooth=1).plan(scenario)
+    assert raw.info["smooth_window"] == 1
+    assert min_pairwise_distance(raw.positions)[0] >= 2 * r + 0.1 - 1e-9
+    ex = execute_plan(scenario, plan)["execution"]
+    assert ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0
+    assert all(ex["reached"])
+
+
+def test_lower_priority_robot_waits_in_the_bay_where_independent_astar_collides():
+    scenario = corridor(bay=True)
+    r = scenario.robot_radius
+    independent = AStarPlanner().plan(scenario)
+    assert plan_metrics(independent, scenario)["min_robot_distance_m"] < 2 * r  # head-on: they collide
+    plan = PrioritizedAStarPlanner(order="index").plan(scenario)
+    assert plan.info["priority"] == [0, 1] and plan.info["failed_robots"] == []
+    assert_exact_ends(plan, scenario)
+    m = plan_metrics(plan, scenario)
+    assert m["min_robot_distance_m"] >= 2 * r and m["min_obstacle_clearance_m"] > r
+    assert plan.positions[0, :, 1].max() < 0.2  # robot 0 (higher priority) drives straight through
+    assert plan.positions[1, :, 1].max() > 0.7  # robot 1 steps up into the pocket to let it pass
+    assert plan.info["arrival_steps"][1] > plan.info["arrival_steps"][0]
+    ex = execute_plan(scenario, plan)["execution"]
+    assert ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0 and all(ex["reached"])
+
+
+def test_a_blocked_robot_is_reported_not_raised():
+    """Prioritised planning is incomplete: with no pocket, robot 1 can never get past robot 0."""
+    scenario = corridor(bay=False)
+    plan = PrioritizedAStarPlanner(order="index").plan(scenario)
+    assert plan.info["failed_robots"] == [1]
+    assert_exact_ends(plan, scenario)
+    # the fallback waits at the start until robot 0 has arrived, then drives its independent path
+    arrived = plan.info["arrival_steps"][0]
+    np.testing.assert_array_equal(
+        plan.positions[1, : arrived + 1], np.repeat(scenario.starts[1:], arrived + 1, 0)
+    )
+
+
+def test_reservation_table_blocks_cells_and_swaps():
+    grid = Grid(SdfGrid(values=np.ones((20, 30)), origin=(0.0, 0.0), resolution=0.2), np.ones((20, 30), bool))
+    table = ReservationTable(grid, radius=0.7)
+    path = np.stack([np.linspace(1.0, 3.0, 11), np.full(11, 1.0)], axis=1)  # row 5, cols 5 → 15
+    table.reserve(path)
+    assert table.vertex_blocked(0, (5, 5)) and not table.vertex_blocked(0, (5, 9))  # 0.8 m away at t=0
+    assert table.vertex_blocked(4, (5, 9))  # ... but the robot is there at t=4
+    assert not table.vertex_blocked(4, (5, 1)) and not table.vertex_blocked(0, (1, 5))
+    assert table.vertex_blocked(500, (5, 15)) and not table.vertex_blocked(500, (5, 5))  # rests at its goal
+    # a radius below one cell: a head-on swap is free at both ends and caught at the midpoint only
+    small = ReservationTable(grid, radius=0.15)
+    small.reserve(path)
+    assert not small.vertex_blocked(0, (5, 6)) and not small.vertex_blocked(1, (5, 5))
+    assert small.move_blocked(0, (5, 6), (5, 5))
+    assert not small.move_blocked(0, (6, 6), (6, 5))  # one row over: 0.2 m apart throughout
+
+
+def test_deterministic():
+    scenario = load_scenario("obstacle-swap-6")
+    a, b = PrioritizedAStarPlanner().plan(scenario), PrioritizedAStarPlanner().plan(scenario, seed=5)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    assert a.info["priority"] == b.info["priority"]
+
+
+def test_distance_order_plans_longest_first():
+    scenario = Scenario("two", np.array([[0.0, 0.0], [0.0, 2.0]]), np.array([[1.5, 0.0], [4.0, 2.0]]))
+    assert PrioritizedAStarPlanner().plan(scenario).info["priority"] == [1, 0]
+    assert PrioritizedAStarPlanner(order="index").plan(scenario).info["priority"] == [0, 1]
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"order": "random"},
+        {"resolution": 0},
+        {"resolution": "fine"},
+        {"margin": -0.1},
+        {"max_steps": 2.5},
+        {"max_expansions": 0},
+        {"smooth": 0},
+        {"prior": "uniform"},
+        {"horizon": 60},
+    ],
+)
+def test_bad_options_are_user_errors(options):
+    with pytest.raises(UserError):
+        PrioritizedAStarPlanner(**options)
+
+
+def test_options_may_be_strings():
+    p = PrioritizedAStarPlanner(order="INDEX", resolution="0.25", max_steps="200", steps=None)
+    assert (p.order, p.resolution, p.max_steps) == ("index", 0.25, 200)
