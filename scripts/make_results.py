@@ -48,7 +48,7 @@ SECTIONS = [
     (
         "Random obstacle fields beyond the suite",
         "bench-fields/results.md",
-        "simplan bench --scenarios field-8-s1,field-8-s2,field-10-s3,field-6-s2 --planners 'orca-bias;diffusion' --seeds 0-3",
+        "simplan bench --scenarios field-8-s1,field-8-s2,field-10-s3,field-6-s2 --planners 'orca-bias;prioritized-astar;diffusion' --seeds 0-3",
     ),
     ("Closed loop under disturbances", "closed_loop.md", "python scripts/closed_loop_bench.py --seeds 0-9"),
     (
