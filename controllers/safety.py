@@ -320,3 +320,24 @@ def obstacle_distances(field, pos) -> tuple[np.ndarray, np.ndarray]:
     if not ds:
         return np.zeros((len(pos), 0)), np.zeros((len(pos), 0, 2))
     return np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
+
+
+def pair_avoidable(r: np.ndarray, w: np.ndarray, accel: float, contact_m: float, horizon_s: float = 2.0):
+    """Could two discs at relative position r (m) and velocity w (m/s) avoid touching (centre distance
+    < contact_m) if both used `accel` m/s² from now on? Tries the two natural strategies, with relative
+    acceleration 2·accel: cancel the relative velocity (brake along −w), or separate along r; True if
+    either keeps them apart. True proves the pair can stay apart; False only that neither strategy does
+    (used by scripts/closed_loop_bench.py to check that a scripted push could be survived at all)."""
+    t = np.linspace(0.0, horizon_s, 401)[:, None]
+    speed, gap = np.linalg.norm(w), np.linalg.norm(r)
+    strategies = []
+    if speed > 1e-9:  # brake the relative motion to rest, then stay
+        strategies.append((-2.0 * accel * w / speed, speed / (2.0 * accel)))
+    if gap > 1e-9:  # push apart along the line of centres for the whole horizon
+        strategies.append((2.0 * accel * r / gap, horizon_s))
+    for u, stop in strategies:
+        tt = np.minimum(t, stop)
+        path = r + w * tt + 0.5 * u * tt**2
+        if np.linalg.norm(path, axis=1).min() >= contact_m:
+            return True
+    return speed < 1e-9 and gap >= contact_m

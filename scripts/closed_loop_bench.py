@@ -51,29 +51,11 @@ def _breaks(s, ref, after: float, ignore=()) -> bool:
     return not all(r for i, r in enumerate(ex.reached) if i not in ignore)
 
 
-def pair_avoidable(r: np.ndarray, w: np.ndarray, accel: float, contact_m: float, horizon_s: float = 2.0):
-    """Could two discs at relative position r (m) and velocity w (m/s) avoid touching (centre distance
-    < contact_m) if both used `accel` m/s² from now on? Tries the two natural strategies, with relative
-    acceleration 2·accel: cancel the relative velocity (brake along −w), or separate along r; True if
-    either keeps them apart. A physical bound on what any planner or controller could do."""
-    t = np.linspace(0.0, horizon_s, 401)[:, None]
-    speed, gap = np.linalg.norm(w), np.linalg.norm(r)
-    strategies = []
-    if speed > 1e-9:  # brake the relative motion to rest, then stay
-        strategies.append((-2.0 * accel * w / speed, speed / (2.0 * accel)))
-    if gap > 1e-9:  # push apart along the line of centres for the whole horizon
-        strategies.append((2.0 * accel * r / gap, horizon_s))
-    for u, stop in strategies:
-        tt = np.minimum(t, stop)
-        path = r + w * tt + 0.5 * u * tt**2
-        if np.linalg.norm(path, axis=1).min() >= contact_m:
-            return True
-    return speed < 1e-9 and gap >= contact_m
-
-
 def push_avoidable(s, ex, accel: float) -> bool:
     """The scenario's push against its open-loop execution: avoidable for the pushed robot and each
     neighbour (pair_avoidable at the push instant, the push's dv added)?"""
+    from controllers.safety import pair_avoidable
+
     push = next(e for e in s.events if e.type == "push")
     k = int(np.searchsorted(ex.times, push.time))
     dt = ex.times[k + 1] - ex.times[k - 1]
@@ -268,7 +250,7 @@ def main() -> None:
             f"Pushes physically avoidable at all (`pair_avoidable`: with both robots of every pair using "
             f"{accel:.1f} m/s² from the push instant, braking or separating, they would not touch): "
             f"{len(avoidable)}/{len(pushes)}. Closed loop + filter on those: "
-            f"{sum(r['closed+filter'] for r in avoidable)}/{len(avoidable)}; on the unavoidable ones: "
+            f"{sum(r['closed+filter'] for r in avoidable)}/{len(avoidable)}; on the others: "
             f"{sum(r['closed+filter'] for r in pushes if not r['avoidable'])}/{len(pushes) - len(avoidable)}.",
         ]
     Path(args.out).write_text("\n".join(lines) + "\n")

@@ -305,3 +305,15 @@ def test_closed_loop_cli_has_the_filter_on_unless_told_off(tmp_path):
         main(args + flags + ["--out", str(out)])
         ex = json.loads((out / "report.json").read_text())["execution"]
         assert ("safety_filter" in ex) is enabled
+
+
+def test_pair_avoidable_matches_the_braking_distance():
+    from controllers.safety import pair_avoidable
+
+    # head-on, centres 1.0 m apart, contact at 0.6 m: 0.4 m of room; both braking at 7.2 m/s² (14.4 m/s²
+    # relative) stop a closing speed v within v² / 28.8 m
+    r = np.array([1.0, 0.0])
+    assert pair_avoidable(r, np.array([-3.0, 0.0]), 7.2, 0.6)  # 0.31 m < 0.4 m
+    assert not pair_avoidable(r, np.array([-4.0, 0.0]), 7.2, 0.6)  # 0.56 m > 0.4 m
+    assert pair_avoidable(r, np.array([0.0, 3.0]), 7.2, 0.6)  # passing, not closing
+    assert not pair_avoidable(np.array([0.5, 0.0]), np.zeros(2), 7.2, 0.6)  # already touching
