@@ -72,12 +72,13 @@ def profile_diffusion(n: int = 10) -> str:
     def cum(funcname: str, file_part: str) -> float:
         return sum(v[3] for k, v in stats.stats.items() if k[2] == funcname and file_part in k[0])
 
-    grad = cum("terms", "costs.py") + cum("grad", "autograd")  # cost forward + its backward
+    guidance = cum("_guidance_step", "guided.py")  # cost forward + backward in the reverse steps
+    refine = cum("refine", "refine.py")  # the L-BFGS refine of the final sample
     lines = [
         f"Profile of one `diffusion` (preset default) plan of swap-{n}: sampler {total:.3f} s, of which U-Net "
-        f"forward {net:.3f} s ({100 * net / total:.0f} %), planning cost forward + backward (guidance steps and polish) {grad:.3f} s "
-        f"({100 * grad / total:.0f} %), the rest (blends, posterior, bookkeeping) "
-        f"{max(total - net - grad, 0):.3f} s.",
+        f"forward {net:.3f} s ({100 * net / total:.0f} %), cost-gradient guidance steps {guidance:.3f} s "
+        f"({100 * guidance / total:.0f} %), the L-BFGS refine {refine:.3f} s ({100 * refine / total:.0f} %), "
+        f"the rest (blends, posterior, bookkeeping) {max(total - net - guidance - refine, 0):.3f} s.",
         "",
         "Top functions by cumulative time:",
         "",
