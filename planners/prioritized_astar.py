@@ -51,7 +51,7 @@ from planners.data.astar import SQRT2, GridGraph, inflated_free
 from planners.data.worlds import truncated_sdf_grid
 from simplan.errors import UserError
 from simplan.geometry import SdfGrid
-from simplan.plan import Plan, min_obstacle_clearance, min_pairwise_distance
+from simplan.plan import Plan, min_obstacle_clearance, min_pairwise_distance, segment_distances
 from simplan.scenario import Scenario
 
 _ORDERS = ("distance", "index")
@@ -87,18 +87,6 @@ def _integer(option: str, value, lo: int) -> int | None:
     if v != int(v):
         raise UserError(f"planner 'prioritized-astar': option '{option}' must be an integer, got {value!r}")
     return int(v)
-
-
-def segment_distances(a0, a1, b0, b1) -> np.ndarray:
-    """Smallest distance between robots moving linearly a0→a1 and b0→b1 over the same interval.
-
-    Broadcasts over leading axes (..., 2); closed form, like simplan.plan.min_pairwise_distance.
-    """
-    d0 = np.asarray(a0, float) - b0
-    e = (np.asarray(a1, float) - a0) - (np.asarray(b1, float) - b0)
-    ee = (e * e).sum(-1)
-    s = np.clip(-(d0 * e).sum(-1) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
-    return np.linalg.norm(d0 + s[..., None] * e, axis=-1)
 
 
 def _cell_of(sdf: SdfGrid, point) -> tuple[int, int]:

@@ -74,7 +74,7 @@ def fig2(args, out: Path) -> list[dict]:
         planner = DiffusionPlanner(weights=args.weights, preset=args.preset, prior=prior)
         # The model's own modes: every sample from pure noise, no refine (which would straighten each
         # sample toward its nearest local optimum and hide the spread the prior leaves).
-        planner.config = replace(planner.config, start_level=None, refine_iters=0, polish_iters=0)
+        planner.config = replace(planner.config, start_level=None, refine_iters=0)
         res, _ = planner.sample_single_agent(s, samples=64, seed=0)
         div = diversity(res.positions)
         clear = s.obstacle_field.sdf(res.positions.reshape(-1, 2)).reshape(64, -1).min(1)
