@@ -191,7 +191,7 @@ class SafetyFilter:
         return True
 
     def _obstacle_rows(self, pos, vel, u, field, skip) -> _Rows:
-        dist, grad = obstacle_distances(field, pos)  # (N, M), (N, M, 2)
+        dist, grad = field.distances_and_normals(pos)  # (N, M), (N, M, 2)
         far = (dist >= self.sensing_range) | skip[:, None]
         if far.all():
             return _Rows.none(len(pos))
@@ -287,39 +287,6 @@ def _solve_qp(rows, ux, uy, r) -> tuple[float, float, bool]:
     # infeasible: brake as hard as possible against the most violated row
     ax, ay = max(rows, key=lambda row: row[2] - (row[0] * ux + row[1] * uy))[:2]
     return r * ax, r * ay, True
-
-
-def obstacle_distances(field, pos) -> tuple[np.ndarray, np.ndarray]:
-    """Per-obstacle signed distance (N, M) of centres `pos` (N, 2) and its unit gradient (N, M, 2):
-    circles first, then boxes (the ObstacleField's packing). min over M equals field.sdf(pos)."""
-    pos = np.asarray(pos, float)
-    ds, gs = [], []
-    if len(field.circle_radii):
-        rel = pos[:, None, :] - field.circle_centers  # (N, C, 2)
-        norm = np.hypot(rel[..., 0], rel[..., 1])
-        safe = np.where(norm > 1e-12, norm, 1.0)
-        g = np.where((norm > 1e-12)[..., None], rel / safe[..., None], np.array([1.0, 0.0]))
-        ds.append(norm - field.circle_radii)
-        gs.append(g)
-    if len(field.box_half):
-        cos, sin = field.box_cos, field.box_sin
-        rel = pos[:, None, :] - field.box_centers
-        lx = cos * rel[..., 0] + sin * rel[..., 1]
-        ly = -sin * rel[..., 0] + cos * rel[..., 1]
-        sx = np.where(lx >= 0, 1.0, -1.0)
-        sy = np.where(ly >= 0, 1.0, -1.0)
-        qx, qy = np.abs(lx) - field.box_half[:, 0], np.abs(ly) - field.box_half[:, 1]
-        ox, oy = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
-        outside = np.hypot(ox, oy)
-        safe = np.where(outside > 0, outside, 1.0)
-        # outside: toward the point from the nearest surface point; inside: the nearest face's normal
-        gx = np.where(outside > 0, sx * ox / safe, np.where(qx >= qy, sx, 0.0))
-        gy = np.where(outside > 0, sy * oy / safe, np.where(qx >= qy, 0.0, sy))
-        ds.append(outside + np.minimum(np.maximum(qx, qy), 0.0))
-        gs.append(np.stack([cos * gx - sin * gy, sin * gx + cos * gy], axis=-1))  # back to the world
-    if not ds:
-        return np.zeros((len(pos), 0)), np.zeros((len(pos), 0, 2))
-    return np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
 
 
 def pair_avoidable(r: np.ndarray, w: np.ndarray, accel: float, contact_m: float, horizon_s: float = 2.0):

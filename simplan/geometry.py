@@ -71,6 +71,39 @@ class ObstacleField:
             out = np.minimum(out, (outside + inside).min(axis=-1))
         return out
 
+    def distances_and_normals(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """Per-obstacle signed distance (N, M) of points (N, 2) and its unit gradient (N, M, 2), circles
+        first, then boxes; the min over M is `sdf`. Inside a box the gradient is the nearest face's normal.
+        The safety filter's obstacle barriers need every obstacle's distance and normal, not just the min."""
+        pos = np.asarray(points, float)
+        ds, gs = [], []
+        if len(self.circle_radii):
+            rel = pos[:, None, :] - self.circle_centers  # (N, C, 2)
+            norm = np.hypot(rel[..., 0], rel[..., 1])
+            safe = np.where(norm > 1e-12, norm, 1.0)
+            g = np.where((norm > 1e-12)[..., None], rel / safe[..., None], np.array([1.0, 0.0]))
+            ds.append(norm - self.circle_radii)
+            gs.append(g)
+        if len(self.box_half):
+            cos, sin = self.box_cos, self.box_sin
+            rel = pos[:, None, :] - self.box_centers
+            lx = cos * rel[..., 0] + sin * rel[..., 1]
+            ly = -sin * rel[..., 0] + cos * rel[..., 1]
+            sx = np.where(lx >= 0, 1.0, -1.0)
+            sy = np.where(ly >= 0, 1.0, -1.0)
+            qx, qy = np.abs(lx) - self.box_half[:, 0], np.abs(ly) - self.box_half[:, 1]
+            ox, oy = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
+            outside = np.hypot(ox, oy)
+            safe = np.where(outside > 0, outside, 1.0)
+            # outside: toward the point from the nearest surface point; inside: the nearest face's normal
+            gx = np.where(outside > 0, sx * ox / safe, np.where(qx >= qy, sx, 0.0))
+            gy = np.where(outside > 0, sy * oy / safe, np.where(qx >= qy, 0.0, sy))
+            ds.append(outside + np.minimum(np.maximum(qx, qy), 0.0))
+            gs.append(np.stack([cos * gx - sin * gy, sin * gx + cos * gy], axis=-1))  # back to the world
+        if not ds:
+            return np.zeros((len(pos), 0)), np.zeros((len(pos), 0, 2))
+        return np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
+
     def _tensors(self, device, dtype):
         key = (str(device), dtype)
         if key not in self._torch_cache:

@@ -80,3 +80,22 @@ def test_segment_points_spacing_and_endpoints():
     pts = segment_points(path, max_step=0.1)
     assert np.allclose(pts[0], path[0]) and np.allclose(pts[-1], path[-1])
     assert np.linalg.norm(np.diff(pts, axis=0), axis=1).max() <= 0.1 + 1e-12
+
+
+def test_per_obstacle_distances_and_normals_match_the_field_sdf_and_its_gradient():
+    field = ObstacleField([Circle((1.0, 0.0), 0.5), Box((-1.0, 0.5), (0.6, 1.2), 0.4), Box((2, 2), (1, 1))])
+    pts = np.random.default_rng(0).uniform(-3, 4, (400, 2))
+    dist, grad = field.distances_and_normals(pts)
+    assert np.allclose(dist.min(axis=1), field.sdf(pts), atol=1e-12)
+    assert np.allclose(np.linalg.norm(grad, axis=-1), 1.0)
+    eps = 1e-6
+    k = np.arange(len(pts))
+    m = dist.argmin(axis=1)
+    for axis in (0, 1):
+        step = np.zeros(2)
+        step[axis] = eps
+        num = (
+            field.distances_and_normals(pts + step)[0][k, m]
+            - field.distances_and_normals(pts - step)[0][k, m]
+        ) / (2 * eps)
+        assert np.median(np.abs(num - grad[k, m, axis])) < 1e-6  # away from the medial axis

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from controllers.safety import SafetyFilter, _solve_qp, obstacle_distances
+from controllers.safety import SafetyFilter, _solve_qp
 from planners.straight import StraightPlanner
 from simplan.events import Event
 from simplan.geometry import Box, Circle, ObstacleField
@@ -152,24 +152,6 @@ def test_infeasible_and_degenerate_cases_never_give_nan():
     assert changed.all() and acc[0] @ acc[1] < 0  # the coincident pair splits in opposite directions
     acc, _ = F.filter(*cases[1], np.zeros((2, 2)))
     assert acc[0] == pytest.approx([-F.a_max, 0]) and acc[1] == pytest.approx([F.a_max, 0])  # max separation
-
-
-def test_obstacle_distances_match_the_field_sdf_and_its_gradient():
-    field = ObstacleField([Circle((1.0, 0.0), 0.5), Box((-1.0, 0.5), (0.6, 1.2), 0.4), Box((2, 2), (1, 1))])
-    pts = np.random.default_rng(0).uniform(-3, 4, (400, 2))
-    dist, grad = obstacle_distances(field, pts)
-    assert np.allclose(dist.min(axis=1), field.sdf(pts), atol=1e-12)
-    assert np.allclose(np.linalg.norm(grad, axis=-1), 1.0)
-    eps = 1e-6
-    k = np.arange(len(pts))
-    m = dist.argmin(axis=1)
-    for axis in (0, 1):
-        step = np.zeros(2)
-        step[axis] = eps
-        num = (
-            obstacle_distances(field, pts + step)[0][k, m] - obstacle_distances(field, pts - step)[0][k, m]
-        ) / (2 * eps)
-        assert np.median(np.abs(num - grad[k, m, axis])) < 1e-6  # away from the medial axis
 
 
 @pytest.mark.parametrize(
