@@ -25,6 +25,7 @@ import argparse
 import dataclasses
 import os
 from pathlib import Path
+from typing import NamedTuple
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -32,12 +33,22 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 
-def _open_loop(s0, planner, seed):
+class Undisturbed(NamedTuple):
+    """One seed's plan of the undisturbed scenario, its reference and its open-loop execution: every
+    disturbance of that seed is aimed with it, so it is computed once."""
+
+    plan: object
+    ref: object
+    ex: object
+
+
+def undisturbed(s0, planner, seed: int) -> Undisturbed:
     from simplan.sim import execute
     from simplan.timing import time_plan
 
-    ref = time_plan(planner.plan(s0, seed=seed), s0.limits)
-    return ref, execute(s0, ref)
+    plan = planner.plan(s0, seed=seed)
+    ref = time_plan(plan, s0.limits)
+    return Undisturbed(plan, ref, execute(s0, ref))
 
 
 def _breaks(s, ref, after: float, ignore=()) -> bool:
@@ -69,12 +80,12 @@ def push_avoidable(s, ex, accel: float) -> bool:
     )
 
 
-def push_toward_scenario(s0, planner, seed: int):
+def push_toward_scenario(s0, base: Undisturbed, seed: int):
     """A seed-chosen robot is shoved toward its nearest neighbour before their closest approach: the first
     of a fixed list (lead time, strength) that breaks the open loop at all (often at once)."""
     from simplan.events import Event
 
-    ref, ex = _open_loop(s0, planner, seed)
+    ref, ex = base.ref, base.ex
     robot = seed % s0.n_robots
     d = np.linalg.norm(ex.positions[robot][None] - ex.positions, axis=-1)
     d[robot] = np.inf
@@ -89,13 +100,13 @@ def push_toward_scenario(s0, planner, seed: int):
     return s
 
 
-def push_sideways_scenario(s0, planner, seed: int):
+def push_sideways_scenario(s0, base: Undisturbed, seed: int):
     """A seed-chosen robot is shoved 2.5 m/s sideways (perpendicular to its motion); the first push in a
     fixed list of times and sides that breaks the open loop at least 0.8 s later is used (the last one
     tried if none does — the table then shows open-loop success)."""
     from simplan.events import Event
 
-    ref, ex = _open_loop(s0, planner, seed)
+    ref, ex = base.ref, base.ex
     robot = seed % s0.n_robots
     for t_push in (1.5, 2.5, 3.5, 4.5):
         k = int(np.searchsorted(ex.times, t_push))
@@ -109,13 +120,13 @@ def push_sideways_scenario(s0, planner, seed: int):
     return s
 
 
-def obstacle_scenario(s0, planner, seed: int):
+def obstacle_scenario(s0, base: Undisturbed, seed: int):
     """A 0.5 m disc appears at t = 2 s where a seed-chosen robot's open-loop execution will be a little
     later: the first lead time in a fixed list for which the disc lands clear of every robot and the open
     loop then breaks (the last placement clear of the robots if none breaks it)."""
     from simplan.scenario import scenario_from_dict
 
-    ref, ex = _open_loop(s0, planner, seed)
+    ref, ex = base.ref, base.ex
     robot = seed % s0.n_robots
     k_now = int(np.searchsorted(ex.times, 2.0))
     chosen = None
@@ -138,12 +149,12 @@ def obstacle_scenario(s0, planner, seed: int):
     return chosen if chosen is not None else s0
 
 
-def stop_scenario(s0, planner, seed: int):
+def stop_scenario(s0, base: Undisturbed, seed: int):
     """A seed-chosen robot fails (stops for good) mid-swap: the first time in a fixed list at which the
     open loop then has a contact (the others drive into it); the last one tried if none does."""
     from simplan.events import Event
 
-    ref, _ = _open_loop(s0, planner, seed)
+    ref = base.ref
     robot = seed % s0.n_robots
     for t_stop in (2.5, 2.0, 3.0, 3.5, 1.5):
         s = dataclasses.replace(s0, events=(Event("stop", t_stop, robot=robot),))
@@ -152,12 +163,12 @@ def stop_scenario(s0, planner, seed: int):
     return s
 
 
-def slow_scenario(s0, planner, seed: int):
+def slow_scenario(s0, base: Undisturbed, seed: int):
     """A seed-chosen robot's speed limit drops to 0.3 m/s (a weak motor) at a time in a fixed list: the
     first whose open loop breaks (contact or a goal missed); the last one tried if none does."""
     from simplan.events import Event
 
-    ref, _ = _open_loop(s0, planner, seed)
+    ref = base.ref
     robot = seed % s0.n_robots
     for t_slow in (1.0, 1.5, 2.0, 0.5):
         s = dataclasses.replace(s0, events=(Event("speed_limit", t_slow, robot=robot, v_max=0.3),))
@@ -197,17 +208,16 @@ def main() -> None:
     kinds = args.kinds.split(",")
     rows = []
     for seed in parse_seeds(args.seeds):
-        plan = planner.plan(s0, seed=seed)
-        _, undisturbed = _open_loop(s0, planner, seed)
+        base = undisturbed(s0, planner, seed)
         for kind in kinds:
-            s = KINDS[kind](s0, planner, seed)
+            s = KINDS[kind](s0, base, seed)
             stopped = {e.robot for e in s.events if e.type == "stop"}
             row = {"kind": kind, "seed": seed}
             if kind.startswith("push"):
-                row["avoidable"] = push_avoidable(s, undisturbed, accel)
+                row["avoidable"] = push_avoidable(s, base.ex, accel)
             for safety in (False, True):
                 tag = "+filter" if safety else ""
-                ex = execute_plan(s, plan, safety_filter=safety)["execution"]
+                ex = execute_plan(s, base.plan, safety_filter=safety)["execution"]
                 row["open" + tag] = _ok(ex, stopped)
                 rep = run_closed_loop(
                     s, planner, seed=seed, time_limit=60.0, replan_on_events=True, safety_filter=safety

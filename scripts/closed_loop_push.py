@@ -87,7 +87,7 @@ def compare(scenario, args, **loop_options) -> dict:
 def main():
     args = parse_args("runs/closed_loop_push")
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from closed_loop_bench import push_toward_scenario
+    from closed_loop_bench import push_toward_scenario, undisturbed
 
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.scenario import builtin
@@ -95,7 +95,8 @@ def main():
     # The bench's push: a seed-chosen robot shoved 3-3.5 m/s toward its nearest neighbour shortly
     # before their closest approach, the first of a fixed list that breaks the open loop.
     planner = DiffusionPlanner(preset=args.preset, weights=args.weights)
-    s = push_toward_scenario(builtin("swap-4"), planner, args.seed)
+    s0 = builtin("swap-4")
+    s = push_toward_scenario(s0, undisturbed(s0, planner, args.seed), args.seed)
     print("event:", json.dumps(s.events[0].to_dict()))
     compare(dataclasses.replace(s, name="swap-4-push"), args, replan_on_events=True)
 

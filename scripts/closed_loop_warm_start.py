@@ -33,7 +33,7 @@ def main() -> None:
     import torch
 
     torch.set_num_threads(1)
-    from closed_loop_bench import obstacle_scenario
+    from closed_loop_bench import obstacle_scenario, undisturbed
 
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.bench import parse_seeds
@@ -45,7 +45,9 @@ def main() -> None:
     base = DiffusionPlanner(preset="fast")
     scenarios = {
         "swap-10": lambda seed: builtin("swap-10"),
-        "swap-4 + obstacle": lambda seed: obstacle_scenario(builtin("swap-4"), base, seed),
+        "swap-4 + obstacle": lambda seed: obstacle_scenario(
+            builtin("swap-4"), undisturbed(builtin("swap-4"), base, seed), seed
+        ),
     }
     rows = []
     for label, make in scenarios.items():
