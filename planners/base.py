@@ -8,6 +8,7 @@ user's own package plugs in exactly like ours. A planner class is constructed wi
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar, Protocol, runtime_checkable
 
 from simplan.errors import UserError
@@ -27,3 +28,21 @@ def reject_options(name: str, options: dict) -> None:
     given = [k for k, v in options.items() if v is not None]
     if given:
         raise UserError(f"planner '{name}' takes no option '{given[0]}'")
+
+
+def number_option(planner: str, option: str, value, default, lo: float, hi: float = math.inf, integer=False):
+    """One planner option: None → default; else anything float() reads (bench and CLI pass strings),
+    within [lo, hi], and a whole number when `integer`. Bad values are a one-line UserError."""
+    if value is None:
+        return default
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise UserError(f"planner '{planner}': option '{option}' must be a number, got {value!r}") from None
+    if not (math.isfinite(v) and lo <= v <= hi):
+        raise UserError(f"planner '{planner}': option '{option}' must be in [{lo}, {hi}], got {value!r}")
+    if integer:
+        if v != int(v):
+            raise UserError(f"planner '{planner}': option '{option}' must be an integer, got {value!r}")
+        return int(v)
+    return v

@@ -14,12 +14,12 @@ waypoints) breaks the tie; it makes the plan depend on the seed, deterministical
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
 import torch
 
+from planners.base import number_option
 from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
 from simplan.errors import UserError
 from simplan.plan import Plan
@@ -30,19 +30,6 @@ HORIZON = 60
 DT = 0.1
 
 
-def _option(option: str, value, default, kind, lo: float, hi: float):
-    """Option values may arrive as strings (bench / CLI); accept what `kind` reads, in range."""
-    if value is None:
-        return default
-    try:
-        v = kind(float(value)) if kind is int else kind(value)
-    except (TypeError, ValueError):
-        raise UserError(f"planner 'cost-only': option '{option}' must be a number, got {value!r}") from None
-    if not (math.isfinite(v) and lo <= v <= hi) or (kind is int and float(value) != v):
-        raise UserError(f"planner 'cost-only': option '{option}' must be in [{lo}, {hi}], got {value!r}")
-    return v
-
-
 class CostOnlyPlanner:
     name = "cost-only"
 
@@ -50,9 +37,9 @@ class CostOnlyPlanner:
         unknown = [k for k, v in options.items() if v is not None]
         if unknown:
             raise UserError(f"planner 'cost-only' takes no option '{unknown[0]}'")
-        self.iters = _option("iters", iters, 1000, int, 1, 1_000_000)
-        self.lr = _option("lr", lr, 0.02, float, 1e-6, 10.0)
-        self.jitter = _option("jitter", jitter, 1e-3, float, 0.0, 1.0)
+        self.iters = number_option(self.name, "iters", iters, 1000, 1, 1_000_000, integer=True)
+        self.lr = number_option(self.name, "lr", lr, 0.02, 1e-6, 10.0)
+        self.jitter = number_option(self.name, "jitter", jitter, 1e-3, 0.0, 1.0)
         self.cost_config = cost or CostConfig()
 
     def plan(self, scenario: Scenario, seed: int = 0) -> Plan:

@@ -29,7 +29,7 @@ import numpy as np
 import pyrvo
 from scipy.sparse.csgraph import shortest_path
 
-from planners.base import reject_options
+from planners.base import number_option, reject_options
 from simplan.errors import UserError
 from simplan.geometry import Box, Circle
 from simplan.plan import Plan
@@ -44,19 +44,6 @@ TIME_HORIZON = 2.0  # s, horizon of agent-agent avoidance
 TIME_HORIZON_OBST = 1.0  # s, horizon of agent-obstacle avoidance
 STALL_WINDOW = 5.0  # s without any robot moving STALL_MOVE ⇒ a fixed point: ORCA will never leave it
 STALL_MOVE = 1e-3  # m
-
-
-def _number(name: str, option: str, value, default: float, lo: float, hi: float) -> float:
-    """Option values may arrive as strings (bench / CLI); accept anything float() reads, in range."""
-    if value is None:
-        return default
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise UserError(f"planner '{name}': option '{option}' must be a number, got {value!r}") from None
-    if not (math.isfinite(v) and lo <= v <= hi):
-        raise UserError(f"planner '{name}': option '{option}' must be in [{lo}, {hi}], got {value!r}")
-    return v
 
 
 def obstacle_polygon(obstacle) -> np.ndarray:
@@ -146,10 +133,10 @@ class OrcaPlanner:
         **options,
     ):
         reject_options(self.name, options)
-        self.bias = _number(self.name, "bias", bias, self.default_bias, -1.5, 1.5)
-        self.time_limit = _number(self.name, "time_limit", time_limit, 60.0, DT, 3600.0)
-        self.bias_distance = _number(self.name, "bias_distance", bias_distance, 1.0, 0.0, 1e6)
-        self.margin = _number(self.name, "margin", margin, MARGIN, 0.0, 1.0)
+        self.bias = number_option(self.name, "bias", bias, self.default_bias, -1.5, 1.5)
+        self.time_limit = number_option(self.name, "time_limit", time_limit, 60.0, DT, 3600.0)
+        self.bias_distance = number_option(self.name, "bias_distance", bias_distance, 1.0, 0.0, 1e6)
+        self.margin = number_option(self.name, "margin", margin, MARGIN, 0.0, 1.0)
         self.roadmap = _to_bool(self.name, "roadmap", roadmap, True)
 
     def plan(self, scenario: Scenario, seed: int = 0) -> Plan:

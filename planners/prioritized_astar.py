@@ -44,9 +44,11 @@ from __future__ import annotations
 import heapq
 import math
 import time
+from functools import partial
 
 import numpy as np
 
+from planners.base import number_option
 from planners.data.astar import SQRT2, GridGraph, inflated_free
 from planners.data.worlds import truncated_sdf_grid
 from simplan.errors import UserError
@@ -61,32 +63,6 @@ _START, _CELL, _GOAL = 0, 1, 2  # where a search node's robot is: exact start, a
 _MOVES = ((0, 0, 1.0),) + tuple(
     (dr, dc, SQRT2 if dr and dc else 1.0) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc
 )
-
-
-def _number(option: str, value, default: float, lo: float, hi: float = math.inf) -> float:
-    """Options may arrive as strings (bench / CLI); accept anything float() reads, in range."""
-    if value is None:
-        return default
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise UserError(
-            f"planner 'prioritized-astar': option '{option}' must be a number, got {value!r}"
-        ) from None
-    if not (math.isfinite(v) and lo <= v <= hi):
-        raise UserError(
-            f"planner 'prioritized-astar': option '{option}' must be in [{lo}, {hi}], got {value!r}"
-        )
-    return v
-
-
-def _integer(option: str, value, lo: int) -> int | None:
-    if value is None:
-        return None
-    v = _number(option, value, 0, lo)
-    if v != int(v):
-        raise UserError(f"planner 'prioritized-astar': option '{option}' must be an integer, got {value!r}")
-    return int(v)
 
 
 def _cell_of(sdf: SdfGrid, point) -> tuple[int, int]:
@@ -211,12 +187,13 @@ class PrioritizedAStarPlanner:
         self.order = "distance" if order is None else str(order).strip().lower()
         if self.order not in _ORDERS:
             raise UserError(f"planner '{self.name}': option 'order' must be one of {_ORDERS}, got {order!r}")
-        self.resolution = _number("resolution", resolution, 0.2, 0.01, 2.0)
-        self.margin = _number("margin", margin, 0.1, 0.0)
-        self.inflate_margin = _number("inflate_margin", inflate_margin, 0.1, 0.0)
-        self.max_steps = _integer("max_steps", max_steps, 1)
-        self.max_expansions = _integer("max_expansions", max_expansions, 1) or 300_000
-        self.smooth = _integer("smooth", smooth, 1) or 3
+        opt = partial(number_option, self.name)
+        self.resolution = opt("resolution", resolution, 0.2, 0.01, 2.0)
+        self.margin = opt("margin", margin, 0.1, 0.0)
+        self.inflate_margin = opt("inflate_margin", inflate_margin, 0.1, 0.0)
+        self.max_steps = opt("max_steps", max_steps, None, 1, integer=True)
+        self.max_expansions = opt("max_expansions", max_expansions, 300_000, 1, integer=True)
+        self.smooth = opt("smooth", smooth, 3, 1, integer=True)
 
     def plan(self, scenario: Scenario, seed: int = 0) -> Plan:  # deterministic: no randomness at all
         t_begin = time.perf_counter()
