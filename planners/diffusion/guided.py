@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import torch
@@ -56,6 +56,11 @@ class SamplerConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    def with_costs(self, change) -> SamplerConfig:
+        """`change` (CostConfig → CostConfig) applied to every cost the sampler uses: guidance and refine."""
+        refine = change(self.refine_cost) if self.refine_cost is not None else None
+        return replace(self, cost=change(self.cost), refine_cost=refine)
 
 
 @dataclass

@@ -111,12 +111,7 @@ class DiffusionPlanner:
             raise UserError(f"--steps {self.config.steps}: must be in 1..{self.schedule.K}")
 
     def _config_for(self, scenario: Scenario, has_prior: bool = True) -> SamplerConfig:
-        cost = replace(self.config.cost, dt=self.dt, v_max=scenario.limits.v_max)
-        config = replace(self.config, cost=cost)
-        if config.refine_cost is not None:
-            config = replace(
-                config, refine_cost=replace(config.refine_cost, dt=self.dt, v_max=scenario.limits.v_max)
-            )
+        config = self.config.with_costs(lambda c: replace(c, dt=self.dt, v_max=scenario.limits.v_max))
         if not has_prior:  # a warm start needs something to start from: begin at pure noise
             config = replace(config, start_level=None)
         if config.start_level is not None and config.start_level >= config.steps:
@@ -148,9 +143,7 @@ class DiffusionPlanner:
         )
         prior = make_prior(self.prior_spec or default_prior(scenario), one, self.horizon, seed=seed)
         config = self._config_for(one, prior is not None)
-        refine_cost = config.refine_cost.without_collision() if config.refine_cost else None
-        config = replace(config, cost=config.cost.without_collision(), refine_cost=refine_cost)
-        result = self._sample(one, prior, config, seed)
+        result = self._sample(one, prior, config.with_costs(CostConfig.without_collision), seed)
         return result, prior
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
