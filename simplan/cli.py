@@ -96,10 +96,17 @@ def _summarise(report: dict, out_dir: Path) -> None:
         + (f", min distance {md:.3f} m" if md is not None else "")
         + (f", planned in {wall:.2f} s" if wall is not None else "")
         + f" · timed {tm['duration_s']:.1f} s (stretch {tm['stretch']:.2f})"
-        + f" · executed min distance {ex['min_robot_distance_m']:.3f} m"
+        + (f" · executed min distance {emd:.3f} m" if (emd := ex["min_robot_distance_m"]) is not None else "")
     )
+    _summarise_physics(ex)
     _summarise_safety(ex)
     print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
+
+
+def _summarise_physics(ex: dict) -> None:
+    ph = ex["physics"]
+    if not ph["stable"]:
+        print(f"  PHYSICS UNSTABLE at {ph['unstable_at_s']:.2f} s ({ph['message']}); the run counts as failed")
 
 
 def _summarise_safety(ex: dict) -> None:
@@ -124,11 +131,12 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 
 def cmd_run(args) -> int:
     from simplan import pipeline
+    from simplan.outputs import fresh_out_dir
     from simplan.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     planner = args.planner or _default_planner()
-    out_dir = pipeline.fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
+    out_dir = fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
     video = _prepare_video(args.video)
     if args.closed_loop:
         return _run_closed_loop(args, scenario, planner, out_dir, video)
@@ -137,7 +145,7 @@ def cmd_run(args) -> int:
         scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
     )
     report = pipeline.build_report(scenario, plan, planner, args.seed, stages, wall, video)
-    pipeline.write_outputs(out_dir, report, plan)
+    out_dir = pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
     return EXIT_OK if report["success"] else EXIT_FAILED
 
@@ -165,7 +173,7 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
     plan = report.pop("_first_plan", None)
     if plan is None:
         raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
-    pipeline.write_outputs(out_dir, report, plan)
+    out_dir = pipeline.write_outputs(out_dir, report, plan)
     ex, cl = report["execution"], report["closed_loop"]
     print(
         f"{scenario.name} · {planner_name} · seed {args.seed} · closed loop: "
@@ -178,6 +186,7 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
         f"  {cl['replans']} replans, {w['mean']:.2f} s mean / {w['max']:.2f} s max wall, "
         f"{cl['mode_changes']} mode changes"
     )
+    _summarise_physics(ex)
     _summarise_safety(ex)
     print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
     return EXIT_OK if report["success"] else EXIT_FAILED
@@ -208,19 +217,20 @@ def cmd_plan(args) -> int:
 
 def cmd_execute(args) -> int:
     from simplan import pipeline
+    from simplan.outputs import fresh_out_dir
     from simplan.plan import load_plan
     from simplan.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     plan = load_plan(args.plan, n_robots=scenario.n_robots)
-    out_dir = pipeline.fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
+    out_dir = fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
     video = _prepare_video(args.video)
     stages = pipeline.execute_plan(
         scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
     )
     label = plan.info.get("planner", f"file:{args.plan}")
     report = pipeline.build_report(scenario, plan, label, plan.info.get("seed"), stages, None, video)
-    pipeline.write_outputs(out_dir, report, plan)
+    out_dir = pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
     return EXIT_OK if report["success"] else EXIT_FAILED
 

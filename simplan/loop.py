@@ -189,6 +189,9 @@ def run_closed_loop(
     done, reason = False, "time limit"
     try:
         while sim.time < time_limit - 1e-9:
+            if sim.unstable is not None:
+                reason = "physics unstable"
+                break
             now, pos, vel = sim.time, sim.positions(), sim.velocities()
             stopped = sim.events.stopped
             active = [i for i in range(n) if i not in stopped]
@@ -295,7 +298,8 @@ def run_closed_loop(
     execution = sim.execution(goal_tolerance)
     ex = execution.to_dict()
     working = [i for i in range(n) if i not in sim.events.stopped]
-    success = not execution.contacts and all(ex["reached"][i] for i in working)
+    stable = ex["physics"]["stable"]
+    success = stable and not execution.contacts and all(ex["reached"][i] for i in working)
     walls = [p["wall_seconds"] for p in replans]
     report = {
         "scenario": scenario.name,

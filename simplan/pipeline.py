@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.outputs import publish_dir
 from simplan.plan import Plan, plan_metrics, save_plan
 from simplan.registry import make_planner
 from simplan.scenario import Scenario
@@ -69,9 +70,14 @@ def build_report(
     plan_wall_s: float | None = None,
     video: Path | None = None,
 ) -> dict:
-    """Assemble report.json; `success` = no physics contact and every robot reached its goal."""
+    """Assemble report.json; `success` = stable physics, no contact and every robot reached its goal."""
     ex = stages["execution"]
-    success = ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0 and all(ex["reached"])
+    success = (
+        ex["physics"]["stable"]
+        and ex["robot_robot_contacts"] == 0
+        and ex["robot_obstacle_contacts"] == 0
+        and all(ex["reached"])
+    )
     metrics = plan_metrics(plan, scenario)
     metrics["wall_seconds"] = plan_wall_s
     if plan.info:
@@ -90,10 +96,15 @@ def build_report(
     }
 
 
-def write_outputs(out_dir: Path, report: dict, plan: Plan) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    save_plan(plan, out_dir / PLAN_NAME)
-    (out_dir / REPORT_NAME).write_text(json.dumps(report, indent=2, default=json_default) + "\n")
+def write_outputs(out_dir: Path, report: dict, plan: Plan) -> Path:
+    """plan.npz and report.json, placed atomically (simplan.outputs.publish_dir); returns the folder
+    they are in: `out_dir`, or a fresh sibling if `out_dir` gained files while the run worked."""
+
+    def write(folder: Path) -> None:
+        save_plan(plan, folder / PLAN_NAME)
+        (folder / REPORT_NAME).write_text(json.dumps(report, indent=2, default=json_default) + "\n")
+
+    return publish_dir(Path(out_dir), write)
 
 
 def json_default(x):
@@ -103,22 +114,3 @@ def json_default(x):
     if isinstance(x, np.ndarray):
         return x.tolist()
     return str(x)
-
-
-def fresh_out_dir(requested: str | None, default_name: str) -> Path:
-    """An output folder that holds no earlier results.
-
-    An explicit --out that already holds results is refused (never overwrite a user's data); the default
-    folder under runs/ gets a fresh numbered sibling instead.
-    """
-    if requested is not None:
-        out = Path(requested)
-        if out.exists() and (not out.is_dir() or any(out.iterdir())):
-            raise UserError(f"output folder {out} already holds files; refusing to overwrite (pick another)")
-        return out
-    base = Path("runs") / default_name
-    out, k = base, 1
-    while out.exists() and any(out.iterdir()):
-        k += 1
-        out = base.with_name(f"{base.name}-{k}")
-    return out

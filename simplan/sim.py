@@ -28,6 +28,26 @@ from simplan.geometry import Circle, ObstacleField
 from simplan.scenario import Scenario
 
 ROBOT_MASS = 10.0  # kg
+MODEL_NAME = "simplan-arena"
+# MuJoCo resets the state when qpos/qvel/qacc blow up and zeroes bad controls, each with a warning:
+# any of these means the physics is no longer the scenario's, and the run is reported unstable.
+_INSTABILITY = {
+    "bad_qpos": mujoco.mjtWarning.mjWARN_BADQPOS,
+    "bad_qvel": mujoco.mjtWarning.mjWARN_BADQVEL,
+    "bad_qacc": mujoco.mjtWarning.mjWARN_BADQACC,
+    "bad_ctrl": mujoco.mjtWarning.mjWARN_BADCTRL,
+}
+_WARNINGS: list[str] = []  # MuJoCo's last warning texts (bounded); never written to MUJOCO_LOG.TXT
+
+
+def _keep_warning(message: str) -> None:
+    del _WARNINGS[:-9]
+    _WARNINGS.append(str(message)[:300])
+
+
+# MuJoCo's default handler prints and appends to MUJOCO_LOG.TXT in the working directory; ours keeps the
+# text for the report instead (the counters in MjData.warning say which kind and how often).
+mujoco.set_mju_user_warning(_keep_warning)
 ROBOT_HEIGHT = 0.2  # m, visual disc thickness
 _TAB10 = [
     (0.12, 0.47, 0.71), (1.00, 0.50, 0.05), (0.17, 0.63, 0.17), (0.84, 0.15, 0.16), (0.58, 0.40, 0.74),
@@ -86,13 +106,24 @@ def build_mjcf(
         else:
             size = dict(hx=o.size[0] / 2, hy=o.size[1] / 2, yaw=o.yaw)
             obstacles.append(_template("obstacle_box.xml").substitute(where, **size))
-    scene = dict(name=scenario.name, timestep=physics_dt, memory=f"{8 + scenario.n_robots // 4}M")
+    # The model name is a fixed identifier: no string from a scenario ever reaches the XML (names are data).
+    scene = dict(name=MODEL_NAME, timestep=physics_dt, memory=f"{8 + scenario.n_robots // 4}M")
     scene.update(offwidth=1920, offheight=1440, zfar=4 * cam_z + 10, fovy=fovy)
     scene.update(center_x=cx, center_y=cy, light_z=cam_z, camera_z=cam_z)
     floor = dict(center_x=cx, center_y=cy, floor_hx=hx + 2, floor_hy=hy + 2)
     parts = dict(obstacles=obstacles, goals=goals, robots=robots, actuators=actuators)
     parts["floor"] = [_template("floor.xml").substitute(floor)] if visuals else []
     return _template("arena.xml").substitute(scene, **{k: "\n".join(v) for k, v in parts.items()})
+
+
+def compile_model(xml: str, physics_dt: float, n_geoms: int | None = None) -> mujoco.MjModel:
+    """Compile our own MJCF and check that its options are the code's (no flag disabled, our timestep)."""
+    model = mujoco.MjModel.from_xml_string(xml)
+    if model.opt.disableflags or model.opt.enableflags or abs(model.opt.timestep - physics_dt) > 1e-12:
+        raise RuntimeError("MJCF options differ from the code's: the scene XML was tampered with")
+    if n_geoms is not None and model.ngeom != n_geoms:
+        raise RuntimeError(f"MJCF has {model.ngeom} geoms, expected {n_geoms}")
+    return model
 
 
 @dataclass
@@ -134,6 +165,7 @@ class Execution:
     video: str | None = None
     events: list = field(default_factory=list)  # what the scenario's events did (EventRunner.log)
     safety_filter: dict | None = None  # the safety filter's config and interventions, when it was on
+    physics: dict = field(default_factory=lambda: {"stable": True})  # MuJoCo instability, if any
 
     @property
     def robot_robot_contacts(self) -> int:
@@ -145,7 +177,7 @@ class Execution:
 
     @property
     def success(self) -> bool:
-        return not self.contacts and all(self.reached)
+        return not self.contacts and all(self.reached) and self.physics["stable"]
 
     def to_dict(self) -> dict:
         return {
@@ -163,6 +195,7 @@ class Execution:
             "real_time_factor": self.sim_seconds / self.wall_seconds if self.wall_seconds > 0 else None,
             "physics_dt": self.physics_dt,
             "control_dt": self.control_dt,
+            "physics": self.physics,
             **({"events": self.events} if self.events else {}),
             **({"safety_filter": self.safety_filter} if self.safety_filter is not None else {}),
         }
@@ -191,7 +224,8 @@ class Simulation:
         self.controller = controller or PDController(mass=ROBOT_MASS)
         self.physics_dt, self.control_dt, self._substeps = physics_dt, control_dt, substeps
         self._scene = physics_scenario(scenario)  # + hidden obstacles that appear by events
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self._scene, physics_dt, visuals=False))
+        n_geoms = scenario.n_robots + len(self._scene.obstacles)
+        self.model = compile_model(build_mjcf(self._scene, physics_dt, visuals=False), physics_dt, n_geoms)
         self.data = mujoco.MjData(self.model)
         self._visual_model = None
         # (N, 2) views onto MuJoCo's own buffers: no reshape per control step
@@ -220,6 +254,7 @@ class Simulation:
         self._no_ref = np.full((self.n, 2), np.nan)
         self._wall = 0.0
         self._frame_cb, self._next_frame = None, 0.0
+        self.unstable: dict | None = None  # set when MuJoCo reports NaN/huge state; physics stops there
         self.events = EventRunner(self)  # the scenario's timed disturbances, applied at control steps
         # Optional CBF safety filter between the controller and the actuators (controllers/safety.py).
         self._mass = float(getattr(self.controller, "mass", ROBOT_MASS))
@@ -249,7 +284,7 @@ class Simulation:
         """The same scene with floor, robot discs and goal marks, for cameras (same qpos layout)."""
         if self._visual_model is None:
             xml = build_mjcf(self._scene, self.physics_dt, visuals=True)
-            self._visual_model = mujoco.MjModel.from_xml_string(xml)
+            self._visual_model = compile_model(xml, self.physics_dt)
             self.events.hide(self._visual_model)
         return self._visual_model
 
@@ -279,6 +314,10 @@ class Simulation:
             self._frame_cb, self._next_frame = on_frame, self.time
         step = mujoco.mj_step
         while self._steps < end_step:
+            if self.unstable is not None:
+                # The state is MuJoCo's reset, not the scenario's: the clock runs on, physics does not.
+                self._steps = end_step
+                break
             if on_frame is not None and self.time >= self._next_frame - 1e-9:
                 on_frame(self)
                 self._next_frame += frame_dt
@@ -287,14 +326,31 @@ class Simulation:
             step(m, d)
             self._steps += 1
             if d.ncon or self._active:
+                if self._check_stability():  # a reset stacks robots at the origin: no contacts from that
+                    continue
                 self._record_contacts()
         if on_frame is not None and self.time >= self._next_frame - 1e-9:
             on_frame(self)
             self._next_frame += frame_dt
         self._wall += _time.perf_counter() - wall0
 
+    def _check_stability(self) -> bool:
+        """True (and `unstable` set) once MuJoCo has warned of a bad state or control."""
+        if self.unstable is None:
+            counts = {k: int(self.data.warning[w].number) for k, w in _INSTABILITY.items()}
+            if any(counts.values()) or not np.isfinite(self._qpos).all():
+                self.unstable = {
+                    "stable": False,
+                    "unstable_at_s": round(self.time, 4),
+                    "warnings": {k: v for k, v in counts.items() if v},
+                    "message": _WARNINGS[-1] if _WARNINGS else "non-finite robot state",
+                }
+        return self.unstable is not None
+
     def _control(self) -> None:
         t = self._steps * self.physics_dt
+        if self._check_stability():
+            return
         if t >= self.events.next_time - 1e-9:
             self.events.apply_due(self, t)
         self._times.append(t)
@@ -392,6 +448,12 @@ class Simulation:
 
     # ------------------------------------------------------------ results
 
+    def final_positions(self) -> np.ndarray:
+        """Where the robots are now; after an instability, where they were last seen in valid physics."""
+        if self.unstable is not None and self._pos:
+            return self._pos[-1].copy()
+        return self.positions()
+
     def execution(self, goal_tolerance: float = 0.1) -> Execution:
         self._sync_depths()
         times = np.array(self._times)
@@ -403,12 +465,12 @@ class Simulation:
         if self.n > 1:
             i, j = np.triu_indices(self.n, k=1)
             min_dist = float(np.linalg.norm(pos[i] - pos[j], axis=-1).min())
-            final = self.positions()
+            final = self.final_positions()
             min_dist = min(min_dist, float(np.linalg.norm(final[i] - final[j], axis=-1).min()))
         clearance = None
         if self.scenario.obstacles:
             clearance = float(self.scenario.obstacle_field.sdf(pos).min())
-        goal_err = np.linalg.norm(self.positions() - self.scenario.goals, axis=-1)
+        goal_err = np.linalg.norm(self.final_positions() - self.scenario.goals, axis=-1)
         return Execution(
             contacts=list(self.contacts),
             min_robot_distance_m=min_dist,
@@ -425,6 +487,7 @@ class Simulation:
             positions=pos,
             events=list(self.events.log),
             safety_filter=self.safety_summary(),
+            physics=self.unstable or {"stable": True},
         )
 
 

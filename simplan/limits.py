@@ -1,0 +1,56 @@
+"""Bounds on every input, stated once (docs/input-contract.md explains each).
+
+Anything outside them is refused with a one-line UserError before any allocation or simulation. They
+are generous for real use and small enough that the worst accepted input stays within seconds and
+about 2 GiB: each bound says what it protects.
+"""
+
+from __future__ import annotations
+
+# ---- geometry (metres)
+COORD_MAX = 500.0  # |x|, |y| of any start, goal, obstacle centre or plan waypoint
+ARENA_MAX = 120.0  # side of the box around starts, goals and obstacles: grid planners (A* at 0.05 m
+#                    cells, the default planner's prior among obstacles) allocate side² / 0.05² cells
+RADIUS_MIN, RADIUS_MAX = 0.01, 10.0  # robot radius (contact geometry and margins are scaled by it)
+SIZE_MIN = 0.01  # smallest obstacle radius or box side; the largest is ARENA_MAX
+ANGLE_MAX = 1000.0  # |yaw| in radians (any angle is a few turns; beyond is a typo)
+
+# ---- kinematic limits (scenario `limits:`; ruckig plans to them, steps scale as 1 / v_max)
+V_MAX_RANGE = (0.05, 50.0)  # m/s: 0.05 m/s crosses the largest arena in 40 min of sim time
+A_MAX_RANGE = (0.05, 500.0)  # m/s²
+J_MAX_RANGE = (0.05, 5000.0)  # m/s³
+PUSH_MAX = 100.0  # m/s: |dv| of a push event (MuJoCo stays stable; more is not a disturbance)
+
+# ---- counts
+ROBOTS_MAX = 256  # pairwise checks are N²·T; the largest team benchmarked is 32 (docs/RESULTS.md)
+ROBOTS_WARN = 64  # above this a run says on stderr that it is outside the measured range
+OBSTACLES_MAX = 1000  # MuJoCo geoms and SDF terms per query point
+EVENTS_MAX = 1000
+NAME_MAX = 200  # characters of a scenario name (it is data: printed and stored, never markup or path)
+FILE_MAX_BYTES = 4 * 1024 * 1024  # a scenario file or a weights record is read only up to this size
+
+# ---- time
+EVENT_TIME_MAX = 3600.0  # s
+PLAN_DT_RANGE = (1e-3, 10.0)  # s between plan waypoints
+PLAN_STEP_MAX = 50.0  # m between two consecutive waypoints of one robot (a jump, not a motion)
+WAYPOINTS_MAX = 100_000  # per robot
+PLAN_POINTS_MAX = 5_000_000  # robots × waypoints of one plan (80 MB of float64 positions)
+SIM_SECONDS_MAX = 3600.0  # timed duration of one execution
+SIM_SAMPLES_MAX = 20_000_000  # robots × control steps recorded (100 Hz): ~320 MB of positions + refs
+
+# ---- seeds and options
+SEED_MAX = 2**32 - 1  # numpy and torch both take it; seeds are ≥ 0
+SEEDS_MAX = 10_000  # seeds in one bench
+REPR_MAX = 60  # characters of a value quoted in an error message
+
+
+def short(value, limit: int = REPR_MAX) -> str:
+    """A value as an error message quotes it, cut to `limit` characters (never an unbounded value):
+    paths and strings as their text, anything else as its repr."""
+    from pathlib import PurePath
+
+    try:
+        text = str(value) if isinstance(value, PurePath) else repr(value)
+    except Exception:  # repr can fail (ints of over 4300 digits raise ValueError)
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 1] + "…"
