@@ -35,7 +35,8 @@ class AStarPlanner:
         self.horizon, self.resolution, self.inflate_margin = int(horizon), float(resolution), inflate_margin
         self.trajopt = TrajoptConfig()
 
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:  # deterministic: no randomness at all
+    def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
+        # deterministic: no randomness at all; no use for a prior
         field = scenario.obstacle_field
         r = scenario.robot_radius
         lower, upper = scenario.bounds(margin=2.0)

@@ -1,26 +1,14 @@
-"""The Planner protocol: anything that turns a Scenario into a Plan.
-
-Planners are found by name through the `simplan.planners` entry-point group (see pyproject.toml), so a
-user's own package plugs in exactly like ours. A planner class is constructed with keyword options
-(`cls(**options)`; it raises `UserError` for an option it does not take) and then called as
-`planner.plan(scenario, seed=...)`. It must be deterministic for a given seed.
+"""Helpers for planners' options. The planner contract itself (plan(scenario, seed, prior=None), loop
+hints) is simplan.protocol, checked when the registry loads a planner: planners are found by name through
+the `simplan.planners` entry-point group (see pyproject.toml), so a user's own package plugs in exactly
+like ours.
 """
 
 from __future__ import annotations
 
 import math
-from typing import ClassVar, Protocol, runtime_checkable
 
 from simplan.errors import UserError
-from simplan.plan import Plan
-from simplan.scenario import Scenario
-
-
-@runtime_checkable
-class Planner(Protocol):
-    name: ClassVar[str]
-
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan: ...
 
 
 def reject_options(name: str, options: dict) -> None:

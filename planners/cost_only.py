@@ -42,7 +42,7 @@ class CostOnlyPlanner:
         self.jitter = number_option(self.name, "jitter", jitter, 1e-3, 0.0, 1.0)
         self.cost_config = cost or CostConfig()
 
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
+    def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         config = replace(self.cost_config, dt=DT, v_max=scenario.limits.v_max)
         goals = torch.as_tensor(scenario.goals, dtype=torch.float64)
         cost = PlanningCost(config, goals, scenario.obstacle_field)

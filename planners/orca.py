@@ -139,7 +139,7 @@ class OrcaPlanner:
         self.margin = number_option(self.name, "margin", margin, MARGIN, 0.0, 1.0)
         self.roadmap = _to_bool(self.name, "roadmap", roadmap, True)
 
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
+    def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         # ORCA is deterministic and takes no randomness: `seed` is accepted for the protocol, unused.
         n = scenario.n_robots
         v_max = scenario.limits.v_max

@@ -23,7 +23,7 @@ class StraightPlanner:
         reject_options(self.name, options)
         self.dt = dt
 
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
+    def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         dist = np.linalg.norm(scenario.goals - scenario.starts, axis=1)
         seconds = max(dist.max() / scenario.limits.v_max, self.dt)
         t = max(2, math.ceil(seconds / self.dt - 1e-9) + 1)

@@ -198,7 +198,8 @@ def main() -> None:
     torch.set_num_threads(1)
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.bench import parse_seeds
-    from simplan.loop import run_closed_loop
+    from simplan.loop import LoopConfig, run_closed_loop
+    from simplan.outcome import success
     from simplan.pipeline import execute_plan
     from simplan.scenario import builtin
 
@@ -211,17 +212,15 @@ def main() -> None:
         base = undisturbed(s0, planner, seed)
         for kind in kinds:
             s = KINDS[kind](s0, base, seed)
-            stopped = {e.robot for e in s.events if e.type == "stop"}
             row = {"kind": kind, "seed": seed}
             if kind.startswith("push"):
                 row["avoidable"] = push_avoidable(s, base.ex, accel)
             for safety in (False, True):
                 tag = "+filter" if safety else ""
-                ex = execute_plan(s, base.plan, safety_filter=safety)["execution"]
-                row["open" + tag] = _ok(ex, stopped)
-                rep = run_closed_loop(
-                    s, planner, seed=seed, time_limit=60.0, replan_on_events=True, safety_filter=safety
-                )
+                opened = execute_plan(s, base.plan, safety_filter=safety)
+                row["open" + tag] = success(opened)
+                config = LoopConfig(time_limit=60.0, replan_on_events=True, safety_filter=safety)
+                rep = run_closed_loop(s, planner, config, seed=seed).report
                 walls = [r["wall_seconds"] for r in rep["replans"][1:] if r["robots_planned"]]
                 row["closed" + tag] = bool(rep["success"])
                 row["closed_sim_s" + tag] = rep["execution"]["sim_seconds"]
@@ -265,11 +264,6 @@ def main() -> None:
         ]
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
-
-
-def _ok(ex: dict, stopped: set) -> bool:
-    working = [r for i, r in enumerate(ex["reached"]) if i not in stopped]
-    return ex["robot_robot_contacts"] + ex["robot_obstacle_contacts"] == 0 and all(working)
 
 
 if __name__ == "__main__":

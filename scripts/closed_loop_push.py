@@ -43,8 +43,9 @@ def compare(scenario, args, **loop_options) -> dict:
 
     torch.set_num_threads(1)
     from planners.diffusion.planner import DiffusionPlanner
-    from simplan.loop import run_closed_loop
-    from simplan.pipeline import build_report, execute_plan, write_outputs
+    from simplan.loop import LoopConfig, run_closed_loop
+    from simplan.outcome import build_report
+    from simplan.pipeline import execute_plan, write_outputs
 
     out = Path(args.out)
     planner = DiffusionPlanner(preset=args.preset, weights=args.weights)
@@ -54,16 +55,18 @@ def compare(scenario, args, **loop_options) -> dict:
         video.parent.mkdir(parents=True, exist_ok=True)
     stages = execute_plan(scenario, plan, video=video)
     wall = plan.info.get("sampling_wall_seconds")
-    opened = build_report(scenario, plan, "diffusion", args.seed, stages, wall, video)
+    opened = build_report(
+        scenario, "diffusion", args.seed, plan=plan, plan_wall_s=wall, video=video, **stages
+    )
     write_outputs(out / "open", opened, plan)
     video = None if args.no_video else out / "closed" / "video.mp4"
     if video:
         video.parent.mkdir(parents=True, exist_ok=True)
     loop_options.setdefault("safety_filter", not args.no_safety_filter)
-    closed = run_closed_loop(
-        scenario, planner, seed=args.seed, time_limit=args.time_limit, video=video, **loop_options
-    )
-    write_outputs(out / "closed", closed, closed.pop("_first_plan"))
+    config = LoopConfig(time_limit=args.time_limit, **loop_options)
+    result = run_closed_loop(scenario, planner, config, seed=args.seed, video=video)
+    closed = result.report
+    write_outputs(out / "closed", closed, result.first_plan)
     stopped = set(closed["closed_loop"]["stopped_robots"])
     for label, rep in (("open loop", opened), ("closed loop", closed)):
         ex = rep["execution"]

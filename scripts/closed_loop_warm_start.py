@@ -37,7 +37,7 @@ def main() -> None:
 
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.bench import parse_seeds
-    from simplan.loop import run_closed_loop
+    from simplan.loop import LoopConfig, run_closed_loop
     from simplan.scenario import builtin
 
     seeds = parse_seeds(args.seeds)
@@ -49,6 +49,7 @@ def main() -> None:
             builtin("swap-4"), undisturbed(builtin("swap-4"), base, seed), seed
         ),
     }
+    config = LoopConfig(time_limit=60.0, replan_on_events=True)
     rows = []
     for label, make in scenarios.items():
         for seed in seeds:
@@ -65,7 +66,7 @@ def main() -> None:
                     return p
 
                 planner.plan = plan
-                rep = run_closed_loop(scenario, planner, seed=seed, time_limit=60.0, replan_on_events=True)
+                rep = run_closed_loop(scenario, planner, config, seed=seed).report
                 walls = [r["wall_seconds"] for r in rep["replans"][1:] if r["robots_planned"]]
                 rows.append(
                     {

@@ -92,6 +92,7 @@ def run_cell(scenario_spec: str, variant: Variant, seed: int, timeout_s: float) 
 
     torch.set_num_threads(1)  # one process per core; torch's pool spin-waits when cores are shared
     from simplan import pipeline
+    from simplan.outcome import build_report
     from simplan.scenario import load_scenario
 
     t0 = time.perf_counter()
@@ -104,7 +105,7 @@ def run_cell(scenario_spec: str, variant: Variant, seed: int, timeout_s: float) 
             _WARMED.add(variant.name)
         plan, wall = pipeline.make_plan(scenario, variant.planner, seed=seed, **variant.options)
         stages = pipeline.execute_plan(scenario, plan)
-        report = pipeline.build_report(scenario, plan, variant.name, seed, stages, wall)
+        report = build_report(scenario, variant.name, seed, plan=plan, plan_wall_s=wall, **stages)
         report["error"] = None
     except _Timeout:
         report = {"error": f"timed out after {timeout_s:.0f} s"}

@@ -131,6 +131,7 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 
 def cmd_run(args) -> int:
     from simplan import pipeline
+    from simplan.outcome import build_report
     from simplan.outputs import fresh_out_dir
     from simplan.scenario import load_scenario
 
@@ -144,7 +145,7 @@ def cmd_run(args) -> int:
     stages = pipeline.execute_plan(
         scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
     )
-    report = pipeline.build_report(scenario, plan, planner, args.seed, stages, wall, video)
+    report = build_report(scenario, planner, args.seed, plan=plan, plan_wall_s=wall, video=video, **stages)
     out_dir = pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
     return EXIT_OK if report["success"] else EXIT_FAILED
@@ -152,28 +153,24 @@ def cmd_run(args) -> int:
 
 def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
     from simplan import pipeline
-    from simplan.loop import run_closed_loop
+    from simplan.loop import LoopConfig, run_closed_loop
     from simplan.registry import make_planner
 
     if args.replan_period <= 0 or args.time_limit <= 0:
         raise UserError("--replan-period and --time-limit must be > 0")
-    planner = make_planner(planner_name, **_planner_options(args))
-    report = run_closed_loop(
-        scenario,
-        planner,
-        seed=args.seed,
+    config = LoopConfig(
         replan_period=args.replan_period,
         time_limit=args.time_limit,
         replan_on_events=args.replan_on_events,
         safety_filter=args.safety_filter is not False,  # a closed loop has its safety layer unless told
-        video=video,
-        log=print,
     )
-    report["planner"] = planner_name
-    plan = report.pop("_first_plan", None)
-    if plan is None:
+    planner = make_planner(planner_name, **_planner_options(args))
+    result = run_closed_loop(scenario, planner, config, seed=args.seed, video=video, log=print)
+    if result.first_plan is None:
         raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
-    out_dir = pipeline.write_outputs(out_dir, report, plan)
+    report = result.report
+    report["planner"] = planner_name
+    out_dir = pipeline.write_outputs(out_dir, report, result.first_plan)
     ex, cl = report["execution"], report["closed_loop"]
     print(
         f"{scenario.name} · {planner_name} · seed {args.seed} · closed loop: "
@@ -217,6 +214,7 @@ def cmd_plan(args) -> int:
 
 def cmd_execute(args) -> int:
     from simplan import pipeline
+    from simplan.outcome import build_report
     from simplan.outputs import fresh_out_dir
     from simplan.plan import load_plan
     from simplan.scenario import load_scenario
@@ -229,7 +227,7 @@ def cmd_execute(args) -> int:
         scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
     )
     label = plan.info.get("planner", f"file:{args.plan}")
-    report = pipeline.build_report(scenario, plan, label, plan.info.get("seed"), stages, None, video)
+    report = build_report(scenario, label, plan.info.get("seed"), plan=plan, video=video, **stages)
     out_dir = pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
     return EXIT_OK if report["success"] else EXIT_FAILED

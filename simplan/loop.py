@@ -13,37 +13,63 @@ robot is at its goal or the time limit passes.
   obstacles of radius robot_radius at their positions. Appeared obstacles join the planner's world.
   A speed-limited robot slows the whole team's timing (team v_max = min of the limits).
 - Goals farther than one horizon can reach are no special case: each plan goes as far as it goes.
-- Plans are timed on a 4x faster clock (one team time scale, so coordination is kept) and robots
-  within capture_m (0.5 m) of their goals leave the planning and run straight in (ruckig), being
-  obstacles to the others meanwhile: measured with the current weights, without these two the loop
-  closes in on its goals only geometrically (each fresh 60-waypoint plan wanders near the goal).
-- Captured robots are discs of radius captured_radius (0.1 m) at their position and goal for the
-  planner, not full-size: the diffusion cost keeps 1.0 m of clearance from obstacle surfaces, so a
-  0.3 m disc would demand 1.3 m between centres, more than neighbouring goals are apart on swap-32's
-  circle (1.26 m), and the last robots never settled (19/32 and 4/32 at their goals after 60 s); at
-  0.1 m the keep-out is 1.1 m, the planner's own robot–robot distance, and swap-32 finishes.
-- The default mask is uniform-sparse with K = 60 (every waypoint): with K = 30 swap-4 had not
-  converged after 40 s of sim time; with K = 60 it finished with 0 mode changes.
-- The planner is duck-typed: `plan(scenario, seed)`; the prior is passed (`prior=`) only to planners
-  whose `plan` accepts it (the diffusion planner does), others just replan from the current state.
+- Robots within CAPTURE_M (0.5 m) of their goals leave the planning and run straight in (ruckig), being
+  obstacles to the others meanwhile (discs of the planner's `captured_radius` at their position and
+  goal). With the planner's `timing_speedup` this keeps the loop from closing in on its goals only
+  geometrically (each fresh plan wandering near the goal).
+- The prior mask is uniform-sparse with K = PRIOR_WAYPOINTS = 60 (every waypoint): with K = 30 swap-4
+  had not converged after 40 s of sim time; with K = 60 it finished with 0 mode changes.
+- What is specific to a planner comes from its `loop_hints` (simplan.protocol.LoopHints): whether it
+  takes the prior, the timing speed-up, the captured robots' radius. Planners without hints get no
+  prior, plans timed as planned, full-size captured robots.
 
-`success` of the loop = no contact of either kind and every robot that did not fail (stop) within the
-goal tolerance at the end. The planning wall time is measured per replan; physics pauses meanwhile.
+Success is simplan.outcome's one rule (stopped robots' goals do not count). The planning wall time is
+measured per replan; physics pauses meanwhile.
 """
 
 from __future__ import annotations
 
-import inspect
 import time as _time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from simplan.geometry import Circle
-from simplan.plan import Plan, plan_metrics
+from simplan.outcome import build_report
+from simplan.plan import Plan
 from simplan.prior import Prior, straight_line, uniform_sparse_mask
+from simplan.protocol import LoopHints, loop_hints
 from simplan.scenario import Scenario
 from simplan.timing import Reference, time_plan
+
+GOAL_TOLERANCE = 0.1  # m: a robot is at its goal (also the loop's stop condition)
+PRIOR_WAYPOINTS = 60  # K of the prior's uniform-sparse mask
+SETTLE_S = 1.0  # s of physics after the last reference ends, for the robots to settle
+CAPTURE_M = 0.5  # m from its goal: a robot leaves the planning and runs straight in
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """The closed loop's knobs that callers change (CLI options, benches)."""
+
+    replan_period: float = 1.0  # sim seconds between replans
+    time_limit: float = 60.0  # sim seconds before giving up
+    replan_on_events: bool = False  # also replan one control step after each scenario event
+    safety_filter: bool = False  # the CBF safety filter (controllers/safety.py) before the actuators
+
+    def __post_init__(self):
+        if not (self.replan_period > 0 and self.time_limit > 0):
+            raise ValueError("replan_period and time_limit must be > 0")
+
+
+@dataclass
+class ClosedLoopResult:
+    """report.json of the run, the first plan (None when nothing needed planning) and the replan records
+    (also report["replans"])."""
+
+    report: dict
+    first_plan: Plan | None
+    replans: list[dict]
 
 
 def shifted_remainder(positions: np.ndarray, shift: float, horizon: int | None = None) -> np.ndarray:
@@ -82,10 +108,6 @@ def masked_prior(traj: np.ndarray, k: int) -> Prior:
     )
 
 
-def remainder_prior(plan_positions, shift: float, horizon: int, k: int = 30) -> Prior:
-    return masked_prior(shifted_remainder(plan_positions, shift, horizon), k)
-
-
 def passing_sides(traj: np.ndarray, near_m: float) -> np.ndarray:
     """(N, N) sign of r × ṙ (r = p_j − p_i) at each pair's closest approach; 0 for pairs that never
     come within near_m (they do not interact) or do not turn."""
@@ -109,14 +131,6 @@ def mode_flips(prev_traj, new_traj, near_m: float) -> int:
     """How many pairs pass each other on the other side in new_traj than in prev_traj (same robots)."""
     a, b = passing_sides(prev_traj, near_m), passing_sides(new_traj, near_m)
     return int(np.triu((a != 0) & (b != 0) & (a != b), 1).sum())
-
-
-def _accepts_prior(planner) -> bool:
-    try:
-        params = inspect.signature(planner.plan).parameters
-    except (TypeError, ValueError):
-        return False
-    return "prior" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
 
 
 def _straight_reference(starts, goals, limits, control_dt, v0) -> Reference:
@@ -147,40 +161,27 @@ def _full_reference(parts: list[tuple[list[int], Reference]], hold: np.ndarray, 
 def run_closed_loop(
     scenario: Scenario,
     planner,
+    config: LoopConfig = LoopConfig(),
     *,
     seed: int = 0,
-    replan_period: float = 1.0,
-    time_limit: float = 60.0,
-    goal_tolerance: float = 0.1,
-    prior_waypoints: int = 60,
-    replan_on_events: bool = False,
-    settle_s: float = 1.0,
-    timing_speedup: float = 4.0,
-    capture_m: float = 0.5,
-    captured_radius: float = 0.1,
-    safety_filter: bool = False,
     video=None,
     log=None,
-) -> dict:
-    """Run the receding-horizon loop in MuJoCo; returns the report dict (see module docstring).
+) -> ClosedLoopResult:
+    """Run the receding-horizon loop in MuJoCo (see module docstring).
 
-    replan_on_events: also replan one control step after each scenario event (not just on the clock).
-    safety_filter: run the CBF safety filter (controllers/safety.py) between controller and actuators.
     video: None, a path, or an on_frame recorder. log: optional callable(str) for progress lines.
     """
     from controllers.safety import SafetyFilter
     from simplan.sim import Simulation
 
-    if replan_period <= 0 or time_limit <= 0:
-        raise ValueError("replan_period and time_limit must be > 0")
-    sim = Simulation(scenario, safety=SafetyFilter() if safety_filter else None)
+    hints = loop_hints(planner)
+    sim = Simulation(scenario, safety=SafetyFilter() if config.safety_filter else None)
     recorder, owned = video, False
     if video is not None and not callable(video):
         from simplan.render import VideoRecorder
 
         recorder, owned = VideoRecorder(video), True
-    with_prior = _accepts_prior(planner)
-    n, r = scenario.n_robots, scenario.robot_radius
+    n = scenario.n_robots
     replans: list[dict] = []
     captured: set[int] = set()
     last = None  # (team reference, its start time)
@@ -188,7 +189,7 @@ def run_closed_loop(
     prev = None  # (plan, active, reference, t0)
     done, reason = False, "time limit"
     try:
-        while sim.time < time_limit - 1e-9:
+        while sim.time < config.time_limit - 1e-9:
             if sim.unstable is not None:
                 reason = "physics unstable"
                 break
@@ -196,12 +197,12 @@ def run_closed_loop(
             stopped = sim.events.stopped
             active = [i for i in range(n) if i not in stopped]
             err = np.linalg.norm(pos - scenario.goals, axis=-1)
-            if not active or all(err[i] <= goal_tolerance for i in active):
+            if not active or all(err[i] <= GOAL_TOLERANCE for i in active):
                 done, reason = True, "all working robots at their goals"
                 break
             # Captured robots (near their goals) run straight in; pushed far off, they are released.
             captured = {
-                i for i in active if err[i] <= capture_m or (i in captured and err[i] <= 2 * capture_m)
+                i for i in active if err[i] <= CAPTURE_M or (i in captured and err[i] <= 2 * CAPTURE_M)
             }
             planned = [i for i in active if i not in captured]
             limits = replace(
@@ -210,57 +211,33 @@ def run_closed_loop(
                     [scenario.limits.v_max] + [v for i, v in sim.events.speed_limits.items() if i in active]
                 ),
             )
-            parts, plan, wall, prior, shift, flips = [], None, 0.0, None, None, None
+            parts, wall, prior, shift, flips = [], 0.0, None, None, None
             if planned:
-                obstacles = tuple(sim.events.obstacles) + tuple(Circle(tuple(pos[i]), r) for i in stopped)
-                obstacles += tuple(
-                    Circle(tuple(p), captured_radius)
-                    for i in sorted(captured)
-                    for p in (pos[i], scenario.goals[i])
-                )
-                sub = Scenario(
-                    name=f"{scenario.name}@{now:.2f}s",
-                    starts=pos[planned],
-                    goals=scenario.goals[planned],
-                    robot_radius=r,
-                    obstacles=obstacles,
-                    limits=limits,
-                )
-                if prev is not None:
-                    p_plan, p_rows, p_ref, p_t0 = prev
-                    elapsed = now - p_t0
-                    at = p_ref.sample(elapsed)[0][p_rows]
-                    shift = plan_index_reached(p_plan.positions, at, elapsed / p_plan.dt + 1e-6)
-                    rest = shifted_remainder(p_plan.positions, shift, p_plan.horizon)
-                    fill = straight_line(pos, scenario.goals, p_plan.horizon)  # robots without a last plan
-                    traj = np.stack([rest[p_rows.index(i)] if i in p_rows else fill[i] for i in planned])
-                    prior = masked_prior(traj, prior_waypoints)
+                sub = _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints)
+                if prev is not None:  # also for planners without priors: it tells mode changes
+                    prior, shift = _remainder_prior(prev, now, pos, scenario.goals, planned)
                 wall0 = _time.perf_counter()
-                if prior is not None and with_prior:
+                if prior is not None and hints.uses_prior:
                     plan = planner.plan(sub, seed=seed + len(replans), prior=prior)
                 else:
                     plan = planner.plan(sub, seed=seed + len(replans))
                 wall = _time.perf_counter() - wall0
-                # Timed on a faster clock (dt / speedup): ruckig never speeds a plan up, so a slow plan
-                # would crawl and the loop would close in on its goals only geometrically (Zeno). One
-                # team-wide time scale keeps the coordination; the limits then set the actual speed.
-                fast = Plan(positions=plan.positions, dt=plan.dt / timing_speedup, info=plan.info)
+                # Timed on a faster clock (dt / speedup) where the planner asks for it: ruckig never
+                # speeds a plan up. One team-wide time scale keeps the coordination; the limits then
+                # set the actual speed.
+                fast = Plan(positions=plan.positions, dt=plan.dt / hints.timing_speedup, info=plan.info)
                 ref = time_plan(fast, limits, sim.control_dt, initial_velocity=vel[planned])
                 parts.append((planned, ref))
                 if prior is not None:
-                    flips = mode_flips(prior.trajectory, plan.positions, near_m=4 * r)
+                    flips = mode_flips(prior.trajectory, plan.positions, near_m=4 * scenario.robot_radius)
                 if first is None:
                     first = (plan, ref, wall)
             if captured:
                 rows = sorted(captured)
-                parts.append(
-                    (
-                        rows,
-                        _straight_reference(
-                            pos[rows], scenario.goals[rows], limits, sim.control_dt, vel[rows]
-                        ),
-                    )
+                straight = _straight_reference(
+                    pos[rows], scenario.goals[rows], limits, sim.control_dt, vel[rows]
                 )
+                parts.append((rows, straight))
             team_ref = _full_reference(parts, pos, sim.control_dt)
             sim.follow(team_ref)
             last = (team_ref, now)
@@ -272,7 +249,7 @@ def run_closed_loop(
                     "mode_flips": flips or 0,
                     "robots_planned": len(planned),
                     "robots_captured": len(captured),
-                    "prior": prior.spec if prior is not None and with_prior else None,
+                    "prior": prior.spec if prior is not None and hints.uses_prior else None,
                     "plan_index_shift": shift,
                     "duration_s": team_ref.duration_s,
                     "stretch": team_ref.stretch,
@@ -285,61 +262,88 @@ def run_closed_loop(
                     f"{wall:.2f} s wall, stretch {team_ref.stretch:.2f}"
                     + (f", {flips} pair(s) switched sides" if flips else "")
                 )
-            t_next = now + replan_period
-            if replan_on_events and sim.events.next_time < t_next:
+            t_next = now + config.replan_period
+            if config.replan_on_events and sim.events.next_time < t_next:
                 t_next = max(sim.events.next_time + sim.control_dt, now + sim.control_dt)
-            sim.run_until(min(t_next, time_limit), on_frame=recorder)
+            sim.run_until(min(t_next, config.time_limit), on_frame=recorder)
         if done and last is not None:  # let the last reference finish and the robots settle
-            end = last[1] + last[0].duration_s + settle_s
-            sim.run_until(min(max(end, sim.time), time_limit), on_frame=recorder)
+            end = last[1] + last[0].duration_s + SETTLE_S
+            sim.run_until(min(max(end, sim.time), config.time_limit), on_frame=recorder)
     finally:
         if owned:
             recorder.close()
-    execution = sim.execution(goal_tolerance)
-    ex = execution.to_dict()
+    ex = sim.execution(GOAL_TOLERANCE).to_dict()
     working = [i for i in range(n) if i not in sim.events.stopped]
-    stable = ex["physics"]["stable"]
-    success = stable and not execution.contacts and all(ex["reached"][i] for i in working)
     walls = [p["wall_seconds"] for p in replans]
-    report = {
-        "scenario": scenario.name,
-        "planner": getattr(planner, "name", type(planner).__name__),
-        "seed": seed,
-        "robots": n,
-        "success": bool(success),
-        "mode": "closed-loop",
-        "closed_loop": {
-            "replan_period_s": replan_period,
-            "time_limit_s": time_limit,
-            "replan_on_events": replan_on_events,
-            "prior_to_planner": with_prior,
-            "ended": reason,
-            "replans": len(replans),
-            "mode_changes": sum(p["mode_change"] for p in replans),
-            "replan_wall_seconds": {
-                "total": float(sum(walls)),
-                "mean": float(np.mean(walls)) if walls else None,
-                "max": float(max(walls)) if walls else None,
-            },
-            "stopped_robots": sorted(sim.events.stopped),
-            "working_robots_reached": int(sum(ex["reached"][i] for i in working)),
-            "working_robots": len(working),
+    summary = {
+        "replan_period_s": config.replan_period,
+        "time_limit_s": config.time_limit,
+        "replan_on_events": config.replan_on_events,
+        "prior_to_planner": hints.uses_prior,
+        "ended": reason,
+        "replans": len(replans),
+        "mode_changes": sum(p["mode_change"] for p in replans),
+        "replan_wall_seconds": {
+            "total": float(sum(walls)),
+            "mean": float(np.mean(walls)) if walls else None,
+            "max": float(max(walls)) if walls else None,
         },
-        "replans": replans,
-        "execution": ex,
-        "video": str(video) if video is not None and not callable(video) else None,
-        "scenario_spec": scenario.to_dict(),
+        "stopped_robots": sorted(sim.events.stopped),
+        "working_robots_reached": int(sum(ex["reached"][i] for i in working)),
+        "working_robots": len(working),
     }
-    if first is not None:
-        metrics = plan_metrics(first[0], _first_scenario(scenario, first[0]))
-        metrics["wall_seconds"] = first[2]
-        report["plan"], report["timing"] = metrics, first[1].to_dict()
-        report["_first_plan"] = first[0]  # a Plan, not JSON: callers pop it
-    return report
+    plan, ref, wall = first if first is not None else (None, None, None)
+    report = build_report(
+        scenario,
+        getattr(planner, "name", type(planner).__name__),
+        seed,
+        execution=ex,
+        plan=plan,
+        plan_scenario=None if plan is None else _first_scenario(scenario, plan),
+        plan_wall_s=wall,
+        timing=ref.to_dict() if ref is not None else None,
+        video=video if video is not None and not callable(video) else None,
+        closed_loop=summary,
+        replans=replans,
+    )
+    return ClosedLoopResult(report, plan, replans)
+
+
+def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: LoopHints) -> Scenario:
+    """The planning problem now: the planned robots from where they are; stopped robots (full size),
+    appeared obstacles and captured robots (at their position and goal) as obstacles."""
+    r = scenario.robot_radius
+    captured_r = r if hints.captured_radius is None else hints.captured_radius
+    obstacles = tuple(sim.events.obstacles) + tuple(Circle(tuple(pos[i]), r) for i in sim.events.stopped)
+    obstacles += tuple(
+        Circle(tuple(p), captured_r) for i in sorted(captured) for p in (pos[i], scenario.goals[i])
+    )
+    return Scenario(
+        name=f"{scenario.name}@{now:.2f}s",
+        starts=pos[planned],
+        goals=scenario.goals[planned],
+        robot_radius=r,
+        obstacles=obstacles,
+        limits=limits,
+    )
+
+
+def _remainder_prior(prev, now, pos, goals, planned) -> tuple[Prior, float]:
+    """The last plan from where the team's reference is now on (robots it did not plan: straight lines),
+    as the prior; and the plan index reached."""
+    p_plan, p_rows, p_ref, p_t0 = prev
+    elapsed = now - p_t0
+    at = p_ref.sample(elapsed)[0][p_rows]
+    shift = plan_index_reached(p_plan.positions, at, elapsed / p_plan.dt + 1e-6)
+    rest = shifted_remainder(p_plan.positions, shift, p_plan.horizon)
+    fill = straight_line(pos, goals, p_plan.horizon)
+    traj = np.stack([rest[p_rows.index(i)] if i in p_rows else fill[i] for i in planned])
+    return masked_prior(traj, PRIOR_WAYPOINTS), shift
 
 
 def _first_scenario(scenario: Scenario, plan: Plan) -> Scenario:
-    """The scenario the first plan was made for (all robots, unless some were stopped at t = 0)."""
+    """The scenario the first plan was made for (all robots, unless some were stopped or captured at
+    t = 0), for its plan metrics."""
     if plan.n_robots == scenario.n_robots:
         return scenario
     return replace(scenario, starts=plan.positions[:, 0], goals=plan.positions[:, -1])

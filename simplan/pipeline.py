@@ -1,4 +1,5 @@
-"""run = plan → time → execute → report. Each stage takes the previous stage's value; none reaches back."""
+"""run = plan → time → execute → report (simplan.outcome). Each stage takes the previous stage's value;
+none reaches back."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import numpy as np
 
 from simplan.errors import UserError
 from simplan.outputs import publish_dir
-from simplan.plan import Plan, plan_metrics, save_plan
+from simplan.plan import Plan, save_plan
 from simplan.registry import make_planner
 from simplan.scenario import Scenario
 
@@ -52,48 +53,7 @@ def execute_plan(
     execution = execute(
         scenario, reference, goal_tolerance=goal_tolerance, video=video, progress=progress, safety=safety
     )
-    timing = {
-        "duration_s": reference.duration_s,
-        "stretch": reference.stretch,
-        "max_path_deviation_m": reference.max_path_deviation_m,
-        "control_dt": reference.control_dt,
-    }
-    return {"timing": timing, "execution": execution.to_dict()}
-
-
-def build_report(
-    scenario: Scenario,
-    plan: Plan,
-    planner: str,
-    seed: int | None,
-    stages: dict,
-    plan_wall_s: float | None = None,
-    video: Path | None = None,
-) -> dict:
-    """Assemble report.json; `success` = stable physics, no contact and every robot reached its goal."""
-    ex = stages["execution"]
-    success = (
-        ex["physics"]["stable"]
-        and ex["robot_robot_contacts"] == 0
-        and ex["robot_obstacle_contacts"] == 0
-        and all(ex["reached"])
-    )
-    metrics = plan_metrics(plan, scenario)
-    metrics["wall_seconds"] = plan_wall_s
-    if plan.info:
-        metrics["planner_info"] = plan.info
-    return {
-        "scenario": scenario.name,
-        "planner": planner,
-        "seed": seed,
-        "robots": scenario.n_robots,
-        "success": bool(success),
-        "plan": metrics,
-        "timing": stages["timing"],
-        "execution": ex,
-        "video": str(video) if video else None,
-        "scenario_spec": scenario.to_dict(),
-    }
+    return {"timing": reference.to_dict(), "execution": execution.to_dict()}
 
 
 def write_outputs(out_dir: Path, report: dict, plan: Plan) -> Path:

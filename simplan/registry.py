@@ -1,7 +1,8 @@
 """Find planners and planner-owned CLI commands by name through entry points.
 
 The core never imports `planners/` by name; installed distributions declare
-`[project.entry-points."simplan.planners"]` and `"simplan.commands"`.
+`[project.entry-points."simplan.planners"]` and `"simplan.commands"`. A planner class is checked against
+the planner contract (simplan.protocol) when it is loaded.
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 from importlib.metadata import entry_points
 
 from simplan.errors import UserError
+from simplan.protocol import check_planner
 
 
 def planner_names() -> list[str]:
@@ -21,6 +23,7 @@ def make_planner(name: str, **options):
     if name not in eps:
         raise UserError(f"unknown planner '{name}' (choices: {', '.join(sorted(eps)) or 'none installed'})")
     cls = eps[name].load()
+    check_planner(name, cls)
     return cls(**options)
 
 

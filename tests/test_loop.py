@@ -10,13 +10,15 @@ import yaml
 from simplan.errors import UserError
 from simplan.events import Event
 from simplan.loop import (
+    LoopConfig,
+    masked_prior,
     passing_sides,
     plan_index_reached,
-    remainder_prior,
     run_closed_loop,
     shifted_remainder,
 )
 from simplan.plan import Plan
+from simplan.protocol import LoopHints
 from simplan.scenario import builtin, load_scenario, scenario_from_dict
 from simplan.sim import Simulation, execute
 from simplan.timing import time_plan
@@ -43,7 +45,7 @@ def test_shifted_remainder_is_the_plan_from_the_shift_on_held_at_the_end():
     half = shifted_remainder(pos, 2.5, 60)
     assert np.allclose(half[:, 0], 0.5 * (pos[:, 2] + pos[:, 3]))
     assert np.allclose(shifted_remainder(pos, 0.0, 60), pos)
-    prior = remainder_prior(pos, 10.0, 60, k=30)
+    prior = masked_prior(out, 30)
     assert np.allclose(prior.trajectory, out) and prior.mask.shape == (3, 60) and prior.mask[0].sum() == 30
 
 
@@ -75,6 +77,7 @@ class _SpyPlanner:
     """Straight lines; records what the loop passes."""
 
     name = "spy"
+    loop_hints = LoopHints(uses_prior=True)
 
     def __init__(self):
         self.calls = []
@@ -88,7 +91,7 @@ def test_each_replan_gets_the_shifted_remainder_of_the_last_plan():
     s = builtin("swap-2")
     s = dataclasses.replace(s, starts=s.starts + [[0, 0.6], [0, 0.6]])  # lanes apart: no contact
     spy = _SpyPlanner()
-    rep = run_closed_loop(s, spy, replan_period=1.0, time_limit=4.0, timing_speedup=1.0)
+    rep = run_closed_loop(s, spy, LoopConfig(replan_period=1.0, time_limit=4.0)).report
     assert len(spy.calls) >= 3 and spy.calls[0][1] is None
     for k in range(1, len(spy.calls)):
         prev_scn, _ = spy.calls[k - 1]
@@ -103,8 +106,10 @@ def test_robots_already_at_their_goals_end_the_loop_at_once():
     s = builtin("swap-2")
     s = dataclasses.replace(s, starts=s.goals.copy())
     spy = _SpyPlanner()
-    rep = run_closed_loop(s, spy, time_limit=5.0)
+    result = run_closed_loop(s, spy, LoopConfig(time_limit=5.0))
+    rep = result.report
     assert rep["success"] and not spy.calls and rep["closed_loop"]["replans"] == 0
+    assert result.first_plan is None and result.replans == [] and "plan" not in rep
 
 
 # ---------------------------------------------------------------- events: schema
@@ -212,7 +217,7 @@ def test_push_stop_speed_limit_and_appearing_obstacle_in_physics():
 def test_closed_loop_plans_around_a_stopped_robot():
     s = scenario_from_dict(_with_events({"type": "stop", "time": 0.0, "robot": 1}))
     spy = _SpyPlanner()
-    rep = run_closed_loop(s, spy, time_limit=2.0)
+    rep = run_closed_loop(s, spy, LoopConfig(time_limit=2.0)).report
     scn, _ = spy.calls[-1]
     assert scn.n_robots == 1 and any(np.allclose(o.center, [-2, 2]) for o in scn.obstacles)
     assert rep["closed_loop"]["stopped_robots"] == [1]
@@ -255,6 +260,6 @@ def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
         if open_loop.robot_robot_contacts >= 1:
             break
     assert open_loop.robot_robot_contacts >= 1, "premise: some push causes a contact open loop"
-    rep = run_closed_loop(s, planner, time_limit=50.0, replan_on_events=True)
+    rep = run_closed_loop(s, planner, LoopConfig(time_limit=50.0, replan_on_events=True)).report
     assert rep["execution"]["robot_robot_contacts"] == 0
     assert rep["success"], rep["closed_loop"]

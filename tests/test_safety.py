@@ -270,12 +270,13 @@ def test_cli_flag_records_the_filter_in_report_json(tmp_path):
 
 
 def test_closed_loop_passes_the_filter_to_its_simulation():
-    from simplan.loop import run_closed_loop
+    from simplan.loop import LoopConfig, run_closed_loop
 
     s = builtin("swap-2")
-    rep = run_closed_loop(s, StraightPlanner(), time_limit=1.5, safety_filter=True)
+    rep = run_closed_loop(s, StraightPlanner(), LoopConfig(time_limit=1.5, safety_filter=True)).report
     assert rep["execution"]["safety_filter"]["enabled"]
-    assert "safety_filter" not in run_closed_loop(s, StraightPlanner(), time_limit=0.5)["execution"]
+    off = run_closed_loop(s, StraightPlanner(), LoopConfig(time_limit=0.5)).report
+    assert "safety_filter" not in off["execution"]
 
 
 def test_closed_loop_cli_has_the_filter_on_unless_told_off(tmp_path):

@@ -75,7 +75,8 @@ class PrioritizedAStarPlanner:
         self.max_expansions = opt("max_expansions", max_expansions, 300_000, 1, integer=True)
         self.smooth = opt("smooth", smooth, 3, 1, integer=True)
 
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:  # deterministic: no randomness at all
+    def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
+        # deterministic: no randomness at all; no use for a prior
         t_begin = time.perf_counter()
         r, res = scenario.robot_radius, self.resolution
         n = scenario.n_robots
