@@ -172,15 +172,11 @@ def run_closed_loop(
     video: None, a path, or an on_frame recorder. log: optional callable(str) for progress lines.
     """
     from controllers.safety import SafetyFilter
+    from simplan.render import recording
     from simplan.sim import Simulation
 
     hints = loop_hints(planner)
     sim = Simulation(scenario, safety=SafetyFilter() if config.safety_filter else None)
-    recorder, owned = video, False
-    if video is not None and not callable(video):
-        from simplan.render import VideoRecorder
-
-        recorder, owned = VideoRecorder(video), True
     n = scenario.n_robots
     replans: list[dict] = []
     captured: set[int] = set()
@@ -188,7 +184,7 @@ def run_closed_loop(
     first = None  # (plan, reference, wall) of the first plan, for the report's plan/timing sections
     prev = None  # (plan, active, reference, t0)
     done, reason = False, "time limit"
-    try:
+    with recording(video) as recorder:
         while sim.time < config.time_limit - 1e-9:
             if sim.unstable is not None:
                 reason = "physics unstable"
@@ -269,9 +265,6 @@ def run_closed_loop(
         if done and last is not None:  # let the last reference finish and the robots settle
             end = last[1] + last[0].duration_s + SETTLE_S
             sim.run_until(min(max(end, sim.time), config.time_limit), on_frame=recorder)
-    finally:
-        if owned:
-            recorder.close()
     ex = sim.execution(GOAL_TOLERANCE).to_dict()
     working = [i for i in range(n) if i not in sim.events.stopped]
     walls = [p["wall_seconds"] for p in replans]

@@ -45,14 +45,21 @@ def execute_plan(
     the execution section then has a `safety_filter` entry (config, interventions per robot).
     """
     from controllers.safety import SafetyFilter
+    from simplan.render import recording
     from simplan.sim import execute  # imported late: MUJOCO_GL must be chosen before mujoco loads
     from simplan.timing import time_plan
 
     reference = time_plan(plan, scenario.limits)
     safety = SafetyFilter() if safety_filter else None
-    execution = execute(
-        scenario, reference, goal_tolerance=goal_tolerance, video=video, progress=progress, safety=safety
-    )
+    with recording(video) as on_frame:
+        execution = execute(
+            scenario,
+            reference,
+            goal_tolerance=goal_tolerance,
+            on_frame=on_frame,
+            progress=progress,
+            safety=safety,
+        )
     return {"timing": reference.to_dict(), "execution": execution.to_dict()}
 
 

@@ -11,11 +11,13 @@ import os
 import subprocess
 import sys
 from collections import deque
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.scene import robot_colors
 
 _BACKENDS = ("egl", "osmesa")
 _PROBE = (
@@ -65,6 +67,21 @@ def select_gl_backend(required: bool = True) -> str | None:
     return None
 
 
+@contextmanager
+def recording(video):
+    """The one place a recorder is opened and closed: yields an on_frame callback for
+    Simulation.run_until / sim.execute. video: None (yields None), a path (a VideoRecorder, closed on
+    exit, also on error), or a callable the caller owns (yielded as is, not closed)."""
+    if video is None or callable(video):
+        yield video
+        return
+    recorder = VideoRecorder(video)
+    try:
+        yield recorder
+    finally:
+        recorder.close()
+
+
 class VideoRecorder:
     """on_frame callback for Simulation.run_until: renders at `fps` of sim time, streams to a file.
 
@@ -100,8 +117,6 @@ class VideoRecorder:
     def _open(self, sim) -> None:
         import imageio.v2 as imageio
         import mujoco
-
-        from simplan.sim import robot_colors
 
         self._mj = mujoco
         # Trail: one point every 3 frames (10 Hz) is smooth enough and keeps the geom count low.

@@ -1,8 +1,8 @@
 """Execute a Reference in MuJoCo: disc robots on slide joints, PD-controlled, with every contact recorded.
 
-The scene is built from the templates in `mjcf/` and the scenario, so obstacles have exactly the
-scenario's geometry. Physics runs at `physics_dt` (2 ms), control at `control_dt` (10 ms, 100 Hz).
-Contacts are episodes: a pair touching over consecutive physics steps is one contact (and so is a
+The scene is simplan.scene's MJCF; the scenario's events are applied by simplan.disturbances; results
+are simplan.execution's types. Physics runs at `physics_dt` (2 ms), control at `control_dt` (10 ms,
+100 Hz). Contacts are episodes: a pair touching over consecutive physics steps is one contact (and so is a
 rebound that touches again within 0.25 s), recorded with its start time and largest penetration
 depth. `Simulation` is incremental (follow a reference, run to a time, look at the state, follow
 another), so a closed loop can replan from simulated state. An optional safety filter
@@ -13,22 +13,19 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, field
-from pathlib import Path
-from string import Template
 
 import mujoco
 import numpy as np
+from tqdm import tqdm
 
 from controllers.pd import PDController
 from controllers.safety import SafetyFilter
-from mjcf import TEMPLATE_DIR
-from simplan.events import EventRunner, physics_scenario
-from simplan.geometry import Circle, ObstacleField
+from simplan.disturbances import EventRunner, physics_scenario
+from simplan.execution import Contact, Execution
+from simplan.geometry import ObstacleField
 from simplan.scenario import Scenario
+from simplan.scene import ROBOT_MASS, build_mjcf
 
-ROBOT_MASS = 10.0  # kg
-MODEL_NAME = "simplan-arena"
 # MuJoCo resets the state when qpos/qvel/qacc blow up and zeroes bad controls, each with a warning:
 # any of these means the physics is no longer the scenario's, and the run is reported unstable.
 _INSTABILITY = {
@@ -48,72 +45,6 @@ def _keep_warning(message: str) -> None:
 # MuJoCo's default handler prints and appends to MUJOCO_LOG.TXT in the working directory; ours keeps the
 # text for the report instead (the counters in MjData.warning say which kind and how often).
 mujoco.set_mju_user_warning(_keep_warning)
-ROBOT_HEIGHT = 0.2  # m, visual disc thickness
-_TAB10 = [
-    (0.12, 0.47, 0.71), (1.00, 0.50, 0.05), (0.17, 0.63, 0.17), (0.84, 0.15, 0.16), (0.58, 0.40, 0.74),
-    (0.55, 0.34, 0.29), (0.89, 0.47, 0.76), (0.50, 0.50, 0.50), (0.74, 0.74, 0.13), (0.09, 0.75, 0.81),
-]  # fmt: skip
-
-
-def robot_colors(n: int) -> np.ndarray:
-    """(n, 3) distinct RGB colours: tab10 up to 10 robots, golden-ratio hues beyond."""
-    if n <= len(_TAB10):
-        return np.array(_TAB10[:n])
-    import colorsys
-
-    return np.array([colorsys.hsv_to_rgb((i * 0.618034) % 1.0, 0.75, 0.9) for i in range(n)])
-
-
-def _template(name: str) -> Template:
-    return Template((Path(TEMPLATE_DIR) / name).read_text())
-
-
-def _rgba(c, a=1.0) -> str:
-    return f"{c[0]:.3f} {c[1]:.3f} {c[2]:.3f} {a:.3f}"
-
-
-def build_mjcf(
-    scenario: Scenario,
-    physics_dt: float = 0.002,
-    visuals: bool = True,
-    aspect: float = 4 / 3,
-    fovy: float = 45.0,
-) -> str:
-    """MJCF text of the scene: robots at the origin (qpos holds their world x, y), obstacles, goals.
-
-    visuals=False leaves out what only the camera needs (floor, robot discs, goal marks): the same
-    physics, ~30 % faster to step, since MuJoCo places every geom every step.
-    """
-    r, h, m = scenario.robot_radius, ROBOT_HEIGHT, ROBOT_MASS
-    (x0, y0), (x1, y1) = scenario.bounds(margin=max(1.0, 2 * r))
-    cx, cy, hx, hy = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 2, (y1 - y0) / 2
-    # Top-down camera high enough that the bounds fit both vertically and horizontally.
-    cam_z = max(hy, hx / aspect) / math.tan(math.radians(fovy) / 2)
-    robot = dict(radius=r, mass=m, ixx=m * (3 * r * r + h * h) / 12, izz=m * r * r / 2)
-    look = dict(radius=r, half_height=h / 2, body_z=h / 2 - r, top_z=h - r + 0.002, top_radius=0.25 * r)
-    robots, actuators, goals, obstacles = [], [], [], []
-    for i, (c, g) in enumerate(zip(robot_colors(scenario.n_robots), scenario.goals)):
-        visual = _template("robot_visual.xml").substitute(look, i=i, rgba=_rgba(c)) if visuals else ""
-        robots.append(_template("robot.xml").substitute(robot, i=i, visual=visual))
-        actuators.append(_template("actuator.xml").substitute(i=i))
-        goal = dict(i=i, x=g[0], y=g[1], radius=r, dot=0.2 * r, rgba=_rgba(c, 0.3), rgba_dot=_rgba(c, 0.9))
-        goals.append(_template("goal.xml").substitute(goal) if visuals else "")
-    for i, o in enumerate(scenario.obstacles):
-        # as tall as the robot spheres (centred at z = r): every robot contact is on the side
-        where = dict(i=i, x=o.center[0], y=o.center[1], half_height=r)
-        if isinstance(o, Circle):
-            obstacles.append(_template("obstacle_circle.xml").substitute(where, radius=o.radius))
-        else:
-            size = dict(hx=o.size[0] / 2, hy=o.size[1] / 2, yaw=o.yaw)
-            obstacles.append(_template("obstacle_box.xml").substitute(where, **size))
-    # The model name is a fixed identifier: no string from a scenario ever reaches the XML (names are data).
-    scene = dict(name=MODEL_NAME, timestep=physics_dt, memory=f"{8 + scenario.n_robots // 4}M")
-    scene.update(offwidth=1920, offheight=1440, zfar=4 * cam_z + 10, fovy=fovy)
-    scene.update(center_x=cx, center_y=cy, light_z=cam_z, camera_z=cam_z)
-    floor = dict(center_x=cx, center_y=cy, floor_hx=hx + 2, floor_hy=hy + 2)
-    parts = dict(obstacles=obstacles, goals=goals, robots=robots, actuators=actuators)
-    parts["floor"] = [_template("floor.xml").substitute(floor)] if visuals else []
-    return _template("arena.xml").substitute(scene, **{k: "\n".join(v) for k, v in parts.items()})
 
 
 def compile_model(xml: str, physics_dt: float, n_geoms: int | None = None) -> mujoco.MjModel:
@@ -124,81 +55,6 @@ def compile_model(xml: str, physics_dt: float, n_geoms: int | None = None) -> mu
     if n_geoms is not None and model.ngeom != n_geoms:
         raise RuntimeError(f"MJCF has {model.ngeom} geoms, expected {n_geoms}")
     return model
-
-
-@dataclass
-class Contact:
-    """One contact episode between two bodies."""
-
-    time_s: float
-    a: str
-    b: str
-    depth_m: float
-    position: tuple[float, float]
-    end_s: float | None = None  # None while still touching
-
-    @property
-    def robot_robot(self) -> bool:
-        return self.b.startswith("robot")
-
-    def to_dict(self) -> dict:
-        return {"time_s": round(self.time_s, 4), "a": self.a, "b": self.b, "depth_m": self.depth_m}
-
-
-@dataclass
-class Execution:
-    """What really happened in physics; `to_dict()` is report.json's `execution` section."""
-
-    contacts: list[Contact]
-    min_robot_distance_m: float | None
-    min_obstacle_clearance_m: float | None  # centre to obstacle surface; contact below robot_radius
-    max_tracking_error_m: float
-    goal_error_m: list[float]
-    reached: list[bool]
-    goal_tolerance: float
-    sim_seconds: float
-    wall_seconds: float
-    physics_dt: float
-    control_dt: float
-    times: np.ndarray = field(repr=False)  # (K,) control instants
-    positions: np.ndarray = field(repr=False)  # (N, K, 2) executed positions at those instants
-    video: str | None = None
-    events: list = field(default_factory=list)  # what the scenario's events did (EventRunner.log)
-    safety_filter: dict | None = None  # the safety filter's config and interventions, when it was on
-    physics: dict = field(default_factory=lambda: {"stable": True})  # MuJoCo instability, if any
-
-    @property
-    def robot_robot_contacts(self) -> int:
-        return sum(c.robot_robot for c in self.contacts)
-
-    @property
-    def robot_obstacle_contacts(self) -> int:
-        return sum(not c.robot_robot for c in self.contacts)
-
-    @property
-    def success(self) -> bool:
-        return not self.contacts and all(self.reached) and self.physics["stable"]
-
-    def to_dict(self) -> dict:
-        return {
-            "robot_robot_contacts": self.robot_robot_contacts,
-            "robot_obstacle_contacts": self.robot_obstacle_contacts,
-            "contacts": [c.to_dict() for c in self.contacts],
-            "min_robot_distance_m": self.min_robot_distance_m,
-            "min_obstacle_clearance_m": self.min_obstacle_clearance_m,
-            "max_tracking_error_m": self.max_tracking_error_m,
-            "goal_error_m": self.goal_error_m,
-            "reached": self.reached,
-            "goal_tolerance_m": self.goal_tolerance,
-            "sim_seconds": self.sim_seconds,
-            "wall_seconds": self.wall_seconds,
-            "real_time_factor": self.sim_seconds / self.wall_seconds if self.wall_seconds > 0 else None,
-            "physics_dt": self.physics_dt,
-            "control_dt": self.control_dt,
-            "physics": self.physics,
-            **({"events": self.events} if self.events else {}),
-            **({"safety_filter": self.safety_filter} if self.safety_filter is not None else {}),
-        }
 
 
 class Simulation:
@@ -287,6 +143,10 @@ class Simulation:
             self._visual_model = compile_model(xml, self.physics_dt)
             self.events.hide(self._visual_model)
         return self._visual_model
+
+    def compiled_models(self) -> list[mujoco.MjModel]:
+        """The physics model, and its visual twin once a camera asked for it (events move both)."""
+        return [self.model] + ([self._visual_model] if self._visual_model is not None else [])
 
     def active_contacts(self) -> list[Contact]:
         return list(self._active.values())
@@ -497,7 +357,7 @@ def execute(
     *,
     settle_s: float = 1.0,
     goal_tolerance: float = 0.1,
-    video=None,
+    on_frame=None,
     progress: bool = False,
     controller=None,
     physics_dt: float = 0.002,
@@ -505,7 +365,7 @@ def execute(
 ) -> Execution:
     """Run `reference` from the scenario's starts until its end plus `settle_s`; report what happened.
 
-    video: None, a path (.mp4, or .gif) to render to, or a recorder object called with on_frame(sim).
+    on_frame: a callable on_frame(sim) called at its `fps` of sim time (a recorder: simplan.render).
     safety: a SafetyFilter between controller and actuators (None: off, the default).
     """
     sim = Simulation(
@@ -513,23 +373,9 @@ def execute(
     )
     sim.follow(reference)
     t_end = reference.duration_s + settle_s
-    recorder, owned = video, False
-    if isinstance(video, (str, Path)):
-        from simplan.render import VideoRecorder
-
-        recorder, owned = VideoRecorder(video), True
-    try:
-        from tqdm import tqdm
-
-        with tqdm(total=round(t_end, 2), unit="sim s", disable=not progress, leave=False) as bar:
-            while sim.time < t_end - 1e-9:
-                before = sim.time
-                sim.run_until(min(t_end, before + 0.5), on_frame=recorder)
-                bar.update(round(sim.time - before, 3))
-    finally:
-        if owned:
-            recorder.close()
-    result = sim.execution(goal_tolerance)
-    if owned:
-        result.video = str(video)
-    return result
+    with tqdm(total=round(t_end, 2), unit="sim s", disable=not progress, leave=False) as bar:
+        while sim.time < t_end - 1e-9:
+            before = sim.time
+            sim.run_until(min(t_end, before + 0.5), on_frame=on_frame)
+            bar.update(round(sim.time - before, 3))
+    return sim.execution(goal_tolerance)

@@ -46,7 +46,8 @@ def test_name_cannot_switch_contacts_off(tmp_path, capsys):
 @pytest.mark.parametrize("name", ['a"b', "<mujoco>", "a&b", "tab\there"])
 def test_markup_characters_in_names_are_plain_data(tmp_path, name):
     from simplan.scenario import load_scenario
-    from simplan.sim import MODEL_NAME, Simulation, build_mjcf
+    from simplan.scene import MODEL_NAME, build_mjcf
+    from simplan.sim import Simulation
 
     scenario = load_scenario(_swap2(tmp_path, name))
     assert name not in build_mjcf(scenario)

@@ -25,7 +25,7 @@ SCRIPT = textwrap.dedent(
     from simplan.render import select_gl_backend
     backend = select_gl_backend()
     from planners.straight import StraightPlanner
-    from simplan.render import VideoRecorder
+    from simplan.render import VideoRecorder, recording
     from simplan.scenario import Scenario
     from simplan.sim import Simulation, execute
     from simplan.timing import time_plan
@@ -33,12 +33,14 @@ SCRIPT = textwrap.dedent(
     # head-on pair over 3 m: the contact flash must show up
     sc = Scenario("t", np.array([[-1.5, 0.0], [1.5, 0.0]]), np.array([[1.5, 0.0], [-1.5, 0.0]]))
     ref = time_plan(StraightPlanner().plan(sc), sc.limits)
-    ex = execute(sc, ref, settle_s=0.2, video=sys.argv[1])
+    with recording(sys.argv[1]) as rec:
+        ex = execute(sc, ref, settle_s=0.2, on_frame=rec)
+    video = str(rec.path)
     sim = Simulation(sc)
     sim.follow(ref)
     with VideoRecorder(sys.argv[2], width=320, height=240) as rec:
         sim.run_until(0.5, on_frame=rec)
-    print(json.dumps({"backend": backend, "sim_seconds": ex.sim_seconds, "video": ex.video,
+    print(json.dumps({"backend": backend, "sim_seconds": ex.sim_seconds, "video": video,
                       "contact_s": ex.contacts[0].time_s, "gif_frames": rec.frames}))
     """
 )

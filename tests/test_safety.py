@@ -11,6 +11,7 @@ from controllers.safety import SafetyFilter, _solve_qp
 from planners.straight import StraightPlanner
 from simplan.events import Event
 from simplan.geometry import Box, Circle, ObstacleField
+from simplan.outcome import success
 from simplan.plan import Plan
 from simplan.registry import make_planner
 from simplan.scenario import Scenario, builtin
@@ -198,7 +199,7 @@ def test_a_shove_toward_a_neighbour_collides_without_the_filter_not_with_it():
     off = execute(s, _hold(s), settle_s=1.0)
     on = execute(s, _hold(s), settle_s=1.0, safety=SafetyFilter())
     assert off.robot_robot_contacts == 1
-    assert on.contacts == [] and on.success and on.min_robot_distance_m > 0.6
+    assert on.contacts == [] and success({"execution": on.to_dict()}) and on.min_robot_distance_m > 0.6
     sf = on.to_dict()["safety_filter"]
     assert sf["enabled"] and sf["interventions"][1] > 0  # robot 1 dodged
     assert sf["interventions"][0] == 0  # robot 0's own PD was already braking harder than needed
@@ -213,7 +214,7 @@ def test_a_reference_through_a_neighbour_becomes_a_pass():
     off = execute(s, ref, settle_s=0.5)
     on = execute(s, ref, settle_s=0.5, safety=SafetyFilter())
     assert off.robot_robot_contacts == 1
-    assert on.contacts == [] and on.success  # robot 1 steps aside, robot 0 slides past
+    assert on.contacts == [] and success({"execution": on.to_dict()})  # robot 1 steps aside, robot 0 slides past
     assert on.min_robot_distance_m > 0.6
 
 
@@ -244,7 +245,7 @@ def test_a_collision_free_plan_executes_identically_with_the_filter_on():
     ref = time_plan(make_planner("orca-bias").plan(s, seed=0), s.limits)
     off = execute(s, ref)
     on = execute(s, ref, safety=SafetyFilter())
-    assert off.success and on.success
+    assert success({"execution": off.to_dict()}) and success({"execution": on.to_dict()})
     assert np.array_equal(off.positions, on.positions)  # bit-identical trajectories
     assert on.safety_filter["total_interventions"] == 0
 

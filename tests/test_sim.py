@@ -8,6 +8,7 @@ import pytest
 
 from planners.straight import StraightPlanner
 from simplan.geometry import Box, Circle
+from simplan.outcome import success
 from simplan.scenario import Scenario
 from simplan.sim import Simulation, execute
 from simplan.timing import time_plan
@@ -49,7 +50,7 @@ def test_head_on_is_exactly_one_contact_when_the_geometry_says():
     assert abs(c.time_s - predicted) <= 0.1
     assert c.depth_m > 0
     assert ex.min_robot_distance_m < 2 * scenario.robot_radius
-    assert not ex.success and not any(ex.reached)  # they block each other
+    assert not success({"execution": ex.to_dict()}) and not any(ex.reached)  # they block each other
 
 
 @pytest.mark.parametrize(
@@ -69,7 +70,7 @@ def test_plan_through_an_obstacle_reports_robot_obstacle_contact(obstacle):
 def test_passing_at_1_5_m_has_no_contact_and_reaches_the_goals():
     scenario, ref = straight([[-3, 0], [3, 1.5]], [[3, 0], [-3, 1.5]])
     ex = execute(scenario, ref)
-    assert ex.contacts == [] and ex.success
+    assert ex.contacts == [] and success({"execution": ex.to_dict()})
     assert ex.min_robot_distance_m == pytest.approx(1.5, abs=0.01)
     assert ex.max_tracking_error_m < 0.01
     assert max(ex.goal_error_m) < 0.01 and all(ex.reached)
