@@ -27,13 +27,6 @@ class PDController:
             raise ValueError("PDController: mass and force_limit must be > 0, gains ≥ 0")
         self.mass, self.kp, self.kd, self.force_limit = float(mass), float(kp), float(kd), float(force_limit)
 
-    @classmethod
-    def critically_damped(
-        cls, mass: float = 10.0, omega: float = 10.0, force_limit: float = 80.0
-    ) -> PDController:
-        """Gains from a natural frequency ω (rad/s) with damping ratio 1."""
-        return cls(mass=mass, kp=mass * omega**2, kd=2.0 * mass * omega, force_limit=force_limit)
-
     def command(self, pos, vel, p_ref, v_ref, a_ref) -> np.ndarray:
         force = self.mass * a_ref + self.kp * (p_ref - pos) + self.kd * (v_ref - vel)
         norm = np.hypot(force[..., 0], force[..., 1])

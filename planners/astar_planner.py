@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from planners.base import reject_options
 from planners.data.astar import astar, inflated_free
 from planners.data.trajopt import TrajoptConfig, arc_length, clearance, optimize, resample
 from planners.data.worlds import truncated_sdf_grid
@@ -25,11 +26,7 @@ class AStarPlanner:
     name = "astar"
 
     def __init__(self, horizon: int = 60, resolution: float = 0.05, inflate_margin: float = 0.1, **options):
-        given = [k for k, v in options.items() if v is not None]
-        if given:
-            raise UserError(
-                f"planner 'astar' takes no option '{given[0]}' (options: horizon, resolution, inflate_margin)"
-            )
+        reject_options(self.name, options, ("horizon", "resolution", "inflate_margin"))
         if int(horizon) < 2 or resolution <= 0 or inflate_margin < 0:
             raise UserError("planner 'astar': horizon must be ≥ 2, resolution > 0, inflate_margin ≥ 0")
         self.horizon, self.resolution, self.inflate_margin = int(horizon), float(resolution), inflate_margin

@@ -11,11 +11,13 @@ import math
 from simplan.errors import UserError
 
 
-def reject_options(name: str, options: dict) -> None:
-    """For planners that take no options: a clear error naming the first one given."""
+def reject_options(name: str, options: dict, accepted: tuple[str, ...] = ()) -> None:
+    """Options a planner's constructor caught in **options (None values mean 'default'): a clear error
+    naming the first one given, and the options it does take."""
     given = [k for k, v in options.items() if v is not None]
     if given:
-        raise UserError(f"planner '{name}' takes no option '{given[0]}'")
+        known = f" (options: {', '.join(accepted)})" if accepted else ""
+        raise UserError(f"planner '{name}' takes no option '{given[0]}'{known}")
 
 
 def number_option(planner: str, option: str, value, default, lo: float, hi: float = math.inf, integer=False):

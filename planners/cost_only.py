@@ -19,9 +19,8 @@ from dataclasses import replace
 import numpy as np
 import torch
 
-from planners.base import number_option
+from planners.base import number_option, reject_options
 from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
-from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.prior import straight_line
 from simplan.scenario import Scenario
@@ -34,9 +33,7 @@ class CostOnlyPlanner:
     name = "cost-only"
 
     def __init__(self, iters=None, lr=None, jitter=None, cost: CostConfig | None = None, **options):
-        unknown = [k for k, v in options.items() if v is not None]
-        if unknown:
-            raise UserError(f"planner 'cost-only' takes no option '{unknown[0]}'")
+        reject_options(self.name, options)
         self.iters = number_option(self.name, "iters", iters, 1000, 1, 1_000_000, integer=True)
         self.lr = number_option(self.name, "lr", lr, 0.02, 1e-6, 10.0)
         self.jitter = number_option(self.name, "jitter", jitter, 1e-3, 0.0, 1.0)

@@ -72,9 +72,6 @@ class Scenario:
             **({"events": [e.to_dict() for e in self.events]} if self.events else {}),
         }
 
-    def save(self, path: str | Path) -> None:
-        Path(path).write_text(yaml.safe_dump(self.to_dict(), sort_keys=False))
-
 
 # ---------------------------------------------------------------- parsing and validation
 

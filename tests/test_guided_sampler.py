@@ -193,22 +193,9 @@ def test_warm_start_from_the_prior_stays_near_it(tiny):
         guided_sample(model, sched, s.starts, s.goals, ObstacleField([]), None, cfg, torch.Generator())
 
 
-def test_polish_lowers_the_cost_and_bounded_steps_are_bounded(tiny):
+def test_bounded_guidance_steps_are_bounded():
     from planners.diffusion.guided import _limit
 
-    model, sched = tiny
-    s = builtin("swap-4")
-    finals = {}
-    for iters in (0, 30):
-        cfg = SamplerConfig(steps=10, polish_iters=iters, max_guidance_m=0.2)
-        res = guided_sample(
-            model, sched, s.starts, s.goals, ObstacleField([]), None, cfg, torch.Generator().manual_seed(2)
-        )
-        from planners.diffusion.costs import PlanningCost
-
-        cost = PlanningCost(cfg.cost, torch.tensor(s.goals), ObstacleField([]))
-        finals[iters] = float(cost(torch.tensor(res.positions)))
-    assert finals[30] < finals[0]
     step = torch.tensor([[[3.0, 4.0], [0.003, 0.004]]])
     out = _limit(step, SamplerConfig(max_guidance_m=0.1), 10.0)
     np.testing.assert_allclose(out[0, 0].norm().item(), 0.01, rtol=1e-6)  # 0.1 m = 0.01 data units

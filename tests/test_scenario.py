@@ -25,7 +25,7 @@ def test_yaml_round_trip(tmp_path):
         )
     )
     path = tmp_path / "s.yaml"
-    s.save(path)
+    path.write_text(yaml.safe_dump(s.to_dict(), sort_keys=False))
     t = load_scenario(path)
     assert np.array_equal(t.starts, s.starts) and np.array_equal(t.goals, s.goals)
     assert t.obstacles == s.obstacles and t.limits == s.limits and t.robot_radius == 0.3

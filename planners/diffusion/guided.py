@@ -49,7 +49,6 @@ class SamplerConfig:
     scale: float = 10.0  # data frame: metres per unit
     record_steps: tuple[int, ...] = ()  # reverse-step indices (0 = first) at which to keep x̂0^g
     start_level: int | None = None  # warm start: begin at this DDIM step index from the noised prior
-    polish_iters: int = 0  # cost-gradient steps on the final sample, no network (0 = the paper)
     # L-BFGS iterations on the final sample (refine.py), with refine_cost's weights (None: `cost`)
     refine_iters: int = 0
     refine_cost: CostConfig | None = None
@@ -191,9 +190,6 @@ def guided_sample(
             raise UserError(
                 f"sampling produced NaN/inf at reverse step {i} (diffusion index {k}); no plan returned"
             )
-
-    for _ in range(config.polish_iters):
-        x = pin(x - _guidance_step(cost, x, scale, start_t, config)[0], goal_frame)
 
     positions = (x * scale + start_t).cpu().numpy().astype(np.float64)
     positions[:, 0] = starts  # exact, not float32-rounded

@@ -16,6 +16,7 @@ from dataclasses import replace
 import numpy as np
 import torch
 
+from planners.base import reject_options
 from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
 from planners.diffusion.priors import Prior, make_prior
@@ -87,9 +88,7 @@ class DiffusionPlanner:
         cost: CostConfig | None = None,
         **options,
     ):
-        unknown = [k for k, v in options.items() if v is not None]
-        if unknown:
-            raise UserError(f"planner 'diffusion' takes no option '{unknown[0]}'")
+        reject_options(self.name, options)
         preset = preset or "default"
         if preset not in PRESETS:
             raise UserError(f"unknown preset '{preset}' (choices: {', '.join(PRESETS)})")

@@ -96,9 +96,6 @@ class DiffusionSchedule:
         for name, v in table.items():
             setattr(self, name, torch.as_tensor(v, dtype=torch.float32, device=device))
 
-    def to(self, device: str | torch.device) -> DiffusionSchedule:
-        return DiffusionSchedule(self.config, device)
-
     # ---- helpers ---------------------------------------------------------------------------
 
     def _at(self, table: torch.Tensor, k, x: torch.Tensor) -> torch.Tensor:

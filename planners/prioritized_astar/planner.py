@@ -24,7 +24,7 @@ from functools import partial
 
 import numpy as np
 
-from planners.base import number_option
+from planners.base import number_option, reject_options
 from planners.data.astar import SQRT2, GridGraph, inflated_free
 from planners.data.worlds import truncated_sdf_grid
 from simplan.errors import UserError
@@ -58,12 +58,8 @@ class PrioritizedAStarPlanner:
         smooth=None,
         **options,
     ):
-        given = [k for k, v in options.items() if v is not None]
-        if given:
-            raise UserError(
-                f"planner '{self.name}' takes no option '{given[0]}' (options: order, resolution, margin, "
-                "inflate_margin, max_steps, max_expansions, smooth)"
-            )
+        accepted = ("order", "resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth")
+        reject_options(self.name, options, accepted)
         self.order = "distance" if order is None else str(order).strip().lower()
         if self.order not in _ORDERS:
             raise UserError(f"planner '{self.name}': option 'order' must be one of {_ORDERS}, got {order!r}")
