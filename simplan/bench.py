@@ -175,7 +175,7 @@ def run_bench(
         if not (cells_dir / f"{cell_key(s, v, seed)}.json").exists()
     ]
     if todo:
-        from tqdm import tqdm
+        from tqdm.auto import tqdm
 
         bar = tqdm(total=len(todo), desc="bench cells", unit="cell", disable=not progress)
         with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:

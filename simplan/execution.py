@@ -43,19 +43,24 @@ class Execution:
     control_dt: float
     times: np.ndarray = field(repr=False)  # (K,) control instants
     positions: np.ndarray = field(repr=False)  # (N, K, 2) executed positions at those instants
+    # (N, K, 2) the reference each robot tracked at those instants (NaN while there was none)
+    reference_positions: np.ndarray | None = field(default=None, repr=False)
     events: list = field(default_factory=list)  # what the scenario's events did (EventRunner.log)
     safety_filter: dict | None = None  # the safety filter's config and interventions, when it was on
     physics: dict = field(default_factory=lambda: {"stable": True})  # MuJoCo instability, if any
 
     @property
     def robot_robot_contacts(self) -> int:
+        """Contact episodes between two robots."""
         return sum(c.robot_robot for c in self.contacts)
 
     @property
     def robot_obstacle_contacts(self) -> int:
+        """Contact episodes between a robot and an obstacle."""
         return sum(not c.robot_robot for c in self.contacts)
 
     def to_dict(self) -> dict:
+        """report.json's `execution` section."""
         return {
             "robot_robot_contacts": self.robot_robot_contacts,
             "robot_obstacle_contacts": self.robot_obstacle_contacts,

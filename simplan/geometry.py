@@ -14,20 +14,26 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Circle:
+    """A circular obstacle (metres)."""
+
     center: tuple[float, float]
     radius: float
 
     def to_dict(self) -> dict:
+        """The YAML obstacle mapping."""
         return {"type": "circle", "center": list(self.center), "radius": self.radius}
 
 
 @dataclass(frozen=True)
 class Box:
+    """A rectangular obstacle, rotated by `yaw` about its centre (metres, radians)."""
+
     center: tuple[float, float]
     size: tuple[float, float]  # full side lengths
     yaw: float = 0.0  # radians, counter-clockwise
 
     def to_dict(self) -> dict:
+        """The YAML obstacle mapping."""
         return {"type": "box", "center": list(self.center), "size": list(self.size), "yaw": self.yaw}
 
 

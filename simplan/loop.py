@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from simplan.execution import Execution
 from simplan.geometry import Circle
 from simplan.outcome import build_report
 from simplan.plan import Plan
@@ -65,11 +66,13 @@ class LoopConfig:
 @dataclass
 class ClosedLoopResult:
     """report.json of the run, the first plan (None when nothing needed planning) and the replan records
-    (also report["replans"])."""
+    (also report["replans"]); the first plan's reference and the whole run's Execution (tracks, contacts)."""
 
     report: dict
     first_plan: Plan | None
     replans: list[dict]
+    first_reference: Reference | None = None
+    execution: Execution | None = None
 
 
 def shifted_remainder(positions: np.ndarray, shift: float, horizon: int | None = None) -> np.ndarray:
@@ -265,7 +268,8 @@ def run_closed_loop(
         if done and last is not None:  # let the last reference finish and the robots settle
             end = last[1] + last[0].duration_s + SETTLE_S
             sim.run_until(min(max(end, sim.time), config.time_limit), on_frame=recorder)
-    ex = sim.execution(GOAL_TOLERANCE).to_dict()
+    execution = sim.execution(GOAL_TOLERANCE)
+    ex = execution.to_dict()
     working = [i for i in range(n) if i not in sim.events.stopped]
     walls = [p["wall_seconds"] for p in replans]
     summary = {
@@ -299,7 +303,7 @@ def run_closed_loop(
         closed_loop=summary,
         replans=replans,
     )
-    return ClosedLoopResult(report, plan, replans)
+    return ClosedLoopResult(report, plan, replans, ref, execution)
 
 
 def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: LoopHints) -> Scenario:

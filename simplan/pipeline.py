@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +45,22 @@ def execute_plan(
     safety_filter: run the CBF safety filter (controllers/safety.py) between controller and actuators;
     the execution section then has a `safety_filter` entry (config, interventions per robot).
     """
+    reference, execution = time_and_execute(
+        scenario, plan, video=video, goal_tolerance=goal_tolerance, progress=progress, safety_filter=safety_filter
+    )
+    return stages(reference, execution)
+
+
+def time_and_execute(
+    scenario: Scenario,
+    plan: Plan,
+    *,
+    video=None,
+    goal_tolerance: float = 0.1,
+    progress: bool = False,
+    safety_filter: bool = False,
+):
+    """`execute_plan`'s typed values: (Reference, Execution)."""
     from controllers.safety import SafetyFilter
     from simplan.render import recording
     from simplan.sim import execute  # imported late: MUJOCO_GL must be chosen before mujoco loads
@@ -60,16 +77,24 @@ def execute_plan(
             progress=progress,
             safety=safety,
         )
+    return reference, execution
+
+
+def stages(reference, execution) -> dict:
+    """report.json's `timing` and `execution` sections of a reference and its execution."""
     return {"timing": reference.to_dict(), "execution": execution.to_dict()}
 
 
-def write_outputs(out_dir: Path, report: dict, plan: Plan) -> Path:
-    """plan.npz and report.json, placed atomically (simplan.outputs.publish_dir); returns the folder
-    they are in: `out_dir`, or a fresh sibling if `out_dir` gained files while the run worked."""
+def write_outputs(out_dir: Path, report: dict, plan: Plan, extra: Callable[[Path], None] | None = None) -> Path:
+    """plan.npz and report.json (and whatever `extra(folder)` writes: the picture, the page), placed
+    atomically (simplan.outputs.publish_dir); returns the folder they are in: `out_dir`, or a fresh
+    sibling if `out_dir` gained files while the run worked."""
 
     def write(folder: Path) -> None:
         save_plan(plan, folder / PLAN_NAME)
         (folder / REPORT_NAME).write_text(json.dumps(report, indent=2, default=json_default) + "\n")
+        if extra is not None:
+            extra(folder)
 
     return publish_dir(Path(out_dir), write)
 

@@ -21,6 +21,8 @@ from simplan.geometry import segment_points
 
 @dataclass(frozen=True, eq=False)
 class Plan:
+    """N robot paths of T waypoints in world metres, `dt` seconds apart (validated on construction)."""
+
     positions: np.ndarray  # (N, T, 2) world metres
     dt: float  # seconds between waypoints
     info: dict = field(default_factory=dict)  # JSON-able facts from the planner (lands in report.json)
@@ -39,14 +41,17 @@ class Plan:
 
     @property
     def n_robots(self) -> int:
+        """Number of robots N."""
         return self.positions.shape[0]
 
     @property
     def horizon(self) -> int:
+        """Number of waypoints T."""
         return self.positions.shape[1]
 
     @property
     def seconds(self) -> float:
+        """Plan time of the last waypoint, (T − 1)·dt."""
         return (self.horizon - 1) * self.dt
 
 

@@ -22,16 +22,21 @@ from simplan.geometry import Box, Circle, Obstacle, ObstacleField
 
 @dataclass(frozen=True)
 class Limits:
+    """Kinematic limits every robot obeys (2D norms): speed, acceleration, jerk."""
+
     v_max: float = 1.0  # m/s, 2D speed
     a_max: float = 2.0  # m/s², 2D norm
     j_max: float = 10.0  # m/s³, 2D norm
 
     def to_dict(self) -> dict:
+        """The YAML `limits:` mapping."""
         return {"v_max": self.v_max, "a_max": self.a_max, "j_max": self.j_max}
 
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
+    """Who starts where, who goes where, what is in the way, how fast robots may move (and events)."""
+
     name: str
     starts: np.ndarray  # (N, 2) metres
     goals: np.ndarray  # (N, 2) metres
@@ -42,6 +47,7 @@ class Scenario:
 
     @property
     def n_robots(self) -> int:
+        """Number of robots N."""
         return len(self.starts)
 
     @cached_property
@@ -60,6 +66,7 @@ class Scenario:
         return (float(lo[0]), float(lo[1])), (float(hi[0]), float(hi[1]))
 
     def to_dict(self) -> dict:
+        """The scenario in the YAML schema (what `save` writes; `load_scenario` reads it back)."""
         return {
             "name": self.name,
             "robot_radius": self.robot_radius,

@@ -16,7 +16,7 @@ import time as _time
 
 import mujoco
 import numpy as np
-from tqdm import tqdm
+from tqdm.auto import tqdm  # a widget in notebooks, a text bar in terminals
 
 from controllers.pd import PDController
 from controllers.safety import SafetyFilter
@@ -345,6 +345,7 @@ class Simulation:
             control_dt=self.control_dt,
             times=times,
             positions=pos,
+            reference_positions=ref,
             events=list(self.events.log),
             safety_filter=self.safety_summary(),
             physics=self.unstable or {"stable": True},

@@ -62,6 +62,7 @@ class Reference:
 
     @property
     def n_robots(self) -> int:
+        """Number of robots N."""
         return self.positions.shape[0]
 
     def __post_init__(self):

@@ -273,7 +273,7 @@ def build_dataset(cfg: DatasetConfig, out: str | Path, workers: int = 2, progres
     import multiprocessing as mp
     import time
 
-    from tqdm import tqdm
+    from tqdm.auto import tqdm
 
     cfg.validate()
     if workers < 1:

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from safetensors import SafetensorError, safe_open
 from safetensors.torch import load_file
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
 from planners.diffusion.unet import UNet, UNetConfig

@@ -1,0 +1,450 @@
+"""The public Python API: scenario → plan → reference → execution, as a few calls.
+
+    import simplan
+    scenario = simplan.load_scenario("swap-8")              # builtin, YAML path, dict, or make_scenario(...)
+    run = simplan.run(scenario, planner="diffusion", preset="fast", seed=0)
+    print(run.success, run.report["execution"]["min_robot_distance_m"])
+    run.save("runs/swap-8")                                 # report.json, plan.npz, run.png, report.html
+    run.plot("swap-8.png"); run.animate("swap-8.gif")       # pictures without any GL
+
+Bad input raises `simplan.UserError` with the same one-line message the CLI prints before exit 2.
+The CLI (`simplan run/plan/execute`) is a thin layer over these functions.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from simplan.errors import UserError
+from simplan.plan import Plan
+from simplan.scenario import Scenario
+
+if TYPE_CHECKING:  # mujoco and matplotlib load only when a run or a figure needs them
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    from simplan.execution import Execution
+    from simplan.timing import Reference
+
+__all__ = [
+    "Animation",
+    "Run",
+    "execute",
+    "load_scenario",
+    "make_plan",
+    "make_scenario",
+    "planner_names",
+    "run",
+    "scenario_names",
+    "time_plan",
+]
+
+FIGURE_NAME = "run.png"
+PAGE_NAME = "report.html"
+VIDEO_RENDERERS = ("auto", "gl", "matplotlib")
+
+
+# ---------------------------------------------------------------- scenarios and planners
+
+
+def load_scenario(spec: str | Path | dict | Scenario) -> Scenario:
+    """A scenario from a builtin name (`swap-8`, `field-6-s0`, ...), a YAML file path, a dict in the YAML
+    schema, or a `Scenario` (returned as is). Every field is validated; bad input raises UserError."""
+    from simplan import scenario as scenarios
+
+    if isinstance(spec, Scenario):
+        return spec
+    if isinstance(spec, dict):
+        return scenarios.scenario_from_dict(spec, source=str(spec.get("name", "scenario")))
+    if not isinstance(spec, (str, Path)):
+        raise UserError(f"scenario: expected a name, a YAML path, a dict or a Scenario, got {type(spec).__name__}")
+    return scenarios.load_scenario(spec)
+
+
+def make_scenario(
+    starts: ArrayLike,
+    goals: ArrayLike,
+    *,
+    obstacles: list[dict] | tuple = (),
+    robot_radius: float = 0.3,
+    limits: dict | None = None,
+    events: list[dict] | None = None,
+    name: str = "custom",
+) -> Scenario:
+    """A scenario built in code, validated exactly like a YAML file.
+
+    starts, goals: (N, 2) metres. obstacles: dicts like `{"type": "circle", "center": [0, 0], "radius": 1}`
+    or `{"type": "box", "center": [x, y], "size": [w, h], "yaw": 0}` (or Circle/Box objects).
+    limits: `{"v_max": 1.0, "a_max": 2.0, "j_max": 10.0}` (any subset). events: the YAML `events:` list.
+    """
+    try:
+        s, g = np.asarray(starts, float), np.asarray(goals, float)
+    except (TypeError, ValueError):
+        raise UserError(f"{name}: starts and goals must be (N, 2) numbers") from None
+    if s.ndim != 2 or s.shape[-1] != 2 or s.shape != g.shape:
+        raise UserError(f"{name}: starts and goals must both be (N, 2), got {s.shape} and {g.shape}")
+    data: dict[str, Any] = {
+        "name": name,
+        "robot_radius": robot_radius,
+        "robots": [{"start": a.tolist(), "goal": b.tolist()} for a, b in zip(s, g)],
+        "obstacles": [o.to_dict() if hasattr(o, "to_dict") else o for o in obstacles],
+    }
+    if limits:
+        data["limits"] = dict(limits)
+    if events:
+        data["events"] = list(events)
+    return load_scenario(data)
+
+
+def scenario_names() -> list[str]:
+    """Builtin scenario names (swap-N works for any N ≥ 2, field-N-sS for seeded random fields)."""
+    from simplan.scenario import builtin_names
+
+    return builtin_names()
+
+
+def planner_names() -> list[str]:
+    """Names of the installed planners (entry-point group `simplan.planners`)."""
+    from simplan.registry import planner_names as names
+
+    return names()
+
+
+def default_planner() -> str:
+    """`diffusion` when installed, else `straight`."""
+    return "diffusion" if "diffusion" in planner_names() else "straight"
+
+
+def _planner(planner, options: dict):
+    """A planner object from a registered name (with options) or a ready object with `.plan()`."""
+    from simplan.registry import make_planner
+
+    if planner is None:
+        planner = default_planner()
+    if isinstance(planner, str):
+        try:
+            return planner, make_planner(planner, **options)
+        except TypeError as e:  # an option this planner does not take
+            raise UserError(f"planner '{planner}': {str(e).splitlines()[0]}") from None
+    if not callable(getattr(planner, "plan", None)):
+        raise UserError(f"planner: expected a registered name or an object with .plan(), got {planner!r:.60}")
+    if options:
+        raise UserError(f"planner options {sorted(options)} need a planner name, not an object")
+    return getattr(planner, "name", type(planner).__name__), planner
+
+
+def _seed(seed) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise UserError(f"seed: expected an integer, got {seed!r}")
+    return int(seed)
+
+
+def make_plan(scenario: Scenario | str | dict, planner: str | Any = None, *, seed: int = 0, **options) -> Plan:
+    """Plan with a registered planner (by name, with its options, e.g. `preset="fast"`, `prior="none"`)
+    or any object with `.plan(scenario, seed=)`. The planner's own facts are in `plan.info`."""
+    return _timed_plan(load_scenario(scenario), planner, _seed(seed), options)[0]
+
+
+def _timed_plan(scenario: Scenario, planner, seed: int, options: dict) -> tuple[Plan, float, str]:
+    label, p = _planner(planner, options)
+    t0 = _time.perf_counter()
+    plan = p.plan(scenario, seed=seed)
+    wall = _time.perf_counter() - t0
+    if not isinstance(plan, Plan):
+        raise UserError(f"planner '{label}' returned {type(plan).__name__}, not a simplan Plan")
+    if plan.n_robots != scenario.n_robots:
+        raise UserError(f"planner '{label}' returned {plan.n_robots} robots for {scenario.n_robots}")
+    return plan, wall, label
+
+
+def time_plan(plan: Plan, scenario: Scenario | str | dict, **options) -> Reference:
+    """The plan time-parameterised with ruckig within the scenario's limits: a `simplan.timing.Reference`
+    on one team clock at the control rate (options go to `simplan.timing.time_plan`)."""
+    from simplan import timing
+
+    return timing.time_plan(plan, load_scenario(scenario).limits, **options)
+
+
+# ---------------------------------------------------------------- running
+
+
+def run(
+    scenario: Scenario | str | dict,
+    planner: str | Any = None,
+    *,
+    seed: int = 0,
+    closed_loop: bool = False,
+    safety_filter: bool | None = None,
+    video: str | Path | None = None,
+    video_renderer: str = "auto",
+    progress: bool = True,
+    replan_period: float = 1.0,
+    time_limit: float = 60.0,
+    replan_on_events: bool = False,
+    **options,
+) -> Run:
+    """Plan, time, execute in MuJoCo and report — open loop (the default) or closed loop.
+
+    planner: a registered name (default: diffusion) or an object with `.plan(scenario, seed=)`;
+    **options go to the named planner (preset, prior, steps, weights, pin_goal, ...).
+    closed_loop: replan from the simulated state every `replan_period` sim seconds until every working
+    robot is at its goal or `time_limit` passes (`replan_on_events`: also right after each event).
+    safety_filter: the CBF safety layer at control rate (default: on in the closed loop, off open loop).
+    video: an .mp4/.gif path, rendered with MuJoCo's GL when it works, else drawn with matplotlib
+    (`video_renderer` = auto | gl | matplotlib). progress: tqdm bars (widgets in notebooks).
+    """
+    scenario = load_scenario(scenario)
+    seed = _seed(seed)
+    video_path, renderer = _prepare_video(video, video_renderer)
+    if closed_loop:
+        return _closed_loop(scenario, planner, seed, options, safety_filter is not False, video_path,
+                            renderer, progress, replan_period, time_limit, replan_on_events)  # fmt: skip
+    plan, wall, label = _timed_plan(scenario, planner, seed, options)
+    return _execute(scenario, plan, label, seed, wall, bool(safety_filter), video_path, renderer, progress)
+
+
+def execute(
+    scenario: Scenario | str | dict,
+    plan: Plan | str | Path,
+    *,
+    safety_filter: bool = False,
+    video: str | Path | None = None,
+    video_renderer: str = "auto",
+    progress: bool = True,
+) -> Run:
+    """Validate any plan (a Plan or a plan.npz path) in physics: time it, execute it, report."""
+    from simplan.plan import load_plan
+
+    scenario = load_scenario(scenario)
+    label = None
+    if isinstance(plan, (str, Path)):
+        label = f"file:{plan}"
+        plan = load_plan(plan, n_robots=scenario.n_robots)
+    if not isinstance(plan, Plan):
+        raise UserError(f"plan: expected a simplan Plan or a .npz path, got {type(plan).__name__}")
+    if plan.n_robots != scenario.n_robots:
+        raise UserError(f"plan has {plan.n_robots} robots, the scenario has {scenario.n_robots}")
+    video_path, renderer = _prepare_video(video, video_renderer)
+    label = plan.info.get("planner", label or "plan")
+    return _execute(scenario, plan, label, plan.info.get("seed"), None, bool(safety_filter), video_path,
+                    renderer, progress)  # fmt: skip
+
+
+def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, progress) -> Run:
+    from simplan import pipeline
+    from simplan.outcome import build_report
+
+    gl_video = video_path if renderer == "gl" else None
+    reference, execution = pipeline.time_and_execute(
+        scenario, plan, video=gl_video, progress=progress, safety_filter=safety
+    )
+    report = build_report(scenario, label, seed, plan=plan, plan_wall_s=wall, video=gl_video,
+                          **pipeline.stages(reference, execution))  # fmt: skip
+    result = Run(scenario, plan, reference, execution, report)
+    if video_path is not None and renderer == "matplotlib":
+        result.report["video"] = str(result.animate(video_path, progress=progress).path)
+    return result
+
+
+def _closed_loop(scenario, planner, seed, options, safety, video_path, renderer, progress, replan_period,
+                 time_limit, replan_on_events) -> Run:  # fmt: skip
+    from simplan.loop import LoopConfig, run_closed_loop
+
+    for name, v in (("replan_period", replan_period), ("time_limit", time_limit)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 1e6:
+            raise UserError(f"{name}: must be a number > 0, got {v!r}")
+    label, p = _planner(planner, options)
+    config = LoopConfig(replan_period=float(replan_period), time_limit=float(time_limit),
+                        replan_on_events=bool(replan_on_events), safety_filter=safety)  # fmt: skip
+    video = video_path if renderer == "gl" else None
+    loop = run_closed_loop(scenario, p, config, seed=seed, video=video, log=_progress_log(progress))
+    if loop.first_plan is None:
+        raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
+    loop.report["planner"] = label
+    result = Run(scenario, loop.first_plan, loop.first_reference, loop.execution, loop.report)
+    if video_path is not None and renderer == "matplotlib":
+        result.report["video"] = str(result.animate(video_path, progress=progress).path)
+    return result
+
+
+def _progress_log(progress: bool):
+    if not progress:
+        return None
+    return lambda line: print(line, file=sys.stderr)
+
+
+def _prepare_video(video, renderer: str) -> tuple[Path | None, str | None]:
+    """Check the video path up front (never overwrite) and choose who draws it: MuJoCo GL or matplotlib.
+
+    GL is only possible when MUJOCO_GL can still be chosen (before mujoco is imported) or was chosen."""
+    if renderer not in VIDEO_RENDERERS:
+        raise UserError(f"video renderer {renderer!r}: choose one of {', '.join(VIDEO_RENDERERS)}")
+    if video is None:
+        return None, None
+    from simplan.plan import safe_output_path
+
+    path = safe_output_path(video)
+    if path.suffix.lower() not in (".mp4", ".gif"):
+        raise UserError(f"video {video}: use a .mp4 or .gif file name")
+    if renderer == "matplotlib":
+        return path, "matplotlib"
+    from simplan.render import INSTALL_HINT, select_gl_backend
+
+    if os.environ.get("MUJOCO_GL"):
+        return path, "gl"
+    if "mujoco" not in sys.modules and select_gl_backend(required=False):
+        return path, "gl"
+    if renderer == "gl":
+        raise UserError(INSTALL_HINT if "mujoco" not in sys.modules else
+                        "video renderer 'gl': mujoco was imported before MUJOCO_GL was chosen; "
+                        "set MUJOCO_GL=egl (or osmesa) before importing simplan, or use 'matplotlib'")  # fmt: skip
+    return path, "matplotlib"
+
+
+def _publish(final: Path, write) -> Path:
+    """`write(tmp)` to a temporary name beside `final`, then move it into place without ever replacing
+    a file (simplan.outputs); returns where it landed."""
+    from simplan.outputs import publish_file, temp_path
+
+    tmp = temp_path(final)
+    try:
+        write(tmp)
+        return publish_file(tmp, final)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+# ---------------------------------------------------------------- results
+
+
+@dataclass(eq=False)
+class Animation:
+    """A written animation file; shows itself inline in a notebook (<video> for mp4, <img> for gif)."""
+
+    path: Path
+    frames: int
+
+    def _repr_html_(self) -> str:
+        """Notebook display: the animation inline."""
+        from simplan.run_page import video_html
+
+        return video_html(self.path)
+
+
+@dataclass(eq=False)
+class Run:
+    """One run's typed values and its report (the dict written as report.json).
+
+    plan/reference: the plan that was executed and its timing (closed loop: the first plan and its
+    reference). execution: `simplan.sim.Execution` with the executed tracks, contacts and distances.
+    """
+
+    scenario: Scenario
+    plan: Plan
+    reference: Reference | None
+    execution: Execution
+    report: dict = field(repr=False)
+
+    @property
+    def success(self) -> bool:
+        """No contact of either kind and every (working) robot at its goal."""
+        return bool(self.report["success"])
+
+    @property
+    def closed_loop(self) -> bool:
+        """Whether the run replanned from the simulated state (`run(..., closed_loop=True)`)."""
+        return self.report.get("mode") == "closed-loop"
+
+    def figure(self) -> Figure:
+        """The run picture as a matplotlib Figure (map, paths, closest approach, contacts, timelines)."""
+        from simplan.plots import run_figure
+
+        return run_figure(self.scenario, self.plan, self.execution)
+
+    def plot(self, path: str | Path, *, dpi: int = 90) -> Path:
+        """Write the run picture (.png, .svg or .pdf); never overwrites a file."""
+        from simplan.plan import safe_output_path
+        from simplan.plots import save_figure
+
+        path = safe_output_path(path)
+        if path.suffix.lower() not in (".png", ".svg", ".pdf"):
+            raise UserError(f"plot {path}: use a .png, .svg or .pdf file name")
+        return _publish(path, lambda tmp: save_figure(self.figure(), tmp, dpi=dpi))
+
+    def animate(self, path: str | Path | None = None, *, fps: float = 20.0, size_px: int = 480,
+                progress: bool = False) -> Animation:  # fmt: skip
+        """A GL-free animation of the execution (matplotlib → .mp4 or .gif); default path: a temporary
+        .mp4. Returns an Animation, which a notebook shows inline."""
+        from simplan.animation import MatplotlibAnimator
+        from simplan.plan import safe_output_path
+
+        if path is None:
+            import tempfile
+
+            path = Path(tempfile.mkdtemp(prefix="simplan-")) / f"{self.scenario.name}.mp4"
+        path = safe_output_path(path)
+        animator = MatplotlibAnimator(self.scenario, self.execution, size_px=size_px, plan=self.plan)
+        frames = []
+        path = _publish(path, lambda tmp: frames.append(animator.write(tmp, fps=fps, progress=progress)))
+        return Animation(path, frames[0])
+
+    def page(self, path: str | Path) -> Path:
+        """Write the self-contained HTML page of this run (video if any, picture, numbers)."""
+        from simplan.plan import safe_output_path
+        from simplan.run_page import write_run_page
+
+        path, png = safe_output_path(path), self._png()
+        return _publish(path, lambda tmp: write_run_page(tmp, self.report, png, self.report.get("video")))
+
+    def save(self, folder: str | Path, *, picture: bool = True, page: bool = True) -> Path:
+        """Write the run folder exactly as the CLI does: report.json, plan.npz, run.png (picture) and
+        report.html (page). A folder that already holds files is refused (never overwrites)."""
+        from simplan import pipeline
+        from simplan.outputs import fresh_out_dir
+        from simplan.run_page import write_run_page
+
+        out = fresh_out_dir(str(folder), "")
+        png = self._png() if picture or page else None
+
+        def extra(tmp: Path) -> None:
+            if picture:
+                (tmp / FIGURE_NAME).write_bytes(png)
+            if page:
+                write_run_page(tmp / PAGE_NAME, self.report, png, self.report.get("video"))
+
+        return pipeline.write_outputs(out, self.report, self.plan, extra)
+
+    def summary(self) -> list[tuple[str, str]]:
+        """(label, value) rows: verdict, contacts, goals, distances, times."""
+        from simplan.run_page import summary_rows
+
+        return summary_rows(self.report)
+
+    def _png(self) -> bytes:
+        import io
+
+        buf = io.BytesIO()
+        fig = self.figure()
+        fig.savefig(buf, format="png", dpi=90)
+        fig.clear()
+        return buf.getvalue()
+
+    def _repr_html_(self) -> str:
+        """Notebook display: the summary table and the run picture."""
+        from simplan.run_page import data_uri, summary_table
+
+        img = f'<img style="max-width:100%" src="{data_uri(self._png(), "image/png")}">'
+        return f"<div>{summary_table(self.report)}{img}</div>"
+
+    def __repr__(self) -> str:
+        r = self.report
+        verdict = "SUCCESS" if r.get("success") else "FAILED"
+        return f"<simplan.Run {r.get('scenario')} · {r.get('planner')} · seed {r.get('seed')}: {verdict}>"
