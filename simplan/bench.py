@@ -1,26 +1,31 @@
 """`simplan bench`: scenarios × planners × seeds through the same pipeline and physics → one table.
 
-Each cell (scenario, planner variant, seed) runs plan → time → execute in a worker process and saves its
-full report as `cells/<key>.json`; finished cells are kept, so an interrupted bench resumes where it
-stopped. A planner that raises or runs past the time limit is recorded as a failed cell and the bench
-goes on. The table (CSV + markdown) and the plots are recomputed from the saved cell reports.
+Each cell (scenario, planner variant, seed) runs plan → time → execute in a worker (a local process or a
+Ray task, see simplan.executors; scenarios travel by value) and the driver saves its full report, with
+the machine that computed it, as `cells/<key>.json` (atomically); finished cells are kept, so an
+interrupted bench resumes where it stopped, with either executor. A planner that raises or runs past the
+time limit, or a worker that dies on every attempt, is recorded as a failed cell and the bench goes on.
+The table (CSV + markdown) and the plots are recomputed from the saved cell reports.
 """
 
 from __future__ import annotations
 
+import contextlib
+import itertools
 import json
 import math
 import os
 import re
 import signal
+import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.executors import ClusterBar, LocalExecutor, Lost
 from simplan.pipeline import json_default
 
 
@@ -51,8 +56,31 @@ class Variant:
             key, sep, value = item.partition("=")
             if not sep:
                 raise UserError(f"planner variant '{text}': options are key=value, got '{item}'")
-            options[key] = int(value) if value.lstrip("-").isdigit() else value
+            options[key] = _number(value)
         return Variant(planner, options, label)
+
+    @staticmethod
+    def parse_grid(text: str) -> list[Variant]:
+        """Like parse, but an option may list values with '|': one variant per combination, e.g.
+        'diffusion:steps=25|50,preset=fast|default' → four, named diffusion[preset=fast,steps=25], …
+        (a labelled grid 'abl=diffusion:steps=25|50' → abl[steps=25], abl[steps=50])."""
+        base = Variant.parse(text)
+        axes = {k: v.split("|") for k, v in base.options.items() if isinstance(v, str) and "|" in v}
+        if not axes:
+            return [base]
+        for k, values in axes.items():
+            if not all(values):
+                raise UserError(f"planner variant '{text}': empty value in {k}={'|'.join(values)}")
+        out = []
+        for combo in itertools.product(*axes.values()):
+            options = base.options | {k: _number(v) for k, v in zip(axes, combo)}
+            tag = ",".join(f"{k}={v}" for k, v in zip(axes, combo))
+            out.append(Variant(base.planner, options, f"{base.label}[{tag}]" if base.label else None))
+        return out
+
+
+def _number(value: str):
+    return int(value) if value.lstrip("-").isdigit() else value
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -82,24 +110,25 @@ def _alarm(signum, frame):
 _WARMED: set[str] = set()  # variants this worker process has already planned once
 
 
-def run_cell(scenario_spec: str, variant: Variant, seed: int, timeout_s: float) -> dict:
-    """Worker: one full pipeline run; never raises (failures become the cell's `error`).
+def run_cell(scenario, scenario_spec: str, variant: Variant, seed: int, timeout_s: float) -> dict:
+    """Worker: one full pipeline run of a loaded Scenario; never raises (failures become the cell's
+    `error`). `scenario_spec` is the name the cell is saved under.
 
     Plan times are steady-state: the first cell of each variant in a worker process is planned once
     untimed first (torch's one-time start-up, ~1 s, would otherwise land on whichever cell came first;
     planners are deterministic, so the timed plan is the same plan)."""
-    import torch
-
-    torch.set_num_threads(1)  # one process per core; torch's pool spin-waits when cores are shared
+    # One thread per process (torch's pool spin-waits when cores are shared): the executors start
+    # workers with OMP_NUM_THREADS=1, which torch reads when a planner first imports it.
+    if "torch" in sys.modules:
+        sys.modules["torch"].set_num_threads(1)
     from simplan import pipeline
+    from simplan.machine import machine_info
     from simplan.outcome import build_report
-    from simplan.scenario import load_scenario
 
     t0 = time.perf_counter()
     old = signal.signal(signal.SIGALRM, _alarm)
     signal.setitimer(signal.ITIMER_REAL, timeout_s)
     try:
-        scenario = load_scenario(scenario_spec)
         if variant.name not in _WARMED:
             pipeline.make_plan(scenario, variant.planner, seed=seed, **variant.options)
             _WARMED.add(variant.name)
@@ -115,9 +144,47 @@ def run_cell(scenario_spec: str, variant: Variant, seed: int, timeout_s: float) 
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
     report.update(
-        scenario=scenario_spec, planner=variant.name, seed=seed, cell_seconds=time.perf_counter() - t0
+        scenario=scenario_spec,
+        planner=variant.name,
+        seed=seed,
+        machine=machine_info(),
+        cell_seconds=time.perf_counter() - t0,
     )
     return report
+
+
+# Keys that hold wall-clock measurements: the only ones in which two runs of a cell may differ.
+_WALL_KEYS = ("cell_seconds", "network_seconds", "real_time_factor")
+
+
+def without_wall_times(report: dict) -> dict:
+    """The report with every wall-clock figure removed (to compare cells computed by different runs)."""
+    return {
+        k: without_wall_times(v) if isinstance(v, dict) else v
+        for k, v in report.items()
+        if not (k in _WALL_KEYS or k.endswith("wall_seconds"))
+    }
+
+
+def load_cell(path: Path) -> dict | None:
+    """A finished cell report, or None (missing, or unreadable: rerun it rather than trust it)."""
+    try:
+        rep = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return rep if isinstance(rep, dict) and "error" in rep and "seed" in rep else None
+
+
+def _save_cell(path: Path, rep: dict) -> None:
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(json.dumps(rep, indent=1, default=json_default))
+    os.replace(tmp, path)  # a killed bench never leaves a half-written cell
+
+
+def machine_label(machine: dict | None) -> str | None:
+    if not machine:
+        return None
+    return f"{machine['host']} ({machine['cpu']}, {machine['cores']} cores)"
 
 
 def row_from_report(rep: dict) -> dict:
@@ -127,6 +194,7 @@ def row_from_report(rep: dict) -> dict:
         "planner": rep["planner"],
         "seed": rep["seed"],
         "error": rep.get("error"),
+        "machine": machine_label(rep.get("machine")),
     }
     if rep.get("error"):
         return row | {"success": False}
@@ -159,41 +227,50 @@ def run_bench(
     workers: int = 2,
     timeout_s: float = 600.0,
     progress: bool = True,
+    executor=None,
 ) -> list[dict]:
-    """Run every missing cell, then return all rows (finished cells from earlier runs included)."""
+    """Run every missing cell on `executor` (default: a local pool of `workers`), then return all rows
+    (finished cells from earlier runs, by any executor, included)."""
     from simplan.scenario import load_scenario
 
-    for s in scenarios:
-        load_scenario(s)  # bad names fail before any work starts
+    loaded = {s: load_scenario(s) for s in scenarios}  # bad names fail before any work starts
     cells_dir = out_dir / "cells"
+    paths = {
+        (s, v.name, seed): cells_dir / f"{cell_key(s, v, seed)}.json"
+        for s in scenarios
+        for v in variants
+        for seed in seeds
+    }
+    if len({cell_key("", v, 0) for v in variants}) < len(variants):
+        raise UserError("two planner variants give the same cell file name: give them distinct labels")
     cells_dir.mkdir(parents=True, exist_ok=True)
     todo = [
         (s, v, seed)
         for s in scenarios
         for v in variants
         for seed in seeds
-        if not (cells_dir / f"{cell_key(s, v, seed)}.json").exists()
+        if (load_cell(paths[s, v.name, seed]) or {"lost": True}).get("lost")
     ]
     if todo:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(todo), desc="bench cells", unit="cell", disable=not progress)
-        with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
-            futures = {pool.submit(run_cell, s, v, seed, timeout_s): (s, v, seed) for s, v, seed in todo}
-            for fut in as_completed(futures):
-                s, v, seed = futures[fut]
-                rep = fut.result()
-                path = cells_dir / f"{cell_key(s, v, seed)}.json"
-                tmp = path.with_suffix(".tmp")
-                tmp.write_text(json.dumps(rep, indent=1, default=json_default))
-                os.replace(tmp, path)  # a killed bench never leaves a half-written cell
-                bar.update(1)
-        bar.close()
+        bar = ClusterBar(len(todo), "bench cells", "cell", disable=not progress)
+        jobs = [(loaded[s], s, v, seed, timeout_s) for s, v, seed in todo]
+        with contextlib.ExitStack() as stack:
+            if executor is None:
+                executor = stack.enter_context(LocalExecutor(workers))
+            for i, rep in executor.map_unordered(run_cell, jobs, bar=bar):
+                s, v, seed = todo[i]
+                if isinstance(rep, Lost):  # failed in this table; a rerun runs a `lost` cell again
+                    rep = {"error": rep.reason, "lost": True, "scenario": s, "planner": v.name, "seed": seed}
+                _save_cell(paths[s, v.name, seed], rep)
+                bar.add(failed=bool(rep["error"]))
+            bar.close()
     rows = []
     for s in scenarios:
         for v in variants:
             for seed in seeds:
-                rep = json.loads((cells_dir / f"{cell_key(s, v, seed)}.json").read_text())
+                rep = load_cell(paths[s, v.name, seed])
+                if rep is None:
+                    raise UserError(f"cell {paths[s, v.name, seed]} is unreadable: delete it and rerun")
                 rows.append(row_from_report(rep))
     return rows
 
@@ -248,6 +325,7 @@ def write_tables(rows: list[dict], out_dir: Path, title: str = "simplan bench") 
         "",
         "Mean ± std over seeds. success = no physics contact and every goal reached (MuJoCo).",
         "",
+        *_machine_lines(rows),
         "| scenario | planner | seeds | success | contacts | planned min dist (m) | executed min dist (m) "
         "| length max / mean / min (m) | makespan (s) | plan time (s) | sim × real time |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -262,6 +340,17 @@ def write_tables(rows: list[dict], out_dir: Path, title: str = "simplan bench") 
         )
     md_path.write_text("\n".join(lines) + "\n")
     return csv_path, md_path
+
+
+def _machine_lines(rows: list[dict]) -> list[str]:
+    """Which machines computed the cells (plan times are only comparable on one machine)."""
+    counts: dict[str, int] = {}
+    for r in rows:
+        if r.get("machine"):
+            counts[r["machine"]] = counts.get(r["machine"], 0) + 1
+    if not counts:
+        return []
+    return ["Computed on: " + "; ".join(f"{m}: {n} cells" for m, n in sorted(counts.items())) + ".", ""]
 
 
 def write_plots(rows: list[dict], out_dir: Path) -> list[Path]:

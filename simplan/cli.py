@@ -248,18 +248,19 @@ def cmd_scenarios(args) -> int:
 
 def cmd_bench(args) -> int:
     from simplan.bench import Variant, parse_seeds, run_bench, write_plots, write_tables
+    from simplan.executors import executor_from_args
 
     scenarios = [s for s in args.scenarios.split(",") if s]
-    variants = [Variant.parse(v) for v in args.planners.split(";") if v]
+    variants = [g for v in args.planners.split(";") if v for g in Variant.parse_grid(v)]
     from simplan.registry import planner_names
 
     for v in variants:
         if v.planner not in planner_names():
             raise UserError(f"unknown planner '{v.planner}' (choices: {', '.join(planner_names())})")
     out = Path(args.out)
-    rows = run_bench(
-        scenarios, variants, parse_seeds(args.seeds), out, workers=args.workers, timeout_s=args.timeout
-    )
+    seeds = parse_seeds(args.seeds)
+    with executor_from_args(args) as executor:
+        rows = run_bench(scenarios, variants, seeds, out, timeout_s=args.timeout, executor=executor)
     csv_path, md_path = write_tables(rows, out)
     write_plots(rows, out)
     print(md_path.read_text())
@@ -269,6 +270,7 @@ def cmd_bench(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from simplan import __version__
+    from simplan.executors import add_executor_args
     from simplan.registry import command_plugins
 
     parser = _Parser(prog="simplan", description=__doc__.splitlines()[0])
@@ -319,11 +321,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--planners",
         default="straight;diffusion",
-        help="';'-separated variants: NAME or NAME:key=value,key=value or LABEL=NAME:key=value",
+        help="';'-separated variants: NAME or NAME:key=value,key=value or LABEL=NAME:key=value; "
+        "key=A|B|C sweeps values (several such keys: every combination)",
     )
     p.add_argument("--seeds", default="0-4", help="A-B or a comma list")
     p.add_argument("--out", default="runs/bench", help="folder for cells/, results.csv, results.md")
-    p.add_argument("--workers", type=int, default=2)
+    add_executor_args(p)
     p.add_argument(
         "--timeout", type=float, default=600.0, help="seconds per cell before it is recorded failed"
     )

@@ -19,3 +19,8 @@ def cpu_model() -> str:
 
 def machine_line() -> str:
     return f"machine: {cpu_model()}, {os.cpu_count()} cores, python {platform.python_version()}"
+
+
+def machine_info() -> dict:
+    """Where a result was computed (saved with each bench cell: tables may mix machines)."""
+    return {"host": platform.node(), "cpu": cpu_model(), "cores": os.cpu_count()}

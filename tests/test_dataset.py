@@ -11,10 +11,10 @@ from planners.data.commands import add_dataset_command
 from planners.data.dataset import (
     DatasetConfig,
     _prepare_chunks,
-    _run_chunk,
     build_dataset,
     generate_chunk,
     load_dataset,
+    write_chunk,
 )
 from planners.data.trajopt import arc_length, clearance
 from planners.data.worlds import WorldConfig, make_world
@@ -84,7 +84,7 @@ def test_resume_reuses_finished_chunks(tiny_file, tmp_path):
     out1, _ = tiny_file
     out = tmp_path / "resumed.npz"
     folder = _prepare_chunks(tiny(), out)
-    _run_chunk((tiny(), 1, str(folder)))  # as if a run stopped after one chunk
+    write_chunk(folder, 1, generate_chunk(tiny(), 1))  # as if a run stopped after one chunk
     summary = build_dataset(tiny(), out, workers=1, progress=False)
     assert summary["generated_now"] == 10 - 4
     assert out.read_bytes() == out1.read_bytes()
@@ -92,7 +92,7 @@ def test_resume_reuses_finished_chunks(tiny_file, tmp_path):
 
 def test_resume_refuses_chunks_of_another_config(tmp_path):
     out = tmp_path / "x.npz"
-    _run_chunk((tiny(), 0, str(_prepare_chunks(tiny(), out))))
+    write_chunk(_prepare_chunks(tiny(), out), 0, generate_chunk(tiny(), 0))
     with pytest.raises(UserError, match="another configuration"):
         build_dataset(tiny(seed=4), out, workers=1, progress=False)
 

@@ -5,6 +5,7 @@ with its subparsers and turns a UserError from `run_dataset` into one line and e
 
     simplan dataset --n 20000 --out data/train.npz --seed 0 --workers 2     # training set
     simplan dataset --n 1000 --out data/val.npz --seed 1                     # held-out set
+    simplan dataset --n 200000 --out data/big.npz --executor ray --address auto   # on a Ray cluster
     simplan dataset --data data/train.npz --preview preview.png              # look at a file
 """
 
@@ -16,6 +17,7 @@ import os
 from pathlib import Path
 
 from simplan.errors import UserError
+from simplan.executors import add_executor_args, executor_from_args
 
 
 def add_dataset_command(subparsers) -> argparse.ArgumentParser:
@@ -28,7 +30,7 @@ def add_dataset_command(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--n", type=int, default=20000, help="number of trajectories (default 20000)")
     p.add_argument("--out", default=None, help="output .npz (default data/train.npz; never overwritten)")
     p.add_argument("--seed", type=int, default=0, help="base seed; use another one for a held-out set")
-    p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1), help="processes (default 2)")
+    add_executor_args(p, workers_help="parallel chunks (default 2)")
     p.add_argument("--chunk-size", type=int, default=None, help="trajectories per seeded chunk (100)")
     p.add_argument(
         "--occupancy",
@@ -102,7 +104,8 @@ def run_dataset(args) -> int:
     if args.n <= 0:
         raise UserError(f"--n must be > 0, got {args.n}")
     cfg = config_from_args(args)
-    summary = build_dataset(cfg, args.out or "data/train.npz", workers=args.workers, progress=not args.quiet)
+    with executor_from_args(args) as executor:
+        summary = build_dataset(cfg, args.out or "data/train.npz", progress=not args.quiet, executor=executor)
     print(json.dumps(summary, indent=1))
     if png is not None:
         from planners.data.preview import draw_preview

@@ -1,9 +1,10 @@
 """The training-set pipeline: random world → start/goal → grid shortest path → trajopt → T=60 trajectory.
 
 Work is cut into chunks; `generate_chunk(config, index)` is a pure function of its arguments (seeded with
-SeedSequence([seed, index])), so the output is byte-identical whatever the worker count, and a
-distributed engine could map it over chunk indices. Chunks run in a local process pool; each finished
-chunk is kept in `<out>.chunks/` until the end, so an interrupted run resumes where it stopped.
+SeedSequence([seed, index])), so the output is byte-identical whatever the worker count or executor.
+Chunks run on a simplan.executors executor (a local process pool, or Ray tasks across machines); the
+driver writes each finished chunk to `<out>.chunks/` (atomically) and keeps it there until the end, so an
+interrupted run resumes where it stopped, with either executor.
 
 File (`.npz`, no pickles; FORMAT_VERSION): `trajectories` float32 (M, T, 2) in the paper's frame
 (start at the origin, divided by `scale` = 10 m) — the only array training reads — and per trajectory
@@ -216,25 +217,22 @@ def generate_chunk(cfg: DatasetConfig, index: int) -> dict[str, np.ndarray]:
 
 # ---------------------------------------------------------------- running, resuming, saving
 
-_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-
 
 def _chunk_path(folder: Path, index: int) -> Path:
     return folder / f"chunk_{index:05d}.npz"
 
 
 def _write_npz(path: Path, arrays: dict) -> None:
-    """Atomic: written beside the target and renamed, so a killed run never leaves half a file."""
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez(tmp, **arrays)
+    """Atomic: written beside the target and renamed, so a killed run never leaves half a file (the
+    temporary name does not end in .npz, so it is never taken for a chunk)."""
+    tmp = path.with_name(path.name + ".part")
+    with tmp.open("wb") as f:
+        np.savez(f, **arrays)
     os.replace(tmp, path)
 
 
-def _run_chunk(job: tuple[DatasetConfig, int, str]) -> tuple[int, int, int]:
-    cfg, index, folder = job
-    arrays = generate_chunk(cfg, index)
+def write_chunk(folder: Path, index: int, arrays: dict) -> None:
     _write_npz(_chunk_path(Path(folder), index), arrays)
-    return index, len(arrays["length"]), int(arrays["rejects"].sum())
 
 
 def check_output(out: Path) -> Path:
@@ -268,12 +266,15 @@ def _prepare_chunks(cfg: DatasetConfig, out: Path) -> Path:
     return folder
 
 
-def build_dataset(cfg: DatasetConfig, out: str | Path, workers: int = 2, progress: bool = True) -> dict:
-    """Generate (or resume) the set and write it to `out`; returns a summary (counts, rejects, seconds)."""
-    import multiprocessing as mp
+def build_dataset(
+    cfg: DatasetConfig, out: str | Path, workers: int = 2, progress: bool = True, executor=None
+) -> dict:
+    """Generate (or resume) the set on `executor` (default: a local pool of `workers` processes) and
+    write it to `out`; returns a summary (counts, rejects, seconds)."""
+    import contextlib
     import time
 
-    from tqdm.auto import tqdm
+    from simplan.executors import ClusterBar, LocalExecutor, Lost
 
     cfg.validate()
     if workers < 1:
@@ -283,25 +284,28 @@ def build_dataset(cfg: DatasetConfig, out: str | Path, workers: int = 2, progres
     todo = [i for i in range(cfg.n_chunks) if not _chunk_path(folder, i).is_file()]
     done = cfg.n - sum(min(cfg.chunk_size, cfg.n - i * cfg.chunk_size) for i in todo)
     t0 = time.perf_counter()
-    bar = tqdm(total=cfg.n, initial=done, unit="traj", disable=not progress, smoothing=0.1)
-    rejects = 0
-    # One thread per process: OpenBLAS threads contending on a small machine made L-BFGS-B 30x
-    # slower. Chunks always run in spawned children (workers=1 too), which read these at import time.
-    saved = {k: os.environ.get(k) for k in _THREAD_VARS}
-    os.environ.update(dict.fromkeys(_THREAD_VARS, "1"))
+    bar = ClusterBar(cfg.n, "dataset", "traj", disable=not progress, initial=done)
+    rejects, lost = 0, []
     try:
-        with mp.get_context("spawn").Pool(min(workers, max(1, len(todo)))) as pool:
-            for _, kept, rej in pool.imap_unordered(_run_chunk, [(cfg, i, str(folder)) for i in todo]):
-                rejects += rej
-                bar.update(kept)
-                bar.set_postfix(rejects=rejects)
+        with contextlib.ExitStack() as stack:
+            if executor is None:
+                executor = stack.enter_context(LocalExecutor(min(workers, max(1, len(todo)))))
+            for k, arrays in executor.map_unordered(generate_chunk, [(cfg, i) for i in todo], bar=bar):
+                if isinstance(arrays, Lost):
+                    lost.append((todo[k], arrays.reason))
+                    bar.add(0, failed=True)
+                    continue
+                write_chunk(folder, todo[k], arrays)
+                rejects += int(arrays["rejects"].sum())
+                bar.add(len(arrays["length"]), rejects=rejects)
     finally:
         bar.close()
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    if lost:
+        index, reason = lost[0]
+        raise UserError(
+            f"{len(lost)} chunk(s) lost (chunk {index}: {reason}); the {cfg.n_chunks - len(lost)} finished "
+            f"ones are kept in {folder}: rerun the same command to finish"
+        )
     seconds = time.perf_counter() - t0
     parts = [dict(np.load(_chunk_path(folder, i), allow_pickle=False)) for i in range(cfg.n_chunks)]
     arrays = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "rejects"}
