@@ -44,6 +44,7 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = ()
     limits: Limits = field(default_factory=Limits)
     events: tuple = ()  # simplan.events.Event, sorted by time (optional `events:` list)
+    grid: object = None  # simplan.formats.gridworld.GridFrame when the scenario came from a grid map
 
     @property
     def n_robots(self) -> int:
@@ -77,12 +78,13 @@ class Scenario:
             "obstacles": [o.to_dict() for o in self.obstacles],
             "limits": self.limits.to_dict(),
             **({"events": [e.to_dict() for e in self.events]} if self.events else {}),
+            **({"grid": self.grid.to_dict()} if self.grid is not None else {}),
         }
 
 
 # ---------------------------------------------------------------- parsing and validation
 
-_TOP_KEYS = {"name", "robot_radius", "robots", "obstacles", "limits", "events"}
+_TOP_KEYS = {"name", "robot_radius", "robots", "obstacles", "limits", "events", "grid"}
 _ROBOT_KEYS = {"start", "goal"}
 _OBSTACLE_KEYS = {"circle": {"type", "center", "radius"}, "box": {"type", "center", "size", "yaw"}}
 _LIMIT_KEYS = {"v_max", "a_max", "j_max"}
@@ -164,10 +166,19 @@ def scenario_from_dict(data, source: str = "scenario") -> Scenario:
         obstacles=obstacles,
         limits=limits,
         events=parse_events(data.get("events"), source, len(starts)),
+        grid=_grid_frame(data.get("grid"), source),
     )
     validate_layout(scenario, source)
     validate_events(scenario, source)
     return scenario
+
+
+def _grid_frame(value, source: str):
+    if value is None:
+        return None
+    from simplan.formats.gridworld import GridFrame  # grid maps are optional; no import cycle at load
+
+    return GridFrame.from_dict(value, f"{source}: grid")
 
 
 def validate_layout(s: Scenario, source: str = "scenario") -> None:
@@ -296,8 +307,12 @@ def builtin(name: str) -> Scenario:
 
 
 def load_scenario(spec: str | Path) -> Scenario:
-    """A builtin name or a path to a YAML scenario file."""
+    """A builtin name, a path to a YAML scenario file, or a grid map `MAP.map@SCEN.scen:N[:cell=C]`."""
     spec = str(spec)
+    from simplan.formats.gridworld import is_map_spec, load_map_spec
+
+    if is_map_spec(spec):
+        return load_map_spec(spec)
     path = Path(spec)
     if not (spec.endswith((".yaml", ".yml")) or path.exists()):
         return builtin(spec)

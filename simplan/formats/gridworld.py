@@ -1,0 +1,248 @@
+"""A MovingAI grid map as a simplan Scenario, and the frame that converts cells ↔ metres.
+
+Cells are squares of side `cell` metres. Cell (x, y) = (column, row) has its centre at
+    X = (x + ½)·cell,   Y = (H − y − ½)·cell
+so x points east and y points NORTH (up the page): row 0, the map file's first line, is the top edge,
+and the map's lower-left corner is the world origin. Blocked cells become few axis-aligned boxes whose
+union is exactly the blocked cells (`blocked_rectangles`); the map's border is a wall one cell thick
+just outside it, merged with the blocked cells into the same boxes.
+
+Default cell size: a valid grid solution brings two robots closest when one follows the other round a
+corner (A leaves a cell as B enters it at right angles): their centres are then √2/2·cell apart at
+mid-step. The default is the smallest cell, on a 5 cm grid, in which that is still 2r + margin:
+    cell = ⌈√2·(2r + margin) / 5 cm⌉·5 cm      (r = 0.3 m, margin 0.1 m → 1.0 m)
+which also leaves every robot at a cell centre (cell/2 − r) from the walls of its cell.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from simplan.errors import UserError
+from simplan.formats.movingai import MAX_SIDE, GridMap, Task, read_map, read_scen
+from simplan.geometry import Box
+from simplan.scenario import Scenario, validate_layout
+
+_FRAME_KEYS = {"map", "scen", "agents", "width_cells", "height_cells", "cell_m", "axes"}
+GRID_MARGIN_M = 0.1  # clearance kept between two robots in the tightest legal grid move (corner follow)
+
+
+def default_cell_size(robot_radius: float, margin: float = GRID_MARGIN_M) -> float:
+    """See the module doc: the smallest 5 cm multiple with √2/2·cell ≥ 2r + margin."""
+    return math.ceil(round(math.sqrt(2.0) * (2 * robot_radius + margin) / 0.05, 6)) * 0.05
+
+
+@dataclass(frozen=True)
+class GridFrame:
+    """Where a scenario's grid lies in metres; recorded in report.json's scenario_spec under `grid`."""
+
+    map_name: str
+    width: int  # columns
+    height: int  # rows
+    cell: float  # metres per cell side
+    scen_name: str | None = None
+    agents: int | None = None
+
+    def centres(self, cells) -> np.ndarray:
+        """(..., 2) integer cells (x = column, y = row) → (..., 2) world metres of their centres."""
+        c = np.asarray(cells, float)
+        return np.stack([(c[..., 0] + 0.5) * self.cell, (self.height - c[..., 1] - 0.5) * self.cell], axis=-1)
+
+    def cells(self, points: np.ndarray, tolerance: float = 1e-6) -> np.ndarray | None:
+        """(..., 2) world points → integer cells, or None unless every point is a cell centre."""
+        p = np.asarray(points, float)
+        x = p[..., 0] / self.cell - 0.5
+        y = self.height - 0.5 - p[..., 1] / self.cell
+        xi, yi = np.rint(x), np.rint(y)
+        if np.abs(x - xi).max() * self.cell > tolerance or np.abs(y - yi).max() * self.cell > tolerance:
+            return None
+        return np.stack([xi, yi], axis=-1).astype(int)
+
+    @staticmethod
+    def from_dict(data, where: str) -> GridFrame:
+        """Back from `to_dict` (a saved scenario YAML); `axes` is documentation and not read."""
+        if not isinstance(data, dict):
+            raise UserError(f"{where}: expected a mapping")
+        unknown = sorted(set(map(str, data)) - _FRAME_KEYS)
+        if unknown:
+            raise UserError(f"{where}: unknown key '{unknown[0]}' (allowed: {', '.join(sorted(_FRAME_KEYS))})")
+        for key in ("map", "width_cells", "height_cells", "cell_m"):
+            if key not in data:
+                raise UserError(f"{where}: missing '{key}'")
+        w, h, cell = data["width_cells"], data["height_cells"], data["cell_m"]
+        for key, v in (("width_cells", w), ("height_cells", h)):
+            if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_SIDE:
+                raise UserError(f"{where}.{key}: expected an integer in 1..{MAX_SIDE}, got {v!r}")
+        if isinstance(cell, bool) or not isinstance(cell, (int, float)) or not (math.isfinite(cell) and cell > 0):
+            raise UserError(f"{where}.cell_m: expected a number > 0, got {cell!r}")
+        agents = data.get("agents")
+        if agents is not None and (isinstance(agents, bool) or not isinstance(agents, int) or agents < 1):
+            raise UserError(f"{where}.agents: expected an integer ≥ 1, got {agents!r}")
+        names = [data["map"], data.get("scen")]
+        if not isinstance(names[0], str) or not (names[1] is None or isinstance(names[1], str)):
+            raise UserError(f"{where}: map and scen must be file names (strings)")
+        return GridFrame(names[0], w, h, float(cell), names[1], agents)
+
+    def to_dict(self) -> dict:
+        return {
+            "map": self.map_name,
+            "scen": self.scen_name,
+            "agents": self.agents,
+            "width_cells": self.width,
+            "height_cells": self.height,
+            "cell_m": self.cell,
+            "axes": "x = column (east), y = row counted from the top; world y points north: "
+            "cell (x, y) centre = ((x + 0.5)·cell, (height − y − 0.5)·cell)",
+        }
+
+
+def blocked_rectangles(blocked: np.ndarray) -> list[tuple[int, int, int, int]]:
+    """Disjoint rectangles (row, col, rows, cols) whose union is exactly the True cells of `blocked`.
+
+    Greedy: at the first uncovered blocked cell in reading order take the longest run to the right, then
+    grow it down while the whole run stays blocked and uncovered. Done along rows and along columns;
+    the shorter list wins (corridor maps merge better one way or the other)."""
+    by_rows = _greedy_rectangles(np.asarray(blocked, bool))
+    by_cols = [(c, r, w, h) for r, c, h, w in _greedy_rectangles(np.asarray(blocked, bool).T)]
+    return by_rows if len(by_rows) <= len(by_cols) else by_cols
+
+
+def _greedy_rectangles(blocked: np.ndarray) -> list[tuple[int, int, int, int]]:
+    left = blocked.copy()
+    height, width = left.shape
+    rects = []
+    for r in range(height):
+        row = left[r]
+        c = 0
+        while True:
+            free_after = np.flatnonzero(row[c:])
+            if not len(free_after):
+                break
+            c0 = c + int(free_after[0])
+            stop = np.flatnonzero(~row[c0:])
+            c1 = c0 + (int(stop[0]) if len(stop) else width - c0)
+            r1 = r + 1
+            while r1 < height and left[r1, c0:c1].all():
+                r1 += 1
+            left[r:r1, c0:c1] = False
+            rects.append((r, c0, r1 - r, c1 - c0))
+            c = c1
+    return rects
+
+
+def grid_boxes(grid: GridMap, cell: float) -> tuple[Box, ...]:
+    """The map's blocked cells and a one-cell wall ring just outside the map, merged into exact boxes.
+
+    The ring is merged with the cells (not added as four separate walls), so a map whose edge is
+    already blocked (warehouses) needs no extra boxes for its border."""
+    h = grid.height
+    ring = np.pad(grid.blocked, 1, constant_values=True)
+    boxes = []
+    for r, c, nr, nc in blocked_rectangles(ring):  # padded (r, c) is map row r − 1, column c − 1
+        centre = ((c - 1 + nc / 2) * cell, (h - (r - 1) - nr / 2) * cell)
+        boxes.append(Box(center=centre, size=(nc * cell, nr * cell)))
+    return tuple(boxes)
+
+
+def blocked_cells_of(scenario: Scenario) -> np.ndarray:
+    """(H, W) bool: the cells a grid scenario's boxes cover (the boxes are unions of whole cells, so
+    rounding their edges to the cell grid is exact; the border ring falls outside and is clipped)."""
+    frame = scenario.grid
+    h, cell = frame.height, frame.cell
+    blocked = np.zeros((frame.height, frame.width), bool)
+    for o in scenario.obstacles:
+        if not isinstance(o, Box) or o.yaw != 0.0:
+            raise UserError(f"{scenario.name}: a grid scenario's obstacles must be axis-aligned boxes")
+        (cx, cy), (sx, sy) = o.center, o.size
+        c0, c1 = round((cx - sx / 2) / cell), round((cx + sx / 2) / cell)
+        r0, r1 = round(h - (cy + sy / 2) / cell), round(h - (cy - sy / 2) / cell)
+        blocked[max(r0, 0) : max(r1, 0), max(c0, 0) : max(c1, 0)] = True
+    return blocked
+
+
+def grid_scenario(
+    grid: GridMap,
+    tasks: list[Task],
+    *,
+    cell: float | None = None,
+    robot_radius: float = 0.3,
+    name: str | None = None,
+    scen_name: str | None = None,
+) -> Scenario:
+    """Scenario of `tasks` on `grid`: starts and goals at cell centres, blocked cells and border as boxes."""
+    if not tasks:
+        raise UserError(f"{grid.name}: no tasks to turn into robots")
+    if cell is None:
+        cell = default_cell_size(robot_radius)
+    if not (math.isfinite(cell) and cell > 2 * robot_radius):
+        raise UserError(
+            f"--cell {cell}: must be > 2·robot_radius = {2 * robot_radius:.2f} m (robots in neighbouring "
+            f"cells or beside a wall would touch); default {default_cell_size(robot_radius):.2f} m"
+        )
+    for label in ("start", "goal"):
+        seen: dict[tuple[int, int], int] = {}
+        for i, t in enumerate(tasks):
+            p = getattr(t, label)
+            if p in seen:
+                raise UserError(f"{scen_name or grid.name}: agents {seen[p]} and {i} share the {label} cell {p}")
+            seen[p] = i
+    frame = GridFrame(grid.name, grid.width, grid.height, float(cell), scen_name, len(tasks))
+    scenario = Scenario(
+        name=name or Path(grid.name).stem,
+        starts=frame.centres([t.start for t in tasks]),
+        goals=frame.centres([t.goal for t in tasks]),
+        robot_radius=robot_radius,
+        obstacles=grid_boxes(grid, float(cell)),
+        grid=frame,
+    )
+    validate_layout(scenario, scenario.name)
+    return scenario
+
+
+def load_map_scenario(
+    map_path: str | Path,
+    scen_path: str | Path,
+    agents: int | None = None,
+    *,
+    cell: float | None = None,
+    robot_radius: float = 0.3,
+) -> Scenario:
+    """The first `agents` tasks of a .scen file on its .map as a Scenario (all tasks when None)."""
+    if agents is not None and agents < 1:
+        raise UserError(f"--agents {agents}: must be ≥ 1")
+    grid = read_map(map_path)
+    tasks = read_scen(scen_path, grid, limit=agents)
+    if agents is not None and len(tasks) < agents:
+        raise UserError(f"--agents {agents}: {Path(scen_path).name} has only {len(tasks)} tasks")
+    scen = Path(scen_path).name
+    name = f"{Path(grid.name).stem}@{Path(scen).stem}:{len(tasks)}"
+    return grid_scenario(grid, tasks, cell=cell, robot_radius=robot_radius, name=name, scen_name=scen)
+
+
+# MAP.map@SCEN.scen:N[:cell=C] — one token (no commas), so it fits `simplan bench --scenarios a,b`.
+_SPEC = re.compile(r"^(?P<map>[^@]+\.map)@(?P<scen>[^@]+\.scen):(?P<n>\d{1,6})(?::cell=(?P<cell>[0-9.]+))?$")
+
+
+def is_map_spec(spec: str) -> bool:
+    return spec.endswith(".map") or "@" in spec and ".map@" in spec
+
+
+def load_map_spec(spec: str) -> Scenario:
+    """`room.map@room-random-1.scen:8` or `...:8:cell=1.5`: a map scenario in one token."""
+    m = _SPEC.match(spec)
+    if not m:
+        raise UserError(
+            f"map scenario {spec!r}: expected MAP.map@SCEN.scen:AGENTS[:cell=METRES], "
+            "e.g. room-32-32-4.map@room-32-32-4-random-1.scen:8"
+        )
+    cell = m.group("cell")
+    try:
+        cell_m = float(cell) if cell is not None else None
+    except ValueError:
+        raise UserError(f"map scenario {spec!r}: cell={cell} is not a number") from None
+    return load_map_scenario(m.group("map"), m.group("scen"), int(m.group("n")), cell=cell_m)
