@@ -37,7 +37,8 @@ class GridPrioritizedPlanner:
         self.step_s = number_option(self.name, "step_s", step_s, None, 1e-3, 60.0)
         self.horizon = number_option(self.name, "horizon", horizon, None, 1, 100_000, integer=True)
 
-    def plan(self, scenario: Scenario, seed: int = 0) -> Plan:
+    def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
+        """Deterministic (index order); `seed` and the closed loop's `prior` are not used."""
         frame = scenario.grid
         if frame is None:
             raise UserError(f"planner '{self.name}' needs a grid map scenario (MAP.map --scen FILE.scen)")

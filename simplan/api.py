@@ -246,7 +246,7 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
         scenario, plan, video=gl_video, progress=progress, safety_filter=safety
     )
     report = build_report(scenario, label, seed, plan=plan, plan_wall_s=wall, video=gl_video,
-                          **pipeline.stages(reference, execution))  # fmt: skip
+                          **pipeline.stages(reference, execution, scenario, plan))  # fmt: skip
     result = Run(scenario, plan, reference, execution, report)
     if video_path is not None and renderer == "matplotlib":
         result.report["video"] = str(result.animate(video_path, progress=progress).path)

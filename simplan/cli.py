@@ -100,6 +100,10 @@ def _summarise(report: dict, out_dir: Path) -> None:
     )
     _summarise_physics(ex)
     _summarise_safety(ex)
+    if "grid_departure" in ex:
+        from simplan.formats.departure import summary_line
+
+        print("  " + summary_line(ex["grid_departure"], report["plan"].get("planner_info", {})))
     print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
 
 
@@ -132,10 +136,10 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 def cmd_run(args) -> int:
     from simplan import pipeline
     from simplan.outcome import build_report
+    from simplan.formats.options import scenario_from_args
     from simplan.outputs import fresh_out_dir
-    from simplan.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = scenario_from_args(args)
     planner = args.planner or _default_planner()
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
     video = _prepare_video(args.video)
@@ -191,16 +195,23 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
 
 def cmd_plan(args) -> int:
     from simplan import pipeline
+    from simplan.formats.options import scenario_from_args
     from simplan.plan import plan_metrics, safe_output_path, save_plan
-    from simplan.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = scenario_from_args(args)
     out = safe_output_path(args.output)
-    if out.suffix != ".npz":
-        raise UserError(f"-o {args.output}: plan files end in .npz")
+    if out.suffix not in (".npz", ".txt"):
+        raise UserError(f"-o {args.output}: plan files end in .npz (or .txt: a grid solution, grid maps only)")
+    if out.suffix == ".txt" and scenario.grid is None:
+        raise UserError(f"-o {args.output}: a .txt grid solution needs a grid map scenario")
     planner = args.planner or _default_planner()
     plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
-    save_plan(plan, out)
+    if out.suffix == ".txt":
+        from simplan.formats.solution import format_solution
+
+        out.write_text(format_solution(plan, scenario.grid))
+    else:
+        save_plan(plan, out)
     m = plan_metrics(plan, scenario)
     md = m["min_robot_distance_m"]
     print(
@@ -215,12 +226,15 @@ def cmd_plan(args) -> int:
 def cmd_execute(args) -> int:
     from simplan import pipeline
     from simplan.outcome import build_report
+    from simplan.formats.options import is_solution_file, scenario_and_solution_plan, scenario_from_args
     from simplan.outputs import fresh_out_dir
     from simplan.plan import load_plan
-    from simplan.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
-    plan = load_plan(args.plan, n_robots=scenario.n_robots)
+    if is_solution_file(args.plan):
+        scenario, plan = scenario_and_solution_plan(args)
+    else:
+        scenario = scenario_from_args(args)
+        plan = load_plan(args.plan, n_robots=scenario.n_robots)
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
     video = _prepare_video(args.video)
     stages = pipeline.execute_plan(
@@ -271,6 +285,7 @@ def cmd_bench(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from simplan import __version__
     from simplan.executors import add_executor_args
+    from simplan.formats.options import add_map_args
     from simplan.registry import command_plugins
 
     parser = _Parser(prog="simplan", description=__doc__.splitlines()[0])
@@ -278,7 +293,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("run", help="plan, time, execute in MuJoCo, report (and video)")
-    p.add_argument("scenario", help="builtin name (see `simplan scenarios`) or YAML file")
+    p.add_argument(
+        "scenario", help="builtin name (see `simplan scenarios`), YAML file, MAP.map (with --scen) or MAP.map@SCEN.scen:N"
+    )
     _add_planner_args(p)
     p.add_argument("--out", default=None, help="output folder (default runs/<scenario>-<planner>-seed<S>)")
     p.add_argument("--video", default=None, help="write an mp4 (or .gif) of the execution")
@@ -297,17 +314,24 @@ def build_parser() -> argparse.ArgumentParser:
         help="closed loop: also replan right after each scenario event",
     )
     _add_safety_arg(p)
+    add_map_args(p)
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("plan", help="plan only, write plan.npz")
+    p = sub.add_parser("plan", help="plan only, write plan.npz (or a grid solution .txt on grid maps)")
     p.add_argument("scenario")
+    add_map_args(p)
     p.add_argument("-o", "--output", required=True, help="plan file to write (.npz)")
     _add_planner_args(p)
     p.set_defaults(func=cmd_plan)
 
-    p = sub.add_parser("execute", help="validate any plan file in physics")
+    p = sub.add_parser("execute", help="validate any plan file (or MAPF grid solution) in physics")
     p.add_argument("scenario")
-    p.add_argument("plan", help=".npz with positions (N, T, 2) metres and dt seconds")
+    add_map_args(p, solution=True)
+    p.add_argument(
+        "plan",
+        help=".npz with positions (N, T, 2) metres and dt seconds, or a grid solution on a map "
+        "(.txt 'Agent 0:(x,y)->…' or LaCAM log, .csv, .yaml; see docs/mapf.md)",
+    )
     p.add_argument("--out", default=None)
     p.add_argument("--video", default=None)
     _add_safety_arg(p)

@@ -29,6 +29,10 @@ EVENTS_MAX = 1000
 NAME_MAX = 200  # characters of a scenario name (it is data: printed and stored, never markup or path)
 FILE_MAX_BYTES = 4 * 1024 * 1024  # a scenario file or a weights record is read only up to this size
 
+# ---- grid maps (MovingAI .map/.scen, grid solutions)
+GRID_SIDE_MAX = 4096  # cells per map side (the largest MovingAI MAPF map, orz900d, is 1491 × 656)
+GRID_TASKS_MAX = 100_000  # lines of a .scen file read (benchmark files have at most a few thousand)
+
 # ---- time
 EVENT_TIME_MAX = 3600.0  # s
 PLAN_DT_RANGE = (1e-3, 10.0)  # s between plan waypoints

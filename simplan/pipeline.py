@@ -48,7 +48,7 @@ def execute_plan(
     reference, execution = time_and_execute(
         scenario, plan, video=video, goal_tolerance=goal_tolerance, progress=progress, safety_filter=safety_filter
     )
-    return stages(reference, execution)
+    return stages(reference, execution, scenario, plan)
 
 
 def time_and_execute(
@@ -80,9 +80,18 @@ def time_and_execute(
     return reference, execution
 
 
-def stages(reference, execution) -> dict:
-    """report.json's `timing` and `execution` sections of a reference and its execution."""
-    return {"timing": reference.to_dict(), "execution": execution.to_dict()}
+def stages(reference, execution, scenario: Scenario | None = None, plan: Plan | None = None) -> dict:
+    """report.json's `timing` and `execution` sections of a reference and its execution; with the
+    scenario and plan of a grid solution, also how far physics departs from the grid's timing."""
+    section = execution.to_dict()
+    cells = plan.arrays.get("grid_cells") if plan is not None else None
+    if cells is not None and scenario is not None and scenario.grid is not None:
+        from simplan.formats.departure import grid_departure
+
+        section["grid_departure"] = grid_departure(
+            execution.times, execution.positions, np.asarray(cells), scenario.grid, plan.dt
+        )
+    return {"timing": reference.to_dict(), "execution": section}
 
 
 def write_outputs(out_dir: Path, report: dict, plan: Plan, extra: Callable[[Path], None] | None = None) -> Path:

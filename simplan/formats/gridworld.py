@@ -70,7 +70,9 @@ class GridFrame:
             raise UserError(f"{where}: expected a mapping")
         unknown = sorted(set(map(str, data)) - _FRAME_KEYS)
         if unknown:
-            raise UserError(f"{where}: unknown key '{unknown[0]}' (allowed: {', '.join(sorted(_FRAME_KEYS))})")
+            raise UserError(
+                f"{where}: unknown key '{unknown[0]}' (allowed: {', '.join(sorted(_FRAME_KEYS))})"
+            )
         for key in ("map", "width_cells", "height_cells", "cell_m"):
             if key not in data:
                 raise UserError(f"{where}: missing '{key}'")
@@ -78,7 +80,11 @@ class GridFrame:
         for key, v in (("width_cells", w), ("height_cells", h)):
             if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_SIDE:
                 raise UserError(f"{where}.{key}: expected an integer in 1..{MAX_SIDE}, got {v!r}")
-        if isinstance(cell, bool) or not isinstance(cell, (int, float)) or not (math.isfinite(cell) and cell > 0):
+        if (
+            isinstance(cell, bool)
+            or not isinstance(cell, (int, float))
+            or not (math.isfinite(cell) and cell > 0)
+        ):
             raise UserError(f"{where}.cell_m: expected a number > 0, got {cell!r}")
         agents = data.get("agents")
         if agents is not None and (isinstance(agents, bool) or not isinstance(agents, int) or agents < 1):
@@ -189,7 +195,9 @@ def grid_scenario(
         for i, t in enumerate(tasks):
             p = getattr(t, label)
             if p in seen:
-                raise UserError(f"{scen_name or grid.name}: agents {seen[p]} and {i} share the {label} cell {p}")
+                raise UserError(
+                    f"{scen_name or grid.name}: agents {seen[p]} and {i} share the {label} cell {p}"
+                )
             seen[p] = i
     frame = GridFrame(grid.name, grid.width, grid.height, float(cell), scen_name, len(tasks))
     scenario = Scenario(
@@ -204,15 +212,15 @@ def grid_scenario(
     return scenario
 
 
-def load_map_scenario(
+def load_map_problem(
     map_path: str | Path,
     scen_path: str | Path,
     agents: int | None = None,
     *,
     cell: float | None = None,
     robot_radius: float = 0.3,
-) -> Scenario:
-    """The first `agents` tasks of a .scen file on its .map as a Scenario (all tasks when None)."""
+) -> tuple[GridMap, list[Task], Scenario]:
+    """The first `agents` tasks of a .scen file on its .map (all tasks when None): grid, tasks, Scenario."""
     if agents is not None and agents < 1:
         raise UserError(f"--agents {agents}: must be ≥ 1")
     grid = read_map(map_path)
@@ -221,7 +229,25 @@ def load_map_scenario(
         raise UserError(f"--agents {agents}: {Path(scen_path).name} has only {len(tasks)} tasks")
     scen = Path(scen_path).name
     name = f"{Path(grid.name).stem}@{Path(scen).stem}:{len(tasks)}"
-    return grid_scenario(grid, tasks, cell=cell, robot_radius=robot_radius, name=name, scen_name=scen)
+    scenario = grid_scenario(grid, tasks, cell=cell, robot_radius=robot_radius, name=name, scen_name=scen)
+    return grid, tasks, scenario
+
+
+def load_map_scenario(map_path, scen_path, agents=None, *, cell=None, robot_radius=0.3) -> Scenario:
+    """`load_map_problem`'s Scenario alone (the Python loader behind `simplan run MAP.map --scen …`)."""
+    return load_map_problem(map_path, scen_path, agents, cell=cell, robot_radius=robot_radius)[2]
+
+
+def grid_problem_of(scenario: Scenario) -> tuple[GridMap, list[Task]]:
+    """The grid and tasks a grid scenario was made from, recovered from its boxes and cell centres."""
+    frame = scenario.grid
+    if frame is None:
+        raise UserError(f"{scenario.name}: not a grid map scenario (give MAP.map --scen FILE.scen)")
+    starts, goals = frame.cells(scenario.starts), frame.cells(scenario.goals)
+    if starts is None or goals is None:
+        raise UserError(f"{scenario.name}: starts and goals are not all at cell centres")
+    grid = GridMap(frame.map_name, blocked_cells_of(scenario))
+    return grid, [Task(tuple(s), tuple(g)) for s, g in zip(starts.tolist(), goals.tolist())]
 
 
 # MAP.map@SCEN.scen:N[:cell=C] — one token (no commas), so it fits `simplan bench --scenarios a,b`.
@@ -246,3 +272,11 @@ def load_map_spec(spec: str) -> Scenario:
     except ValueError:
         raise UserError(f"map scenario {spec!r}: cell={cell} is not a number") from None
     return load_map_scenario(m.group("map"), m.group("scen"), int(m.group("n")), cell=cell_m)
+
+
+def map_scenario_to_files(scenario: Scenario) -> tuple[str, str]:
+    """A grid scenario back as MovingAI text: (.map, .scen) — for other tools to read what simplan ran."""
+    from simplan.formats.movingai import format_map, format_scen
+
+    grid, tasks = grid_problem_of(scenario)
+    return format_map(grid), format_scen(tasks, grid)

@@ -21,12 +21,12 @@ from pathlib import Path
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.limits import FILE_MAX_BYTES, GRID_SIDE_MAX, GRID_TASKS_MAX
 
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW")
-MAX_SIDE = 4096  # cells per side (the largest MovingAI MAPF map, orz900d, is 1491 × 656)
-MAX_FILE_BYTES = 64 * 2**20
-MAX_TASKS = 100_000
+MAX_SIDE = GRID_SIDE_MAX
+MAX_TASKS = GRID_TASKS_MAX
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,12 +58,12 @@ class Task:
     optimal_length: float = 0.0
 
 
-def _read_text(path: Path, what: str) -> list[str]:
+def read_text_lines(path: Path, what: str) -> list[str]:
     if not path.is_file():
         raise UserError(f"{what} file not found: {path}")
     size = path.stat().st_size
-    if size > MAX_FILE_BYTES:
-        raise UserError(f"{path}: {size} bytes, more than the {MAX_FILE_BYTES} a {what} file may have")
+    if size > FILE_MAX_BYTES:
+        raise UserError(f"{path}: {size} bytes, more than the {FILE_MAX_BYTES} a {what} file may have")
     try:
         text = path.read_bytes().decode("ascii")
     except UnicodeDecodeError as e:
@@ -103,7 +103,9 @@ def parse_map(lines: list[str], path: Path) -> GridMap:
     allowed = PASSABLE | BLOCKED
     for r, row in enumerate(rows):
         if len(row) != width:
-            raise UserError(f"{path}:{r + 5}:{min(len(row), width) + 1}: row has {len(row)} cells, width is {width}")
+            raise UserError(
+                f"{path}:{r + 5}:{min(len(row), width) + 1}: row has {len(row)} cells, width is {width}"
+            )
         if not set(row) <= allowed:
             c = next(c for c, ch in enumerate(row) if ch not in allowed)
             raise UserError(
@@ -117,7 +119,7 @@ def parse_map(lines: list[str], path: Path) -> GridMap:
 
 def read_map(path: str | Path) -> GridMap:
     path = Path(path)
-    return parse_map(_read_text(path, "map"), path)
+    return parse_map(read_text_lines(path, "map"), path)
 
 
 def read_scen(path: str | Path, grid: GridMap, limit: int | None = None) -> list[Task]:
@@ -126,7 +128,7 @@ def read_scen(path: str | Path, grid: GridMap, limit: int | None = None) -> list
     Every task must name `grid`'s file and size, and start and end on free cells of it.
     `limit`: read only this many tasks (the rest of the file is not checked)."""
     path = Path(path)
-    lines = _read_text(path, "scenario")
+    lines = read_text_lines(path, "scenario")
     head = lines[0].strip() if lines else ""
     if not re.fullmatch(r"version\s+1(\.0)?", head):
         raise UserError(f"{path}:1:1: expected 'version 1', got {head[:40]!r}")
@@ -156,20 +158,28 @@ def _parse_task(line: str, k: int, path: Path, grid: GridMap) -> Task:
     ints = []
     for j in (0, 2, 3, 4, 5, 6, 7):
         if not re.fullmatch(r"-?\d{1,7}", fields[j]):
-            raise UserError(f"{path}:{k}:{cols[j] + 1}: {_SCEN_FIELDS[j]} must be an integer, got {fields[j][:20]!r}")
+            raise UserError(
+                f"{path}:{k}:{cols[j] + 1}: {_SCEN_FIELDS[j]} must be an integer, got {fields[j][:20]!r}"
+            )
         ints.append(int(fields[j]))
     bucket, w, h, sx, sy, gx, gy = ints
     if (w, h) != (grid.width, grid.height):
-        raise UserError(f"{path}:{k}:{cols[2] + 1}: task says the map is {w} × {h}, it is {grid.width} × {grid.height}")
+        raise UserError(
+            f"{path}:{k}:{cols[2] + 1}: task says the map is {w} × {h}, it is {grid.width} × {grid.height}"
+        )
     try:
         length = float(fields[8])
     except ValueError:
         length = math.nan
     if not math.isfinite(length) or length < 0:
-        raise UserError(f"{path}:{k}:{cols[8] + 1}: optimal length must be a number ≥ 0, got {fields[8][:20]!r}")
+        raise UserError(
+            f"{path}:{k}:{cols[8] + 1}: optimal length must be a number ≥ 0, got {fields[8][:20]!r}"
+        )
     for label, (x, y), j in (("start", (sx, sy), 4), ("goal", (gx, gy), 6)):
         if not (0 <= x < grid.width and 0 <= y < grid.height):
-            raise UserError(f"{path}:{k}:{cols[j] + 1}: {label} ({x},{y}) is off the {grid.width} × {grid.height} map")
+            raise UserError(
+                f"{path}:{k}:{cols[j] + 1}: {label} ({x},{y}) is off the {grid.width} × {grid.height} map"
+            )
         if grid.blocked[y, x]:
             raise UserError(f"{path}:{k}:{cols[j] + 1}: {label} ({x},{y}) is a blocked cell of {grid.name}")
     return Task(start=(sx, sy), goal=(gx, gy), bucket=bucket, optimal_length=length)
@@ -189,9 +199,7 @@ def format_scen(tasks: list[Task], grid: GridMap) -> str:
     lines = ["version 1"]
     for t in tasks:
         lines.append(
-            "\t".join(
-                map(str, (t.bucket, grid.name, grid.width, grid.height, *t.start, *t.goal))
-            )
+            "\t".join(map(str, (t.bucket, grid.name, grid.width, grid.height, *t.start, *t.goal)))
             + f"\t{t.optimal_length:.8f}"
         )
     return "\n".join(lines) + "\n"

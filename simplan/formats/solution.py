@@ -29,11 +29,10 @@ import numpy as np
 import yaml
 
 from simplan.errors import UserError
-from simplan.formats.movingai import MAX_FILE_BYTES, GridMap, Task, _read_text
+from simplan.formats.movingai import GridMap, Task, read_text_lines
+from simplan.limits import PLAN_POINTS_MAX as MAX_POINTS
+from simplan.limits import WAYPOINTS_MAX as MAX_STEPS
 from simplan.plan import Plan
-
-MAX_POINTS = 5_000_000  # cells over all agents
-MAX_STEPS = 100_000
 
 
 @dataclass
@@ -84,7 +83,9 @@ def _cells_of(text: str, line_no: int, offset: int, sep: str, path: Path) -> lis
                 break  # a trailing separator
         m = _CELL.match(text, pos)
         if not m:
-            raise UserError(f"{path}:{line_no}:{offset + pos + 1}: expected a cell '(x,y)', got {text[pos:pos + 12]!r}")
+            raise UserError(
+                f"{path}:{line_no}:{offset + pos + 1}: expected a cell '(x,y)', got {text[pos : pos + 12]!r}"
+            )
         out.append((int(m.group(1)), int(m.group(2)), f"line {line_no}, column {offset + pos + 1}"))
         pos = m.end()
     return out
@@ -211,7 +212,7 @@ def _in_order(paths: dict[int, _Path], path: Path) -> list[_Path]:
 
 def read_solution_paths(path: str | Path) -> list[_Path]:
     path = Path(path)
-    lines = _read_text(path, "solution")
+    lines = read_text_lines(path, "solution")
     if path.suffix.lower() in (".yaml", ".yml"):
         paths = _parse_yaml("\n".join(lines), path)
     elif path.suffix.lower() == ".csv":
@@ -255,10 +256,14 @@ def check_solution(raw: list[_Path], grid: GridMap, tasks: list[Task], source: s
         cells, where = _timeline(p, i, source)
         for k, (x, y) in enumerate(cells):
             if not grid.is_free(int(x), int(y)):
-                what = "off the map" if not (0 <= x < grid.width and 0 <= y < grid.height) else "a blocked cell"
+                what = (
+                    "off the map" if not (0 <= x < grid.width and 0 <= y < grid.height) else "a blocked cell"
+                )
                 raise UserError(f"{source}: agent {i} ({where[k]}): ({x},{y}) at step {k} is {what}")
         if tuple(cells[0]) != task.start:
-            raise UserError(f"{source}: agent {i} ({where[0]}): starts at {tuple(map(int, cells[0]))}, its task's start is {task.start}")
+            raise UserError(
+                f"{source}: agent {i} ({where[0]}): starts at {tuple(map(int, cells[0]))}, its task's start is {task.start}"
+            )
         steps = np.abs(np.diff(cells, axis=0)).sum(axis=1)
         bad = np.flatnonzero(steps > 1)
         if len(bad):
@@ -268,7 +273,9 @@ def check_solution(raw: list[_Path], grid: GridMap, tasks: list[Task], source: s
                 f"{tuple(map(int, cells[k]))} at step {k}; a grid step goes to one of the 4 neighbours or waits"
             )
         if tuple(cells[-1]) != task.goal:
-            raise UserError(f"{source}: agent {i} ({where[-1]}): ends at {tuple(map(int, cells[-1]))}, its task's goal is {task.goal}")
+            raise UserError(
+                f"{source}: agent {i} ({where[-1]}): ends at {tuple(map(int, cells[-1]))}, its task's goal is {task.goal}"
+            )
         paths.append(cells)
     longest = max(len(c) for c in paths)
     padded = tuple(i for i, c in enumerate(paths) if len(c) < longest)
@@ -332,13 +339,12 @@ def format_solution(plan: Plan, frame) -> str:
     """`Agent i:(x,y)->…` text of a plan whose every waypoint is a cell centre, one step apart."""
     cells = frame.cells(plan.positions, tolerance=1e-6 * max(1.0, frame.cell))
     if cells is None:
-        raise UserError("plan is not grid-aligned (a waypoint is not at a cell centre); cannot write it as a grid solution")
+        raise UserError(
+            "plan is not grid-aligned (a waypoint is not at a cell centre); cannot write it as a grid solution"
+        )
     if np.abs(np.diff(cells, axis=1)).sum(axis=-1).max(initial=0) > 1:
         raise UserError("plan moves more than one cell between waypoints; cannot write it as a grid solution")
     return "".join(
-        f"Agent {i}:" + "".join(f"({x},{y})->" for x, y in agent) + "\n" for i, agent in enumerate(cells.tolist())
+        f"Agent {i}:" + "".join(f"({x},{y})->" for x, y in agent) + "\n"
+        for i, agent in enumerate(cells.tolist())
     )
-
-
-__all__ = ["GridSolution", "MAX_FILE_BYTES", "check_solution", "format_solution", "grid_conflicts",
-           "read_solution_paths", "solution_plan"]
