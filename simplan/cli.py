@@ -135,8 +135,8 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 
 def cmd_run(args) -> int:
     from simplan import pipeline
-    from simplan.outcome import build_report
     from simplan.formats.options import scenario_from_args
+    from simplan.outcome import build_report
     from simplan.outputs import fresh_out_dir
 
     scenario = scenario_from_args(args)
@@ -225,8 +225,8 @@ def cmd_plan(args) -> int:
 
 def cmd_execute(args) -> int:
     from simplan import pipeline
-    from simplan.outcome import build_report
     from simplan.formats.options import is_solution_file, scenario_and_solution_plan, scenario_from_args
+    from simplan.outcome import build_report
     from simplan.outputs import fresh_out_dir
     from simplan.plan import load_plan
 
