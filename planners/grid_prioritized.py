@@ -33,7 +33,7 @@ class GridPrioritizedPlanner:
     name = "grid-prioritized"
 
     def __init__(self, step_s=None, horizon=None, **options):
-        reject_options(self.name, options)
+        reject_options(self.name, options, ("step_s", "horizon"))
         self.step_s = number_option(self.name, "step_s", step_s, None, 1e-3, 60.0)
         self.horizon = number_option(self.name, "horizon", horizon, None, 1, 100_000, integer=True)
 

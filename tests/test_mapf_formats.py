@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -127,7 +128,7 @@ def test_cell_size_default_is_recorded_and_checked():
 
 def test_saved_grid_scenario_reloads_with_its_frame(tmp_path):
     s = load_map_scenario(DATA / "random-32-32-10.map", DATA / "random-32-32-10-random-1.scen", 3)
-    s.save(tmp_path / "s.yaml")
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(s.to_dict(), sort_keys=False))
     back = load_scenario(tmp_path / "s.yaml")
     assert back.grid == s.grid
     assert np.array_equal(blocked_cells_of(back), read_map(DATA / "random-32-32-10.map").blocked)
