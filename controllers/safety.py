@@ -294,7 +294,7 @@ def pair_avoidable(r: np.ndarray, w: np.ndarray, accel: float, contact_m: float,
     < contact_m) if both used `accel` m/s² from now on? Tries the two natural strategies, with relative
     acceleration 2·accel: cancel the relative velocity (brake along −w), or separate along r; True if
     either keeps them apart. True proves the pair can stay apart; False only that neither strategy does
-    (used by scripts/closed_loop_bench.py to check that a scripted push could be survived at all)."""
+    (used by scripts/closed_loop/disturbance_bench.py to check that a scripted push could be survived at all)."""
     t = np.linspace(0.0, horizon_s, 401)[:, None]
     speed, gap = np.linalg.norm(w), np.linalg.norm(r)
     strategies = []

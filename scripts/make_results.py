@@ -16,29 +16,29 @@ SECTIONS = [
     (
         "Table I — swaps × Uniform-Sparse priors, preset `default`",
         "table1/table1.md",
-        "python scripts/paper_table1.py --seeds 0-9 --preset default --out docs/table1",
+        "python scripts/paper/table1.py --seeds 0-9 --preset default --out docs/table1",
     ),
     (
         "Table I — preset `fast` (5 network calls per plan)",
         "table1-fast/table1.md",
-        "python scripts/paper_table1.py --seeds 0-9 --preset fast --out docs/table1-fast",
+        "python scripts/paper/table1.py --seeds 0-9 --preset fast --out docs/table1-fast",
     ),
     (
         "Table I — the paper's exact constants (preset `paper`)",
         "table1-paper/table1.md",
-        "python scripts/paper_table1.py --seeds 0-4 --preset paper --out docs/table1-paper",
+        "python scripts/paper/table1.py --seeds 0-2 --preset paper --out docs/table1-paper",
     ),
     (
         "Benchmark suite — planners side by side",
         "bench/results.md",
         "simplan bench --out docs/bench (see README)",
     ),
-    ("Plan time vs DDIM steps", "speed/results.md", "python scripts/bench_planner_speed.py --out docs/speed"),
-    ("Single-agent multimodality (Fig. 2)", "figures/fig2_diversity.md", "python scripts/paper_figures.py"),
+    ("Plan time vs DDIM steps", "speed/results.md", "python scripts/bench/planner_speed.py --out docs/speed"),
+    ("Single-agent multimodality (Fig. 2)", "figures/fig2_diversity.md", "python scripts/paper/figures.py"),
     (
         "Sample quality of the shipped weights",
         "sample_quality.md",
-        "python scripts/sample_quality.py --data data/val.npz --out docs/sample_quality.md",
+        "python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md",
     ),
     (
         "Obstacle swaps and random obstacle fields, more seeds",
@@ -50,14 +50,18 @@ SECTIONS = [
         "bench-fields/results.md",
         "simplan bench --scenarios field-8-s1,field-8-s2,field-10-s3,field-6-s2 --planners 'orca-bias;prioritized-astar;diffusion' --seeds 0-3",
     ),
-    ("Closed loop under disturbances", "closed_loop.md", "python scripts/closed_loop_bench.py --seeds 0-9"),
+    (
+        "Closed loop under disturbances",
+        "closed_loop.md",
+        "python scripts/closed_loop/disturbance_bench.py --seeds 0-9",
+    ),
     (
         "Warm starts in the closed loop",
         "warm_start.md",
-        "python scripts/closed_loop_warm_start.py --seeds 0-4",
+        "python scripts/closed_loop/warm_start.py --seeds 0-4",
     ),
-    ("Safety filter", "safety_filter.md", "python scripts/bench_safety_filter.py"),
-    ("Scaling with N", "scaling.md", "python scripts/bench_scaling.py"),
+    ("Safety filter", "safety_filter.md", "python scripts/bench/safety_filter.py"),
+    ("Scaling with N", "scaling.md", "python scripts/bench/scaling.py"),
     ("Machine benchmarks", "benchmarks.md", "scripts/bench_*.py (see README)"),
 ]
 

@@ -4,18 +4,18 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
-python scripts/sample_quality.py --data data/val.npz --n 256 --steps 100 --out docs/sample_quality.md
-python scripts/paper_table1.py --seeds 0-9 --preset default --out docs/table1
-python scripts/paper_table1.py --seeds 0-9 --preset fast --out docs/table1-fast
-python scripts/paper_table1.py --seeds 0-2 --preset paper --out docs/table1-paper
+python scripts/model/sample_quality.py --data data/val.npz --n 256 --steps 100 --out docs/sample_quality.md
+python scripts/paper/table1.py --seeds 0-9 --preset default --out docs/table1
+python scripts/paper/table1.py --seeds 0-9 --preset fast --out docs/table1-fast
+python scripts/paper/table1.py --seeds 0-2 --preset paper --out docs/table1-paper
 simplan bench --scenarios swap-4,swap-6,swap-8,swap-10,swap-16,swap-32,obstacle-swap-4,obstacle-swap-6,field-4-s0,field-6-s0,field-8-s0,field-6-s1 \
   --planners "straight;orca;orca-bias;cost-only;astar;prioritized-astar;diffusion" --seeds 0-2 --out docs/bench
 simplan bench --scenarios obstacle-swap-4,obstacle-swap-6 --planners diffusion --seeds 0-9 --out docs/bench-obstacles
 simplan bench --scenarios field-8-s1,field-8-s2,field-10-s3,field-6-s2 --planners "orca-bias;prioritized-astar;diffusion" --seeds 0-3 --out docs/bench-fields
-python scripts/bench_planner_speed.py --seeds 0-4 --out docs/speed
-python scripts/paper_figures.py --out docs/figures
-python scripts/bench_scaling.py --out docs/scaling.md
-python scripts/closed_loop_bench.py --seeds 0-9 --out docs/closed_loop.md
-python scripts/closed_loop_warm_start.py --seeds 0-4 --out docs/warm_start.md
-python scripts/bench_safety_filter.py
+python scripts/bench/planner_speed.py --seeds 0-4 --out docs/speed
+python scripts/paper/figures.py --out docs/figures
+python scripts/bench/scaling.py --out docs/scaling.md
+python scripts/closed_loop/disturbance_bench.py --seeds 0-9 --out docs/closed_loop.md
+python scripts/closed_loop/warm_start.py --seeds 0-4 --out docs/warm_start.md
+python scripts/bench/safety_filter.py
 python scripts/make_results.py

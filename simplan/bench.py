@@ -17,7 +17,6 @@ import math
 import os
 import re
 import signal
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -117,10 +116,9 @@ def run_cell(scenario, scenario_spec: str, variant: Variant, seed: int, timeout_
     Plan times are steady-state: the first cell of each variant in a worker process is planned once
     untimed first (torch's one-time start-up, ~1 s, would otherwise land on whichever cell came first;
     planners are deterministic, so the timed plan is the same plan)."""
-    # One thread per process (torch's pool spin-waits when cores are shared): the executors start
-    # workers with OMP_NUM_THREADS=1, which torch reads when a planner first imports it.
-    if "torch" in sys.modules:
-        sys.modules["torch"].set_num_threads(1)
+    from simplan.startup import apply_thread_policy
+
+    apply_thread_policy()  # a worker process: one thread per pool unless the user said otherwise
     from simplan import pipeline
     from simplan.machine import machine_info
     from simplan.outcome import build_report

@@ -7,16 +7,10 @@ Bad input always ends in one line on stderr, never a traceback. Planner-owned co
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
-# Thread pools spin-wait when the cores are shared (measured: OpenBLAS 250x, torch 20x slower under load);
-# one thread each is the robust default on small machines. Set before numpy/torch load; users may override.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-from simplan.errors import UserError  # noqa: E402  (after the thread settings above)
+from simplan.errors import UserError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -362,6 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from simplan.startup import start
+
+    start()  # the thread policy, before any command loads numpy's or torch's pools
     try:
         parser = build_parser()
         args = parser.parse_args(argv)

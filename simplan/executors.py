@@ -24,13 +24,14 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 from simplan.errors import UserError
+from simplan.startup import thread_env
 
 EXECUTORS = ("local", "ray")
 MAX_ATTEMPTS = 3
 # One thread per worker process (the project's policy: thread pools spin-wait on shared cores, and a
 # fixed thread count keeps BLAS reductions, hence results, the same on every machine). Set in each
 # worker's environment before numpy loads there.
-ONE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+ONE_THREAD_ENV = thread_env(1)
 
 
 @dataclass(frozen=True)

@@ -1,14 +1,12 @@
 """Shared test setup."""
 
-import os
+from simplan.startup import apply_thread_policy
 
-# One torch thread: on 2 shared cores, torch's thread pool spin-waits and runs ~20x slower under load.
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+# One thread per pool (the CLI's and the scripts' policy): on 2 shared cores, torch's and OpenBLAS's
+# pools spin-wait and run ~20x slower under load.
+apply_thread_policy()
 
 import pytest  # noqa: E402
-import torch  # noqa: E402
-
-torch.set_num_threads(1)
 
 
 @pytest.fixture(scope="session")

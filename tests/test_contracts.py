@@ -59,3 +59,30 @@ def test_success_counts_only_working_robots_and_needs_stable_contact_free_physic
     assert not success(_report([False, False], events=[stop]))
     assert not success(_report([True, True], contacts=1))
     assert not success(_report([True, True], stable=False))
+
+
+def test_thread_policy_is_applied_at_startup_not_at_import():
+    """Importing the CLI leaves the environment alone; start() limits the pools already loaded (numpy's
+    OpenBLAS) to one thread, and a user's own count wins."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import json, os, numpy, threadpoolctl\n"
+        "import simplan.cli\n"
+        "before = os.environ.get('OPENBLAS_NUM_THREADS')\n"
+        "from simplan.startup import start\n"
+        "start()\n"
+        "pools = [p['num_threads'] for p in threadpoolctl.threadpool_info()]\n"
+        "print(json.dumps([before, os.environ['OPENBLAS_NUM_THREADS'], pools]))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}
+    for user, expect in ((None, 1), ("2", 2)):
+        run_env = env if user is None else {**env, "OMP_NUM_THREADS": user}
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=run_env, capture_output=True, text=True, timeout=60
+        )
+        before, after, pools = json.loads(out.stdout.strip().splitlines()[-1])
+        assert before is None and after == str(expect) and pools and set(pools) == {expect}

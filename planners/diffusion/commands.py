@@ -38,7 +38,7 @@ def add_train_command(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, metavar="S", help=f"seed (default {cpu.seed})")
     p.add_argument("--checkpoint-every", type=int, metavar="N", help=f"default {cpu.checkpoint_every}")
     p.add_argument("--device", default="cpu", help="cpu or cuda (default cpu)")
-    p.add_argument("--threads", type=int, metavar="N", help="torch CPU threads (default: torch's choice)")
+    p.add_argument("--threads", type=int, metavar="N", help="CPU threads per pool (default: the thread policy, simplan/startup.py: 1 or OMP_NUM_THREADS)")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.safetensors")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run_train)
@@ -57,15 +57,14 @@ def config_from_args(args) -> TrainConfig:
 
 
 def run_train(args) -> int:
-    import torch
-
     from planners.diffusion.training import train
     from simplan.errors import UserError
+    from simplan.startup import apply_thread_policy
 
     if args.threads is not None:
         if args.threads <= 0:
             raise UserError(f"--threads must be positive, got {args.threads}")
-        torch.set_num_threads(args.threads)
+        apply_thread_policy(args.threads)
     cfg = config_from_args(args)
     try:
         meta = train(args.data, args.out, cfg, resume=args.resume, progress=not args.quiet)

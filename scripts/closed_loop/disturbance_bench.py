@@ -1,7 +1,7 @@
 """Open vs closed loop under scripted disturbances, over seeds (issue targets: closed loop ≥ 90 % success
 where open loop fails in most).
 
-    python scripts/closed_loop_bench.py --seeds 0-4 --out docs/closed_loop.md
+    python scripts/closed_loop/disturbance_bench.py --seeds 0-4 --out docs/closed_loop.md
 
 Disturbances, per seed (both deterministic in the seed):
   push-toward    swap-4; a seed-chosen robot is shoved 3–3.5 m/s toward its nearest neighbour 0.5–0.8 s
@@ -23,14 +23,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
 from pathlib import Path
 from typing import NamedTuple
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import numpy as np
 
-import numpy as np  # noqa: E402
+from simplan.startup import start
 
 
 class Undisturbed(NamedTuple):
@@ -193,9 +191,7 @@ def main() -> None:
     ap.add_argument("--out", default="docs/closed_loop.md")
     ap.add_argument("--kinds", default=",".join(KINDS), help="comma-separated subset of " + ", ".join(KINDS))
     args = ap.parse_args()
-    import torch
-
-    torch.set_num_threads(1)
+    start()
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.bench import parse_seeds
     from simplan.loop import LoopConfig, run_closed_loop
@@ -234,7 +230,7 @@ def main() -> None:
         "(`simplan run --closed-loop --replan-on-events`). Success = no contact of either kind and every working",
         "robot at its goal. `+ filter` = the CBF safety filter between PD controller and motors (`--safety-filter`).",
         "Replan wall times are over the replans after the first, both closed-loop runs.",
-        "`python scripts/closed_loop_bench.py --seeds " + args.seeds + "`",
+        "`python scripts/closed_loop/disturbance_bench.py --seeds " + args.seeds + "`",
         "",
         "| disturbance | open loop | open + filter | closed loop | closed + filter | closed-loop sim time (s) | replan wall mean / max (s) |",
         "|---|---|---|---|---|---|---|",

@@ -1,6 +1,6 @@
 """Sample quality of diffusion weights: unconditional DDIM samples vs a held-out dataset.
 
-    python scripts/sample_quality.py --data data/val.npz [--weights runs/unet32/weights] [--n 256] [--steps 100]
+    python scripts/model/sample_quality.py --data data/val.npz [--weights runs/unet32/weights] [--n 256] [--steps 100]
 
 Prints (and with --out writes as markdown) the length-distribution distance (1-Wasserstein, metres), mean
 |second difference| (smoothness, metres), mean step length spread, and the start error, for the samples
@@ -19,6 +19,7 @@ from scipy.stats import wasserstein_distance
 
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
 from planners.diffusion.weights import load_default, load_weights
+from simplan.startup import start
 
 SCALE = 10.0
 
@@ -44,7 +45,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=None, help="append a markdown section to this file")
     args = ap.parse_args()
-    torch.set_num_threads(1)
+    start()
 
     model, meta = load_weights(args.weights) if args.weights else load_default()
     schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))

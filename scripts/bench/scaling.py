@@ -1,6 +1,6 @@
 """How plan time and memory grow with N (swap-4 … swap-32) for each planner; where the diffusion time goes.
 
-    python scripts/bench_scaling.py [--ns 4,8,16,32] [--out docs/scaling.md]
+    python scripts/bench/scaling.py [--ns 4,8,16,32] [--out docs/scaling.md]
 
 Each (planner, N) runs in a fresh process (one torch thread): wall time is the median of --repeats plans,
 memory is that process's peak RSS growth over its state after imports (VmHWM − VmRSS before planning).
@@ -17,6 +17,8 @@ import pstats
 import time
 from pathlib import Path
 
+from simplan.startup import apply_thread_policy, start
+
 
 def _status_kb(field: str) -> int:
     for line in Path("/proc/self/status").read_text().splitlines():
@@ -27,9 +29,7 @@ def _status_kb(field: str) -> int:
 
 def _measure(args) -> dict:
     planner_name, n, repeats = args
-    import torch
-
-    torch.set_num_threads(1)
+    apply_thread_policy()  # a fresh process per measurement
     from simplan.registry import make_planner
     from simplan.scenario import builtin
 
@@ -52,9 +52,7 @@ def _measure(args) -> dict:
 
 
 def profile_diffusion(n: int = 10) -> str:
-    import torch
-
-    torch.set_num_threads(1)
+    apply_thread_policy()  # a fresh process per measurement
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.scenario import builtin
 
@@ -100,6 +98,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default="docs/scaling.md")
     args = ap.parse_args()
+    start()
     ns = [int(n) for n in args.ns.split(",")]
     planners = args.planners.split(",")
     jobs = [(p, n, args.repeats) for p in planners for n in ns]

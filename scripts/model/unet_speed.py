@@ -1,6 +1,6 @@
 """Benchmark the diffusion U-Net on this machine: training steps/s and forward-pass latency.
 
-    python scripts/bench_model.py [--dims 16 32 64] [--threads 1 2] [--steps 5] [--batch 128]
+    python scripts/model/unet_speed.py [--dims 16 32 64] [--threads 1 2] [--steps 5] [--batch 128]
 
 Training step = the real loop body (ε-loss, backward, clip, Adam). Reported numbers are medians
 over --steps timed repetitions after one warm-up. Forward latency is measured at N = 1, 10, 32
@@ -19,6 +19,7 @@ import torch
 
 from planners.diffusion.process import DiffusionSchedule
 from planners.diffusion.unet import UNet, UNetConfig, count_parameters
+from simplan.startup import apply_thread_policy
 
 
 def _median_time(fn, reps: int) -> float:
@@ -32,7 +33,7 @@ def _median_time(fn, reps: int) -> float:
 
 
 def bench(dim: int, threads: int, steps: int, batch: int, forward_ns: list[int]) -> dict:
-    torch.set_num_threads(threads)
+    apply_thread_policy(threads)
     torch.manual_seed(0)
     model = UNet(UNetConfig(dim=dim))
     sched = DiffusionSchedule()

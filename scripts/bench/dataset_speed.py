@@ -1,6 +1,6 @@
 """Training-set throughput: trajectories per second of `simplan dataset` on 1 and 2 workers (short runs).
 
-    python scripts/bench_dataset.py [--n 300] [--workers 1 2]
+    python scripts/bench/dataset_speed.py [--n 300] [--workers 1 2]
 
 Prints the machine (CPU model, cores, load average — other processes share the cores and slow the
 figures down), then for each worker count the wall time, trajectories/s and the projected time of the
@@ -18,6 +18,7 @@ from pathlib import Path
 
 from planners.data.dataset import DatasetConfig, build_dataset
 from simplan.machine import machine_line
+from simplan.startup import start
 
 
 def main() -> None:
@@ -26,6 +27,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--seed", type=int, default=12345)
     args = ap.parse_args()
+    start()
     print(machine_line())
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     # chunks of 25 so both workers stay busy to the end of a short run; same per-chunk work otherwise

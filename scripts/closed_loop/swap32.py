@@ -1,14 +1,10 @@
 """32 robots swapping on a circle (radius 6.4 m, 12.7 m to go: more than one 60-waypoint horizon at
 1 m/s covers), open loop vs closed loop. Writes runs/closed_loop_swap32/{open,closed}/.
 
-    python scripts/closed_loop_swap32.py [--weights PATH] [--no-video] [--time-limit 120]
+    python scripts/closed_loop/swap32.py [--weights PATH] [--no-video] [--time-limit 120]
 """
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from closed_loop_push import compare, parse_args  # noqa: E402
+from push import compare, parse_args  # this folder's script
 
 
 def main():

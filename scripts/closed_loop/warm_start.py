@@ -2,7 +2,7 @@
 from the prior noised to DDIM step L of 25 (the preset has L = 20) against a cold start from pure noise
 (all 25 steps; the prior still guides every step through w_t).
 
-    python scripts/closed_loop_warm_start.py --seeds 0-4 --out docs/warm_start.md
+    python scripts/closed_loop/warm_start.py --seeds 0-4 --out docs/warm_start.md
 
 Scenarios: swap-10 with no disturbance (replan cost at N = 10) and swap-4 where a disc appears on a
 robot's path at t = 2 s (the closed loop must change the plan). Per start level: closed-loop success,
@@ -12,16 +12,12 @@ replan wall time, network time, mode changes, sim time to finish.
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 from dataclasses import replace
 from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+import numpy as np
 
-import numpy as np  # noqa: E402
+from simplan.startup import start
 
 
 def main() -> None:
@@ -30,10 +26,8 @@ def main() -> None:
     ap.add_argument("--levels", default="cold,5,10,15,20", help="'cold' or DDIM step indices of 25")
     ap.add_argument("--out", default="docs/warm_start.md")
     args = ap.parse_args()
-    import torch
-
-    torch.set_num_threads(1)
-    from closed_loop_bench import obstacle_scenario, undisturbed
+    start()
+    from disturbance_bench import obstacle_scenario, undisturbed  # this folder's script
 
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.bench import parse_seeds
@@ -89,7 +83,7 @@ def main() -> None:
         f"Preset `fast` (25 DDIM steps), seeds {args.seeds}. `cold` = every replan starts from pure noise;",
         "L = the replan starts at DDIM step L from the prior (the shifted remainder of the last plan) noised",
         "to that level, so it runs 25 − L network steps. Wall and network times are means over replans",
-        "after the first (2 CPU cores, 1 torch thread). `python scripts/closed_loop_warm_start.py`",
+        "after the first (2 CPU cores, 1 torch thread). `python scripts/closed_loop/warm_start.py`",
         "",
         "| scenario | start | success | replan wall (s) | network (s) | mode changes / replans | sim time to finish (s) |",
         "|---|---|---|---|---|---|---|",

@@ -1,6 +1,6 @@
 """Held-out ε-loss and x̂0 error of several weight files, side by side (same seeded noise and timesteps).
 
-    python scripts/compare_weights.py --data data/val.npz runs/a/weights runs/b/weights
+    python scripts/model/compare_weights.py --data data/val.npz runs/a/weights runs/b/weights
 
 Used to choose the model size for a training budget: train each candidate for the same wall time, then
 compare here. Prints a markdown table.
@@ -15,6 +15,7 @@ import torch
 
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.weights import load_weights
+from simplan.startup import start
 
 LEVELS = (20, 100, 300, 600)
 
@@ -52,7 +53,7 @@ def main() -> None:
     ap.add_argument("--data", default="data/val.npz")
     ap.add_argument("--n", type=int, default=512)
     args = ap.parse_args()
-    torch.set_num_threads(1)
+    start()
     with np.load(args.data) as f:
         x0 = torch.tensor(f["trajectories"][: args.n])
     rows = [evaluate(w, x0) for w in args.weights]

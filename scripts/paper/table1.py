@@ -1,6 +1,6 @@
 """Reproduce the paper's Table I (swap 4/6/8/10 × Uniform-Sparse 30/15/6) over seeds, plus MuJoCo results.
 
-    python scripts/paper_table1.py --seeds 0-9 --preset default --out docs/table1
+    python scripts/paper/table1.py --seeds 0-9 --preset default --out docs/table1
 
 Every cell is a full `simplan` pipeline run (plan → ruckig → MuJoCo) kept under OUT/cells, so the script
 resumes. Writes OUT/table1.md and OUT/table1.csv with the paper's numbers in adjacent columns.
@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from simplan.bench import Variant, parse_seeds, run_bench
+from simplan.startup import start
 
 # Table I of the paper: (agents, waypoints) → (len max, mean, min, min dist)
 PAPER = {
@@ -42,6 +43,7 @@ def main() -> None:
     ap.add_argument("--out", default="docs/table1")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
+    start()
 
     agents = [int(a) for a in args.agents.split(",")]
     waypoints = [int(k) for k in args.waypoints.split(",")]

@@ -1,6 +1,6 @@
 """Reproduce the paper's figures with the shipped weights: PNGs + a diversity table into docs/figures/.
 
-    python scripts/paper_figures.py [--weights PATH] [--preset default] [--out docs/figures]
+    python scripts/paper/figures.py [--weights PATH] [--preset default] [--out docs/figures]
 
 Fig. 2  64 single-agent samples of one task (multimodal-1) under Prefix-Ratio and Uniform-Sparse priors
         at several strengths, with a diversity number each (mean pairwise distance between samples, m).
@@ -22,11 +22,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import torch  # noqa: E402
 
 from planners.diffusion.planner import DiffusionPlanner  # noqa: E402
 from simplan.geometry import Box, Circle  # noqa: E402
 from simplan.scenario import builtin  # noqa: E402
+from simplan.startup import start
 
 
 def draw_scene(ax, scenario, lim=None):
@@ -126,7 +126,7 @@ def main() -> None:
     ap.add_argument("--preset", default="default")
     ap.add_argument("--out", default="docs/figures")
     args = ap.parse_args()
-    torch.set_num_threads(1)
+    start()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = fig2(args, out)

@@ -1,6 +1,6 @@
 """Plan time vs DDIM steps on swap-10 (and success in MuJoCo) — picks the `fast` preset's step count.
 
-    python scripts/bench_planner_speed.py --seeds 0-4 --out docs/speed
+    python scripts/bench/planner_speed.py --seeds 0-4 --out docs/speed
 
 Each cell is a full pipeline run kept under OUT/cells (resumable); prints and writes OUT/results.md.
 """
@@ -12,6 +12,7 @@ import platform
 from pathlib import Path
 
 from simplan.bench import Variant, parse_seeds, run_bench, write_tables
+from simplan.startup import start
 
 
 def main() -> None:
@@ -22,6 +23,7 @@ def main() -> None:
     ap.add_argument("--out", default="docs/speed")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
+    start()
     variants = [Variant("diffusion", {"preset": "paper"}, "paper-300")]
     variants += [Variant("diffusion", {"steps": int(n)}, f"default-{n}") for n in args.steps.split(",")]
     variants += [Variant("diffusion", {"preset": "fast"}, "fast")]

@@ -1,8 +1,8 @@
 """Open loop vs closed loop under a push: swap-4, a robot shoved 3-3.5 m/s toward its nearest neighbour
-shortly before they pass (the push of scripts/closed_loop_bench.py for --seed). Writes
+shortly before they pass (the push of scripts/closed_loop/disturbance_bench.py for --seed). Writes
 runs/closed_loop_push/{open,closed}/report.json (+ video.mp4) and prints the comparison.
 
-    python scripts/closed_loop_push.py [--weights PATH] [--no-video] [--seed 0]
+    python scripts/closed_loop/push.py [--weights PATH] [--no-video] [--seed 0]
 """
 
 from __future__ import annotations
@@ -10,12 +10,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
-import sys
 from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+from simplan.startup import start
 
 
 def parse_args(default_out: str):
@@ -30,18 +27,12 @@ def parse_args(default_out: str):
     )
     ap.add_argument("--out", default=default_out)
     args = ap.parse_args()
-    if not args.no_video:  # the GL backend must be chosen before anything imports mujoco
-        from simplan.render import select_gl_backend
-
-        select_gl_backend()
+    start(render=not args.no_video)  # the GL backend must be chosen before anything imports mujoco
     return args
 
 
 def compare(scenario, args, **loop_options) -> dict:
     """Plan once, execute it open loop (events applied), then run the closed loop; both reports."""
-    import torch
-
-    torch.set_num_threads(1)
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.loop import LoopConfig, run_closed_loop
     from simplan.outcome import build_report
@@ -89,8 +80,7 @@ def compare(scenario, args, **loop_options) -> dict:
 
 def main():
     args = parse_args("runs/closed_loop_push")
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from closed_loop_bench import push_toward_scenario, undisturbed
+    from disturbance_bench import push_toward_scenario, undisturbed  # this folder's script
 
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.scenario import builtin

@@ -1,14 +1,10 @@
 """Open loop vs closed loop when an obstacle appears: swap-4, a 0.6 m disc drops into the centre
 at t = 3 s (the robots are on their way in). Writes runs/closed_loop_obstacle/{open,closed}/.
 
-    python scripts/closed_loop_obstacle.py [--weights PATH] [--no-video]
+    python scripts/closed_loop/obstacle.py [--weights PATH] [--no-video]
 """
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from closed_loop_push import compare, parse_args  # noqa: E402
+from push import compare, parse_args  # this folder's script
 
 
 def main():

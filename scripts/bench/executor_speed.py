@@ -1,6 +1,6 @@
 """Executor speed: MuJoCo execution (sim s per wall s), 640×480 render cost, ruckig timing cost.
 
-    python scripts/bench_executor.py [--repeats 3]
+    python scripts/bench/executor_speed.py [--repeats 3]
 
 Prints the machine (CPU, cores, load average: other processes share the cores and slow every figure
 down; CPU-seconds figures are given beside wall-clock ones for that reason) and medians of:
@@ -25,6 +25,7 @@ import numpy as np
 
 from simplan.machine import machine_line
 from simplan.render import select_gl_backend
+from simplan.startup import start
 
 
 def rotate_plan(scenario, dt=0.1):
@@ -127,6 +128,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--frames", type=int, default=90, help="frames rendered for the render figure")
     args = ap.parse_args()
+    start()
     backend = select_gl_backend(required=False)  # before anything imports mujoco
     import mujoco
     import ruckig
