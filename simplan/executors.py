@@ -90,8 +90,9 @@ def _environ(env: dict[str, str]):
 
 
 class LocalExecutor:
-    """A pool of `workers` spawned processes on this machine; a dead worker breaks the pool, so the
-    pool is rebuilt and the jobs that were in flight on it run again (at most `max_attempts` each)."""
+    """A pool of `workers` spawned processes on this machine, kept until close() (workers keep their
+    imports and caches between map calls); a dead worker breaks the pool, so the pool is rebuilt and the
+    jobs that were in flight on it run again (at most `max_attempts` each)."""
 
     name = "local"
 
@@ -101,6 +102,7 @@ class LocalExecutor:
         self.workers = workers
         self.max_attempts = max_attempts
         self.env = ONE_THREAD_ENV if env is None else env
+        self._pool = None
 
     def __enter__(self):
         return self
@@ -109,7 +111,9 @@ class LocalExecutor:
         self.close()
 
     def close(self) -> None:
-        pass
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
 
     def describe(self) -> str:
         return f"local pool, {self.workers} workers"
@@ -124,18 +128,17 @@ class LocalExecutor:
         queue = deque(range(len(jobs)))
         attempts = [0] * len(jobs)
         pending: dict = {}
-        pool = None
         try:
-            with _environ(self.env):
+            with _environ(self.env):  # workers are spawned on demand, inside submit()
                 while queue or pending:
-                    if pool is None:
-                        pool = ProcessPoolExecutor(
-                            min(self.workers, len(queue)), mp.get_context("spawn"), _ignore_sigint
+                    if self._pool is None:
+                        self._pool = ProcessPoolExecutor(
+                            self.workers, mp.get_context("spawn"), _ignore_sigint
                         )
                     while queue and len(pending) < self.workers:  # in flight = running: no backlog
                         i = queue.popleft()
                         attempts[i] += 1
-                        pending[pool.submit(fn, *jobs[i])] = i
+                        pending[self._pool.submit(fn, *jobs[i])] = i
                     if bar:
                         bar.set_running(len(pending))
                     done, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -155,19 +158,17 @@ class LocalExecutor:
                             else:
                                 broken.append(i)
                         pending.clear()
-                        _stop(pool)
-                        pool = None
+                        _stop(self._pool)
+                        self._pool = None
                         for i in sorted(broken, reverse=True):
                             if attempts[i] < self.max_attempts:
                                 queue.appendleft(i)  # first in line again
                             else:
                                 yield i, Lost(f"worker process died, {attempts[i]} attempt(s)")
-            if pool is not None:
-                pool.shutdown(wait=True)
-                pool = None
         finally:
-            if pool is not None:  # Ctrl-C, an error, or the caller stopped early
-                _stop(pool)
+            if pending and self._pool is not None:  # Ctrl-C, an error, or the caller stopped early
+                _stop(self._pool)
+                self._pool = None
             if bar:
                 bar.set_running(0)
 
@@ -210,11 +211,13 @@ class RayExecutor:
             if address is None:  # a small local instance: this machine is shared
                 kwargs.update(num_cpus=workers or 2, object_store_memory=100 * 2**20)
             try:
-                ray.init(**kwargs)
+                with _environ(self.env) if address is None else contextlib.nullcontext():
+                    ray.init(**kwargs)  # a local instance's workers inherit the environment
             except (ConnectionError, ValueError, RuntimeError) as e:
                 first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
                 raise UserError(f"--address {address}: cannot reach a Ray cluster ({first})") from None
         self.fixed_workers = workers
+        self.local = self.started and address is None  # started here with self.env: prestarted workers
 
     def __enter__(self):
         return self
@@ -241,12 +244,12 @@ class RayExecutor:
         self, fn: Callable, jobs: Sequence[tuple], bar: ClusterBar | None = None
     ) -> Iterator[tuple[int, object]]:
         ray = self.ray
-        task = ray.remote(fn).options(
-            num_cpus=1,
-            max_retries=self.max_attempts - 1,  # system failures only: worker or node death
-            retry_exceptions=False,
-            runtime_env={"env_vars": dict(self.env)},
-        )
+        # Retried on worker or node death only. A cluster's workers get the environment with the task
+        # (Ray starts and keeps workers per environment); a local instance's have it already.
+        options = dict(num_cpus=1, max_retries=self.max_attempts - 1, retry_exceptions=False)
+        if not self.local:
+            options["runtime_env"] = {"env_vars": dict(self.env)}
+        task = ray.remote(fn).options(**options)
         queue = deque(range(len(jobs)))
         pending: dict = {}
         capacity, checked = self.capacity(), time.monotonic()

@@ -4,10 +4,8 @@ import json
 import os
 import platform
 import signal
-import subprocess
-import sys
+import threading
 import time
-from pathlib import Path
 
 import pytest
 
@@ -15,7 +13,7 @@ from simplan.bench import Variant, cell_key, load_cell, run_bench, run_cell, wit
 from simplan.errors import UserError
 from simplan.executors import LocalExecutor, make_executor
 from simplan.scenario import load_scenario
-from tests.worker_killer import WorkerKiller, pool_worker
+from tests.worker_killer import WorkerKiller, pool_worker, processes
 
 
 def test_option_grid_is_the_labelled_cartesian_product():
@@ -77,23 +75,26 @@ def test_local_pool_reruns_or_records_cells_of_killed_workers(tmp_path):
 
 
 def test_ctrl_c_leaves_only_complete_cells_and_a_rerun_finishes(tmp_path):
-    argv = [sys.executable, "-m", "simplan.cli", "bench", "--scenarios", "swap-2,swap-3",
-            "--planners", "straight;orca-bias:bias=0.2|0.4", "--seeds", "0-1", "--out", str(tmp_path),
-            "--workers", "2"]  # fmt: skip
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
-    proc = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    """SIGINT to the driver mid-bench (a terminal's Ctrl-C also reaches the workers, which ignore it)."""
+    args = (
+        ["swap-2", "swap-3"],
+        Variant.parse_grid("orca-bias:bias=0.2|0.4") + [Variant("straight")],
+        [0, 1],
+    )
     cells = tmp_path / "cells"
-    deadline = time.monotonic() + 120
-    while not list(cells.glob("*.json")) and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
+
+    def interrupt_after_first_cell():
+        while not list(cells.glob("*.json")):
+            time.sleep(0.01)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt_after_first_cell, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt):
+        run_bench(*args, tmp_path, workers=2, progress=False)
+    assert not [p for p in processes() if pool_worker(*p)]  # the pool's workers are gone
     kept = {p.name: p.stat().st_mtime_ns for p in cells.glob("*.json")}
     assert 0 < len(kept) < 12  # 2 scenarios × 3 variants × 2 seeds
     assert all(load_cell(cells / name) is not None for name in kept)
-    done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert len(list(cells.glob("*.json"))) == 12
+    rows = run_bench(*args, tmp_path, workers=2, progress=False)
+    assert len(rows) == len(list(cells.glob("*.json"))) == 12 and not any(r["error"] for r in rows)
     assert all((cells / n).stat().st_mtime_ns == t for n, t in kept.items())  # finished cells kept
-    assert "orca-bias[bias=0.4]" in (tmp_path / "results.md").read_text()

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 
-def _processes():
+def processes():
     """(pid, parent pid, command line) of every process we can read."""
     for d in Path("/proc").iterdir():
         if not d.name.isdigit():
@@ -47,7 +47,7 @@ class WorkerKiller(threading.Thread):
         end = time.monotonic() + self.timeout
         while len(self.killed) < self.count and time.monotonic() < end and not self._stop_event.is_set():
             now = time.monotonic()
-            for pid, ppid, cmdline in _processes():
+            for pid, ppid, cmdline in processes():
                 if pid in self.killed or not self.match(pid, ppid, cmdline):
                     continue
                 if now - seen.setdefault(pid, now) >= self.after:
