@@ -206,6 +206,8 @@ class RayExecutor:
         self.max_attempts = max_attempts
         self.env = ONE_THREAD_ENV if env is None else env
         self.started = not ray.is_initialized()  # an instance we start is ours to stop
+        if self.started and address not in (None, "auto"):
+            _check_reachable(address)  # ray.init would retry an address nobody listens on for minutes
         if self.started:
             kwargs = dict(address=address, include_dashboard=False, logging_level="warning")
             if address is None:  # a small local instance: this machine is shared
@@ -278,6 +280,24 @@ class RayExecutor:
                     ray.cancel(ref, force=True)
             if bar:
                 bar.set_running(0)
+
+
+def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """HOST:PORT or ray://HOST:PORT answers a TCP connection, else a one-line UserError."""
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address if "://" in address else f"ray://{address}")
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host = port = None
+    if not host or port is None:
+        raise UserError(f"--address {address!r}: expected HOST:PORT, ray://HOST:PORT or auto")
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as e:
+        raise UserError(f"--address {address}: no Ray cluster answers there ({e.strerror or e})") from None
 
 
 def make_executor(kind: str = "local", workers: int | None = None, address: str | None = None):

@@ -4,6 +4,7 @@ import json
 import os
 import platform
 import signal
+import sys
 import threading
 import time
 
@@ -11,7 +12,7 @@ import pytest
 
 from simplan.bench import Variant, cell_key, load_cell, run_bench, run_cell, without_wall_times
 from simplan.errors import UserError
-from simplan.executors import LocalExecutor, make_executor
+from simplan.executors import LocalExecutor, _check_reachable, make_executor
 from simplan.scenario import load_scenario
 from tests.worker_killer import WorkerKiller, pool_worker, processes
 
@@ -43,6 +44,16 @@ def test_executor_choice_errors_are_one_line():
         make_executor("local", None, "auto")
     with pytest.raises(UserError, match="--workers must be"):
         make_executor("local", 0, None)
+
+
+def test_ray_errors_are_one_line(monkeypatch):
+    with pytest.raises(UserError, match="no Ray cluster answers"):
+        _check_reachable("127.0.0.1:1", timeout_s=2)
+    with pytest.raises(UserError, match="expected HOST:PORT"):
+        _check_reachable("nonsense")
+    monkeypatch.setitem(sys.modules, "ray", None)  # as in the default install, without the extra
+    with pytest.raises(UserError, match=r"needs Ray: pip install 'simplan\[ray\]'"):
+        make_executor("ray", None, None)
 
 
 def _reference(scenario: str, variant: Variant, seed: int) -> dict:

@@ -22,15 +22,32 @@ def processes():
         yield int(d.name), ppid, cmdline
 
 
+def _descends_from_us(pid: int) -> bool:
+    """Whether this test process is an ancestor of `pid` (other sessions share the machine: their
+    workers are not ours to kill)."""
+    me = os.getpid()
+    for _ in range(16):
+        if pid == me:
+            return True
+        try:
+            pid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            return False
+        if pid <= 1:
+            return False
+    return False
+
+
 def pool_worker(pid: int, ppid: int, cmdline: bytes) -> bool:
     """A spawned process-pool worker of this test process."""
     return ppid == os.getpid() and b"spawn_main" in cmdline
 
 
 def ray_task(name: str):
-    """A Ray worker while it executes task `name` (Ray titles it 'ray::NAME')."""
+    """A worker of the Ray instance this process started, while it executes task `name` (Ray titles
+    it 'ray::NAME'; the instance's raylet is a child of this process)."""
     title = f"ray::{name}".encode()
-    return lambda pid, ppid, cmdline: cmdline.split(b"\0")[0] == title
+    return lambda pid, ppid, cmdline: cmdline.split(b"\0")[0] == title and _descends_from_us(pid)
 
 
 class WorkerKiller(threading.Thread):
