@@ -16,7 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from simplan import fields, limits
 from simplan.errors import UserError
+from simplan.limits import short
 
 _KEYS = {
     "push": {"type", "time", "robot", "dv"},
@@ -50,38 +52,31 @@ class Event:
 
 def parse_events(value, source: str, n_robots: int) -> tuple[Event, ...]:
     """The `events:` list → Events sorted by time (stable). One-line UserErrors naming the field."""
-    from simplan.scenario import _mapping, _number, _obstacle, _point  # the scenario's own field parsers
-
-    if value is None:
-        return ()
-    if not isinstance(value, list):
-        raise UserError(f"{source}: events: expected a list")
+    value = fields.optional_list(value, f"{source}: events", limits.EVENTS_MAX)
     events = []
     for i, e in enumerate(value):
         where = f"{source}: events[{i}]"
-        if not isinstance(e, dict) or e.get("type") not in _KEYS:
-            kind = e.get("type") if isinstance(e, dict) else e
-            raise UserError(f"{where}.type: unknown event type {kind!r} (choices: {', '.join(_KEYS)})")
-        _mapping(e, where, _KEYS[e["type"]])
-        for key in sorted(_KEYS[e["type"]]):
+        kind = e.get("type") if isinstance(e, dict) else e
+        if not isinstance(kind, str) or kind not in _KEYS:
+            raise UserError(f"{where}.type: unknown event type {short(kind)} (choices: {', '.join(_KEYS)})")
+        fields.mapping(e, where, _KEYS[kind])
+        for key in sorted(_KEYS[kind]):
             if key not in e:
                 raise UserError(f"{where}: missing '{key}'")
-        t = _number(e["time"], f"{where}.time")
-        if t < 0:
-            raise UserError(f"{where}.time: must be ≥ 0, got {e['time']!r}")
+        t = fields.number(e["time"], f"{where}.time", 0.0, limits.EVENT_TIME_MAX)
         kw = {}
         if "robot" in e:
             r = e["robot"]
             if isinstance(r, bool) or not isinstance(r, int) or not 0 <= r < n_robots:
-                raise UserError(f"{where}.robot: no robot {r!r} (the scenario has robots 0..{n_robots - 1})")
+                raise UserError(f"{where}.robot: no robot {short(r)} (the scenario has robots 0..{n_robots - 1})")
             kw["robot"] = r
         if "dv" in e:
-            kw["dv"] = _point(e["dv"], f"{where}.dv")
+            kw["dv"] = fields.point(e["dv"], f"{where}.dv", bound=limits.PUSH_MAX)
         if "v_max" in e:
-            kw["v_max"] = _number(e["v_max"], f"{where}.v_max", positive=True)
+            kw["v_max"] = fields.number(e["v_max"], f"{where}.v_max", *limits.V_MAX_RANGE)
         if "obstacle" in e:
-            kw["obstacle"] = _obstacle(e["obstacle"], f"{where}.obstacle")
-        events.append(Event(type=e["type"], time=t, **kw))
+            kw["obstacle"] = fields.obstacle(e["obstacle"], f"{where}.obstacle")
+        events.append(Event(type=kind, time=t, **kw))
     return tuple(sorted(events, key=lambda ev: ev.time))
 
 

@@ -8,6 +8,7 @@ validated the same way. File format: `.npz` with `positions` (N, T, 2) float and
 from __future__ import annotations
 
 import json
+import math
 import os
 import zipfile
 from dataclasses import dataclass, field
@@ -15,8 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
+from simplan import limits
 from simplan.errors import UserError
 from simplan.geometry import segment_points
+from simplan.limits import short
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,31 +70,103 @@ def save_plan(plan: Plan, path: str | Path) -> None:
     )
 
 
+_INFO_MAX_BYTES = 1024 * 1024  # the planner's JSON facts; more is not facts
+
+
+def _member_header(zf: zipfile.ZipFile, key: str) -> tuple[tuple, np.dtype]:
+    """(shape, dtype) of one .npy member, read from its header alone (nothing allocated yet)."""
+    with zf.open(f"{key}.npy") as f:
+        version = np.lib.format.read_magic(f)
+        read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        shape, _, dtype = read(f)
+    return tuple(shape), dtype
+
+
+def _check_header(path: Path, zf: zipfile.ZipFile, keys: set[str]) -> None:
+    """Shapes, dtypes and sizes of positions, dt and info, before any of them is loaded."""
+    shape, dtype = _member_header(zf, "positions")
+    if dtype.kind not in "fiu":
+        raise UserError(f"{short(path)}: positions must be real numbers, got dtype {short(str(dtype))}")
+    if len(shape) != 3 or shape[2] != 2 or shape[1] < 2 or shape[0] < 1:
+        raise UserError(f"{short(path)}: positions: expected shape (N, T≥2, 2), got {short(shape)}")
+    n, t = shape[0], shape[1]
+    if n > limits.ROBOTS_MAX or t > limits.WAYPOINTS_MAX or n * t > limits.PLAN_POINTS_MAX:
+        raise UserError(
+            f"{short(path)}: {n} robots × {t} waypoints; at most {limits.ROBOTS_MAX} robots, "
+            f"{limits.WAYPOINTS_MAX} waypoints and {limits.PLAN_POINTS_MAX} in all"
+        )
+    shape, dtype = _member_header(zf, "dt")
+    if dtype.kind not in "fiu" or math.prod(shape) != 1:
+        raise UserError(f"{short(path)}: dt must be a single real number (seconds), got {short(str(dtype))} {short(shape)}")
+    if "info" in keys:
+        shape, dtype = _member_header(zf, "info")
+        if dtype.kind != "U" or shape != () or dtype.itemsize > 4 * _INFO_MAX_BYTES:
+            raise UserError(f"{short(path)}: info must be one JSON text of at most 1 MiB")
+
+
+def _check_motion(path: Path, positions: np.ndarray) -> None:
+    """Waypoints inside the coordinate bound; no robot jumps more than PLAN_STEP_MAX between two."""
+    if not np.isfinite(positions).all():
+        raise UserError(f"{short(path)}: positions contain NaN or infinite values")
+    big = float(np.abs(positions).max())
+    if big > limits.COORD_MAX:
+        raise UserError(f"{short(path)}: a waypoint lies {big:.3g} m from the origin; at most {limits.COORD_MAX:g} m")
+    step = np.linalg.norm(np.diff(positions, axis=1), axis=-1)
+    i, k = np.unravel_index(int(np.argmax(step)), step.shape)
+    if step[i, k] > limits.PLAN_STEP_MAX:
+        raise UserError(
+            f"{short(path)}: robot {i} jumps {step[i, k]:.3g} m between waypoints {k} and {k + 1}; "
+            f"at most {limits.PLAN_STEP_MAX:g} m"
+        )
+
+
+def _parse_info(path: Path, text: str) -> dict:
+    try:
+        info = json.loads(text)
+    except (ValueError, RecursionError):
+        raise UserError(f"{short(path)}: info is not valid JSON") from None
+    if not isinstance(info, dict):
+        raise UserError(f"{short(path)}: info must be a JSON object (a mapping), got {type(info).__name__}")
+    if "planner" in info and not (isinstance(info["planner"], str) and 0 < len(info["planner"]) <= 200):
+        raise UserError(f"{short(path)}: info.planner must be a name of at most 200 characters")
+    seed = info.get("seed")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= limits.SEED_MAX):
+        raise UserError(f"{short(path)}: info.seed must be a whole number in 0..{limits.SEED_MAX} or absent")
+    return info
+
+
 def load_plan(path: str | Path, n_robots: int | None = None) -> Plan:
-    """Read and validate a plan file; `n_robots` (from the scenario) must match when given."""
+    """Read and validate a plan file; `n_robots` (from the scenario) must match when given.
+
+    Never unpickles; shapes, dtypes and sizes are checked from the array headers before anything is
+    loaded, then dt, waypoint bounds, jumps and the info mapping — all before any simulation.
+    """
     path = Path(path)
     if not path.is_file():
-        raise UserError(f"plan file not found: {path}")
+        raise UserError(f"plan file not found: {short(path)}")
     try:
-        with np.load(path, allow_pickle=False) as f:
-            keys = set(f.files)
+        with zipfile.ZipFile(path) as zf:
+            keys = {n[:-4] for n in zf.namelist() if n.endswith(".npy")}
             missing = {"positions", "dt"} - keys
             if missing:
-                raise UserError(f"{path}: plan file lacks '{sorted(missing)[0]}' (needs positions and dt)")
-            positions = np.asarray(f["positions"])
-            dt_arr = np.asarray(f["dt"])
-            info = json.loads(str(f["info"])) if "info" in keys else {}
+                raise UserError(f"{short(path)}: plan file lacks '{sorted(missing)[0]}' (needs positions and dt)")
+            _check_header(path, zf, keys)
+        with np.load(path, allow_pickle=False) as f:
+            positions = np.asarray(f["positions"], float)
+            dt = float(np.asarray(f["dt"]).reshape(()))
+            info_text = str(f["info"]) if "info" in keys else "{}"
     except UserError:
         raise
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
-        raise UserError(f"{path}: not a readable .npz plan file ({type(e).__name__})") from None
-    if dt_arr.size != 1 or not np.issubdtype(dt_arr.dtype, np.number):
-        raise UserError(f"{path}: dt must be a single number")
-    if not np.issubdtype(positions.dtype, np.number):
-        raise UserError(f"{path}: positions must be numeric, got dtype {positions.dtype}")
-    plan = Plan(positions=positions, dt=float(dt_arr.reshape(())), info=info)
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError, NotImplementedError) as e:
+        raise UserError(f"{short(path)}: not a readable .npz plan file ({type(e).__name__})") from None
+    lo, hi = limits.PLAN_DT_RANGE
+    if not (math.isfinite(dt) and lo <= dt <= hi):
+        raise UserError(f"{short(path)}: dt must be in [{lo:g}, {hi:g}] s, got {short(dt)}")
+    _check_motion(path, positions)
+    info = _parse_info(path, info_text)
+    plan = Plan(positions=positions, dt=dt, info=info)
     if n_robots is not None and plan.n_robots != n_robots:
-        raise UserError(f"{path}: plan has {plan.n_robots} robots, the scenario has {n_robots}")
+        raise UserError(f"{short(path)}: plan has {plan.n_robots} robots, the scenario has {n_robots}")
     return plan
 
 

@@ -13,11 +13,12 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from simplan import fields, limits
 from simplan.errors import UserError
 from simplan.events import parse_events, validate_events
 from simplan.geometry import Box, Circle, Obstacle, ObstacleField
+from simplan.limits import short
 
 
 @dataclass(frozen=True)
@@ -86,88 +87,46 @@ class Scenario:
 
 _TOP_KEYS = {"name", "robot_radius", "robots", "obstacles", "limits", "events", "grid"}
 _ROBOT_KEYS = {"start", "goal"}
-_OBSTACLE_KEYS = {"circle": {"type", "center", "radius"}, "box": {"type", "center", "size", "yaw"}}
-_LIMIT_KEYS = {"v_max", "a_max", "j_max"}
-
-
-def _number(value, where: str, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise UserError(f"{where}: expected a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise UserError(f"{where}: must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise UserError(f"{where}: must be > 0, got {value!r}")
-    return v
-
-
-def _point(value, where: str) -> tuple[float, float]:
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise UserError(f"{where}: expected [x, y], got {value!r}")
-    return (_number(value[0], f"{where}[0]"), _number(value[1], f"{where}[1]"))
-
-
-def _mapping(value, where: str, allowed: set[str]) -> dict:
-    if not isinstance(value, dict):
-        raise UserError(f"{where}: expected a mapping, got {type(value).__name__}")
-    unknown = sorted(set(map(str, value)) - allowed)
-    if unknown:
-        raise UserError(f"{where}: unknown key '{unknown[0]}' (allowed: {', '.join(sorted(allowed))})")
-    return value
-
-
-def _obstacle(value, where: str) -> Obstacle:
-    if not isinstance(value, dict) or value.get("type") not in _OBSTACLE_KEYS:
-        kind = value.get("type") if isinstance(value, dict) else value
-        raise UserError(f"{where}.type: expected 'circle' or 'box', got {kind!r}")
-    _mapping(value, where, _OBSTACLE_KEYS[value["type"]])
-    for key in _OBSTACLE_KEYS[value["type"]] - {"yaw"}:
-        if key not in value:
-            raise UserError(f"{where}: missing '{key}'")
-    center = _point(value["center"], f"{where}.center")
-    if value["type"] == "circle":
-        return Circle(center=center, radius=_number(value["radius"], f"{where}.radius", positive=True))
-    size = _point(value["size"], f"{where}.size")
-    if min(size) <= 0:
-        raise UserError(f"{where}.size: side lengths must be > 0, got {list(size)}")
-    return Box(center=center, size=size, yaw=_number(value.get("yaw", 0.0), f"{where}.yaw"))
+_LIMIT_RANGES = {"v_max": limits.V_MAX_RANGE, "a_max": limits.A_MAX_RANGE, "j_max": limits.J_MAX_RANGE}
 
 
 def scenario_from_dict(data, source: str = "scenario") -> Scenario:
-    """Build and validate a Scenario from the YAML schema of DESIGN.md."""
-    data = _mapping(data, source, _TOP_KEYS)
-    name = data.get("name", Path(source).stem)
-    if not isinstance(name, str) or not name:
-        raise UserError(f"{source}: name: expected a non-empty string, got {name!r}")
-    radius = _number(data.get("robot_radius", 0.3), f"{source}: robot_radius", positive=True)
+    """Build and validate a Scenario from the YAML schema of DESIGN.md (bounds: simplan.limits)."""
+    data = fields.mapping(data, source, _TOP_KEYS)
+    default_name = "".join(c if c.isprintable() else "_" for c in Path(source).stem)[: limits.NAME_MAX]
+    name = fields.text(data.get("name", default_name or "scenario"), f"{source}: name", limits.NAME_MAX)
+    radius = fields.number(
+        data.get("robot_radius", 0.3), f"{source}: robot_radius", limits.RADIUS_MIN, limits.RADIUS_MAX
+    )
     robots = data.get("robots")
-    if not isinstance(robots, list) or len(robots) < 1:
-        raise UserError(f"{source}: robots: expected a list of at least 1 robot")
+    if not isinstance(robots, list) or not 1 <= len(robots) <= limits.ROBOTS_MAX:
+        got = f"{len(robots)} robots" if isinstance(robots, list) else type(robots).__name__
+        raise UserError(f"{source}: robots: expected a list of 1..{limits.ROBOTS_MAX} robots, got {got}")
     starts, goals = [], []
     for i, r in enumerate(robots):
         where = f"{source}: robots[{i}]"
-        _mapping(r, where, _ROBOT_KEYS)
+        fields.mapping(r, where, _ROBOT_KEYS)
         for key in ("start", "goal"):
             if key not in r:
                 raise UserError(f"{where}: missing '{key}'")
-        starts.append(_point(r["start"], f"{where}.start"))
-        goals.append(_point(r["goal"], f"{where}.goal"))
-    obstacles = data.get("obstacles") or []
-    if not isinstance(obstacles, list):
-        raise UserError(f"{source}: obstacles: expected a list")
-    obstacles = tuple(_obstacle(o, f"{source}: obstacles[{i}]") for i, o in enumerate(obstacles))
-    lim = _mapping(data.get("limits") or {}, f"{source}: limits", _LIMIT_KEYS)
-    limits = Limits(**{k: _number(v, f"{source}: limits.{k}", positive=True) for k, v in lim.items()})
+        starts.append(fields.point(r["start"], f"{where}.start"))
+        goals.append(fields.point(r["goal"], f"{where}.goal"))
+    obstacles = fields.optional_list(data.get("obstacles"), f"{source}: obstacles", limits.OBSTACLES_MAX)
+    obstacles = tuple(fields.obstacle(o, f"{source}: obstacles[{i}]") for i, o in enumerate(obstacles))
+    lim = data.get("limits")
+    lim = {} if lim is None else fields.mapping(lim, f"{source}: limits", set(_LIMIT_RANGES))
+    limits_ = Limits(**{k: fields.number(v, f"{source}: limits.{k}", *_LIMIT_RANGES[k]) for k, v in lim.items()})
     scenario = Scenario(
         name=name,
         starts=np.array(starts, float),
         goals=np.array(goals, float),
         robot_radius=radius,
         obstacles=obstacles,
-        limits=limits,
+        limits=limits_,
         events=parse_events(data.get("events"), source, len(starts)),
         grid=_grid_frame(data.get("grid"), source),
     )
+    validate_arena(scenario, source)
     validate_layout(scenario, source)
     validate_events(scenario, source)
     return scenario
@@ -179,6 +138,19 @@ def _grid_frame(value, source: str):
     from simplan.formats.gridworld import GridFrame  # grid maps are optional; no import cycle at load
 
     return GridFrame.from_dict(value, f"{source}: grid")
+
+
+def validate_arena(s: Scenario, source: str = "scenario") -> None:
+    """Starts, goals and every obstacle (appearing ones too) fit in a box of side limits.ARENA_MAX."""
+    from simplan.events import physics_scenario
+
+    (x0, y0), (x1, y1) = physics_scenario(s).bounds(margin=0.0)
+    side = max(x1 - x0, y1 - y0)
+    if side > limits.ARENA_MAX:
+        raise UserError(
+            f"{source}: the scene spans {side:.0f} m; at most {limits.ARENA_MAX:.0f} m "
+            "(grid planners allocate side² cells; split the scene or scale it down)"
+        )
 
 
 def validate_layout(s: Scenario, source: str = "scenario") -> None:
@@ -243,8 +215,8 @@ _BUILTINS = {
     "obstacle-swap-6": lambda: circle_swap(6, 3.0, "obstacle-swap-6", (Circle((0.0, 0.0), 1.0),)),
     "multimodal-1": _multimodal,
 }
-_SWAP = re.compile(r"^swap-(\d+)$")
-_FIELD = re.compile(r"^field-(\d+)-s(\d+)$")
+_SWAP = re.compile(r"^swap-(\d{1,12})$")  # digit counts bounded: int() of a huge string is slow
+_FIELD = re.compile(r"^field-(\d{1,12})-s(\d{1,12})$")
 
 
 def random_field(n: int, seed: int) -> Scenario:
@@ -289,40 +261,40 @@ def builtin(name: str) -> Scenario:
     m = _SWAP.match(name)
     if m:
         n = int(m.group(1))
-        if n < 2:
-            raise UserError(f"scenario '{name}': swap-N needs N ≥ 2")
+        if not 2 <= n <= limits.ROBOTS_MAX:
+            raise UserError(f"scenario '{name}': swap-N takes 2 ≤ N ≤ {limits.ROBOTS_MAX} robots")
         return circle_swap(n, swap_radius(n), name)
     m = _FIELD.match(name)
     if m:
         n = int(m.group(1))
         if not 1 <= n <= 12:
             raise UserError(f"scenario '{name}': field-N-sS takes 1 ≤ N ≤ 12 robots")
-        return random_field(n, int(m.group(2)))
+        seed = int(m.group(2))
+        if seed > limits.SEED_MAX:
+            raise UserError(f"scenario '{name}': field seed must be in 0..{limits.SEED_MAX}")
+        return random_field(n, seed)
     if name in _BUILTINS:
         return _BUILTINS[name]()
     raise UserError(
-        f"unknown scenario '{name}' (builtins: swap-N for N ≥ 2, field-N-sSEED, {', '.join(sorted(_BUILTINS))}; "
+        f"unknown scenario {short(name)} (builtins: swap-N for N ≥ 2, field-N-sSEED, {', '.join(sorted(_BUILTINS))}; "
         "or a path to a .yaml file)"
     )
 
 
 def load_scenario(spec: str | Path) -> Scenario:
-    """A builtin name, a path to a YAML scenario file, or a grid map `MAP.map@SCEN.scen:N[:cell=C]`."""
-    spec = str(spec)
+    """A builtin name, a path to a YAML scenario file (read with simplan.safe_yaml), or a grid map
+    `MAP.map@SCEN.scen:N[:cell=C]`."""
     from simplan.formats.gridworld import is_map_spec, load_map_spec
+    from simplan.safe_yaml import load_yaml_file
 
+    spec = str(spec)
+    if not spec.strip():
+        raise UserError("scenario: empty name (a builtin name or a .yaml file)")
     if is_map_spec(spec):
         return load_map_spec(spec)
     path = Path(spec)
     if not (spec.endswith((".yaml", ".yml")) or path.exists()):
         return builtin(spec)
     if not path.is_file():
-        raise UserError(f"scenario file not found: {spec}")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, UnicodeDecodeError) as e:
-        raise UserError(f"cannot read scenario file {spec}: {e}") from None
-    except yaml.YAMLError as e:
-        first = str(e).strip().splitlines()[0]
-        raise UserError(f"{spec}: not valid YAML ({first})") from None
-    return scenario_from_dict(data, source=spec)
+        raise UserError(f"scenario file not found: {short(spec)}")
+    return scenario_from_dict(load_yaml_file(path), source=spec)

@@ -43,7 +43,7 @@ def test_name_cannot_switch_contacts_off(tmp_path, capsys):
     assert rep["execution"]["physics"]["stable"] is True
 
 
-@pytest.mark.parametrize("name", ['a"b', "<mujoco>", "a&b", "tab\there"])
+@pytest.mark.parametrize("name", ['a"b', "<mujoco>", "a&b", '"/><x a="', "x" * 200])
 def test_markup_characters_in_names_are_plain_data(tmp_path, name):
     from simplan.scenario import load_scenario
     from simplan.scene import MODEL_NAME, build_mjcf
@@ -57,7 +57,7 @@ def test_markup_characters_in_names_are_plain_data(tmp_path, name):
 
 def test_name_is_never_a_path(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    for name in ("../../../escaped", "/tmp/absolute-escape", "x" * 300):
+    for name in ("../../../escaped", "/tmp/absolute-escape", "x" * 200):
         scene = _swap2(tmp_path, name)
         assert main(["run", str(scene), "--planner", "straight"]) == 1
     runs = tmp_path / "runs"

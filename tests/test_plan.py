@@ -75,7 +75,7 @@ def test_save_load_round_trip(tmp_path):
         ({"positions": np.zeros((2, 5, 2)), "dt": -0.1}, "dt"),
         ({"positions": np.zeros((2, 5, 2))}, "lacks 'dt'"),
         ({"positions": np.zeros((3, 5, 2)), "dt": 0.1}, "3 robots, the scenario has 2"),
-        ({"positions": np.array(["a", "b"]), "dt": 0.1}, "numeric"),
+        ({"positions": np.array(["a", "b"]), "dt": 0.1}, "real numbers"),
     ],
 )
 def test_bad_plan_files(tmp_path, arrays, match):

@@ -35,8 +35,8 @@ def test_yaml_round_trip(tmp_path):
     "over, match",
     [
         ({"colour": 1}, "unknown key 'colour'"),
-        ({"robots": []}, "at least 1 robot"),
-        ({"robot_radius": -1}, "robot_radius: must be > 0"),
+        ({"robots": []}, "1..256 robots"),
+        ({"robot_radius": -1}, r"robot_radius: must be in \[0.01, 10\]"),
         ({"robot_radius": "big"}, "robot_radius: expected a number"),
         (
             {"robots": [{"start": [0, float("nan")], "goal": [1, 1]}]},
@@ -55,10 +55,10 @@ def test_yaml_round_trip(tmp_path):
         ({"obstacles": [{"type": "circle", "center": [3.0, 0.2], "radius": 0.1}]}, "inside or touching"),
         (
             {"obstacles": [{"type": "box", "center": [0, 0], "size": [0, 1]}]},
-            "size: side lengths must be > 0",
+            "size: side lengths must be ≥ 0.01 m",
         ),
         ({"obstacles": [{"type": "triangle", "center": [0, 0]}]}, "expected 'circle' or 'box'"),
-        ({"limits": {"v_max": 0}}, r"limits.v_max: must be > 0"),
+        ({"limits": {"v_max": 0}}, r"limits.v_max: must be in \[0.05, 50\]"),
         ({"limits": {"warp": 9}}, "unknown key 'warp'"),
     ],
 )
@@ -99,7 +99,7 @@ def test_every_listed_builtin_is_valid_and_obstacle_swaps_block_the_straight_lin
 def test_bad_names_and_files(tmp_path):
     with pytest.raises(UserError, match="unknown scenario 'swop-4'.*obstacle-swap-4"):
         load_scenario("swop-4")
-    with pytest.raises(UserError, match="N ≥ 2"):
+    with pytest.raises(UserError, match="2 ≤ N"):
         load_scenario("swap-1")
     with pytest.raises(UserError, match="not found"):
         load_scenario(tmp_path / "missing.yaml")

@@ -11,11 +11,12 @@ import os
 from pathlib import Path
 
 import torch
-from safetensors import SafetensorError
+from safetensors import SafetensorError, safe_open
 from safetensors.torch import load_file, save_file
 
 from planners.diffusion.unet import UNet, UNetConfig
 from simplan.errors import UserError
+from simplan.limits import short
 
 FORMAT = "simplan-diffusion-weights"
 FORMAT_VERSION = 1
@@ -62,19 +63,60 @@ def save_weights(path, model: UNet, meta: dict | None = None) -> tuple[Path, Pat
     return st_path, json_path
 
 
+# Bounds on a weights record, checked before any network is built (a record is data, not trusted):
+# the shipped model is dim 32 × (1, 2, 4), horizon 60, K 1000; the paper's dim 64.
+_MODEL_BOUNDS = {"dim": (1, 512), "time_dim": (2, 4096), "horizon": (2, 1024), "kernel_size": (1, 31)}
+_CHANNELS_MAX = 2048  # dim × largest multiplier: ~100 M parameters, well under 2 GiB of float32
+_K_MAX = 100_000
+
+
+def check_record(meta, where: str) -> dict:
+    """One-line UserError for a record whose fields are missing, mistyped or absurd."""
+    from simplan import fields, limits
+
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT or not isinstance(meta.get("model"), dict):
+        raise UserError(f"{where} is not a {FORMAT} file")
+    if meta.get("format_version") != FORMAT_VERSION:
+        raise UserError(f"{where}: unsupported format_version {short(meta.get('format_version'))}")
+    model = meta["model"]
+    for key, (lo, hi) in _MODEL_BOUNDS.items():
+        if key in model:
+            fields.integer(model[key], f"{where}: model.{key}", lo, hi)
+    if "transition_dim" in model:
+        fields.integer(model["transition_dim"], f"{where}: model.transition_dim", 2, 2)
+    mults = model.get("dim_mults", [1, 2, 4])
+    if not isinstance(mults, list) or not 1 <= len(mults) <= 6:
+        raise UserError(f"{where}: model.dim_mults must be a list of 1..6 whole numbers")
+    mults = [fields.integer(m, f"{where}: model.dim_mults[{i}]", 1, 16) for i, m in enumerate(mults)]
+    if model.get("dim", 32) * max(mults) > _CHANNELS_MAX:
+        raise UserError(f"{where}: model.dim × max(dim_mults) > {_CHANNELS_MAX} channels")
+    horizon = model.get("horizon", 60)
+    if "horizon" in meta and meta["horizon"] != horizon:
+        raise UserError(f"{where}: horizon {short(meta['horizon'])} differs from model.horizon {short(horizon)}")
+    if "dt" in meta:
+        fields.number(meta["dt"], f"{where}: dt", *limits.PLAN_DT_RANGE)
+    if "scale_m" in meta:
+        fields.number(meta["scale_m"], f"{where}: scale_m", 0.1, 10 * limits.ARENA_MAX)
+    sched = meta.get("schedule", {})
+    fields.mapping(sched, f"{where}: schedule", {"K", "schedule"})
+    if "K" in sched:
+        fields.integer(sched["K"], f"{where}: schedule.K", 2, _K_MAX)
+    return meta
+
+
 def read_meta(path) -> dict:
+    from simplan import limits
+
     _, json_path = _paths(path)
     if not json_path.is_file():
-        raise UserError(f"weights metadata {json_path} not found")
+        raise UserError(f"weights metadata {short(json_path)} not found")
+    if json_path.stat().st_size > limits.FILE_MAX_BYTES:
+        raise UserError(f"weights metadata {short(json_path)} is larger than {limits.FILE_MAX_BYTES // 2**20} MiB")
     try:
         meta = json.loads(json_path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise UserError(f"weights metadata {json_path} is not valid JSON: {e}") from None
-    if not isinstance(meta, dict) or meta.get("format") != FORMAT or not isinstance(meta.get("model"), dict):
-        raise UserError(f"{json_path} is not a {FORMAT} file")
-    if meta.get("format_version") != FORMAT_VERSION:
-        raise UserError(f"{json_path}: unsupported format_version {meta.get('format_version')!r}")
-    return meta
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+        raise UserError(f"weights metadata {short(json_path)} is not valid JSON ({type(e).__name__})") from None
+    return check_record(meta, short(json_path))
 
 
 def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
@@ -85,7 +127,20 @@ def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
     meta = read_meta(path)
     model = UNet(UNetConfig.from_dict(meta["model"]))
     try:
+        with safe_open(str(st_path), framework="pt") as f:  # the header only: shapes before any tensor
+            shapes = {name: tuple(f.get_slice(name).get_shape()) for name in f.keys()}
+        expected_shapes = {name: tuple(t.shape) for name, t in model.state_dict().items()}
+        if shapes != expected_shapes:
+            bad = sorted(set(shapes) ^ set(expected_shapes)) or sorted(
+                n for n in shapes if shapes[n] != expected_shapes[n]
+            )
+            raise UserError(
+                f"weights {short(st_path)} do not match the model config in {json_path.name}: "
+                f"tensor {short(bad[0])} ({len(shapes)} tensors, the config needs {len(expected_shapes)})"
+            )
         tensors = load_file(str(st_path))
+    except UserError:
+        raise
     except (SafetensorError, OSError, ValueError, RuntimeError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise UserError(f"weights file {st_path} is unreadable (truncated or corrupt?): {msg}") from None
