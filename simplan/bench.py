@@ -83,14 +83,78 @@ def _number(value: str):
 
 
 def parse_seeds(text: str) -> list[int]:
-    """'0-9' or '0,3,5'."""
-    try:
-        if "-" in text:
-            a, b = text.split("-", 1)
-            return list(range(int(a), int(b) + 1))
-        return [int(x) for x in text.split(",")]
-    except ValueError:
-        raise UserError(f"--seeds {text!r}: expected A-B or a comma list of integers") from None
+    """'0-9' or '0,3,5': non-negative, at most limits.SEED_MAX, at most limits.SEEDS_MAX of them."""
+    from simplan import limits
+    from simplan.limits import short
+
+    bad = UserError(f"--seeds {short(text)}: expected A-B (A ≤ B) or a comma list of whole numbers ≥ 0")
+    parts = text.split("-") if "-" in text else text.split(",")
+    if len(text) > 100_000 or not all(p.strip().isdigit() and len(p.strip()) <= 20 for p in parts):
+        raise bad
+    nums = [int(p) for p in parts]
+    if "-" in text:
+        if len(nums) != 2 or nums[0] > nums[1]:
+            raise bad
+        count = nums[1] - nums[0] + 1
+    else:
+        count = len(nums)
+    if max(nums) > limits.SEED_MAX:
+        raise UserError(f"--seeds {short(text)}: seeds must be in 0..{limits.SEED_MAX}")
+    if count > limits.SEEDS_MAX:
+        raise UserError(f"--seeds {short(text)}: {count} seeds; at most {limits.SEEDS_MAX} in one bench")
+    seeds = list(range(nums[0], nums[1] + 1)) if "-" in text else nums
+    if len(set(seeds)) != len(seeds):
+        raise UserError(f"--seeds {short(text)}: a seed is listed twice")
+    return seeds
+
+
+SPEC_NAME = "bench.json"  # what a bench folder holds: its tables belong to this spec only
+
+
+def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) -> None:
+    """Everything a bench needs, checked before any cell runs: non-empty lists, known scenarios, planners
+    that accept their options, an output folder that is a folder, writable, and not another bench's."""
+    from simplan.limits import short
+    from simplan.outputs import check_writable
+    from simplan.registry import make_planner
+    from simplan.scenario import load_scenario
+
+    if not scenarios:
+        raise UserError("--scenarios: empty list")
+    if not variants:
+        raise UserError("--planners: empty list")
+    for s in scenarios:
+        load_scenario(s)
+    names = [v.name for v in variants]
+    if len(set(names)) != len(names):
+        raise UserError(f"--planners: two variants are both named {short(next(n for n in names if names.count(n) > 1))}")
+    for v in variants:
+        try:
+            make_planner(v.planner, **v.options)  # a bad option is bad input, not a failed cell
+        except UserError as e:
+            raise UserError(f"--planners {short(v.name)}: {e}") from None
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UserError(f"--out {short(out_dir)} is a file, not a folder")
+    check_writable(out_dir / "cells" / "x.json", "--out")
+    stamp = out_dir / SPEC_NAME
+    spec = {"scenarios": scenarios, "planners": sorted(names)}
+    if stamp.is_file():
+        try:
+            old = json.loads(stamp.read_text())
+        except (OSError, ValueError):
+            old = None
+        if old != spec:
+            raise UserError(
+                f"--out {short(out_dir)} holds a bench of other scenarios or planners; rerun it with the same "
+                "ones to resume, or pick another folder"
+            )
+
+
+def write_spec(scenarios: list[str], variants: list[Variant], out_dir: Path) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tmp = out_dir / f".{SPEC_NAME}.tmp"
+    tmp.write_text(json.dumps({"scenarios": scenarios, "planners": sorted(v.name for v in variants)}))
+    os.replace(tmp, out_dir / SPEC_NAME)
 
 
 def cell_key(scenario: str, variant: Variant, seed: int) -> str:
@@ -231,7 +295,9 @@ def run_bench(
     (finished cells from earlier runs, by any executor, included)."""
     from simplan.scenario import load_scenario
 
-    loaded = {s: load_scenario(s) for s in scenarios}  # bad names fail before any work starts
+    check_request(scenarios, variants, out_dir)  # bad input fails before any work starts
+    loaded = {s: load_scenario(s) for s in scenarios}
+    write_spec(scenarios, variants, out_dir)
     cells_dir = out_dir / "cells"
     paths = {
         (s, v.name, seed): cells_dir / f"{cell_key(s, v, seed)}.json"
@@ -308,10 +374,12 @@ def write_tables(rows: list[dict], out_dir: Path, title: str = "simplan bench") 
 
     csv_path, md_path = out_dir / "results.csv", out_dir / "results.md"
     cols = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("scenario", "planner", "seed"), k))
-    with csv_path.open("w", newline="") as f:
+    tmp = csv_path.with_name(".results.csv.tmp")
+    with tmp.open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
         w.writerows(rows)
+    os.replace(tmp, csv_path)
     agg = aggregate(rows)
 
     def pm(v, digits=2):
@@ -336,7 +404,9 @@ def write_tables(rows: list[dict], out_dir: Path, title: str = "simplan bench") 
             f"| {pm(a['executed_min_dist_m'], 3)} | {pm(a['length_max_m'])} / {pm(a['length_mean_m'])} / "
             f"{pm(a['length_min_m'])} | {pm(a['makespan_s'], 1)} | {pm(a['plan_wall_s'])} | {pm(a['sim_rtf'], 0)} |"
         )
-    md_path.write_text("\n".join(lines) + "\n")
+    tmp = md_path.with_name(".results.md.tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    os.replace(tmp, md_path)
     return csv_path, md_path
 
 

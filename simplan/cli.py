@@ -8,11 +8,15 @@ from __future__ import annotations
 
 import argparse
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 
+from simplan import limits
 from simplan.errors import UserError
+from simplan.option_types import option_float, option_int, option_text
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+_COMMANDS = ("run", "plan", "execute", "scenarios", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -24,15 +28,16 @@ class _Parser(argparse.ArgumentParser):
 
 def _add_planner_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--planner", default=None, help="registered planner name (default: diffusion if installed)"
+        "--planner", type=option_text, default=None, help="registered planner name (default: diffusion if installed)"
     )
     p.add_argument(
         "--prior",
+        type=option_text,
         default=None,
         help="diffusion prior: none | uniform-sparse:K | prefix-ratio:R | file:PATH | planner:NAME",
     )
-    p.add_argument("--steps", type=int, default=None, help="diffusion sampling steps (DDIM)")
-    p.add_argument("--preset", default=None, help="planner preset, e.g. fast | paper")
+    p.add_argument("--steps", type=option_int(1, 10_000), default=None, help="diffusion sampling steps (DDIM)")
+    p.add_argument("--preset", type=option_text, default=None, help="planner preset, e.g. fast | paper")
     p.add_argument(
         "--pin-goal",
         action=argparse.BooleanOptionalAction,
@@ -40,9 +45,9 @@ def _add_planner_args(p: argparse.ArgumentParser) -> None:
         help="diffusion: hold the last waypoint on the goal after every step (default/fast: on; paper: off)",
     )
     p.add_argument(
-        "--weights", default=None, help="diffusion weights (PATH.safetensors + PATH.json; default: shipped)"
+        "--weights", type=option_text, default=None, help="diffusion weights (PATH.safetensors + PATH.json; default: shipped)"
     )
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=option_int(0, limits.SEED_MAX), default=0, help=f"0..{limits.SEED_MAX}")
 
 
 def _planner_options(args) -> dict:
@@ -62,16 +67,27 @@ def _default_planner() -> str:
 
 
 def _prepare_video(path: str | None) -> Path | None:
-    if path is None:
-        return None
-    from simplan.plan import safe_output_path
-    from simplan.render import select_gl_backend
+    """The --video file, checked new and writable before any work; the GL backend chosen now."""
+    from simplan.outputs import check_new_file
+    from simplan.render import check_gl_env, select_gl_backend
 
-    out = safe_output_path(path)
-    if out.suffix.lower() not in (".mp4", ".gif"):
-        raise UserError(f"--video {path}: use a .mp4 or .gif file name")
+    if path is None:
+        check_gl_env()  # mujoco refuses a bad MUJOCO_GL at import, even headless
+        return None
+    out = check_new_file(path, "--video", (".mp4", ".gif"))
     select_gl_backend()  # must happen before mujoco is imported
     return out
+
+
+def _checked_scale(scenario):
+    """The scenario, after a warning on stderr if its team is larger than anything measured."""
+    if scenario.n_robots > limits.ROBOTS_WARN:
+        print(
+            f"simplan: warning: {scenario.n_robots} robots is beyond the {limits.ROBOTS_WARN} this project "
+            "has measured; planning may be slow and plans poor (docs/input-contract.md)",
+            file=sys.stderr,
+        )
+    return scenario
 
 
 def _summarise(report: dict, out_dir: Path) -> None:
@@ -131,18 +147,20 @@ def cmd_run(args) -> int:
     from simplan import pipeline
     from simplan.formats.options import scenario_from_args
     from simplan.outcome import build_report
-    from simplan.outputs import fresh_out_dir
+    from simplan.outputs import StagedFile, fresh_out_dir
 
-    scenario = scenario_from_args(args)
+    scenario = _checked_scale(scenario_from_args(args))
     planner = args.planner or _default_planner()
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
     video = _prepare_video(args.video)
     if args.closed_loop:
         return _run_closed_loop(args, scenario, planner, out_dir, video)
     plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
-    stages = pipeline.execute_plan(
-        scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
-    )
+    with StagedFile(video) if video else nullcontext() as staged:
+        stages = pipeline.execute_plan(
+            scenario, plan, video=staged and staged.tmp, progress=True, safety_filter=bool(args.safety_filter)
+        )
+        video = staged and staged.publish()
     report = build_report(scenario, planner, args.seed, plan=plan, plan_wall_s=wall, video=video, **stages)
     out_dir = pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
@@ -152,10 +170,9 @@ def cmd_run(args) -> int:
 def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
     from simplan import pipeline
     from simplan.loop import LoopConfig, run_closed_loop
+    from simplan.outputs import StagedFile
     from simplan.registry import make_planner
 
-    if args.replan_period <= 0 or args.time_limit <= 0:
-        raise UserError("--replan-period and --time-limit must be > 0")
     config = LoopConfig(
         replan_period=args.replan_period,
         time_limit=args.time_limit,
@@ -163,10 +180,13 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
         safety_filter=args.safety_filter is not False,  # a closed loop has its safety layer unless told
     )
     planner = make_planner(planner_name, **_planner_options(args))
-    result = run_closed_loop(scenario, planner, config, seed=args.seed, video=video, log=print)
-    if result.first_plan is None:
-        raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
-    report = result.report
+    with StagedFile(video) if video else nullcontext() as staged:
+        result = run_closed_loop(scenario, planner, config, seed=args.seed, video=staged and staged.tmp, log=print)
+        if result.first_plan is None:
+            raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
+        report = result.report
+        if staged:
+            report["video"] = str(staged.publish())
     report["planner"] = planner_name
     out_dir = pipeline.write_outputs(out_dir, report, result.first_plan)
     ex, cl = report["execution"], report["closed_loop"]
@@ -190,22 +210,23 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
 def cmd_plan(args) -> int:
     from simplan import pipeline
     from simplan.formats.options import scenario_from_args
-    from simplan.plan import plan_metrics, safe_output_path, save_plan
+    from simplan.outputs import StagedFile, check_new_file
+    from simplan.plan import plan_metrics, save_plan
 
-    scenario = scenario_from_args(args)
-    out = safe_output_path(args.output)
-    if out.suffix not in (".npz", ".txt"):
-        raise UserError(f"-o {args.output}: plan files end in .npz (or .txt: a grid solution, grid maps only)")
+    scenario = _checked_scale(scenario_from_args(args))
+    out = check_new_file(args.output, "-o", (".npz", ".txt"))
     if out.suffix == ".txt" and scenario.grid is None:
-        raise UserError(f"-o {args.output}: a .txt grid solution needs a grid map scenario")
+        raise UserError(f"-o {limits.short(args.output)}: a .txt grid solution needs a grid map scenario")
     planner = args.planner or _default_planner()
     plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
-    if out.suffix == ".txt":
-        from simplan.formats.solution import format_solution
+    with StagedFile(out) as staged:
+        if out.suffix == ".txt":
+            from simplan.formats.solution import format_solution
 
-        out.write_text(format_solution(plan, scenario.grid))
-    else:
-        save_plan(plan, out)
+            staged.tmp.write_text(format_solution(plan, scenario.grid))
+        else:
+            save_plan(plan, staged.tmp)
+        out = staged.publish()
     m = plan_metrics(plan, scenario)
     md = m["min_robot_distance_m"]
     print(
@@ -221,20 +242,23 @@ def cmd_execute(args) -> int:
     from simplan import pipeline
     from simplan.formats.options import is_solution_file, scenario_and_solution_plan, scenario_from_args
     from simplan.outcome import build_report
-    from simplan.outputs import fresh_out_dir
+    from simplan.outputs import StagedFile, fresh_out_dir
     from simplan.plan import load_plan
 
     if is_solution_file(args.plan):
         scenario, plan = scenario_and_solution_plan(args)
+        _checked_scale(scenario)
     else:
-        scenario = scenario_from_args(args)
+        scenario = _checked_scale(scenario_from_args(args))
         plan = load_plan(args.plan, n_robots=scenario.n_robots)
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
     video = _prepare_video(args.video)
-    stages = pipeline.execute_plan(
-        scenario, plan, video=video, progress=True, safety_filter=bool(args.safety_filter)
-    )
-    label = plan.info.get("planner", f"file:{args.plan}")
+    with StagedFile(video) if video else nullcontext() as staged:
+        stages = pipeline.execute_plan(
+            scenario, plan, video=staged and staged.tmp, progress=True, safety_filter=bool(args.safety_filter)
+        )
+        video = staged and staged.publish()
+    label = plan.info.get("planner", f"file:{limits.short(args.plan)}")
     report = build_report(scenario, label, plan.info.get("seed"), plan=plan, video=video, **stages)
     out_dir = pipeline.write_outputs(out_dir, report, plan)
     _summarise(report, out_dir)
@@ -255,7 +279,7 @@ def cmd_scenarios(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from simplan.bench import Variant, parse_seeds, run_bench, write_plots, write_tables
+    from simplan.bench import Variant, check_request, parse_seeds, run_bench, write_plots, write_tables
     from simplan.executors import executor_from_args
 
     scenarios = [s for s in args.scenarios.split(",") if s]
@@ -267,6 +291,7 @@ def cmd_bench(args) -> int:
             raise UserError(f"unknown planner '{v.planner}' (choices: {', '.join(planner_names())})")
     out = Path(args.out)
     seeds = parse_seeds(args.seeds)
+    check_request(scenarios, variants, out)  # before an executor (a Ray cluster) is started
     with executor_from_args(args) as executor:
         rows = run_bench(scenarios, variants, seeds, out, timeout_s=args.timeout, executor=executor)
     csv_path, md_path = write_tables(rows, out)
@@ -276,11 +301,13 @@ def cmd_bench(args) -> int:
     return EXIT_OK
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The full parser; with `command`, planner-owned commands other than that one are stubs (not
+    imported: `train` alone costs torch's start-up on every invocation)."""
     from simplan import __version__
     from simplan.executors import add_executor_args
     from simplan.formats.options import add_map_args
-    from simplan.registry import command_plugins
+    from simplan.registry import command_names, command_plugins
 
     parser = _Parser(prog="simplan", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"simplan {__version__}")
@@ -291,17 +318,27 @@ def build_parser() -> argparse.ArgumentParser:
         "scenario", help="builtin name (see `simplan scenarios`), YAML file, MAP.map (with --scen) or MAP.map@SCEN.scen:N"
     )
     _add_planner_args(p)
-    p.add_argument("--out", default=None, help="output folder (default runs/<scenario>-<planner>-seed<S>)")
-    p.add_argument("--video", default=None, help="write an mp4 (or .gif) of the execution")
+    p.add_argument(
+        "--out", type=option_text, default=None, help="output folder (default runs/<scenario>-<planner>-seed<S>)"
+    )
+    p.add_argument("--video", type=option_text, default=None, help="write an mp4 (or .gif) of the execution")
     p.add_argument(
         "--closed-loop",
         action="store_true",
         help="replan from the simulated state every --replan-period (the last plan is the prior)",
     )
     p.add_argument(
-        "--replan-period", type=float, default=1.0, help="closed loop: sim seconds between replans"
+        "--replan-period",
+        type=option_float(0.05, 60.0),
+        default=1.0,
+        help="closed loop: sim seconds between replans (0.05..60)",
     )
-    p.add_argument("--time-limit", type=float, default=60.0, help="closed loop: give up after this sim time")
+    p.add_argument(
+        "--time-limit",
+        type=option_float(0.0, limits.SIM_SECONDS_MAX, open_lo=True),
+        default=60.0,
+        help=f"closed loop: give up after this sim time (at most {limits.SIM_SECONDS_MAX:g} s)",
+    )
     p.add_argument(
         "--replan-on-events",
         action="store_true",
@@ -314,7 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plan", help="plan only, write plan.npz (or a grid solution .txt on grid maps)")
     p.add_argument("scenario")
     add_map_args(p)
-    p.add_argument("-o", "--output", required=True, help="plan file to write (.npz)")
+    p.add_argument("-o", "--output", type=option_text, required=True, help="plan file to write (.npz)")
     _add_planner_args(p)
     p.set_defaults(func=cmd_plan)
 
@@ -323,11 +360,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_map_args(p, solution=True)
     p.add_argument(
         "plan",
+        type=option_text,
         help=".npz with positions (N, T, 2) metres and dt seconds, or a grid solution on a map "
         "(.txt 'Agent 0:(x,y)->…' or LaCAM log, .csv, .yaml; see docs/mapf.md)",
     )
-    p.add_argument("--out", default=None)
-    p.add_argument("--video", default=None)
+    p.add_argument("--out", type=option_text, default=None)
+    p.add_argument("--video", type=option_text, default=None)
     _add_safety_arg(p)
     p.set_defaults(func=cmd_execute)
 
@@ -343,15 +381,24 @@ def build_parser() -> argparse.ArgumentParser:
         "key=A|B|C sweeps values (several such keys: every combination)",
     )
     p.add_argument("--seeds", default="0-4", help="A-B or a comma list")
-    p.add_argument("--out", default="runs/bench", help="folder for cells/, results.csv, results.md")
     add_executor_args(p)
     p.add_argument(
-        "--timeout", type=float, default=600.0, help="seconds per cell before it is recorded failed"
+        "--out", type=option_text, default="runs/bench", help="folder for cells/, results.csv, results.md"
+    )
+    p.add_argument(
+        "--timeout",
+        type=option_float(0.0, 86_400.0, open_lo=True),
+        default=600.0,
+        help="seconds per cell before it is recorded failed",
     )
     p.set_defaults(func=cmd_bench)
 
-    for add in command_plugins():
+    wanted = None if command is None or command.startswith("-") else {command}
+    for add in command_plugins(wanted):
         add(sub)
+    for name in command_names():
+        if name not in sub.choices:
+            sub.add_parser(name, help=f"see `simplan {name} --help`")
     return parser
 
 
@@ -359,12 +406,17 @@ def main(argv: list[str] | None = None) -> int:
     from simplan.startup import start
 
     start()  # the thread policy, before any command loads numpy's or torch's pools
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        parser = build_parser()
+        if not argv:
+            from simplan.registry import command_names
+
+            commands = ", ".join(_COMMANDS + tuple(command_names()))
+            raise UserError(f"usage: simplan COMMAND [options], COMMAND one of {commands} (see --help)")
+        parser = build_parser(argv[0])
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
-            parser.print_help()
-            return EXIT_BAD_INPUT
+            raise UserError("usage: simplan COMMAND [options] (see --help)")
         return int(args.func(args))
     except UserError as e:
         print(f"simplan: error: {e}", file=sys.stderr)

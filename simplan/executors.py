@@ -312,6 +312,8 @@ def make_executor(kind: str = "local", workers: int | None = None, address: str 
 
 
 def add_executor_args(parser, workers_help: str = "parallel workers (default 2)") -> None:
+    from simplan.option_types import option_int
+
     parser.add_argument(
         "--executor",
         choices=EXECUTORS,
@@ -325,7 +327,7 @@ def add_executor_args(parser, workers_help: str = "parallel workers (default 2)"
     )
     parser.add_argument(
         "--workers",
-        type=int,
+        type=option_int(1, 1024),
         default=None,
         help=workers_help + "; with --executor ray --address: every CPU of the cluster",
     )

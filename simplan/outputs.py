@@ -143,3 +143,42 @@ def publish_file(tmp: Path, final: Path) -> Path:
     if target != final:
         print(f"simplan: {short(final)} appeared during the run; wrote {target}", file=sys.stderr)
     return target
+
+
+class StagedFile:
+    """An output file written under a temporary name beside its final one, then published.
+
+    `with StagedFile(path) as f: write(f.tmp); where = f.publish()` — on an error (or Ctrl-C) before
+    publish() the temporary file is removed and nothing appears under the final name.
+    """
+
+    def __init__(self, final: Path):
+        self.final = Path(final)
+        self.tmp: Path | None = None
+        self.published: Path | None = None
+
+    def __enter__(self) -> StagedFile:
+        self.final.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = temp_path(self.final)
+        return self
+
+    def publish(self) -> Path:
+        self.published = publish_file(self.tmp, self.final)
+        return self.published
+
+    def __exit__(self, *exc) -> None:
+        if self.published is None and self.tmp is not None and self.tmp.exists():
+            self.tmp.unlink()
+
+
+def check_new_file(path: str, what: str, suffixes: tuple[str, ...]) -> Path:
+    """An output file name the user gave: right suffix, not there yet (never overwritten), writable."""
+    out = Path(path)
+    if out.suffix.lower() not in suffixes:
+        raise UserError(f"{what} {short(out)}: use a {' or '.join(suffixes)} file name")
+    if os.path.lexists(out):
+        raise UserError(f"{short(out)} exists; refusing to overwrite it (choose another name or delete it)")
+    if not out.parent.is_dir():  # a file name with a typo in its folder is not a request to create one
+        raise UserError(f"{what} {short(out)}: folder {short(out.parent)} does not exist")
+    check_writable(out, what)
+    return out

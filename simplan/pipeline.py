@@ -10,9 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
+from simplan import limits
 from simplan.errors import UserError
 from simplan.outputs import publish_dir
-from simplan.plan import Plan, save_plan
+from simplan.plan import Plan, path_lengths, save_plan
 from simplan.registry import make_planner
 from simplan.scenario import Scenario
 
@@ -66,7 +67,9 @@ def time_and_execute(
     from simplan.sim import execute  # imported late: MUJOCO_GL must be chosen before mujoco loads
     from simplan.timing import time_plan
 
+    _check_duration(plan.n_robots, float(path_lengths(plan.positions).max()) / scenario.limits.v_max, "at least")
     reference = time_plan(plan, scenario.limits)
+    _check_duration(plan.n_robots, reference.duration_s, "")
     safety = SafetyFilter() if safety_filter else None
     with recording(video) as on_frame:
         execution = execute(
@@ -92,6 +95,17 @@ def stages(reference, execution, scenario: Scenario | None = None, plan: Plan | 
             execution.times, execution.positions, np.asarray(cells), scenario.grid, plan.dt
         )
     return {"timing": reference.to_dict(), "execution": section}
+
+
+def _check_duration(n_robots: int, seconds: float, qualifier: str, control_dt: float = 0.01) -> None:
+    """Refuse, before simulating, an execution longer than limits.SIM_SECONDS_MAX or recording more
+    than limits.SIM_SAMPLES_MAX robot-steps (its position and reference history)."""
+    samples = n_robots * seconds / control_dt
+    if seconds > limits.SIM_SECONDS_MAX or samples > limits.SIM_SAMPLES_MAX:
+        raise UserError(
+            f"the timed plan lasts {qualifier + ' ' if qualifier else ''}{seconds:.0f} s for {n_robots} robots; "
+            f"at most {limits.SIM_SECONDS_MAX:.0f} s and {limits.SIM_SAMPLES_MAX:.0e} robot-steps (check limits.v_max)"
+        )
 
 
 def write_outputs(out_dir: Path, report: dict, plan: Plan, extra: Callable[[Path], None] | None = None) -> Path:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -168,16 +167,6 @@ def load_plan(path: str | Path, n_robots: int | None = None) -> Plan:
     if n_robots is not None and plan.n_robots != n_robots:
         raise UserError(f"{short(path)}: plan has {plan.n_robots} robots, the scenario has {n_robots}")
     return plan
-
-
-def safe_output_path(path: str | Path) -> Path:
-    """Refuse to overwrite a user's file."""
-    path = Path(path)
-    if path.exists():
-        raise UserError(f"{path} exists; refusing to overwrite it (choose another name or delete it)")
-    if not path.parent.exists() or not os.access(path.parent, os.W_OK):
-        raise UserError(f"cannot write {path}: folder {path.parent} does not exist or is not writable")
-    return path
 
 
 # ---------------------------------------------------------------- metrics

@@ -27,6 +27,13 @@ def make_planner(name: str, **options):
     return cls(**options)
 
 
-def command_plugins():
-    """Callables `add(subparsers)` that register planner-owned subcommands (dataset, train, ...)."""
-    return [ep.load() for ep in sorted(entry_points(group="simplan.commands"), key=lambda e: e.name)]
+def command_names() -> list[str]:
+    """Names of the planner-owned subcommands, without importing them."""
+    return sorted({ep.name for ep in entry_points(group="simplan.commands")})
+
+
+def command_plugins(only: set[str] | None = None):
+    """Callables `add(subparsers)` that register planner-owned subcommands (dataset, train, ...);
+    `only`: load just these (importing a command can cost seconds: `train` imports torch)."""
+    eps = sorted(entry_points(group="simplan.commands"), key=lambda e: e.name)
+    return [ep.load() for ep in eps if only is None or ep.name in only]

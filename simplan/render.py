@@ -45,6 +45,22 @@ def _probe(backend: str, timeout: float = 60.0) -> bool:
     return res.returncode == 0
 
 
+_VALID_GL = ("egl", "osmesa", "glx", "glfw", "enable", "enabled", "on", "true", "1")
+_NO_GL = ("disable", "disabled", "off", "false", "0")
+
+
+def check_gl_env() -> str:
+    """MUJOCO_GL as mujoco will read it ('' if unset); a value mujoco would refuse at import is bad
+    input (one line), not a traceback from deep inside the first command that simulates."""
+    chosen = os.environ.get("MUJOCO_GL", "").strip().lower()
+    if chosen and chosen not in _VALID_GL + _NO_GL:
+        raise UserError(
+            f"MUJOCO_GL={chosen[:40]!r} is not a MuJoCo GL backend (egl, osmesa, glfw, or disable); "
+            "fix or unset it"
+        )
+    return chosen
+
+
 def select_gl_backend(required: bool = True) -> str | None:
     """Choose MUJOCO_GL (EGL, else OSMesa), set it in os.environ and return its name.
 
@@ -52,8 +68,13 @@ def select_gl_backend(required: bool = True) -> str | None:
     UserError with install instructions if `required`, else None (headless runs still work).
     Must be called before `mujoco` is imported anywhere in the process.
     """
-    chosen = os.environ.get("MUJOCO_GL", "").strip().lower()
+    chosen = check_gl_env()
     if chosen:
+        if required and not _probe(chosen):  # say what was really tried: the user's choice only
+            raise UserError(
+                f"MUJOCO_GL={chosen} is set but cannot render here; unset it to let simplan try "
+                f"{' then '.join(_BACKENDS)}, or run without --video"
+            )
         return chosen
     for backend in _BACKENDS:
         if _probe(backend):
@@ -129,7 +150,10 @@ class VideoRecorder:
         try:
             self._renderer = mujoco.Renderer(self._model, self.height, self.width, max_geom=max_geom)
         except Exception as e:  # noqa: BLE001 - GL errors come in many types
-            raise UserError(f"cannot render video ({type(e).__name__}: {e}); {INSTALL_HINT}") from None
+            user = os.environ.get("MUJOCO_GL") if os.environ.get("MUJOCO_GL") not in _BACKENDS else None
+            hint = f"MUJOCO_GL={user[:20]} was set in the environment; unset it" if user else INSTALL_HINT
+            msg = str(e).splitlines()[0][:200] if str(e) else ""
+            raise UserError(f"cannot render video ({type(e).__name__}: {msg}); {hint}") from None
         self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(self.shadows)
         self._colors = robot_colors(sim.n)
         if self.path.suffix.lower() == ".gif":

@@ -10,20 +10,17 @@ from simplan.errors import UserError
 
 def test_tiny_bench_end_to_end_and_resume(tmp_path):
     scenarios = ["swap-2", "field-4-s0"]
-    variants = [Variant("straight"), Variant("orca-bias"), Variant("straight", {"prior": "none"}, "broken")]
+    variants = [Variant("straight"), Variant("orca-bias")]
     rows = run_bench(scenarios, variants, [0], tmp_path, workers=1, progress=False)
-    assert len(rows) == 6
+    assert len(rows) == 4
     by_name = {v.name: v for v in variants}
     for r in rows:
         key = cell_key(r["scenario"], by_name[r["planner"]], 0)
         rep = json.loads((tmp_path / "cells" / f"{key}.json").read_text())
         assert row_from_report(rep) == r
-        if r["planner"] == "broken":  # a planner that raises is recorded, the bench goes on
-            assert "takes no option" in r["error"] and r["success"] is False
-        else:
-            ex = rep["execution"]
-            assert r["contacts"] == ex["robot_robot_contacts"] + ex["robot_obstacle_contacts"]
-            assert r["length_mean_m"] == pytest.approx(rep["plan"]["length_m"]["mean"])
+        ex = rep["execution"]
+        assert r["contacts"] == ex["robot_robot_contacts"] + ex["robot_obstacle_contacts"]
+        assert r["length_mean_m"] == pytest.approx(rep["plan"]["length_m"]["mean"])
     swap_straight = next(r for r in rows if r["scenario"] == "swap-2" and r["planner"] == "straight")
     swap_orca = next(r for r in rows if r["scenario"] == "swap-2" and r["planner"] == "orca-bias")
     assert swap_straight["success"] is False and swap_straight["robot_robot_contacts"] >= 1
@@ -36,7 +33,18 @@ def test_tiny_bench_end_to_end_and_resume(tmp_path):
     text = md_path.read_text()
     assert "| swap-2 | straight | 1 | 0 % |" in text and "| swap-2 | orca-bias | 1 | 100 % |" in text
     agg = {(a["scenario"], a["planner"]): a for a in aggregate(rows)}
-    assert agg[("swap-2", "broken")]["errors"] == 1
+    assert agg[("swap-2", "straight")]["errors"] == 0
+    # another spec into the same folder is refused before any work (its tables would be replaced)
+    with pytest.raises(UserError, match="other scenarios or planners"):
+        run_bench(["swap-2"], variants, [0], tmp_path, workers=1, progress=False)
+
+
+def test_bad_variant_options_fail_before_any_work(tmp_path):
+    """A variant whose planner refuses its options is bad input (exit 2), not a failed cell."""
+    broken = Variant("straight", {"prior": "none"}, "broken")
+    with pytest.raises(UserError, match="broken.*takes no option 'prior'"):
+        run_bench(["swap-2"], [Variant("straight"), broken], [0], tmp_path, workers=1, progress=False)
+    assert not (tmp_path / "cells").exists()
 
 
 def test_unknown_scenario_fails_before_any_work(tmp_path):

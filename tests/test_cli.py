@@ -63,7 +63,7 @@ def test_help_shows_commands():
         (["run", "swap-4", "--planner", "nope"], "unknown planner 'nope' (choices:"),
         (["run", "swap-4", "--planner", "straight", "--prior", "none"], "takes no option 'prior'"),
         (["run", "swap-4", "--planner", "straight", "--no-pin-goal"], "takes no option 'pin_goal'"),
-        (["run", "swap-4", "--seed", "x"], "invalid int value"),
+        (["run", "swap-4", "--seed", "x"], "--seed: expected a whole number"),
         (["execute", "swap-4", "missing.npz"], "plan file not found"),
         (["plan", "swap-4", "-o", "nodir/p.npz", "--planner", "straight"], "does not exist"),
         (["frobnicate"], "invalid choice"),

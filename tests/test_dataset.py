@@ -115,14 +115,10 @@ def test_impossible_density_stops_with_a_message():
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--n", "0"], "--n must be > 0"),
-        (["--n", "-5"], "--n must be > 0"),
-        (["--workers", "0"], "--workers"),
         (["--occupancy", "0.5", "0.2"], "occupancy"),
         (["--max-distance", "40"], "does not fit"),
         (["--min-distance", "2", "--max-distance", "2.5"], "never have 60"),
         (["--min-distance", "5", "--max-distance", "4"], "min ≤ max"),
-        (["--chunk-size", "0"], "--chunk-size"),
         (["--out", "/etc/passwd/x.npz"], "cannot"),
         (["--out", "data.txt"], ".npz"),
         (["--data", "nope.npz", "--preview", "p.png"], "not found"),
@@ -136,6 +132,26 @@ def test_bad_input_raises_user_error(argv, message, tmp_path, monkeypatch):
     args = parser.parse_args(["dataset", "--quiet", *argv])
     with pytest.raises(UserError, match=message):
         args.func(args)
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--n", "0"], "--n: must be in 1..10000000"),
+        (["--n", "-5"], "--n: must be in 1..10000000"),
+        (["--workers", "0"], "--workers: must be in 1..64"),
+        (["--chunk-size", "0"], "--chunk-size: must be in 1..100000"),
+        (["--occupancy", "0.1", "nan"], "--occupancy: must be a number in"),
+    ],
+)
+def test_option_bounds_are_one_line_exit_2(argv, message, tmp_path, monkeypatch, capsys):
+    from simplan.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["dataset", "--quiet", *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_existing_output_is_not_overwritten(tiny_file):

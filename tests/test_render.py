@@ -94,9 +94,17 @@ def test_no_backend_is_a_user_error_with_install_hint(monkeypatch):
 
 
 def test_user_choice_of_backend_is_respected(monkeypatch):
+    """A MUJOCO_GL the user set is the only one tried, and its failure is reported as such."""
     monkeypatch.setenv("MUJOCO_GL", "osmesa")
-    monkeypatch.setattr(render, "_probe", lambda backend, timeout=60.0: pytest.fail("must not probe"))
-    assert render.select_gl_backend() == "osmesa"
+    tried = []
+    monkeypatch.setattr(render, "_probe", lambda backend, timeout=60.0: tried.append(backend) or True)
+    assert render.select_gl_backend() == "osmesa" and tried == ["osmesa"]
+    monkeypatch.setattr(render, "_probe", lambda backend, timeout=60.0: False)
+    with pytest.raises(UserError, match="MUJOCO_GL=osmesa is set but cannot render"):
+        render.select_gl_backend()
+    monkeypatch.setenv("MUJOCO_GL", "bogus")
+    with pytest.raises(UserError, match="not a MuJoCo GL backend"):
+        render.select_gl_backend(required=False)
 
 
 def test_bad_video_path_is_a_user_error(tmp_path):

@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from pathlib import Path
 
+from simplan import limits
 from simplan.errors import UserError
 from simplan.executors import add_executor_args, executor_from_args
+from simplan.option_types import option_float, option_int, option_text
 
 
 def add_dataset_command(subparsers) -> argparse.ArgumentParser:
@@ -27,26 +28,26 @@ def add_dataset_command(subparsers) -> argparse.ArgumentParser:
         description="Generate N single-robot trajectories in random worlds (A* + trajectory optimisation), "
         "T=60 points in the normalised frame, into one .npz; or preview an existing file.",
     )
-    p.add_argument("--n", type=int, default=20000, help="number of trajectories (default 20000)")
-    p.add_argument("--out", default=None, help="output .npz (default data/train.npz; never overwritten)")
-    p.add_argument("--seed", type=int, default=0, help="base seed; use another one for a held-out set")
+    p.add_argument("--n", type=option_int(1, 10_000_000), default=20000, help="number of trajectories (default 20000)")
+    p.add_argument("--out", type=option_text, default=None, help="output .npz (default data/train.npz; never overwritten)")
+    p.add_argument("--seed", type=option_int(0, limits.SEED_MAX), default=0, help="base seed; use another one for a held-out set")
     add_executor_args(p, workers_help="parallel chunks (default 2)")
-    p.add_argument("--chunk-size", type=int, default=None, help="trajectories per seeded chunk (100)")
+    p.add_argument("--chunk-size", type=option_int(1, 100_000), default=None, help="trajectories per seeded chunk (100)")
     p.add_argument(
         "--occupancy",
-        type=float,
+        type=option_float(0.0, 1.0),
         nargs=2,
         metavar=("MIN", "MAX"),
         default=None,
         help="obstacle area fraction of cluttered worlds (default 0.04 0.22)",
     )
-    p.add_argument("--empty-fraction", type=float, default=None, help="share of empty worlds (0.12)")
-    p.add_argument("--sparse-fraction", type=float, default=None, help="share of 1–4 obstacle worlds (0.18)")
-    p.add_argument("--world-size", type=float, default=None, help="side of the square world, m (18)")
-    p.add_argument("--min-distance", type=float, default=None, help="start–goal distance min, m (3)")
-    p.add_argument("--max-distance", type=float, default=None, help="start–goal distance max, m (16.5)")
-    p.add_argument("--data", default=None, help="an existing dataset to preview (with --preview)")
-    p.add_argument("--preview", default=None, metavar="PNG", help="draw sample worlds and histograms")
+    p.add_argument("--empty-fraction", type=option_float(0.0, 1.0), default=None, help="share of empty worlds (0.12)")
+    p.add_argument("--sparse-fraction", type=option_float(0.0, 1.0), default=None, help="share of 1–4 obstacle worlds (0.18)")
+    p.add_argument("--world-size", type=option_float(1.0, limits.ARENA_MAX), default=None, help="side of the square world, m (18)")
+    p.add_argument("--min-distance", type=option_float(0.0, limits.ARENA_MAX, open_lo=True), default=None, help="start–goal distance min, m (3)")
+    p.add_argument("--max-distance", type=option_float(0.0, limits.ARENA_MAX, open_lo=True), default=None, help="start–goal distance max, m (16.5)")
+    p.add_argument("--data", type=option_text, default=None, help="an existing dataset to preview (with --preview)")
+    p.add_argument("--preview", type=option_text, default=None, metavar="PNG", help="draw sample worlds and histograms")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run_dataset)
     return p
@@ -78,14 +79,9 @@ def config_from_args(args):
 
 
 def _check_png(path: str) -> Path:
-    png = Path(path)
-    if png.suffix.lower() != ".png":
-        raise UserError(f"--preview must end in .png, got {png}")
-    if png.exists():
-        raise UserError(f"{png} exists; refusing to overwrite it")
-    if not png.parent.is_dir() or not os.access(png.parent, os.W_OK):
-        raise UserError(f"cannot write {png}: folder {png.parent} does not exist or is not writable")
-    return png
+    from simplan.outputs import check_new_file
+
+    return check_new_file(path, "--preview", (".png",))
 
 
 def run_dataset(args) -> int:

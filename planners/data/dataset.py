@@ -29,6 +29,8 @@ from planners.data.astar import GridGraph, inflated_free
 from planners.data.trajopt import TrajoptConfig, arc_length, clearance, optimize, resample
 from planners.data.worlds import WorldConfig, make_world
 from simplan.errors import UserError
+from simplan.limits import short
+from simplan.outputs import check_writable
 
 FORMAT_VERSION = 1
 REJECT_KINDS = ("no_start", "unreachable", "short", "collision")
@@ -238,16 +240,15 @@ def write_chunk(folder: Path, index: int, arrays: dict) -> None:
 def check_output(out: Path) -> Path:
     """Refuse an existing output (no silent overwrite) or a folder we cannot create or write."""
     out = Path(out)
-    if out.exists():
-        raise UserError(f"{out} exists; refusing to overwrite it (choose another --out or delete it)")
+    if os.path.lexists(out):
+        raise UserError(f"{short(out)} exists; refusing to overwrite it (choose another --out or delete it)")
     if out.suffix != ".npz":
         raise UserError(f"--out must end in .npz, got {out}")
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise UserError(f"cannot create folder {out.parent}: {e.strerror}") from None
-    if not os.access(out.parent, os.W_OK):
-        raise UserError(f"cannot write {out}: folder {out.parent} is not writable")
+    check_writable(out, "--out")  # a real probe: root, read-only mounts and /proc pass os.access
     return out
 
 

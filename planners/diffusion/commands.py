@@ -7,6 +7,8 @@ import sys
 from dataclasses import replace
 
 from planners.diffusion.training import TrainConfig
+from simplan import limits
+from simplan.option_types import option_float, option_int, option_text
 
 
 def add_train_command(subparsers) -> argparse.ArgumentParser:
@@ -22,23 +24,23 @@ def add_train_command(subparsers) -> argparse.ArgumentParser:
             "loss.png, samples.png, and a checkpoint every --checkpoint-every steps (resume with --resume)."
         ),
     )
-    p.add_argument("--data", required=True, metavar="PATH", help=".npz with 'trajectories' (M, 60, 2)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output directory (new or empty, or --resume)")
+    p.add_argument("--data", type=option_text, required=True, metavar="PATH", help=".npz with 'trajectories' (M, 60, 2)")
+    p.add_argument("--out", type=option_text, required=True, metavar="DIR", help="output directory (new or empty, or --resume)")
     p.add_argument(
-        "--steps", type=int, metavar="N", help=f"training steps (default {cpu.steps}; --paper {paper.steps})"
+        "--steps", type=option_int(1, 10_000_000), metavar="N", help=f"training steps (default {cpu.steps}; --paper {paper.steps})"
     )
     p.add_argument("--paper", action="store_true", help="paper config: dim 64, 150k steps")
     p.add_argument(
-        "--dim", type=int, metavar="D", help=f"U-Net base channels (default {cpu.model.dim}; paper 64)"
+        "--dim", type=option_int(8, 256), metavar="D", help=f"U-Net base channels (default {cpu.model.dim}; paper 64)"
     )
     p.add_argument(
-        "--lr", type=float, metavar="LR", help=f"Adam learning rate (default {cpu.lr:g}, paper 1e-4)"
+        "--lr", type=option_float(0.0, 1.0, open_lo=True), metavar="LR", help=f"Adam learning rate (default {cpu.lr:g}, paper 1e-4)"
     )
-    p.add_argument("--batch", type=int, metavar="B", help=f"batch size (default {cpu.batch})")
-    p.add_argument("--seed", type=int, metavar="S", help=f"seed (default {cpu.seed})")
-    p.add_argument("--checkpoint-every", type=int, metavar="N", help=f"default {cpu.checkpoint_every}")
-    p.add_argument("--device", default="cpu", help="cpu or cuda (default cpu)")
-    p.add_argument("--threads", type=int, metavar="N", help="CPU threads per pool (default: the thread policy, simplan/startup.py: 1 or OMP_NUM_THREADS)")
+    p.add_argument("--batch", type=option_int(1, 65_536), metavar="B", help=f"batch size (default {cpu.batch})")
+    p.add_argument("--seed", type=option_int(0, limits.SEED_MAX), metavar="S", help=f"seed (default {cpu.seed})")
+    p.add_argument("--checkpoint-every", type=option_int(1, 10_000_000), metavar="N", help=f"default {cpu.checkpoint_every}")
+    p.add_argument("--device", type=option_text, default="cpu", help="cpu or cuda (default cpu)")
+    p.add_argument("--threads", type=option_int(1, 256), metavar="N", help="CPU threads per pool (default: the thread policy, simplan/startup.py: 1 or OMP_NUM_THREADS)")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.safetensors")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run_train)

@@ -334,7 +334,7 @@ def train(data_path, out_dir, config: TrainConfig | None = None, resume=False, p
             st.update_ema(cfg.ema_decay, cfg.ema_start)
             lv = loss.item()
             if not math.isfinite(lv):
-                raise RuntimeError(f"training diverged: loss {lv} at step {st.step}")
+                raise UserError(f"training diverged: loss {lv} at step {st.step}; lower --lr (now {cfg.lr:g})")
             st.losses.append(lv)
             bar.update(1)
             if st.step % cfg.log_every == 0:
