@@ -126,8 +126,6 @@ def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) 
     for s in scenarios:
         load_scenario(s)
     names = [v.name for v in variants]
-    if len(set(names)) != len(names):
-        raise UserError(f"--planners: two variants are both named {short(next(n for n in names if names.count(n) > 1))}")
     for v in variants:
         try:
             make_planner(v.planner, **v.options)  # a bad option is bad input, not a failed cell
@@ -297,7 +295,6 @@ def run_bench(
 
     check_request(scenarios, variants, out_dir)  # bad input fails before any work starts
     loaded = {s: load_scenario(s) for s in scenarios}
-    write_spec(scenarios, variants, out_dir)
     cells_dir = out_dir / "cells"
     paths = {
         (s, v.name, seed): cells_dir / f"{cell_key(s, v, seed)}.json"
@@ -307,6 +304,7 @@ def run_bench(
     }
     if len({cell_key("", v, 0) for v in variants}) < len(variants):
         raise UserError("two planner variants give the same cell file name: give them distinct labels")
+    write_spec(scenarios, variants, out_dir)
     cells_dir.mkdir(parents=True, exist_ok=True)
     todo = [
         (s, v, seed)

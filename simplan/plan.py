@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -167,6 +168,19 @@ def load_plan(path: str | Path, n_robots: int | None = None) -> Plan:
     if n_robots is not None and plan.n_robots != n_robots:
         raise UserError(f"{short(path)}: plan has {plan.n_robots} robots, the scenario has {n_robots}")
     return plan
+
+
+def safe_output_path(path: str | Path) -> Path:
+    """Refuse to overwrite a user's file; its folder must exist and be writable (a real probe)."""
+    from simplan.outputs import check_writable
+
+    path = Path(path)
+    if os.path.lexists(path):
+        raise UserError(f"{short(path)} exists; refusing to overwrite it (choose another name or delete it)")
+    if not path.parent.is_dir():
+        raise UserError(f"cannot write {short(path)}: folder {short(path.parent)} does not exist")
+    check_writable(path, "output")
+    return path
 
 
 # ---------------------------------------------------------------- metrics

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -142,9 +142,8 @@ def _grid_frame(value, source: str):
 
 def validate_arena(s: Scenario, source: str = "scenario") -> None:
     """Starts, goals and every obstacle (appearing ones too) fit in a box of side limits.ARENA_MAX."""
-    from simplan.events import physics_scenario
-
-    (x0, y0), (x1, y1) = physics_scenario(s).bounds(margin=0.0)
+    appearing = tuple(e.obstacle for e in s.events if e.type == "obstacle")
+    (x0, y0), (x1, y1) = replace(s, obstacles=s.obstacles + appearing).bounds(margin=0.0)
     side = max(x1 - x0, y1 - y0)
     if side > limits.ARENA_MAX:
         raise UserError(
@@ -262,7 +261,7 @@ def builtin(name: str) -> Scenario:
     if m:
         n = int(m.group(1))
         if not 2 <= n <= limits.ROBOTS_MAX:
-            raise UserError(f"scenario '{name}': swap-N takes 2 ≤ N ≤ {limits.ROBOTS_MAX} robots")
+            raise UserError(f"scenario '{name}': swap-N needs N ≥ 2 and at most {limits.ROBOTS_MAX} robots")
         return circle_swap(n, swap_radius(n), name)
     m = _FIELD.match(name)
     if m:

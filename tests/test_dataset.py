@@ -139,7 +139,7 @@ def test_bad_input_raises_user_error(argv, message, tmp_path, monkeypatch):
     [
         (["--n", "0"], "--n: must be in 1..10000000"),
         (["--n", "-5"], "--n: must be in 1..10000000"),
-        (["--workers", "0"], "--workers: must be in 1..64"),
+        (["--workers", "0"], "--workers: must be in 1..1024"),
         (["--chunk-size", "0"], "--chunk-size: must be in 1..100000"),
         (["--occupancy", "0.1", "nan"], "--occupancy: must be a number in"),
     ],

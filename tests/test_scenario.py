@@ -99,7 +99,7 @@ def test_every_listed_builtin_is_valid_and_obstacle_swaps_block_the_straight_lin
 def test_bad_names_and_files(tmp_path):
     with pytest.raises(UserError, match="unknown scenario 'swop-4'.*obstacle-swap-4"):
         load_scenario("swop-4")
-    with pytest.raises(UserError, match="2 ≤ N"):
+    with pytest.raises(UserError, match="N ≥ 2"):
         load_scenario("swap-1")
     with pytest.raises(UserError, match="not found"):
         load_scenario(tmp_path / "missing.yaml")
