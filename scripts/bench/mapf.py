@@ -3,6 +3,8 @@ physics (issue #16 targets: 256 × 256 import ≤ 1 s, ≤ 200 boxes for room an
 50-agent solution file validated in ≤ 1 min on 2 cores).
 
     PYTHONPATH=$PWD python scripts/bench/mapf.py --out docs/mapf/bench.json
+    PYTHONPATH=$PWD python scripts/bench/mapf.py --table runs/bench-mapf --out docs/mapf/bench   # the
+        bench table of `simplan bench` cells on the shipped maps (docs/mapf.md has the bench commands)
 
 Wall and CPU (process) seconds are both recorded: the machine may be shared, and CPU time is what the
 run itself cost. The 50-agent solutions come from the grid-prioritized planner (space-time A*, index
@@ -97,14 +99,34 @@ def bench_solution(name: str, agents: int) -> dict:
     return row
 
 
+def write_table(cells_dir: Path, out_dir: Path) -> None:
+    """results.md/csv from every finished `simplan bench` cell in cells_dir (map paths shortened)."""
+    from simplan.bench import load_cell, row_from_report, write_tables
+
+    rows = []
+    for path in sorted((cells_dir / "cells").glob("*.json")):
+        rep = load_cell(path)
+        if rep is not None:
+            rep["scenario"] = rep["scenario"].replace(str(DATA.relative_to(ROOT)) + "/", "")
+            rows.append(row_from_report(rep))
+    rows.sort(key=lambda r: (r["scenario"].split(":")[0], int(r["scenario"].rsplit(":", 1)[1]), r["planner"]))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_tables(rows, out_dir, title="simplan bench on MovingAI maps (first tasks of each random-1.scen)")
+    print((out_dir / "results.md").read_text())
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=None, help="write the measurements as JSON here")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--agents", type=int, default=50)
     ap.add_argument("--maps", default="room-32-32-4,random-32-32-10", help="maps for the solution check")
+    ap.add_argument("--table", default=None, help="a `simplan bench --out` folder: write its table to --out")
     args = ap.parse_args()
     start()
+    if args.table:
+        write_table(Path(args.table), Path(args.out or "docs/mapf/bench"))
+        return 0
     print(machine_line())
     result = {
         "machine": machine_line() + " (may be shared with other work: compare CPU seconds)",

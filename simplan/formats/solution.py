@@ -30,6 +30,7 @@ import yaml
 
 from simplan.errors import UserError
 from simplan.formats.movingai import GridMap, Task, read_text_lines
+from simplan.limits import PLAN_DT_RANGE
 from simplan.limits import PLAN_POINTS_MAX as MAX_POINTS
 from simplan.limits import WAYPOINTS_MAX as MAX_STEPS
 from simplan.plan import Plan
@@ -309,8 +310,9 @@ def grid_conflicts(cells: np.ndarray, limit: int = 20) -> dict:
 
 def solution_plan(solution: GridSolution, frame, step_s: float) -> Plan:
     """The grid solution on the map's metres: waypoint k at cell centres, `step_s` seconds per step."""
-    if not (np.isfinite(step_s) and step_s > 0):
-        raise UserError(f"--step-seconds {step_s}: must be a number > 0")
+    lo, hi = PLAN_DT_RANGE
+    if not (np.isfinite(step_s) and lo <= step_s <= hi):
+        raise UserError(f"--step-seconds {step_s}: must be between {lo} and {hi} s")
     cells = solution.padded_cells()
     info = {
         "planner": f"grid solution {Path(solution.source).name}",
