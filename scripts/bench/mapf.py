@@ -3,8 +3,14 @@ physics (issue #16 targets: 256 × 256 import ≤ 1 s, ≤ 200 boxes for room an
 50-agent solution file validated in ≤ 1 min on 2 cores).
 
     PYTHONPATH=$PWD python scripts/bench/mapf.py --out docs/mapf/bench.json
-    PYTHONPATH=$PWD python scripts/bench/mapf.py --table runs/bench-mapf --out docs/mapf/bench   # the
-        bench table of `simplan bench` cells on the shipped maps (docs/mapf.md has the bench commands)
+    PYTHONPATH=$PWD python scripts/bench/mapf.py --table runs/bench-mapf --out docs/mapf/bench
+
+The table's cells come from two `simplan bench` runs on the shipped maps (M=tests/data/movingai; S4 and
+S16 are the four maps' `$M/NAME.map@$M/NAME-random-1.scen:4` and `:16` specs, comma-separated):
+    simplan bench --scenarios "$S4" --seeds 0 --timeout 300 --out runs/bench-mapf \
+        --planners "grid-prioritized;prioritized-astar;orca-bias;orca;astar;straight;cost-only;diffusion:preset=fast"
+    simplan bench --scenarios "$S16" --seeds 0 --timeout 300 --out runs/bench-mapf \
+        --planners "grid-prioritized;prioritized-astar;orca-bias;orca;straight"
 
 Wall and CPU (process) seconds are both recorded: the machine may be shared, and CPU time is what the
 run itself cost. The 50-agent solutions come from the grid-prioritized planner (space-time A*, index
