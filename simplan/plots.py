@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from simplan.geometry import Box, Circle
 from simplan.plan import Plan
@@ -20,6 +21,17 @@ from simplan.scenario import Scenario
 
 CONTACT_COLOR = "#d62728"
 CLOSEST_COLOR = "#111111"
+
+
+class RunFigure(Figure):
+    """A Figure that shows itself as a PNG in notebooks without pyplot (no backend switch needed)."""
+
+    def _repr_png_(self) -> bytes:
+        import io
+
+        buf = io.BytesIO()
+        self.savefig(buf, format="png", dpi=80)
+        return buf.getvalue()
 
 
 def robot_palette(n: int) -> np.ndarray:
@@ -128,9 +140,8 @@ def run_figure(
     matplotlib Figure (Agg canvas attached); `save_figure` writes it.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width_in, width_in * 0.5), layout="constrained")
+    fig = RunFigure(figsize=(width_in, width_in * 0.5), layout="constrained")
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(2, 2, width_ratios=(1.15, 1.0))
     ax_map = fig.add_subplot(grid[:, 0])

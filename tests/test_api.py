@@ -75,20 +75,12 @@ def test_failed_execution_still_draws(tmp_path):
 
 
 def test_animation_gif_decodes_with_moving_robots(swap4, tmp_path):
-    anim = swap4.animate(tmp_path / "a.gif", fps=10, size_px=240)
+    anim = swap4.animate(tmp_path / "a.gif", fps=5, size_px=160)
     frames = iio.imread(anim.path, index=None)
-    assert frames.shape[0] == anim.frames == int(swap4.execution.sim_seconds * 10) + 1
-    assert frames.shape[1:3] == (240, 240)
+    assert frames.shape[0] == anim.frames == int(swap4.execution.sim_seconds * 5) + 1
+    assert frames.shape[1:3] == (160, 160)
     assert np.abs(frames[0].astype(int) - frames[len(frames) // 2]).mean() > 1  # robots moved
     assert 'src="data:image/gif;base64,' in anim._repr_html_()
-
-
-def test_open_loop_mp4_without_gl(tmp_path):
-    run = simplan.run("swap-2", planner="straight", progress=False, video=tmp_path / "v.mp4",
-                      video_renderer="matplotlib")  # fmt: skip
-    frames = iio.imread(tmp_path / "v.mp4", index=None)
-    assert frames.shape[0] > 20 and frames.shape[1] == 480
-    assert run.report["video"] == str(tmp_path / "v.mp4")
 
 
 def test_closed_loop_through_the_api(tmp_path):

@@ -4,6 +4,7 @@ import re
 import shutil
 import subprocess
 
+import imageio.v3 as iio
 import pytest
 
 import simplan
@@ -36,6 +37,8 @@ def run_with_video(tmp_path_factory):
     lanes = simplan.make_scenario([[-2, 0], [2, 1.5]], [[2, 0], [-2, 1.5]], name="lanes")
     run = simplan.run(lanes, planner="straight", progress=False, video=folder / "v.mp4",
                       video_renderer="matplotlib")  # fmt: skip
+    frames = iio.imread(folder / "v.mp4", index=None)  # the GL-free mp4 decodes back
+    assert frames.shape[0] == int(run.execution.sim_seconds * 20) + 1 and frames.shape[1:3] == (480, 480)
     return run.save(folder / "run")
 
 
