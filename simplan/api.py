@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import os
 import sys
-import time as _time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -149,14 +149,10 @@ def make_plan(scenario: Scenario | str | dict, planner: str | Any = None, *, see
 
 
 def _timed_plan(scenario: Scenario, planner, seed: int, options: dict) -> tuple[Plan, float, str]:
+    from simplan import pipeline
+
     label, p = _planner(planner, options)
-    t0 = _time.perf_counter()
-    plan = p.plan(scenario, seed=seed)
-    wall = _time.perf_counter() - t0
-    if not isinstance(plan, Plan):
-        raise UserError(f"planner '{label}' returned {type(plan).__name__}, not a simplan Plan")
-    if plan.n_robots != scenario.n_robots:
-        raise UserError(f"planner '{label}' returned {plan.n_robots} robots for {scenario.n_robots}")
+    plan, wall = pipeline.make_plan(scenario, p, seed=seed)
     return plan, wall, label
 
 
@@ -184,6 +180,7 @@ def run(
     replan_period: float = 1.0,
     time_limit: float = 60.0,
     replan_on_events: bool = False,
+    log: Callable[[str], None] | None = None,
     **options,
 ) -> Run:
     """Plan, time, execute in MuJoCo and report — open loop (the default) or closed loop.
@@ -195,13 +192,15 @@ def run(
     safety_filter: the CBF safety layer at control rate (default: on in the closed loop, off open loop).
     video: an .mp4/.gif path, rendered with MuJoCo's GL when it works, else drawn with matplotlib
     (`video_renderer` = auto | gl | matplotlib). progress: tqdm bars (widgets in notebooks).
+    log: called with one line per closed-loop replan (default: printed to stderr when `progress`).
     """
     scenario = load_scenario(scenario)
     seed = _seed(seed)
     video_path, renderer = _prepare_video(video, video_renderer)
     if closed_loop:
+        log = log if log is not None else _progress_log(progress)
         return _closed_loop(scenario, planner, seed, options, safety_filter is not False, video_path,
-                            renderer, progress, replan_period, time_limit, replan_on_events)  # fmt: skip
+                            renderer, progress, replan_period, time_limit, replan_on_events, log)  # fmt: skip
     plan, wall, label = _timed_plan(scenario, planner, seed, options)
     return _execute(scenario, plan, label, seed, wall, bool(safety_filter), video_path, renderer, progress)
 
@@ -250,7 +249,7 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
 
 
 def _closed_loop(scenario, planner, seed, options, safety, video_path, renderer, progress, replan_period,
-                 time_limit, replan_on_events) -> Run:  # fmt: skip
+                 time_limit, replan_on_events, log) -> Run:  # fmt: skip
     from simplan.loop import LoopConfig, run_closed_loop
 
     for name, v in (("replan_period", replan_period), ("time_limit", time_limit)):
@@ -260,7 +259,7 @@ def _closed_loop(scenario, planner, seed, options, safety, video_path, renderer,
     config = LoopConfig(replan_period=float(replan_period), time_limit=float(time_limit),
                         replan_on_events=bool(replan_on_events), safety_filter=safety)  # fmt: skip
     video = video_path if renderer == "gl" else None
-    loop = run_closed_loop(scenario, p, config, seed=seed, video=video, log=_progress_log(progress))
+    loop = run_closed_loop(scenario, p, config, seed=seed, video=video, log=log)
     if loop.first_plan is None:
         raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
     loop.report["planner"] = label
@@ -301,4 +300,6 @@ def _prepare_video(video, renderer: str) -> tuple[Path | None, str | None]:
         raise UserError(INSTALL_HINT if "mujoco" not in sys.modules else
                         "video renderer 'gl': mujoco was imported before MUJOCO_GL was chosen; "
                         "set MUJOCO_GL=egl (or osmesa) before importing simplan, or use 'matplotlib'")  # fmt: skip
+    why = "no off-screen GL works" if "mujoco" not in sys.modules else "mujoco was loaded before a GL was chosen"
+    print(f"simplan: {why}; drawing the video with matplotlib", file=sys.stderr)
     return path, "matplotlib"

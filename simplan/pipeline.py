@@ -21,12 +21,15 @@ REPORT_NAME = "report.json"
 PLAN_NAME = "plan.npz"
 
 
-def make_plan(scenario: Scenario, planner: str, seed: int = 0, **options) -> tuple[Plan, float]:
-    """Plan with a registered planner; returns the plan and the planning wall time in seconds."""
-    p = make_planner(planner, **options)
+def make_plan(scenario: Scenario, planner, seed: int = 0, **options) -> tuple[Plan, float]:
+    """Plan with a registered planner (a name, with options) or a planner object; returns the plan and
+    the planning wall time in seconds."""
+    p = make_planner(planner, **options) if isinstance(planner, str) else planner
     t0 = time.perf_counter()
     plan = p.plan(scenario, seed=seed)
     wall = time.perf_counter() - t0
+    if not isinstance(plan, Plan):
+        raise UserError(f"planner '{planner}' returned {type(plan).__name__}, not a simplan Plan")
     if plan.n_robots != scenario.n_robots:
         raise UserError(f"planner '{planner}' returned {plan.n_robots} robots for {scenario.n_robots}")
     return plan, wall

@@ -169,6 +169,15 @@ def bench_page(aggregated: list[dict], plots: list[Path], title: str = "simplan 
     return _page(title, "\n".join(parts))
 
 
+def write_bench_page(rows: list[dict], plots: list[Path], out_dir: Path) -> Path:
+    """bench.html beside results.md: the aggregated table and the plots, self-contained."""
+    from simplan.bench import aggregate
+
+    path = Path(out_dir) / "bench.html"
+    path.write_text(bench_page(aggregate(rows), plots), encoding="utf-8")
+    return path
+
+
 def _cell(v, col: str) -> str:
     if col == "success_rate" and isinstance(v, (int, float)):
         return f"{100 * v:.0f} %"
