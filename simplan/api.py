@@ -213,14 +213,16 @@ def execute(
     video: str | Path | None = None,
     video_renderer: str = "auto",
     progress: bool = True,
+    label: str | None = None,
 ) -> Run:
-    """Validate any plan (a Plan or a plan.npz path) in physics: time it, execute it, report."""
+    """Validate any plan (a Plan or a plan.npz path) in physics: time it, execute it, report.
+
+    label: the report's `planner` when the plan's own info names none (default: `file:PATH` or `plan`)."""
     from simplan.plan import load_plan
 
     scenario = load_scenario(scenario)
-    label = None
     if isinstance(plan, (str, Path)):
-        label = f"file:{plan}"
+        label = label or f"file:{plan}"
         plan = load_plan(plan, n_robots=scenario.n_robots)
     if not isinstance(plan, Plan):
         raise UserError(f"plan: expected a simplan Plan or a .npz path, got {type(plan).__name__}")

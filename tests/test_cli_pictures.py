@@ -1,0 +1,32 @@
+"""`simplan run --plot/--video` and the picture and page in every run folder, read back from the files."""
+
+import json
+
+import imageio.v3 as iio
+import numpy as np
+
+from tests.test_cli import assert_bad_input, simplan
+
+
+def test_run_writes_picture_page_plot_and_a_gl_free_video(tmp_path):
+    r = simplan("run", "swap-2", "--planner", "straight", "--out", tmp_path / "run", "--plot", tmp_path / "p.png",
+                "--video", tmp_path / "v.gif", "--video-renderer", "matplotlib")  # fmt: skip
+    assert r.returncode == 1, r.stderr  # straight swap: head-on contact
+    out = tmp_path / "run"
+    assert sorted(p.name for p in out.iterdir()) == ["plan.npz", "report.html", "report.json", "run.png"]
+    report = json.loads((out / "report.json").read_text())
+    assert report["video"] == str(tmp_path / "v.gif")
+    folder_png, plot = iio.imread(out / "run.png"), iio.imread(tmp_path / "p.png")
+    assert folder_png.shape == plot.shape and np.array_equal(folder_png, plot)  # the same picture
+    frames = iio.imread(tmp_path / "v.gif", index=None)
+    assert frames.shape[0] == int(report["execution"]["sim_seconds"] * 20) + 1
+    page = (out / "report.html").read_text()
+    assert "data:image/gif;base64," in page and "data:image/png;base64," in page and "FAILED" in page
+
+
+def test_bad_plot_name_is_refused_before_any_work(tmp_path):
+    assert_bad_input(simplan("run", "swap-2", "--planner", "straight", "--plot", tmp_path / "p.jpg"), "--plot")
+    (tmp_path / "taken.png").write_text("mine")
+    r = simplan("run", "swap-2", "--planner", "straight", "--plot", tmp_path / "taken.png")
+    assert_bad_input(r, "refusing to overwrite")
+    assert (tmp_path / "taken.png").read_text() == "mine"
