@@ -1,6 +1,6 @@
 """Open loop vs closed loop under a push: swap-4, a robot shoved 3-3.5 m/s toward its nearest neighbour
 shortly before they pass (the push of scripts/closed_loop/disturbance_bench.py for --seed). Writes
-runs/closed_loop_push/{open,closed}/report.json (+ video.mp4) and prints the comparison.
+runs/closed_loop_push/{open,closed}/ run folders (+ open.mp4, closed.mp4) and prints the comparison.
 
     python scripts/closed_loop/push.py [--weights PATH] [--no-video] [--seed 0]
 """
@@ -32,32 +32,22 @@ def parse_args(default_out: str):
 
 
 def compare(scenario, args, **loop_options) -> dict:
-    """Plan once, execute it open loop (events applied), then run the closed loop; both reports."""
+    """Plan once, execute it open loop (events applied), then run the closed loop; both reports. Each
+    run folder is what `simplan run` writes (report.json, plan.npz, run.png, report.html)."""
+    import simplan
     from planners.diffusion.planner import DiffusionPlanner
-    from simplan.loop import LoopConfig, run_closed_loop
-    from simplan.outcome import build_report
-    from simplan.pipeline import execute_plan, write_outputs
 
     out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     planner = DiffusionPlanner(preset=args.preset, weights=args.weights)
-    plan = planner.plan(scenario, seed=args.seed)
-    video = None if args.no_video else out / "open" / "video.mp4"
-    if video:
-        video.parent.mkdir(parents=True, exist_ok=True)
-    stages = execute_plan(scenario, plan, video=video)
-    wall = plan.info.get("sampling_wall_seconds")
-    opened = build_report(
-        scenario, "diffusion", args.seed, plan=plan, plan_wall_s=wall, video=video, **stages
-    )
-    write_outputs(out / "open", opened, plan)
-    video = None if args.no_video else out / "closed" / "video.mp4"
-    if video:
-        video.parent.mkdir(parents=True, exist_ok=True)
+    video = {k: None if args.no_video else out / f"{k}.mp4" for k in ("open", "closed")}
+    open_run = simplan.run(scenario, planner, seed=args.seed, video=video["open"], progress=False)
+    open_run.save(out / "open")
     loop_options.setdefault("safety_filter", not args.no_safety_filter)
-    config = LoopConfig(time_limit=args.time_limit, **loop_options)
-    result = run_closed_loop(scenario, planner, config, seed=args.seed, video=video)
-    closed = result.report
-    write_outputs(out / "closed", closed, result.first_plan)
+    closed_run = simplan.run(scenario, planner, seed=args.seed, closed_loop=True, time_limit=args.time_limit,
+                             video=video["closed"], progress=False, **loop_options)  # fmt: skip
+    closed_run.save(out / "closed")
+    opened, closed = open_run.report, closed_run.report
     stopped = set(closed["closed_loop"]["stopped_robots"])
     for label, rep in (("open loop", opened), ("closed loop", closed)):
         ex = rep["execution"]

@@ -1,7 +1,7 @@
 """Pictures without GL, timed: the run figure of a 32-robot run (target ≤ 2 s) and the matplotlib
 animation of swap-8 (target ≥ 10 frames per second of rendering).
 
-    python scripts/bench/bench_pictures.py [--repeats 5] [--out docs/pictures.md]
+    python scripts/bench/pictures.py [--repeats 5] [--out docs/pictures.md]
 
 Wall and CPU seconds are both reported: on a shared machine the wall time includes waiting for a core,
 the process CPU time does not. The executions come from `simplan.run` (orca-bias: plans swap-32 in well
@@ -18,11 +18,9 @@ import tempfile
 import time
 from pathlib import Path
 
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import simplan  # noqa: E402
-from simplan.machine import machine_line  # noqa: E402
+import simplan
+from simplan.machine import machine_line
+from simplan.startup import start
 
 
 def timed(fn) -> tuple[float, float]:
@@ -63,6 +61,7 @@ def main(argv=None) -> int:
     ap.add_argument("--fps", type=float, default=20.0)
     ap.add_argument("--out", default=None, help="also write the markdown table here")
     args = ap.parse_args(argv)
+    start()
     folder = Path(tempfile.mkdtemp(prefix="bench-pictures-"))
     big = simplan.run("swap-32", planner="orca-bias", progress=False)
     s8 = simplan.run("swap-8", planner="orca-bias", progress=False)
