@@ -13,7 +13,6 @@ The CLI (`simplan run/plan/execute`) is a thin layer over these functions.
 
 from __future__ import annotations
 
-import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -45,6 +44,7 @@ __all__ = [
 ]
 
 VIDEO_RENDERERS = ("auto", "gl", "matplotlib")
+_NO_GL = ("disable", "disabled", "off", "false", "0")  # MUJOCO_GL values that mean: no rendering
 
 
 # ---------------------------------------------------------------- scenarios and planners
@@ -137,9 +137,9 @@ def _planner(planner, options: dict):
 
 
 def _seed(seed) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise UserError(f"seed: expected an integer, got {seed!r}")
-    return int(seed)
+    from simplan import fields, limits
+
+    return fields.integer(int(seed) if isinstance(seed, np.integer) else seed, "seed", 0, limits.SEED_MAX)
 
 
 def make_plan(scenario: Scenario | str | dict, planner: str | Any = None, *, seed: int = 0, **options) -> Plan:
@@ -238,10 +238,11 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
     from simplan import pipeline
     from simplan.outcome import build_report
 
-    gl_video = video_path if renderer == "gl" else None
-    reference, execution = pipeline.time_and_execute(
-        scenario, plan, video=gl_video, progress=progress, safety_filter=safety
-    )
+    with _gl_staged(video_path, renderer) as staged:
+        reference, execution = pipeline.time_and_execute(
+            scenario, plan, video=staged and staged.tmp, progress=progress, safety_filter=safety
+        )
+        gl_video = staged and staged.publish()
     report = build_report(scenario, label, seed, plan=plan, plan_wall_s=wall, video=gl_video,
                           **pipeline.stages(reference, execution, scenario, plan))  # fmt: skip
     result = Run(scenario, plan, reference, execution, report)
@@ -252,23 +253,36 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
 
 def _closed_loop(scenario, planner, seed, options, safety, video_path, renderer, progress, replan_period,
                  time_limit, replan_on_events, log) -> Run:  # fmt: skip
+    from simplan import fields, limits
     from simplan.loop import LoopConfig, run_closed_loop
 
-    for name, v in (("replan_period", replan_period), ("time_limit", time_limit)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 1e6:
-            raise UserError(f"{name}: must be a number > 0, got {v!r}")
+    # the CLI's bounds (--replan-period 0.05..60, --time-limit up to limits.SIM_SECONDS_MAX)
+    replan_period = fields.number(replan_period, "replan_period", 0.05, 60.0)
+    time_limit = fields.number(time_limit, "time_limit", positive=True, hi=limits.SIM_SECONDS_MAX)
     label, p = _planner(planner, options)
-    config = LoopConfig(replan_period=float(replan_period), time_limit=float(time_limit),
+    config = LoopConfig(replan_period=replan_period, time_limit=time_limit,
                         replan_on_events=bool(replan_on_events), safety_filter=safety)  # fmt: skip
-    video = video_path if renderer == "gl" else None
-    loop = run_closed_loop(scenario, p, config, seed=seed, video=video, log=log)
-    if loop.first_plan is None:
-        raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
+    with _gl_staged(video_path, renderer) as staged:
+        loop = run_closed_loop(scenario, p, config, seed=seed, video=staged and staged.tmp, log=log)
+        if loop.first_plan is None:
+            raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
+        if staged:
+            loop.report["video"] = str(staged.publish())
     loop.report["planner"] = label
     result = Run(scenario, loop.first_plan, loop.first_reference, loop.execution, loop.report)
     if video_path is not None and renderer == "matplotlib":
         result.report["video"] = str(result.animate(video_path, progress=progress).path)
     return result
+
+
+def _gl_staged(video_path: Path | None, renderer: str | None):
+    """The GL video is written under a temporary name and published when finished (never half a file
+    under the user's name); matplotlib videos are staged by `Run.animate` itself."""
+    from contextlib import nullcontext
+
+    from simplan.outputs import StagedFile
+
+    return StagedFile(video_path) if video_path is not None and renderer == "gl" else nullcontext()
 
 
 def _progress_log(progress: bool):
@@ -281,27 +295,26 @@ def _prepare_video(video, renderer: str) -> tuple[Path | None, str | None]:
     """Check the video path up front (never overwrite) and choose who draws it: MuJoCo GL or matplotlib.
 
     GL is only possible when MUJOCO_GL can still be chosen (before mujoco is imported) or was chosen."""
+    from simplan.outputs import check_new_file
+    from simplan.render import INSTALL_HINT, check_gl_env, select_gl_backend
+
     if renderer not in VIDEO_RENDERERS:
-        raise UserError(f"video renderer {renderer!r}: choose one of {', '.join(VIDEO_RENDERERS)}")
+        raise UserError(f"video renderer {str(renderer)[:40]!r}: choose one of {', '.join(VIDEO_RENDERERS)}")
+    chosen = check_gl_env()  # mujoco refuses a bad MUJOCO_GL at import, even headless
     if video is None:
         return None, None
-    from simplan.plan import safe_output_path
-
-    path = safe_output_path(video)
-    if path.suffix.lower() not in (".mp4", ".gif"):
-        raise UserError(f"video {video}: use a .mp4 or .gif file name")
+    path = check_new_file(str(video), "video", (".mp4", ".gif"))
     if renderer == "matplotlib":
         return path, "matplotlib"
-    from simplan.render import INSTALL_HINT, select_gl_backend
-
-    if os.environ.get("MUJOCO_GL"):
+    if chosen and chosen not in _NO_GL:
         return path, "gl"
-    if "mujoco" not in sys.modules and select_gl_backend(required=False):
+    if not chosen and "mujoco" not in sys.modules and select_gl_backend(required=False):
         return path, "gl"
     if renderer == "gl":
         raise UserError(INSTALL_HINT if "mujoco" not in sys.modules else
                         "video renderer 'gl': mujoco was imported before MUJOCO_GL was chosen; "
                         "set MUJOCO_GL=egl (or osmesa) before importing simplan, or use 'matplotlib'")  # fmt: skip
-    why = "no off-screen GL works" if "mujoco" not in sys.modules else "mujoco was loaded before a GL was chosen"
+    why = (f"MUJOCO_GL={chosen}" if chosen else "no off-screen GL works" if "mujoco" not in sys.modules
+           else "mujoco was loaded before a GL was chosen")  # fmt: skip
     print(f"simplan: {why}; drawing the video with matplotlib", file=sys.stderr)
     return path, "matplotlib"

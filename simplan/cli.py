@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from contextlib import nullcontext
 from pathlib import Path
 
 from simplan import limits
@@ -60,23 +59,19 @@ def _planner_options(args) -> dict:
     }
 
 
-def _default_planner() -> str:
-    from simplan.registry import planner_names
-
-    return "diffusion" if "diffusion" in planner_names() else "straight"
-
-
-def _prepare_video(path: str | None) -> Path | None:
-    """The --video file, checked new and writable before any work; the GL backend chosen now."""
+def _prepare_plot(path: str | None) -> Path | None:
+    """--plot: checked before any work (a picture format, never overwrite, writable)."""
     from simplan.outputs import check_new_file
-    from simplan.render import check_gl_env, select_gl_backend
 
-    if path is None:
-        check_gl_env()  # mujoco refuses a bad MUJOCO_GL at import, even headless
-        return None
-    out = check_new_file(path, "--video", (".mp4", ".gif"))
-    select_gl_backend()  # must happen before mujoco is imported
-    return out
+    return None if path is None else check_new_file(path, "--plot", (".png", ".svg", ".pdf"))
+
+
+def _write_run(run, out_dir: Path, plot: Path | None) -> Path:
+    """The run folder (report.json, plan.npz, run.png, report.html) and the --plot picture."""
+    out_dir = run.save(out_dir)
+    if plot is not None:
+        run.plot(plot)
+    return out_dir
 
 
 def _checked_scale(scenario):
@@ -133,6 +128,22 @@ def _summarise_safety(ex: dict) -> None:
         )
 
 
+def _add_picture_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--video", type=option_text, default=None, help="write an mp4 (or .gif) of the execution")
+    p.add_argument(
+        "--video-renderer",
+        choices=("auto", "gl", "matplotlib"),
+        default="auto",
+        help="who draws --video: MuJoCo's off-screen GL or matplotlib (no GL needed); auto: GL if one works",
+    )
+    p.add_argument(
+        "--plot",
+        type=option_text,
+        default=None,
+        help="also write the run picture here (.png/.svg/.pdf; every run folder gets run.png anyway)",
+    )
+
+
 def _add_safety_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--safety-filter",
@@ -144,54 +155,38 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_run(args) -> int:
-    from simplan import pipeline
+    import simplan
+    from simplan.api import default_planner
     from simplan.formats.options import scenario_from_args
-    from simplan.outcome import build_report
-    from simplan.outputs import StagedFile, fresh_out_dir
+    from simplan.outputs import fresh_out_dir
 
     scenario = _checked_scale(scenario_from_args(args))
-    planner = args.planner or _default_planner()
+    planner = args.planner or default_planner()
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
-    video = _prepare_video(args.video)
-    if args.closed_loop:
-        return _run_closed_loop(args, scenario, planner, out_dir, video)
-    plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
-    with StagedFile(video) if video else nullcontext() as staged:
-        stages = pipeline.execute_plan(
-            scenario, plan, video=staged and staged.tmp, progress=True, safety_filter=bool(args.safety_filter)
-        )
-        video = staged and staged.publish()
-    report = build_report(scenario, planner, args.seed, plan=plan, plan_wall_s=wall, video=video, **stages)
-    out_dir = pipeline.write_outputs(out_dir, report, plan)
-    _summarise(report, out_dir)
-    return EXIT_OK if report["success"] else EXIT_FAILED
-
-
-def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
-    from simplan import pipeline
-    from simplan.loop import LoopConfig, run_closed_loop
-    from simplan.outputs import StagedFile
-    from simplan.registry import make_planner
-
-    config = LoopConfig(
+    plot = _prepare_plot(args.plot)
+    run = simplan.run(
+        scenario,
+        planner,
+        seed=args.seed,
+        closed_loop=args.closed_loop,
+        safety_filter=args.safety_filter,  # None: on in the closed loop, off open loop
+        video=args.video,
+        video_renderer=args.video_renderer,
         replan_period=args.replan_period,
         time_limit=args.time_limit,
         replan_on_events=args.replan_on_events,
-        safety_filter=args.safety_filter is not False,  # a closed loop has its safety layer unless told
+        log=print,
+        **_planner_options(args),
     )
-    planner = make_planner(planner_name, **_planner_options(args))
-    with StagedFile(video) if video else nullcontext() as staged:
-        result = run_closed_loop(scenario, planner, config, seed=args.seed, video=staged and staged.tmp, log=print)
-        if result.first_plan is None:
-            raise UserError("closed loop: nothing to plan (every robot already at its goal or stopped)")
-        report = result.report
-        if staged:
-            report["video"] = str(staged.publish())
-    report["planner"] = planner_name
-    out_dir = pipeline.write_outputs(out_dir, report, result.first_plan)
+    out_dir = _write_run(run, out_dir, plot)
+    (_summarise_closed_loop if run.closed_loop else _summarise)(run.report, out_dir)
+    return EXIT_OK if run.success else EXIT_FAILED
+
+
+def _summarise_closed_loop(report: dict, out_dir: Path) -> None:
     ex, cl = report["execution"], report["closed_loop"]
     print(
-        f"{scenario.name} · {planner_name} · seed {args.seed} · closed loop: "
+        f"{report['scenario']} · {report['planner']} · seed {report['seed']} · closed loop: "
         f"{'SUCCESS' if report['success'] else 'FAILED'} — {ex['robot_robot_contacts']} robot–robot and "
         f"{ex['robot_obstacle_contacts']} robot–obstacle contacts, working robots at goal "
         f"{cl['working_robots_reached']}/{cl['working_robots']} after {ex['sim_seconds']:.1f} s ({cl['ended']})"
@@ -204,11 +199,13 @@ def _run_closed_loop(args, scenario, planner_name, out_dir, video) -> int:
     _summarise_physics(ex)
     _summarise_safety(ex)
     print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
-    return EXIT_OK if report["success"] else EXIT_FAILED
 
 
 def cmd_plan(args) -> int:
-    from simplan import pipeline
+    import time
+
+    import simplan
+    from simplan.api import default_planner
     from simplan.formats.options import scenario_from_args
     from simplan.outputs import StagedFile, check_new_file
     from simplan.plan import plan_metrics, save_plan
@@ -217,8 +214,10 @@ def cmd_plan(args) -> int:
     out = check_new_file(args.output, "-o", (".npz", ".txt"))
     if out.suffix == ".txt" and scenario.grid is None:
         raise UserError(f"-o {limits.short(args.output)}: a .txt grid solution needs a grid map scenario")
-    planner = args.planner or _default_planner()
-    plan, wall = pipeline.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
+    planner = args.planner or default_planner()
+    t0 = time.perf_counter()
+    plan = simplan.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
+    wall = time.perf_counter() - t0
     with StagedFile(out) as staged:
         if out.suffix == ".txt":
             from simplan.formats.solution import format_solution
@@ -239,10 +238,9 @@ def cmd_plan(args) -> int:
 
 
 def cmd_execute(args) -> int:
-    from simplan import pipeline
+    import simplan
     from simplan.formats.options import is_solution_file, scenario_and_solution_plan, scenario_from_args
-    from simplan.outcome import build_report
-    from simplan.outputs import StagedFile, fresh_out_dir
+    from simplan.outputs import fresh_out_dir
     from simplan.plan import load_plan
 
     if is_solution_file(args.plan):
@@ -252,17 +250,12 @@ def cmd_execute(args) -> int:
         scenario = _checked_scale(scenario_from_args(args))
         plan = load_plan(args.plan, n_robots=scenario.n_robots)
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
-    video = _prepare_video(args.video)
-    with StagedFile(video) if video else nullcontext() as staged:
-        stages = pipeline.execute_plan(
-            scenario, plan, video=staged and staged.tmp, progress=True, safety_filter=bool(args.safety_filter)
-        )
-        video = staged and staged.publish()
-    label = plan.info.get("planner", f"file:{limits.short(args.plan)}")
-    report = build_report(scenario, label, plan.info.get("seed"), plan=plan, video=video, **stages)
-    out_dir = pipeline.write_outputs(out_dir, report, plan)
-    _summarise(report, out_dir)
-    return EXIT_OK if report["success"] else EXIT_FAILED
+    plot = _prepare_plot(args.plot)
+    run = simplan.execute(scenario, plan, safety_filter=bool(args.safety_filter), video=args.video,
+                          video_renderer=args.video_renderer, label=f"file:{limits.short(args.plan)}")  # fmt: skip
+    out_dir = _write_run(run, out_dir, plot)
+    _summarise(run.report, out_dir)
+    return EXIT_OK if run.success else EXIT_FAILED
 
 
 def cmd_scenarios(args) -> int:
@@ -281,6 +274,7 @@ def cmd_scenarios(args) -> int:
 def cmd_bench(args) -> int:
     from simplan.bench import Variant, check_request, parse_seeds, run_bench, write_plots, write_tables
     from simplan.executors import executor_from_args
+    from simplan.run_page import write_bench_page
 
     scenarios = [s for s in args.scenarios.split(",") if s]
     variants = [g for v in args.planners.split(";") if v for g in Variant.parse_grid(v)]
@@ -295,9 +289,9 @@ def cmd_bench(args) -> int:
     with executor_from_args(args) as executor:
         rows = run_bench(scenarios, variants, seeds, out, timeout_s=args.timeout, executor=executor)
     csv_path, md_path = write_tables(rows, out)
-    write_plots(rows, out)
+    page = write_bench_page(rows, write_plots(rows, out), out)
     print(md_path.read_text())
-    print(f"wrote {csv_path} and {md_path} (cells kept in {out / 'cells'}; rerun to resume)")
+    print(f"wrote {csv_path}, {md_path} and {page} (cells kept in {out / 'cells'}; rerun to resume)")
     return EXIT_OK
 
 
@@ -321,7 +315,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument(
         "--out", type=option_text, default=None, help="output folder (default runs/<scenario>-<planner>-seed<S>)"
     )
-    p.add_argument("--video", type=option_text, default=None, help="write an mp4 (or .gif) of the execution")
+    _add_picture_args(p)
     p.add_argument(
         "--closed-loop",
         action="store_true",
@@ -365,7 +359,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         "(.txt 'Agent 0:(x,y)->…' or LaCAM log, .csv, .yaml; see docs/mapf.md)",
     )
     p.add_argument("--out", type=option_text, default=None)
-    p.add_argument("--video", type=option_text, default=None)
+    _add_picture_args(p)
     _add_safety_arg(p)
     p.set_defaults(func=cmd_execute)
 
