@@ -115,9 +115,6 @@ class LocalExecutor:
             self._pool.shutdown(wait=True)
             self._pool = None
 
-    def describe(self) -> str:
-        return f"local pool, {self.workers} workers"
-
     def map_unordered(
         self, fn: Callable, jobs: Sequence[tuple], bar: ClusterBar | None = None
     ) -> Iterator[tuple[int, object]]:
@@ -237,10 +234,6 @@ class RayExecutor:
         if self.fixed_workers:
             return self.fixed_workers
         return max(1, int(self.ray.cluster_resources().get("CPU", 1)))
-
-    def describe(self) -> str:
-        nodes = [n for n in self.ray.nodes() if n.get("Alive")]
-        return f"ray, {len(nodes)} node(s), {self.capacity()} tasks in flight"
 
     def map_unordered(
         self, fn: Callable, jobs: Sequence[tuple], bar: ClusterBar | None = None

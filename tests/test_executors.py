@@ -4,6 +4,7 @@ import json
 import os
 import platform
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -109,3 +110,12 @@ def test_ctrl_c_leaves_only_complete_cells_and_a_rerun_finishes(tmp_path):
     rows = run_bench(*args, tmp_path, workers=2, progress=False)
     assert len(rows) == len(list(cells.glob("*.json"))) == 12 and not any(r["error"] for r in rows)
     assert all((cells / n).stat().st_mtime_ns == t for n, t in kept.items())  # finished cells kept
+
+
+def test_the_default_install_never_imports_ray():
+    code = (
+        "import sys, simplan.cli, simplan.bench, simplan.executors, planners.data.commands\n"
+        "simplan.executors.make_executor('local').close()\n"
+        "assert 'ray' not in sys.modules, 'ray imported'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)

@@ -42,13 +42,15 @@ def per_task_overhead(executor, tasks: int) -> float:
     return (time.perf_counter() - t0) / tasks
 
 
-def timed_bench(executor, scenarios, variants, seeds, out: Path) -> float:
+def timed_bench(executor, scenarios, variants, seeds, out: Path) -> tuple[float, float]:
+    """Wall seconds of the bench, and the seconds its cells took inside the workers (summed)."""
     t0 = time.perf_counter()
     rows = run_bench(scenarios, variants, seeds, out, progress=False, executor=executor)
     wall = time.perf_counter() - t0
     errors = [r for r in rows if r["error"]]
     assert not errors, errors[:2]
-    return wall
+    inside = sum(load_cell(p)["cell_seconds"] for p in (out / "cells").glob("*.json"))
+    return wall, inside
 
 
 def cells(out: Path) -> dict:
@@ -73,17 +75,23 @@ def main() -> int:
           f"{args.workers} workers each")  # fmt: skip
 
     walls: dict[str, list[float]] = {"pool": [], "ray": []}
+    inside: dict[str, list[float]] = {"pool": [], "ray": []}
     inits = []
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeats):
-            with LocalExecutor(args.workers) as ex:
-                walls["pool"].append(timed_bench(ex, scenarios, variants, seeds, Path(tmp, f"pool{r}")))
-            t0 = time.perf_counter()
-            with RayExecutor(workers=args.workers) as ex:
-                inits.append(time.perf_counter() - t0)
-                walls["ray"].append(timed_bench(ex, scenarios, variants, seeds, Path(tmp, f"ray{r}")))
+            for name in ("pool", "ray") if r % 2 == 0 else ("ray", "pool"):  # alternate: load drifts
+                t0 = time.perf_counter()
+                with (
+                    LocalExecutor(args.workers) if name == "pool" else RayExecutor(workers=args.workers) as ex
+                ):
+                    if name == "ray":
+                        inits.append(time.perf_counter() - t0)
+                    wall, cells_s = timed_bench(ex, scenarios, variants, seeds, Path(tmp, f"{name}{r}"))
+                walls[name].append(wall)
+                inside[name].append(cells_s)
             print(f"  repeat {r}: pool {walls['pool'][-1]:.1f} s, ray {walls['ray'][-1]:.1f} s "
-                  f"(+ ray.init {inits[-1]:.1f} s)", flush=True)  # fmt: skip
+                  f"(+ ray.init {inits[-1]:.1f} s); seconds inside the cells: pool {inside['pool'][-1]:.1f}, "
+                  f"ray {inside['ray'][-1]:.1f}", flush=True)  # fmt: skip
             same = cells(Path(tmp, f"pool{r}")) == cells(Path(tmp, f"ray{r}"))
             assert same, "pool and Ray cells differ beyond wall times"
         with LocalExecutor(args.workers) as ex:
@@ -98,9 +106,15 @@ def main() -> int:
         "pool_wall_s": pool,
         "ray_wall_s": ray,
         "ray_init_s": statistics.median(inits),
+        "cell_seconds_sum": {k: statistics.median(v) for k, v in inside.items()},
         "ray_over_pool": ray / pool,
         "ray_over_pool_with_init": (ray + statistics.median(inits)) / pool,
         "extra_per_cell_ms": 1000 * (ray - pool) / n_cells,
+        # worker time outside the cells (start-up, scheduling, idle slots at the end), per cell
+        "outside_cells_per_cell_ms": {
+            k: 1000 * (statistics.median(walls[k]) * args.workers - statistics.median(inside[k])) / n_cells
+            for k in walls
+        },
         "empty_task_ms": {"pool": 1000 * pool_task, "ray": 1000 * ray_task},
         "cells_identical_apart_from_wall_times": True,
     }
