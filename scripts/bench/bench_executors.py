@@ -24,6 +24,7 @@ from pathlib import Path
 from simplan.bench import Variant, load_cell, parse_seeds, run_bench, without_wall_times
 from simplan.executors import LocalExecutor, RayExecutor
 from simplan.machine import machine_line
+from simplan.startup import start
 
 SUITE_SCENARIOS = "swap-4,swap-6,swap-8,swap-10,obstacle-swap-4,obstacle-swap-6"
 SUITE_PLANNERS = "straight;diffusion"
@@ -66,6 +67,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--tasks", type=int, default=200)
     args = ap.parse_args()
+    start()
     scenarios = args.scenarios.split(",")
     variants = [g for v in args.planners.split(";") for g in Variant.parse_grid(v)]
     seeds = parse_seeds(args.seeds)
@@ -108,6 +110,10 @@ def main() -> int:
         "ray_init_s": statistics.median(inits),
         "cell_seconds_sum": {k: statistics.median(v) for k, v in inside.items()},
         "ray_over_pool": ray / pool,
+        "ray_over_pool_each_repeat": [r / p for r, p in zip(walls["ray"], walls["pool"])],
+        "ray_over_pool_median_of_repeats": statistics.median(
+            r / p for r, p in zip(walls["ray"], walls["pool"])
+        ),
         "ray_over_pool_with_init": (ray + statistics.median(inits)) / pool,
         "extra_per_cell_ms": 1000 * (ray - pool) / n_cells,
         # worker time outside the cells (start-up, scheduling, idle slots at the end), per cell
