@@ -12,6 +12,7 @@ from pathlib import Path
 
 from simplan import limits
 from simplan.errors import UserError
+from simplan.limits import one_line
 from simplan.option_types import option_float, option_int, option_text
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -413,7 +414,7 @@ def main(argv: list[str] | None = None) -> int:
             raise UserError("usage: simplan COMMAND [options] (see --help)")
         return int(args.func(args))
     except UserError as e:
-        print(f"simplan: error: {e}", file=sys.stderr)
+        print(f"simplan: error: {one_line(str(e))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("simplan: interrupted", file=sys.stderr)

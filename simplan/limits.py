@@ -40,7 +40,7 @@ PLAN_STEP_MAX = 50.0  # m between two consecutive waypoints of one robot (a jump
 WAYPOINTS_MAX = 100_000  # per robot
 PLAN_POINTS_MAX = 5_000_000  # robots × waypoints of one plan (80 MB of float64 positions)
 SIM_SECONDS_MAX = 3600.0  # timed duration of one execution
-SIM_SAMPLES_MAX = 20_000_000  # robots × control steps recorded (100 Hz): ~320 MB of positions + refs
+SIM_SAMPLES_MAX = 20_000_000  # robots × control steps recorded (100 Hz): ~640 MB of positions + refs
 
 # ---- seeds and options
 SEED_MAX = 2**32 - 1  # numpy and torch both take it; seeds are ≥ 0
@@ -57,4 +57,11 @@ def short(value, limit: int = REPR_MAX) -> str:
         text = str(value) if isinstance(value, PurePath) else repr(value)
     except Exception:  # repr can fail (ints of over 4300 digits raise ValueError)
         text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def one_line(message: str, limit: int = 500) -> str:
+    """A message as one printable line of at most `limit` characters (argv and file contents can hold
+    newlines and control characters; the contract is one line on stderr)."""
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message[: 4 * limit])
     return text if len(text) <= limit else text[: limit - 1] + "…"

@@ -1,7 +1,8 @@
 """Issue #11's hostile and careless inputs through the real CLI, one subprocess each (10 s limit).
 
 For every case: exit code (and whether it is the expected one), stderr lines, wall time, peak RSS of
-the child (os.wait4), and files that appeared outside the output folders. Each case runs in a fresh
+the child (os.wait4; this process stays small, since a child's peak counts from its parent's size at
+fork), and files that appeared outside the output folders. Each case runs in a fresh
 temporary working directory. Prints a markdown table (quoted in docs/input-contract.md).
 
     python scripts/bench/hostile_inputs.py [--only SUBSTRING] [--timeout 10]
@@ -52,8 +53,12 @@ def write_weights(**changes):
     """A copy of the shipped weights with its JSON record changed."""
 
     def make(cwd: Path):
-        from planners.diffusion.weights import DEFAULT_DIR
+        import importlib.util
 
+        # found without importing planners.diffusion (torch): a child's peak RSS counts from the
+        # parent's size at fork, so this process stays small
+        spec = importlib.util.find_spec("planners.diffusion")
+        DEFAULT_DIR = Path(next(iter(spec.submodule_search_locations))) / "weights"
         meta = json.loads((DEFAULT_DIR / "default.json").read_text())
         for key, value in changes.items():
             target = meta
