@@ -3,7 +3,6 @@
 # Needs data/val.npz for the sample-quality section: simplan dataset --n 1000 --seed 1 --out data/val.npz
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 python scripts/model/sample_quality.py --data data/val.npz --n 256 --steps 100 --out docs/sample_quality.md
 python scripts/paper/table1.py --seeds 0-9 --preset default --out docs/table1
 python scripts/paper/table1.py --seeds 0-9 --preset fast --out docs/table1-fast

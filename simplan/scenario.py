@@ -91,7 +91,7 @@ _LIMIT_RANGES = {"v_max": limits.V_MAX_RANGE, "a_max": limits.A_MAX_RANGE, "j_ma
 
 
 def scenario_from_dict(data, source: str = "scenario") -> Scenario:
-    """Build and validate a Scenario from the YAML schema of DESIGN.md (bounds: simplan.limits)."""
+    """Build and validate a Scenario from the YAML schema (docs/ARCHITECTURE.md; bounds: simplan.limits)."""
     data = fields.mapping(data, source, _TOP_KEYS)
     default_name = "".join(c if c.isprintable() else "_" for c in Path(source).stem)[: limits.NAME_MAX]
     name = fields.text(data.get("name", default_name or "scenario"), f"{source}: name", limits.NAME_MAX)
