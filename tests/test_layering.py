@@ -25,12 +25,9 @@ UPPER = (
     "simplan.loop",
 )
 KNOWN_EDGES = {  # (importer, imported): the back edges that close a circle today, and who removes them
-    ("simplan.events", "simplan.scenario"),  # #11: field parsers move to their own module
     ("simplan.scenario", "simplan.formats.gridworld"),  # #16: map specs load above the scenario layer
 }
-KNOWN_PRIVATE = {  # (importer, imported, name)
-    ("simplan.events", "simplan.scenario", name) for name in ("_mapping", "_number", "_obstacle", "_point")
-}  # #11, with the scenario↔events circle
+KNOWN_PRIVATE: set[tuple[str, str, str]] = set()  # (importer, imported, name)
 
 
 def _modules() -> dict[str, Path]:
