@@ -17,4 +17,8 @@ python scripts/bench/scaling.py --out docs/scaling.md
 python scripts/closed_loop/disturbance_bench.py --seeds 0-9 --out docs/closed_loop.md
 python scripts/closed_loop/warm_start.py --seeds 0-4 --out docs/warm_start.md
 python scripts/bench/safety_filter.py
+python scripts/bench/pictures.py --out docs/pictures.md
+python scripts/bench/mapf.py --out docs/mapf/bench.json
+# docs/mapf/bench/: the two `simplan bench` runs in scripts/bench/mapf.py's docstring into runs/bench-mapf, then
+#   python scripts/bench/mapf.py --table runs/bench-mapf --out docs/mapf/bench
 python scripts/make_results.py
