@@ -4,8 +4,13 @@ Skipped without the extra (pip install -e '.[ray]'); CI installs it. One instanc
 
 import hashlib
 import json
+import os
+import signal
+import threading
+import time
 
 import numpy as np
+import pytest
 
 from planners.data.dataset import _prepare_chunks, build_dataset, generate_chunk, write_chunk
 from simplan.bench import Variant, cell_key, load_cell, run_bench, run_cell, without_wall_times
@@ -13,7 +18,7 @@ from simplan.cli import main
 from simplan.executors import RayExecutor
 from simplan.scenario import load_scenario
 from tests.test_dataset import tiny
-from tests.worker_killer import WorkerKiller, ray_task
+from tests.worker_killer import WorkerKiller, processes, ray_task
 
 
 def test_bench_on_ray_resumes_a_local_run_survives_a_killed_worker_and_matches(ray_local, tmp_path):
@@ -48,3 +53,27 @@ def test_dataset_on_ray_is_byte_identical_to_the_local_pool(ray_local, tmp_path)
     assert hashlib.sha256(out.read_bytes()).digest() == hashlib.sha256(reference.read_bytes()).digest()
     with np.load(out) as f:
         assert f["trajectories"].shape == (10, 60, 2)
+
+
+def test_ctrl_c_on_a_ray_bench_cancels_its_tasks_and_a_rerun_finishes(ray_local, tmp_path):
+    args = (["swap-2", "swap-3"], Variant.parse_grid("orca-bias:bias=0.2|0.4") + [Variant("straight")], [0])
+    cells, running = tmp_path / "cells", ray_task("run_cell")
+
+    def interrupt_after_first_cell():
+        while not list(cells.glob("*.json")):
+            time.sleep(0.01)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt_after_first_cell, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt), RayExecutor() as ex:
+        run_bench(*args, tmp_path, progress=False, executor=ex)
+    kept = {p.name: p.stat().st_mtime_ns for p in cells.glob("*.json")}
+    assert 0 < len(kept) < 6 and all(load_cell(cells / n) is not None for n in kept)
+    deadline = time.monotonic() + 10
+    while [p for p in processes() if running(*p)] and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not [p for p in processes() if running(*p)]  # cancelled, not left running
+    with RayExecutor() as ex:
+        rows = run_bench(*args, tmp_path, progress=False, executor=ex)
+    assert len(rows) == 6 and not any(r["error"] for r in rows)
+    assert all((cells / n).stat().st_mtime_ns == t for n, t in kept.items())
