@@ -11,6 +11,7 @@ S16 are the four maps' `$M/NAME.map@$M/NAME-random-1.scen:4` and `:16` specs, co
         --planners "grid-prioritized;prioritized-astar;orca-bias;orca;astar;straight;cost-only;diffusion:preset=fast"
     simplan bench --scenarios "$S16" --seeds 0 --timeout 300 --out runs/bench-mapf \
         --planners "grid-prioritized;prioritized-astar;orca-bias;orca;straight"
+    simplan bench --scenarios "$S4,$S16" --planners pymapf --seeds 0 --timeout 300 --out runs/bench-mapf
 
 Wall and CPU (process) seconds are both recorded: the machine may be shared, and CPU time is what the
 run itself cost. The 50-agent solutions come from the grid-prioritized planner (space-time A*, index

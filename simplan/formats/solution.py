@@ -37,7 +37,7 @@ from simplan.plan import Plan
 
 
 @dataclass
-class _Path:
+class ParsedPath:
     cells: list[tuple[int, int]] = field(default_factory=list)
     times: list[int] = field(default_factory=list)
     where: list[str] = field(default_factory=list)  # "line L, column C" (or "point k") of each cell
@@ -92,8 +92,8 @@ def _cells_of(text: str, line_no: int, offset: int, sep: str, path: Path) -> lis
     return out
 
 
-def _parse_agent_lines(lines: list[str], path: Path) -> list[_Path]:
-    paths: dict[int, _Path] = {}
+def _parse_agent_lines(lines: list[str], path: Path) -> list[ParsedPath]:
+    paths: dict[int, ParsedPath] = {}
     for k, line in enumerate(lines, start=1):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
@@ -103,7 +103,7 @@ def _parse_agent_lines(lines: list[str], path: Path) -> list[_Path]:
         agent = int(m.group(1))
         if agent in paths:
             raise UserError(f"{path}:{k}:1: agent {agent} appears twice")
-        p = _Path()
+        p = ParsedPath()
         for t, (x, y, where) in enumerate(_cells_of(line[m.end() :], k, m.end(), "->", path)):
             p.cells.append((x, y))
             p.times.append(t)
@@ -112,9 +112,9 @@ def _parse_agent_lines(lines: list[str], path: Path) -> list[_Path]:
     return _in_order(paths, path)
 
 
-def _parse_lacam(lines: list[str], path: Path) -> list[_Path]:
+def _parse_lacam(lines: list[str], path: Path) -> list[ParsedPath]:
     start = next(k for k, line in enumerate(lines) if line.strip() == "solution=") + 1
-    paths: list[_Path] = []
+    paths: list[ParsedPath] = []
     for k, line in enumerate(lines[start:], start=start + 1):
         if not line.strip():
             continue
@@ -124,7 +124,7 @@ def _parse_lacam(lines: list[str], path: Path) -> list[_Path]:
         t = int(m.group(1))
         cells = _cells_of(line[m.end() :], k, m.end(), ",", path)
         if not paths:
-            paths = [_Path() for _ in cells]
+            paths = [ParsedPath() for _ in cells]
         if len(cells) != len(paths):
             raise UserError(f"{path}:{k}:1: {len(cells)} cells at time {t}, {len(paths)} at time 0")
         for p, (x, y, where) in zip(paths, cells):
@@ -134,8 +134,8 @@ def _parse_lacam(lines: list[str], path: Path) -> list[_Path]:
     return paths
 
 
-def _parse_csv(text: str, path: Path) -> list[_Path]:
-    paths: dict[int, _Path] = {}
+def _parse_csv(text: str, path: Path) -> list[ParsedPath]:
+    paths: dict[int, ParsedPath] = {}
     for k, row in enumerate(csv.reader(io.StringIO(text)), start=1):
         if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
             continue
@@ -151,7 +151,7 @@ def _parse_csv(text: str, path: Path) -> list[_Path]:
         agent = nums[0]
         if agent in paths:
             raise UserError(f"{path}:{k}:1: agent {agent} appears twice")
-        p = _Path()
+        p = ParsedPath()
         for j in range(1, len(nums), 3):
             p.cells.append((nums[j], nums[j + 1]))
             p.times.append(nums[j + 2])
@@ -160,7 +160,7 @@ def _parse_csv(text: str, path: Path) -> list[_Path]:
     return _in_order(paths, path)
 
 
-def _parse_yaml(text: str, path: Path) -> list[_Path]:
+def _parse_yaml(text: str, path: Path) -> list[ParsedPath]:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
@@ -187,7 +187,7 @@ def _parse_yaml(text: str, path: Path) -> list[_Path]:
     for i, points in enumerate(raw):
         if not isinstance(points, list) or not points:
             raise UserError(f"{path}: agent {i}: expected a non-empty list of points")
-        p = _Path()
+        p = ParsedPath()
         for k, pt in enumerate(points):
             if isinstance(pt, dict) and set(pt) == {"x", "y", "t"}:
                 vals = (pt["x"], pt["y"], pt["t"])
@@ -204,14 +204,14 @@ def _parse_yaml(text: str, path: Path) -> list[_Path]:
     return paths
 
 
-def _in_order(paths: dict[int, _Path], path: Path) -> list[_Path]:
+def _in_order(paths: dict[int, ParsedPath], path: Path) -> list[ParsedPath]:
     if sorted(paths) != list(range(len(paths))):
         missing = min(set(range(len(paths) + 1)) - set(paths))
         raise UserError(f"{path}: agents must be numbered 0..{len(paths) - 1}; agent {missing} is missing")
     return [paths[i] for i in range(len(paths))]
 
 
-def read_solution_paths(path: str | Path) -> list[_Path]:
+def read_solution_paths(path: str | Path) -> list[ParsedPath]:
     path = Path(path)
     lines = read_text_lines(path, "solution")
     if path.suffix.lower() in (".yaml", ".yml"):
@@ -233,7 +233,7 @@ def read_solution_paths(path: str | Path) -> list[_Path]:
 # ---------------------------------------------------------------- checking
 
 
-def _timeline(p: _Path, i: int, src: str) -> tuple[np.ndarray, list[str]]:
+def _timeline(p: ParsedPath, i: int, src: str) -> tuple[np.ndarray, list[str]]:
     """Cells per step 0..t_last, waits filled in where times skip."""
     if not p.cells:
         raise UserError(f"{src}: agent {i} has an empty path")
@@ -248,7 +248,7 @@ def _timeline(p: _Path, i: int, src: str) -> tuple[np.ndarray, list[str]]:
     return np.asarray(p.cells, int)[idx], [p.where[j] for j in idx]
 
 
-def check_solution(raw: list[_Path], grid: GridMap, tasks: list[Task], source: str) -> GridSolution:
+def check_solution(raw: list[ParsedPath], grid: GridMap, tasks: list[Task], source: str) -> GridSolution:
     """Validate parsed paths against the map and the first len(tasks) tasks (see the module doc)."""
     if len(raw) != len(tasks):
         raise UserError(f"{source}: {len(raw)} agent paths for {len(tasks)} tasks (use --agents {len(raw)})")
