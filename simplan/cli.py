@@ -69,7 +69,7 @@ def _prepare_plot(path: str | None) -> Path | None:
 
 def _write_run(run, out_dir: Path, plot: Path | None) -> Path:
     """The run folder (report.json, plan.npz, run.png, report.html) and the --plot picture."""
-    out_dir = run.save(out_dir)
+    out_dir = run.save(out_dir, if_taken="sibling")  # checked before the run; changed since → a sibling
     if plot is not None:
         run.plot(plot)
     return out_dir

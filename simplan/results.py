@@ -114,14 +114,16 @@ class Run:
         path, png = safe_output_path(path), self._png()
         return _publish(path, lambda tmp: write_run_page(tmp, self.report, png, self.report.get("video")))
 
-    def save(self, folder: str | Path, *, picture: bool = True, page: bool = True) -> Path:
+    def save(self, folder: str | Path, *, picture: bool = True, page: bool = True, if_taken: str = "refuse") -> Path:
         """Write the run folder exactly as the CLI does: report.json, plan.npz, run.png (picture) and
-        report.html (page). A folder that already holds files is refused (never overwrites)."""
+        report.html (page). A folder that already holds files is never overwritten: refused
+        (`if_taken="refuse"`), or — for a folder checked before the run that gained files during it —
+        the results go to a fresh sibling (`"sibling"`, said on stderr). Returns the folder written."""
         from simplan import pipeline
         from simplan.outputs import fresh_out_dir
         from simplan.run_page import write_run_page
 
-        out = fresh_out_dir(str(folder), "")
+        out = Path(folder) if if_taken == "sibling" else fresh_out_dir(str(folder), "")
         png = self._png() if picture or page else None
 
         def extra(tmp: Path) -> None:

@@ -259,7 +259,8 @@ def test_plan_file_fuzz(arrays):
             np.savez(f, **arrays)
         _check_main(["execute", "swap-2", "p.npz", "--out", "out"], cwd, {"out"})
         if Path("out").exists():
-            assert sorted(p.name for p in Path("out").iterdir()) == ["plan.npz", "report.json"]
+            names = {p.name for p in Path("out").iterdir()}
+            assert {"plan.npz", "report.json"} <= names and not any(n.startswith(".") for n in names)
 
 
 # ---------------------------------------------------------------- command lines

@@ -194,7 +194,7 @@ def test_a_folder_that_gains_files_during_a_run_is_not_overwritten(tmp_path, mon
     import simplan.pipeline as pipeline
 
     out = tmp_path / "out"
-    real = pipeline.execute_plan
+    real = pipeline.time_and_execute
 
     def intruding(*args, **kwargs):
         result = real(*args, **kwargs)
@@ -202,12 +202,12 @@ def test_a_folder_that_gains_files_during_a_run_is_not_overwritten(tmp_path, mon
         (out / "theirs.txt").write_text("their data\n")
         return result
 
-    monkeypatch.setattr(pipeline, "execute_plan", intruding)
+    monkeypatch.setattr(pipeline, "time_and_execute", intruding)
     assert main(["run", "swap-2", "--planner", "straight", "--out", str(out)]) == 1
     assert sorted(p.name for p in out.iterdir()) == ["theirs.txt"]
     assert (out / "theirs.txt").read_text() == "their data\n"
     sibling = tmp_path / "out-2"
-    assert sorted(p.name for p in sibling.iterdir()) == ["plan.npz", "report.json"]
+    assert {"plan.npz", "report.json"} <= {p.name for p in sibling.iterdir()}
     assert "changed during the run" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "out-2"]  # no temporary left behind
 
