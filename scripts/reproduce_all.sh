@@ -19,6 +19,6 @@ python scripts/closed_loop/warm_start.py --seeds 0-4 --out docs/warm_start.md
 python scripts/bench/safety_filter.py
 python scripts/bench/pictures.py --out docs/pictures.md
 python scripts/bench/mapf.py --out docs/mapf/bench.json
-# docs/mapf/bench/: the two `simplan bench` runs in scripts/bench/mapf.py's docstring into runs/bench-mapf, then
-#   python scripts/bench/mapf.py --table runs/bench-mapf --out docs/mapf/bench
+# docs/mapf/bench/: the three `simplan bench` runs in scripts/bench/mapf.py's docstring, then
+#   python scripts/bench/mapf.py --table runs/bench-mapf,runs/bench-mapf-16,runs/bench-mapf-pymapf --out docs/mapf/bench
 python scripts/make_results.py

@@ -3,15 +3,15 @@ physics (issue #16 targets: 256 × 256 import ≤ 1 s, ≤ 200 boxes for room an
 50-agent solution file validated in ≤ 1 min on 2 cores).
 
     PYTHONPATH=$PWD python scripts/bench/mapf.py --out docs/mapf/bench.json
-    PYTHONPATH=$PWD python scripts/bench/mapf.py --table runs/bench-mapf --out docs/mapf/bench
+    PYTHONPATH=$PWD python scripts/bench/mapf.py --table runs/bench-mapf,runs/bench-mapf-16,runs/bench-mapf-pymapf --out docs/mapf/bench
 
-The table's cells come from two `simplan bench` runs on the shipped maps (M=tests/data/movingai; S4 and
+The table's cells come from three `simplan bench` runs on the shipped maps (M=tests/data/movingai; S4 and
 S16 are the four maps' `$M/NAME.map@$M/NAME-random-1.scen:4` and `:16` specs, comma-separated):
     simplan bench --scenarios "$S4" --seeds 0 --timeout 300 --out runs/bench-mapf \
         --planners "grid-prioritized;prioritized-astar;orca-bias;orca;astar;straight;cost-only;diffusion:preset=fast"
-    simplan bench --scenarios "$S16" --seeds 0 --timeout 300 --out runs/bench-mapf \
+    simplan bench --scenarios "$S16" --seeds 0 --timeout 300 --out runs/bench-mapf-16 \
         --planners "grid-prioritized;prioritized-astar;orca-bias;orca;straight"
-    simplan bench --scenarios "$S4,$S16" --planners pymapf --seeds 0 --timeout 300 --out runs/bench-mapf
+    simplan bench --scenarios "$S4,$S16" --planners pymapf --seeds 0 --timeout 300 --out runs/bench-mapf-pymapf
 
 Wall and CPU (process) seconds are both recorded: the machine may be shared, and CPU time is what the
 run itself cost. The 50-agent solutions come from the grid-prioritized planner (space-time A*, index
@@ -106,12 +106,12 @@ def bench_solution(name: str, agents: int) -> dict:
     return row
 
 
-def write_table(cells_dir: Path, out_dir: Path) -> None:
-    """results.md/csv from every finished `simplan bench` cell in cells_dir (map paths shortened)."""
+def write_table(bench_dirs: list[Path], out_dir: Path) -> None:
+    """results.md/csv from every finished `simplan bench` cell in bench_dirs (map paths shortened)."""
     from simplan.bench import load_cell, row_from_report, write_tables
 
     rows = []
-    for path in sorted((cells_dir / "cells").glob("*.json")):
+    for path in sorted(p for d in bench_dirs for p in (d / "cells").glob("*.json")):
         rep = load_cell(path)
         if rep is not None:
             rep["scenario"] = rep["scenario"].replace(str(DATA.relative_to(ROOT)) + "/", "")
@@ -128,11 +128,11 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--agents", type=int, default=50)
     ap.add_argument("--maps", default="room-32-32-4,random-32-32-10", help="maps for the solution check")
-    ap.add_argument("--table", default=None, help="a `simplan bench --out` folder: write its table to --out")
+    ap.add_argument("--table", default=None, help="`simplan bench --out` folders (comma-separated): their table → --out")
     args = ap.parse_args()
     start()
     if args.table:
-        write_table(Path(args.table), Path(args.out or "docs/mapf/bench"))
+        write_table([Path(p) for p in args.table.split(",")], Path(args.out or "docs/mapf/bench"))
         return 0
     print(machine_line())
     result = {
