@@ -174,6 +174,7 @@ def run(
     seed: int = 0,
     closed_loop: bool = False,
     safety_filter: bool | None = None,
+    timing: str = "robots",
     video: str | Path | None = None,
     video_renderer: str = "auto",
     progress: bool = True,
@@ -190,6 +191,7 @@ def run(
     closed_loop: replan from the simulated state every `replan_period` sim seconds until every working
     robot is at its goal or `time_limit` passes (`replan_on_events`: also right after each event).
     safety_filter: the CBF safety layer at control rate (default: on in the closed loop, off open loop).
+    timing: simplan.timing's method (robots | groups | team), also for every closed-loop reference.
     video: an .mp4/.gif path, rendered with MuJoCo's GL when it works, else drawn with matplotlib
     (`video_renderer` = auto | gl | matplotlib). progress: tqdm bars (widgets in notebooks).
     log: called with one line per closed-loop replan (default: printed to stderr when `progress`).
@@ -200,9 +202,9 @@ def run(
     if closed_loop:
         log = log if log is not None else _progress_log(progress)
         return _closed_loop(scenario, planner, seed, options, safety_filter is not False, video_path,
-                            renderer, progress, replan_period, time_limit, replan_on_events, log)  # fmt: skip
+                            renderer, progress, replan_period, time_limit, replan_on_events, log, timing)  # fmt: skip
     plan, wall, label = _timed_plan(scenario, planner, seed, options)
-    return _execute(scenario, plan, label, seed, wall, bool(safety_filter), video_path, renderer, progress)
+    return _execute(scenario, plan, label, seed, wall, bool(safety_filter), video_path, renderer, progress, timing)
 
 
 def execute(
@@ -210,6 +212,7 @@ def execute(
     plan: Plan | str | Path,
     *,
     safety_filter: bool = False,
+    timing: str = "robots",
     video: str | Path | None = None,
     video_renderer: str = "auto",
     progress: bool = True,
@@ -231,16 +234,16 @@ def execute(
     video_path, renderer = _prepare_video(video, video_renderer)
     label = plan.info.get("planner", label or "plan")
     return _execute(scenario, plan, label, plan.info.get("seed"), None, bool(safety_filter), video_path,
-                    renderer, progress)  # fmt: skip
+                    renderer, progress, timing)  # fmt: skip
 
 
-def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, progress) -> Run:
+def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, progress, timing="robots") -> Run:
     from simplan import pipeline
     from simplan.outcome import build_report
 
     with _gl_staged(video_path, renderer) as staged:
         reference, execution = pipeline.time_and_execute(
-            scenario, plan, video=staged and staged.tmp, progress=progress, safety_filter=safety
+            scenario, plan, video=staged and staged.tmp, progress=progress, safety_filter=safety, timing=timing
         )
         gl_video = staged and staged.publish()
     report = build_report(scenario, label, seed, plan=plan, plan_wall_s=wall, video=gl_video,
@@ -252,7 +255,7 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
 
 
 def _closed_loop(scenario, planner, seed, options, safety, video_path, renderer, progress, replan_period,
-                 time_limit, replan_on_events, log) -> Run:  # fmt: skip
+                 time_limit, replan_on_events, log, timing="robots") -> Run:  # fmt: skip
     from simplan import fields, limits
     from simplan.loop import LoopConfig, run_closed_loop
 
@@ -261,7 +264,7 @@ def _closed_loop(scenario, planner, seed, options, safety, video_path, renderer,
     time_limit = fields.number(time_limit, "time_limit", positive=True, hi=limits.SIM_SECONDS_MAX)
     label, p = _planner(planner, options)
     config = LoopConfig(replan_period=replan_period, time_limit=time_limit,
-                        replan_on_events=bool(replan_on_events), safety_filter=safety)  # fmt: skip
+                        replan_on_events=bool(replan_on_events), safety_filter=safety, timing=timing)  # fmt: skip
     with _gl_staged(video_path, renderer) as staged:
         loop = run_closed_loop(scenario, p, config, seed=seed, video=staged and staged.tmp, log=log)
         if loop.first_plan is None:

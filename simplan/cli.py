@@ -101,7 +101,8 @@ def _summarise(report: dict, out_dir: Path) -> None:
         f"  plan {pl['seconds']:.1f} s, length mean {pl['length_m']['mean']:.2f} m"
         + (f", min distance {md:.3f} m" if md is not None else "")
         + (f", planned in {wall:.2f} s" if wall is not None else "")
-        + f" · timed {tm['duration_s']:.1f} s (stretch {tm['stretch']:.2f})"
+        + f" · timed {tm['makespan_s']:.1f} s ({tm['method']}, {tm['makespan_over_lower_bound'] or 0:.2f}× the "
+        f"{tm['lower_bound_s']:.1f} s bound{'' if tm['proof']['ok'] else ', PROOF FAILED'})"
         + (f" · executed min distance {emd:.3f} m" if (emd := ex["min_robot_distance_m"]) is not None else "")
     )
     _summarise_physics(ex)
@@ -155,6 +156,17 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_timing_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--timing",
+        choices=("robots", "groups", "team"),
+        default="robots",
+        help="robots (default): each robot at its own pace, coupled where the plan has robots meet (falls "
+        "back to team when unproven or slower); groups: one clock per group of robots that ever meet; "
+        "team: one clock for the whole team",
+    )
+
+
 def cmd_run(args) -> int:
     import simplan
     from simplan.api import default_planner
@@ -171,6 +183,7 @@ def cmd_run(args) -> int:
         seed=args.seed,
         closed_loop=args.closed_loop,
         safety_filter=args.safety_filter,  # None: on in the closed loop, off open loop
+        timing=args.timing,
         video=args.video,
         video_renderer=args.video_renderer,
         replan_period=args.replan_period,
@@ -252,7 +265,7 @@ def cmd_execute(args) -> int:
         plan = load_plan(args.plan, n_robots=scenario.n_robots)
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
     plot = _prepare_plot(args.plot)
-    run = simplan.execute(scenario, plan, safety_filter=bool(args.safety_filter), video=args.video,
+    run = simplan.execute(scenario, plan, safety_filter=bool(args.safety_filter), timing=args.timing, video=args.video,
                           video_renderer=args.video_renderer, label=f"file:{limits.short(args.plan)}")  # fmt: skip
     out_dir = _write_run(run, out_dir, plot)
     _summarise(run.report, out_dir)
@@ -341,6 +354,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     )
     _add_safety_arg(p)
     add_map_args(p)
+    _add_timing_arg(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("plan", help="plan only, write plan.npz (or a grid solution .txt on grid maps)")
@@ -362,6 +376,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--out", type=option_text, default=None)
     _add_picture_args(p)
     _add_safety_arg(p)
+    _add_timing_arg(p)
     p.set_defaults(func=cmd_execute)
 
     p = sub.add_parser("scenarios", help="list builtin scenarios")

@@ -11,7 +11,8 @@ robot is at its goal or the time limit passes.
   whether some pair's passing side (sign of r × ṙ at the pair's closest approach) flipped anyway.
 - Stopped robots (event `stop`) are done: they leave the planning problem and become circular
   obstacles of radius robot_radius at their positions. Appeared obstacles join the planner's world.
-  A speed-limited robot slows the whole team's timing (team v_max = min of the limits).
+  A speed-limited robot gets its own speed limit in the timing (LoopConfig.timing "robots", the
+  default): it delays only the robots that must yield to it; with "team" everyone runs at its speed.
 - Goals farther than one horizon can reach are no special case: each plan goes as far as it goes.
 - Robots within CAPTURE_M (0.5 m) of their goals leave the planning and run straight in (ruckig), being
   obstacles to the others meanwhile (discs of the planner's `captured_radius` at their position and
@@ -57,6 +58,8 @@ class LoopConfig:
     time_limit: float = 60.0  # sim seconds before giving up
     replan_on_events: bool = False  # also replan one control step after each scenario event
     safety_filter: bool = False  # the CBF safety filter (controllers/safety.py) before the actuators
+    timing: str = "robots"  # simplan.timing method of every reference (robots: a slowed robot delays only
+    # the robots that must yield to it; team: everyone at the slowest robot's speed)
 
     def __post_init__(self):
         if not (self.replan_period > 0 and self.time_limit > 0):
@@ -136,10 +139,11 @@ def mode_flips(prev_traj, new_traj, near_m: float) -> int:
     return int(np.triu((a != 0) & (b != 0) & (a != b), 1).sum())
 
 
-def _straight_reference(starts, goals, limits, control_dt, v0) -> Reference:
+def _straight_reference(starts, goals, limits, control_dt, v0, v_max=None, timing="team") -> Reference:
     """Time-optimal straight runs start → goal (ruckig at the limits), from the current velocities."""
     line = starts[:, None] + np.linspace(0.0, 1.0, 20)[None, :, None] * (goals - starts)[:, None]
-    return time_plan(Plan(positions=line, dt=0.005), limits, control_dt, initial_velocity=v0)
+    plan = Plan(positions=line, dt=0.005)
+    return time_plan(plan, limits, control_dt, initial_velocity=v0, timing=timing, robot_v_max=v_max)
 
 
 def _full_reference(parts: list[tuple[list[int], Reference]], hold: np.ndarray, control_dt: float):
@@ -204,6 +208,9 @@ def run_closed_loop(
                 i for i in active if err[i] <= CAPTURE_M or (i in captured and err[i] <= 2 * CAPTURE_M)
             }
             planned = [i for i in active if i not in captured]
+            own_v = np.array(
+                [min(scenario.limits.v_max, sim.events.speed_limits.get(i, np.inf)) for i in range(n)]
+            )
             limits = replace(
                 scenario.limits,
                 v_max=min(
@@ -225,7 +232,14 @@ def run_closed_loop(
                 # speeds a plan up. One team-wide time scale keeps the coordination; the limits then
                 # set the actual speed.
                 fast = Plan(positions=plan.positions, dt=plan.dt / hints.timing_speedup, info=plan.info)
-                ref = time_plan(fast, limits, sim.control_dt, initial_velocity=vel[planned])
+                ref = time_plan(
+                    fast,
+                    scenario.limits,
+                    sim.control_dt,
+                    initial_velocity=vel[planned],
+                    timing=config.timing,
+                    robot_v_max=own_v[planned],
+                )
                 parts.append((planned, ref))
                 if prior is not None:
                     flips = mode_flips(prior.trajectory, plan.positions, near_m=4 * scenario.robot_radius)
@@ -234,7 +248,13 @@ def run_closed_loop(
             if captured:
                 rows = sorted(captured)
                 straight = _straight_reference(
-                    pos[rows], scenario.goals[rows], limits, sim.control_dt, vel[rows]
+                    pos[rows],
+                    scenario.goals[rows],
+                    scenario.limits,
+                    sim.control_dt,
+                    vel[rows],
+                    own_v[rows],
+                    config.timing,
                 )
                 parts.append((rows, straight))
             team_ref = _full_reference(parts, pos, sim.control_dt)

@@ -43,14 +43,20 @@ def execute_plan(
     goal_tolerance: float = 0.1,
     progress: bool = False,
     safety_filter: bool = False,
+    timing: str = "robots",
 ) -> dict:
     """Time the plan with ruckig, execute it in MuJoCo; returns the timing and execution sections.
+
+    timing: "robots" (each robot at its own pace, coupled where the plan has robots meet; falls back to
+    team when unproven or slower), "groups" or "team" (one phase for everyone); see simplan.timing.
+    The timing section carries the makespan, per-robot finish times, the lower bound and the proof.
 
     safety_filter: run the CBF safety filter (controllers/safety.py) between controller and actuators;
     the execution section then has a `safety_filter` entry (config, interventions per robot).
     """
     reference, execution = time_and_execute(
-        scenario, plan, video=video, goal_tolerance=goal_tolerance, progress=progress, safety_filter=safety_filter
+        scenario, plan, video=video, goal_tolerance=goal_tolerance, progress=progress, safety_filter=safety_filter,
+        timing=timing,
     )
     return stages(reference, execution, scenario, plan)
 
@@ -63,6 +69,7 @@ def time_and_execute(
     goal_tolerance: float = 0.1,
     progress: bool = False,
     safety_filter: bool = False,
+    timing: str = "robots",
 ):
     """`execute_plan`'s typed values: (Reference, Execution)."""
     from controllers.safety import SafetyFilter
@@ -71,7 +78,7 @@ def time_and_execute(
     from simplan.timing import time_plan
 
     _check_duration(plan.n_robots, float(path_lengths(plan.positions).max()) / scenario.limits.v_max, "at least")
-    reference = time_plan(plan, scenario.limits)
+    reference = time_plan(plan, scenario.limits, timing=timing)
     _check_duration(plan.n_robots, reference.duration_s, "")
     safety = SafetyFilter() if safety_filter else None
     with recording(video) as on_frame:

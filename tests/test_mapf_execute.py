@@ -55,7 +55,8 @@ def test_hand_made_correct_solution_passes_with_a_departure_report(tmp_path):
         "Agent 0:(0,0)->(1,0)->(2,0)->(3,0)->(3,1)->(3,2)\nAgent 1:(3,2)->(2,2)->(1,2)->(0,2)->(0,1)->(0,0)\n",
     )
     out = tmp_path / "out"
-    assert main(["execute", str(m), "--scen", str(s), str(sol), "--step-seconds", "1.5", "--out", str(out)]) == 0
+    args = ["execute", str(m), "--scen", str(s), str(sol), "--step-seconds", "1.5", "--out", str(out)]
+    assert main(args + ["--timing", "team"]) == 0  # the one-clock behaviour the lag checks below describe
     rep = _report(out)
     ex = rep["execution"]
     assert rep["success"] and ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0

@@ -1,0 +1,134 @@
+"""Time-parameterise a Plan with ruckig into a proven Reference.
+
+`time_plan(plan, limits)` (timing="team", the default): one phase for the whole team (team.py).
+`timing="robots"`: each robot at its own time-optimal pace along its own path, coupled only where the
+plan has robots interact (robots.py); the team timing is the automatic fallback whenever the per-robot
+result fails its proof or is slower (measured in docs/makespan.md: on the dense swaps it is). Every
+Reference returned carries the proof (proof.py: 2D-norm limits on the samples, swept pairwise distance
+≥ the plan's minimum − 5 cm), the makespan, per-robot finish times and the lower bound in `info`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from simplan.errors import UserError
+from simplan.plan import Plan, min_pairwise_distance
+from simplan.scenario import Limits
+from simplan.timing.groups import interaction_groups, time_groups
+from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove
+from simplan.timing.reference import Reference
+from simplan.timing.robots import Unresolved, precedence, robot_paths, sample_robots, time_robots
+from simplan.timing.team import path_deviation, team_spline, time_team
+
+TIMINGS = ("team", "groups", "robots")
+CONFLICT_PAD_M = 0.05
+
+
+def time_plan(
+    plan: Plan,
+    limits: Limits,
+    control_dt: float = 0.01,
+    initial_velocity: np.ndarray | None = None,
+    waypoint_tolerance: float = 0.015,
+    segments: int = 12,
+    timing: str = "team",
+    robot_v_max: np.ndarray | None = None,
+) -> Reference:
+    """A Reference at `control_dt` from rest (or from `initial_velocity`, (N, 2)) to rest, within
+    `limits` (2D norms); robot_v_max (N,) gives robots their own speed limits (a weakened robot).
+    The team timing uses the slowest robot's limit for everyone."""
+    if timing not in TIMINGS:
+        raise UserError(f"unknown timing '{timing}' (choices: {', '.join(TIMINGS)})")
+    n = plan.n_robots
+    v_max = np.full(n, limits.v_max) if robot_v_max is None else np.asarray(robot_v_max, float).reshape(n)
+    plan_min = min_pairwise_distance(plan.positions)[0]
+    bound = lower_bound_s(plan.positions[:, 0], plan.positions[:, -1], v_max, limits.a_max, limits.j_max)
+    v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
+    team_limits = replace(limits, v_max=float(v_max.min()))
+
+    memo: list = []
+
+    def team():  # computed at most once, only when needed
+        if not memo:
+            ref = time_team(plan, team_limits, control_dt, v0, waypoint_tolerance, segments)
+            memo.append(
+                (ref, prove(ref, plan.positions, team_limits.v_max, limits.a_max, limits.j_max, plan_min))
+            )
+        return memo[0]
+
+    if timing == "team":
+        return _with_info(*team(), bound, timing, None)
+    positions, tau, spline = team_spline(plan, waypoint_tolerance)
+    grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)  # every half knot step
+    grid_positions = spline(grid).reshape(len(grid), n, 2).transpose(1, 0, 2)
+    step = float(np.linalg.norm(np.diff(grid_positions, axis=1), axis=-1).max()) if len(grid) > 1 else 0.0
+    # Conflicts / interactions: closer than the plan minimum (capped) + a pad + one grid step (what a
+    # robot moves between grid samples). Measured: with the proof's −5 cm instead, pairs slip below it.
+    distance = (
+        (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else INTERACTION_M) + CONFLICT_PAD_M + step
+    )
+    try:
+        if timing == "groups":
+            groups = interaction_groups(grid_positions, distance)
+            if len(groups) == 1:
+                return _with_info(*team(), bound, timing, "all robots interact: one group (team timing)")
+            ref = time_groups(plan, limits, v_max, groups, control_dt, v0, waypoint_tolerance, segments)
+        else:
+            # Per-robot timing is not always faster than one clock: it gives up as soon as some robot
+            # would finish after the team timing's makespan (then the team timing is used).
+            beat = (
+                float(team()[0].finish_times().max())
+                if team()[1]["ok"]
+                else 10 * max(bound, plan.seconds) + 10
+            )
+            ref = _time_robots(
+                plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat
+            )
+    except (Unresolved, RuntimeError) as e:
+        return _with_info(*team(), bound, timing, f"{timing} timing gave up: {e}")
+    proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+    if not proof["ok"]:
+        return _with_info(*team(), bound, timing, f"{timing} timing failed its proof")
+    return _with_info(ref, proof, bound, timing, None)
+
+
+def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallback) -> Reference:
+    makespan = float(ref.finish_times().max()) if ref.n_robots else 0.0
+    info = {
+        "requested": requested,
+        "fallback": fallback,
+        "lower_bound_s": bound,
+        "makespan_over_lower_bound": makespan / bound if bound > 0 else None,
+        "proof": proof,
+    }
+    return replace(ref, info=info)
+
+
+def _time_robots(plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up):
+    scale = 1.0
+    for _attempt in range(4):
+        paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
+        profiles = time_robots(paths, precedence(paths, grid_positions, distance), give_up)
+        t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
+        ref = Reference(
+            t=t,
+            positions=pos,
+            velocities=vel,
+            accelerations=acc,
+            control_dt=float(control_dt),
+            stretch=1.0,
+            duration_s=float(t[-1]),
+            max_path_deviation_m=path_deviation(spline, plan.positions) + max(p.fit_error for p in paths),
+            method="robots",
+        )
+        worst = max(limit_ratios(ref, v_max, limits.a_max, limits.j_max).values())
+        if worst <= 1.0 + 1e-6:  # float noise of ruckig's own profiles at the limits
+            break
+        scale *= worst ** (-1.0 / 3.0) * 0.98  # the samples overshoot a little: shrink and redo
+    return ref
+
+
+__all__ = ["TIMINGS", "Reference", "time_plan", "time_team"]

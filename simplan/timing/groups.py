@@ -1,0 +1,70 @@
+"""Group timing (`--timing groups`): one team phase per group of robots that ever come near each other.
+
+Two robots whose smoothed plan paths never come within `distance` of each other — at ANY two times, not
+just the same time — cannot meet whatever their clocks, so they need no common clock at all. Robots are
+grouped by that relation (connected components, via a k-d tree on the paths sampled on the plan-time
+grid); each group gets the team timing (team.py) on its own, at the slowest member's speed limit, so a
+weakened robot slows only its own group. A swap where everyone crosses the centre is one group (= team
+timing); separated robots on a random field or a robot far from a slowed one go at their own pace.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from simplan.plan import Plan
+from simplan.timing.reference import Reference
+from simplan.timing.team import time_team
+
+
+def interaction_groups(grid_positions: np.ndarray, distance: float) -> list[list[int]]:
+    """Robots (N, G, 2 path samples) joined when any two of their samples are closer than distance."""
+    n, g, _ = grid_positions.shape
+    if n < 2:
+        return [list(range(n))]
+    pairs = cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+    ri, rj = pairs[:, 0] // g, pairs[:, 1] // g
+    cross = ri != rj
+    graph = coo_matrix((np.ones(int(cross.sum())), (ri[cross], rj[cross])), shape=(n, n))
+    k, label = connected_components(graph, directed=False)
+    return [np.flatnonzero(label == c).tolist() for c in range(k)]
+
+
+def time_groups(plan: Plan, limits, v_max, groups, control_dt, v0, waypoint_tolerance, segments) -> Reference:
+    """Each group on its own team phase; the reference holds finished groups at their goals."""
+    parts = []
+    for rows in groups:
+        sub = Plan(positions=plan.positions[rows], dt=plan.dt)
+        lim = replace(limits, v_max=float(np.min(v_max[rows])))
+        parts.append(
+            (
+                rows,
+                time_team(
+                    sub, lim, control_dt, None if v0 is None else v0[rows], waypoint_tolerance, segments
+                ),
+            )
+        )
+    steps = max(len(ref.t) for _, ref in parts)
+    n = plan.n_robots
+    pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
+    for rows, ref in parts:
+        k = len(ref.t)
+        pos[rows, :k], vel[rows, :k], acc[rows, :k] = ref.positions, ref.velocities, ref.accelerations
+        pos[rows, k:] = ref.positions[:, -1:]
+    t = np.arange(steps) * control_dt
+    return Reference(
+        t=t,
+        positions=pos,
+        velocities=vel,
+        accelerations=acc,
+        control_dt=float(control_dt),
+        stretch=max(ref.stretch for _, ref in parts),
+        duration_s=float(t[-1]),
+        max_path_deviation_m=max(ref.max_path_deviation_m for _, ref in parts),
+        method="groups",
+    )

@@ -1,0 +1,173 @@
+"""1D phases with ruckig: limits from path-derivative bounds, pieces joined state to state, one sampler.
+
+A phase s(t) drives a path q(s) (the team's splines on the plan clock, or one robot's path by arc
+length). Its pieces are ruckig rest-free 1D trajectories between edges (acceleration 0 at every edge),
+plus holds (the phase waits). Everything is sampled from ruckig's own constant-jerk phases (vectorised,
+no per-sample `at_time`), so the samples are exactly the profiles ruckig computed.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+_TOL = 1e-6  # relative slack on the limits checked on the samples (float noise)
+
+
+def phase_limits(bounds, v_max: float, a_max: float, j_max: float, rate_cap: float = math.inf):
+    """ṡmax, s̈max, s⃛max so that |q'ṡ|, |q''ṡ² + q's̈|, |q'''ṡ³ + 3q''ṡs̈ + q's⃛| stay within the 2D-norm
+    limits, given V, A, J = the largest |q'|, |q''|, |q'''| (triangle inequality, chain rule):
+    cruise ṡ = min(cap, v/V, √(½a/A), ∛(½j/J)); s̈ takes the acceleration budget left at cruise, s⃛ the
+    jerk budget left (the cross term 3Aṡs̈ gets at most half of it). Straight paths (A = J = 0) get the
+    exact limits v/V, a/V, j/V."""
+    big = 1e-9
+    v_b, a_b, j_b = bounds
+    rate = rate_cap
+    if v_b > big:
+        rate = min(rate, v_max / v_b)
+    if a_b > big:
+        rate = min(rate, math.sqrt(0.5 * a_max / a_b))
+    if j_b > big:
+        rate = min(rate, math.cbrt(0.5 * j_max / j_b))
+    if v_b <= big:  # the path does not move here: the phase may run at any pace
+        return min(rate, 1e3), 100.0, 1000.0
+    acc = (a_max - a_b * rate**2) / v_b
+    jerk_left = j_max - j_b * rate**3
+    if 3 * a_b * rate * acc > 0.5 * jerk_left:
+        acc = 0.5 * jerk_left / (3 * a_b * rate)
+    jerk = (jerk_left - 3 * a_b * rate * acc) / v_b
+    return float(rate), float(acc), float(jerk)
+
+
+_SOLVER = Ruckig(1)
+
+
+def solve_piece(a: float, b: float, v_a: float, v_b: float, rate: float, acc: float, jerk: float):
+    """One ruckig piece from (a, v_a, 0) to (b, v_b, 0); raises RuntimeError if ruckig cannot."""
+    inp = InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [a], [v_a], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [b], [v_b], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [max(rate, v_a, v_b)], [acc], [jerk]
+    traj = Trajectory(1)
+    try:
+        ok = _SOLVER.calculate(inp, traj) in (Result.Working, Result.Finished)
+    except RuntimeError:
+        ok = False
+    if not ok:
+        raise RuntimeError(f"ruckig could not time a phase piece {a:.4g}→{b:.4g} ({v_a:.3g}→{v_b:.3g})")
+    return traj
+
+
+def change_distance(v1: float, v2: float, acc: float, jerk: float) -> float:
+    """Shortest distance over which a jerk-limited phase changes rate v1 → v2 starting and ending with
+    zero acceleration (trapezoidal acceleration, or triangular when the change is small)."""
+    dv = abs(v2 - v1)
+    t = 2.0 * math.sqrt(dv / jerk) if dv <= acc * acc / jerk else dv / acc + acc / jerk
+    return 0.5 * (v1 + v2) * t
+
+
+def _reachable(v1: float, length: float, acc: float, jerk: float, cap: float) -> float:
+    """The largest rate ≤ cap reachable from v1 within `length` (change_distance solved for v2)."""
+    if length <= 0:
+        return v1
+    if change_distance(v1, cap, acc, jerk) <= length:
+        return cap
+    # Triangular acceleration: L = (2·v1 + x²)·x/√j with x = √Δv, a depressed cubic x³ + 2·v1·x − L·√j = 0.
+    p, q = 2.0 * v1, length * math.sqrt(jerk)
+    r = math.sqrt(q * q / 4 + p**3 / 27)
+    x = math.cbrt(q / 2 + r) + math.cbrt(q / 2 - r)
+    dv = x * x
+    if dv > acc * acc / jerk:  # trapezoidal: Δv²/(2a) + Δv·(v1/a + a/(2j)) + v1·a/j − L = 0
+        b, c = v1 / acc + acc / (2 * jerk), v1 * acc / jerk - length
+        dv = (-b + math.sqrt(b * b - 2 * c / acc)) * acc
+    return min(cap, v1 + max(dv, 0.0) * (1 - 1e-9))
+
+
+def edge_rates(caps: np.ndarray, lengths: np.ndarray, accs: np.ndarray, jerks: np.ndarray) -> np.ndarray:
+    """Rates at the edges: each ≤ its cap, reachable from the left and able to brake for the right,
+    jerk-limited (a forward and a backward pass; 10 % of each stretch kept as margin)."""
+    v = np.array(caps, float)
+    for k in range(len(lengths)):
+        if v[k + 1] > v[k]:
+            v[k + 1] = _reachable(v[k], 0.9 * lengths[k], accs[k], jerks[k], v[k + 1])
+    for k in range(len(lengths) - 1, 0, -1):
+        if v[k] > v[k + 1]:
+            v[k] = _reachable(v[k + 1], 0.9 * lengths[k], accs[k], jerks[k], v[k])
+    return v
+
+
+def _rows_of(traj: Trajectory):
+    """ruckig's constant-jerk intervals of a 1D trajectory: (duration, s, v, a, j) rows, and its duration."""
+    prof, rows = traj.profiles[0][0], []
+    for part in (prof.brake, prof.accel):
+        if part.duration > 0:  # ruckig's pre-phases (only when a piece starts outside the limits)
+            rows += [
+                (part.t[k], part.p[k], part.v[k], part.a[k], part.j[k])
+                for k in range(len(part.t))
+                if part.t[k] > 0
+            ]
+    rows += [(prof.t[k], prof.p[k], prof.v[k], prof.a[k], prof.j[k]) for k in range(7) if prof.t[k] > 0]
+    return tuple(rows), traj.duration
+
+
+@lru_cache(maxsize=65536)
+def _solved_rows(a, b, v_a, v_b, rate, acc, jerk):
+    return _rows_of(solve_piece(a, b, v_a, v_b, rate, acc, jerk))
+
+
+class PhaseTable:
+    """A phase as constant-jerk intervals: start times, and (s, ṡ, s̈, s⃛) at each interval's start."""
+
+    def __init__(self):
+        self._rows: list[tuple[float, float, float, float, float]] = []  # (duration, s, v, a, j)
+        self.duration = 0.0
+
+    def add_piece(self, traj: Trajectory) -> None:
+        rows, duration = _rows_of(traj)
+        self._rows.extend(rows)
+        self.duration += duration
+
+    def add_solved(self, a, b, v_a, v_b, rate, acc, jerk) -> None:
+        """solve_piece + add_piece, memoised: profile searches re-solve the same pieces many times."""
+        rows, duration = _solved_rows(*(float(x) for x in (a, b, v_a, v_b, rate, acc, jerk)))
+        self._rows.extend(rows)
+        self.duration += duration
+
+    def add_hold(self, s: float, seconds: float) -> None:
+        if seconds > 0:
+            self._rows.append((seconds, s, 0.0, 0.0, 0.0))
+            self.duration += seconds
+
+    def sample(self, t: np.ndarray, end: float) -> np.ndarray:
+        """(len(t), 3): s, ṡ, s̈ at times t; held at `end` with zero rates past the last interval."""
+        out = np.zeros((len(t), 3))
+        out[:, 0] = end
+        if not self._rows:
+            return out
+        rows = np.array(self._rows)
+        starts = np.r_[0.0, np.cumsum(rows[:, 0])[:-1]]
+        inside = t < self.duration
+        i = np.clip(np.searchsorted(starts, t[inside], side="right") - 1, 0, len(rows) - 1)
+        dt = t[inside] - starts[i]
+        _, s, v, a, j = rows[i].T
+        out[inside, 0] = s + v * dt + a * dt**2 / 2 + j * dt**3 / 6
+        out[inside, 1] = v + a * dt + j * dt**2 / 2
+        out[inside, 2] = a + j * dt
+        return out
+
+
+def worst_ratio(vel: np.ndarray, accel: np.ndarray, dt: float, v_max, a_max, j_max) -> float:
+    """Largest (measured / limit) of speed, acceleration and finite-difference jerk, 2D norms, over
+    (N, S, 2) samples; the limits may be per robot ((N,) arrays)."""
+    v_max, a_max, j_max = (
+        np.broadcast_to(np.asarray(x, float), (vel.shape[0],)) for x in (v_max, a_max, j_max)
+    )
+    v = (np.linalg.norm(vel, axis=-1).max(axis=1) / v_max).max()
+    a = (np.linalg.norm(accel, axis=-1).max(axis=1) / a_max).max()
+    j = 0.0
+    if accel.shape[1] > 1:
+        j = (np.linalg.norm(np.diff(accel, axis=1), axis=-1).max(axis=1) / dt / j_max).max()
+    return float(max(v, a, j) / (1 + _TOL))

@@ -1,0 +1,68 @@
+"""The Reference: what the controllers track, sampled at the control rate on one clock."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class Reference:
+    """What the controllers track: every robot's position, velocity and acceleration on one clock."""
+
+    t: np.ndarray  # (S,) seconds, starting at 0, step control_dt
+    positions: np.ndarray  # (N, S, 2)
+    velocities: np.ndarray  # (N, S, 2)
+    accelerations: np.ndarray  # (N, S, 2)
+    control_dt: float
+    stretch: float  # ≥ 1 for team timing: how much slower than the plan's own schedule
+    duration_s: float
+    max_path_deviation_m: float  # largest distance from the planned polyline
+    method: str = "team"  # which timing made it (team | robots | ...)
+    info: dict = field(default_factory=dict)  # the proof, lower bound, fallback reason (report.json)
+
+    @property
+    def n_robots(self) -> int:
+        """Number of robots N."""
+        return self.positions.shape[0]
+
+    def __post_init__(self):
+        # p, v, a stacked per sample so sample() is one interpolation (it runs at the control rate).
+        pva = np.stack((self.positions, self.velocities, self.accelerations), axis=0)
+        object.__setattr__(self, "_pva", pva.transpose(2, 0, 1, 3).copy())
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, v, a), each (N, 2), at time t: linear between samples, held at the ends."""
+        x = float(t) / self.control_dt
+        last = len(self.t) - 1
+        if x <= 0:
+            out = self._pva[0]
+        elif x >= last:
+            out = self._pva[last]
+        else:
+            i = int(x)
+            f = x - i
+            out = self._pva[i] + f * (self._pva[i + 1] - self._pva[i])
+        return out[0], out[1], out[2]
+
+    def finish_times(self, tol_m: float = 1e-6) -> np.ndarray:
+        """(N,) per robot: the first sample time after which it stays at its final position, at rest."""
+        moved = np.linalg.norm(self.positions - self.positions[:, -1:], axis=-1) > tol_m
+        moving = moved | (np.linalg.norm(self.velocities, axis=-1) > 1e-9)
+        last = np.where(moving.any(axis=1), moving.shape[1] - 1 - np.argmax(moving[:, ::-1], axis=1), -1)
+        return self.t[np.minimum(last + 1, len(self.t) - 1)] * (last >= 0)
+
+    def to_dict(self) -> dict:
+        """The `timing` section of report.json."""
+        finish = self.finish_times()
+        return {
+            "method": self.method,
+            "duration_s": self.duration_s,
+            "makespan_s": float(finish.max()) if len(finish) else 0.0,
+            "finish_times_s": [round(float(x), 4) for x in finish],
+            "stretch": self.stretch,
+            "control_dt": self.control_dt,
+            "max_path_deviation_m": self.max_path_deviation_m,
+            **self.info,
+        }

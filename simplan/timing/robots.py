@@ -1,0 +1,363 @@
+"""Per-robot timing (`--timing robots`, the default): each robot runs its own time-optimal profile along
+its own path, coupled to the others only where the plan has them interact.
+
+1. Paths, not schedules: each robot's smoothed plan path (the team spline, within 1.5 cm of every
+   waypoint) is resampled by arc length and re-fitted as a quintic q_i(s), |q_i'| ≈ 1. Its phase s_i(t) is
+   a chain of ruckig 1D pieces (rest-free joints, s̈ = 0 there) with per-stretch limits from the local
+   derivative bounds (phase.phase_limits): on straight stretches exactly v, a, j; in curves the speed
+   the curvature allows. Stretches are merged while their limits differ by < 20 % (every joint costs a
+   jerk ramp).
+2. Coordination kept as precedence (a continuous-time action-dependency graph): on a plan-time grid
+   g (0.05 s), robot i at g_a and robot j at g_b with a < b CONFLICT when |p_i(g_a) − p_j(g_b)| < D (the
+   plan's own minimum distance minus the tolerance). Then j may not reach arc length S_j(g_b) before i has
+   reached S_i(g_a): whoever passed the shared region first in the plan passes it first again. Every
+   constraint goes from an earlier to a strictly later plan time, so the graph has no cycles (no
+   deadlock; the plan's own schedule satisfies all of them). Per (follower, leader) pair only the record
+   constraints are kept (the leader's index grows with the follower's).
+3. Release times R = W_leader(S_leader) (first time the leader's phase reaches it) are met by the
+   follower: a delayed start when it is still at rest at its start, else a slower cruise over the stretch
+   before the threshold (bisected), else a stop at the threshold and a wait. Robots are rebuilt
+   Gauss–Seidel until every constraint holds (releases only grow, so this ends) or give up.
+4. Nothing here is trusted: `simplan.timing.proof` checks the sampled reference (limits in the 2D norm,
+   swept pairwise distance ≥ plan minimum − tolerance) and time_plan falls back to the team timing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import make_interp_spline
+from scipy.spatial import cKDTree
+
+from simplan.timing.phase import PhaseTable, edge_rates, phase_limits
+
+ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
+STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
+MERGE_RATIO = 0.8  # neighbouring stretches merge while their cruise rates are within this ratio
+PROFILES_PER_ROBOT = 150  # search budget: profiles computed per robot before giving up (bounded cost)
+
+
+class Unresolved(RuntimeError):
+    """The precedence iteration did not settle (the caller falls back to the team timing)."""
+
+
+@dataclass
+class RobotPath:
+    q: object | None  # BSpline in arc length, (2,) values; None: the robot does not move
+    length: float
+    hold: np.ndarray  # (2,) where a static robot stays
+    edges: np.ndarray  # stretch edges in arc length
+    lims: list  # (rate, acc, jerk) per stretch
+    s_grid: np.ndarray  # arc length reached at each plan-time grid point
+    rate0: float  # phase rate at t = 0 (hand-over)
+    fit_error: float = 0.0  # largest distance of q from the smoothed plan path at the dense samples
+
+
+def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None) -> list[RobotPath]:
+    """One arc-length path per robot from the team spline (values (N·2,) on the plan clock)."""
+    n = spline.c.shape[1] // 2
+    dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
+    pts = spline(dense_tau).reshape(len(dense_tau), n, 2)
+    cum = np.concatenate([np.zeros((1, n)), np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=-1), 0)])
+    grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
+    out = []
+    for i in range(n):
+        length = float(cum[-1, i])
+        s_grid = cum[grid_idx, i]
+        if length < 1e-4:
+            out.append(RobotPath(None, 0.0, pts[-1, i], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
+            continue
+        m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
+        s_knots = np.linspace(0.0, length, m)
+        keep = np.r_[True, np.diff(cum[:, i]) > 1e-12]
+        xy = np.stack([np.interp(s_knots, cum[keep, i], pts[keep, i, d]) for d in (0, 1)], axis=-1)
+        zero = np.zeros(2)
+        q = make_interp_spline(s_knots, xy, k=5, bc_type=([(2, zero), (3, zero)], [(2, zero), (3, zero)]))
+        edges, lims = _stretches(q, length, limits_v[i], a_max, j_max)
+        rate0 = 0.0
+        if initial_velocity is not None:
+            d1 = q.derivative(1)(0.0)
+            rate0 = float(
+                np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
+            )
+        err = float(np.linalg.norm(q(cum[keep, i]) - pts[keep, i], axis=-1).max())
+        out.append(RobotPath(q, length, pts[-1, i], edges, lims, s_grid, rate0, err))
+    return out
+
+
+def _stretches(q, length, v_max, a_max, j_max):
+    """Stretch edges and per-stretch phase limits along one path, merged where the rates are alike."""
+    k = max(1, int(math.ceil(length / STRETCH_M)))
+    fine = np.linspace(0.0, length, 10 * k + 1)
+    norms = [np.linalg.norm(q.derivative(o)(fine), axis=-1) for o in (1, 2, 3)]
+    bounds = [np.maximum.reduceat(nm[:-1], np.arange(0, 10 * k, 10)) for nm in norms]
+    for b, nm in zip(bounds, norms):  # include each stretch's right end
+        b[:] = np.maximum(b, nm[10::10])
+    lims = [phase_limits((v, a, j), v_max, a_max, j_max) for v, a, j in zip(*bounds)]
+    edges = np.linspace(0.0, length, k + 1)
+    merged_edges, merged = [0.0], [lims[0]]
+    for e, lim in zip(edges[1:-1], lims[1:]):
+        cur = merged[-1]
+        if all(min(x, y) >= MERGE_RATIO * max(x, y) for x, y in zip(cur, lim)):
+            merged[-1] = tuple(min(x, y) for x, y in zip(cur, lim))
+        else:
+            merged_edges.append(float(e))
+            merged.append(lim)
+    merged_edges.append(length)
+    return np.array(merged_edges), merged
+
+
+# ---------------------------------------------------------------- one robot's profile
+
+_REACH_DT = 0.005  # s: resolution of the sampled phase used to read off when it reaches an arc length
+_SLACK_S = 0.01  # s: a release met this closely counts as met (the proof checks the distances anyway)
+
+
+class Profile:
+    """One robot's phase: ruckig pieces between `edges`, holds, and when it first reaches each edge."""
+
+    def __init__(self, table: PhaseTable, edges: np.ndarray, arrivals: np.ndarray, caps: np.ndarray):
+        self.table, self.edges, self.arrivals, self.caps = table, edges, arrivals, caps
+        self._reach = None
+
+    @property
+    def finish(self) -> float:
+        return self.table.duration
+
+    def reach(self, s) -> np.ndarray:
+        """First time the phase reaches each arc length in s (linear between 5 ms samples)."""
+        if self._reach is None:
+            t = np.arange(0.0, self.table.duration + _REACH_DT, _REACH_DT)
+            self._reach = (t, np.maximum.accumulate(self.table.sample(t, self.edges[-1])[:, 0]))
+        t, st = self._reach
+        s = np.asarray(s, float)
+        k = np.clip(np.searchsorted(st, s - 1e-9, side="left"), 0, len(t) - 1)
+        k0 = np.maximum(k - 1, 0)
+        ds = st[k] - st[k0]
+        f = np.clip(np.where(ds > 0, (s - st[k0]) / np.where(ds > 0, ds, 1.0), 1.0), 0.0, 1.0)
+        return t[k0] + f * (t[k] - t[k0])
+
+
+def _profile(edges, lims, caps, start_hold=0.0, holds=None) -> Profile:
+    """Ruckig pieces between the edges with edge rates capped by `caps` (0 = rest), holds {edge: s}."""
+    holds = holds or {}
+    v = edge_rates(caps, np.diff(edges), *np.array([lim[1:] for lim in lims]).T)
+    table = PhaseTable()
+    table.add_hold(0.0, start_hold)
+    arrivals = np.empty(len(edges))
+    arrivals[0] = start_hold
+    for k, lim in enumerate(lims):
+        table.add_solved(edges[k], edges[k + 1], v[k], v[k + 1], *lim)
+        arrivals[k + 1] = table.duration
+        table.add_hold(edges[k + 1], holds.get(k + 1, 0.0))
+    return Profile(table, edges, arrivals, caps)
+
+
+def free_profile(path: RobotPath) -> Profile:
+    caps = np.r_[path.rate0, [min(a[0], b[0]) for a, b in zip(path.lims[:-1], path.lims[1:])], 0.0]
+    return _profile(path.edges, path.lims, caps)
+
+
+class Budget:
+    """How many more profiles the search may compute (its cost is bounded whatever the plan)."""
+
+    def __init__(self, profiles: int):
+        self.left = profiles
+
+    def spend(self) -> None:
+        self.left -= 1
+        if self.left < 0:
+            raise Unresolved("search budget spent")
+
+
+class _Stretches:
+    """Edges, per-stretch limits, edge caps and holds of one profile under construction."""
+
+    def __init__(self, prof: Profile, lims, budget: Budget):
+        self.edges, self.lims, self.caps, self.holds = prof.edges, list(lims), prof.caps, {}
+        self.budget = budget
+
+    def profile(self, start_hold: float, lims=None, caps=None) -> Profile:
+        self.budget.spend()
+        lims = self.lims if lims is None else lims
+        return _profile(self.edges, lims, self.caps if caps is None else caps, start_hold, self.holds)
+
+    def edge_at(self, s: float) -> int:
+        """Index of the edge at arc length s (within 1 mm below), splitting a stretch there if needed."""
+        k = int(np.searchsorted(self.edges, s + 1e-3, side="right")) - 1
+        if s - self.edges[k] <= 1e-3:
+            return k
+        k += 1
+        self.edges = np.insert(self.edges, k, s)
+        self.lims.insert(k, self.lims[k - 1])
+        self.caps = np.insert(self.caps, k, self.lims[k][0])
+        self.holds = {(e if e < k else e + 1): h for e, h in self.holds.items()}
+        return k
+
+
+def build_profile(path: RobotPath, releases, lead_points=(), give_up_s=math.inf, budget=None) -> Profile:
+    """The fastest profile found that reaches each threshold s no earlier than its release time R
+    (releases: (s, R) pairs). See the module docstring, step 3.
+
+    Delays stay local: the robot slows down only after the last point before the threshold where it is
+    itself a leader (lead_points), so delaying a follower never delays whoever waits for it at an
+    earlier point (which could feed back, and the iteration would creep instead of settling).
+    Raises Unresolved as soon as the robot would finish after give_up_s (nothing to gain any more).
+    """
+    prof = free_profile(path)
+    st = _Stretches(prof, path.lims, budget or Budget(10**9))
+    start_hold, slowed, last = 0.0, False, 0.0
+    lead_points = np.sort(np.asarray(lead_points, float))
+    merged: dict = {}
+    for s_thr, due in releases:  # one release per threshold: the latest
+        merged[s_thr] = max(due, merged.get(s_thr, 0.0))
+    for s_thr, due in sorted(merged.items()):
+        if prof.reach(s_thr) >= due - _SLACK_S:
+            continue
+        k = st.edge_at(s_thr)
+        before = lead_points[lead_points < st.edges[k] - 1e-3]
+        w_s = max(last, float(before[-1]) if len(before) else 0.0)
+        if w_s <= 1e-3 and not slowed and path.rate0 == 0.0:  # still at its start: just leave later
+            cur = st.profile(start_hold)
+            start_hold += max(0.0, due - cur.arrivals[k])
+            prof = st.profile(start_hold)
+        elif k > 0:
+            w0 = st.edge_at(w_s)
+            k = int(np.searchsorted(st.edges, s_thr - 1e-3))  # may have shifted
+            prof = _slow_or_stop(st, start_hold, w0, k, due)
+            slowed = True
+        last = float(st.edges[k])
+        if prof.finish > give_up_s:
+            raise Unresolved(f"a robot would finish after {give_up_s:.2f} s")
+    return prof
+
+
+def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float) -> Profile:
+    """Arrive at edge k no earlier than `due`: the largest cruise scale f on stretches w0..k that does
+    it (bisection), else stop at edge k and wait there. Updates st (caps, holds)."""
+    if k <= w0:
+        w0 = k - 1
+
+    def with_scale(f):
+        c = st.caps.copy()
+        c[w0 + 1 : k + 1] *= f
+        sl = [(r * f, a, j) if w0 <= m < k else (r, a, j) for m, (r, a, j) in enumerate(st.lims)]
+        return st.profile(start_hold, sl, c), c, sl
+
+    lo, hi = 0.05, 1.0
+    best = with_scale(lo)
+    if best[0].arrivals[k] >= due:
+        for _ in range(5):
+            mid = 0.5 * (lo + hi)
+            cand = with_scale(mid)
+            if cand[0].arrivals[k] >= due:
+                lo, best = mid, cand
+            else:
+                hi = mid
+        st.caps, st.lims = best[1], best[2]
+        return best[0]
+    # Stop 1 cm before the threshold (being AT it early is the conflict) and wait there.
+    s_k, s_w = float(st.edges[k]), float(st.edges[w0])
+    h = st.edge_at(max(s_k - 0.01, 0.5 * (s_k + s_w)))
+    k = int(np.searchsorted(st.edges, s_k - 1e-9))  # the split shifted it
+    st.caps = st.caps.copy()
+    st.caps[h] = 0.0
+    p = st.profile(start_hold)
+    st.holds[h] = st.holds.get(h, 0.0) + max(0.0, due - p.arrivals[k])
+    return st.profile(start_hold)
+
+
+# ---------------------------------------------------------------- coupling
+
+
+def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float):
+    """Constraints (follower j, threshold S_j, leader i, lead S_i) from the plan (module docstring,
+    step 2). grid_positions: (N, G, 2) smoothed plan positions on the plan-time grid."""
+    n, g, _ = grid_positions.shape
+    if n < 2 or distance <= 0:
+        return []
+    tree = cKDTree(grid_positions.reshape(-1, 2))
+    pairs = tree.query_pairs(distance, output_type="ndarray")
+    ri, gi = np.divmod(pairs[:, 0], g)
+    rj, gj = np.divmod(pairs[:, 1], g)
+    keep = (ri != rj) & (gi != gj)
+    ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
+    early = gi < gj  # orient: leader = earlier plan time
+    lead_r, lead_g = np.where(early, ri, rj), np.where(early, gi, gj)
+    fol_r, fol_g = np.where(early, rj, ri), np.where(early, gj, gi)
+    out = []
+    if len(lead_r) == 0:
+        return out
+    order = np.lexsort((lead_g, fol_g, lead_r, fol_r))
+    fol_r, lead_r, fol_g, lead_g = fol_r[order], lead_r[order], fol_g[order], lead_g[order]
+    key = fol_r * n + lead_r
+    starts = np.r_[0, np.flatnonzero(np.diff(key)) + 1, len(key)]
+    for a, b in zip(starts[:-1], starts[1:]):
+        j, i = int(fol_r[a]), int(lead_r[a])
+        best = -1
+        for fb, lg in zip(fol_g[a:b].tolist(), lead_g[a:b].tolist()):
+            if lg > best:  # a record: the leader must be further along than for any earlier threshold
+                best = lg
+                out.append((j, float(paths[j].s_grid[fb]), i, float(paths[i].s_grid[lg])))
+    return out
+
+
+def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60) -> list:
+    """Profiles for every robot that satisfy every constraint (Gauss–Seidel over robots)."""
+    n = len(paths)
+    rows = [c for c in constraints if paths[c[0]].q is not None]
+    fol = np.array([c[0] for c in rows], int)
+    thr = np.array([c[1] for c in rows], float)
+    lead = np.array([c[2] for c in rows], int)
+    lead_s = np.array([c[3] for c in rows], float)
+    due = np.zeros(len(rows))
+    profiles = [free_profile(p) if p.q is not None else None for p in paths]
+    budget = Budget(PROFILES_PER_ROBOT * n)
+    slowest = max([p.finish for p in profiles if p is not None] + [0.0])
+    if slowest > give_up_s:
+        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
+    mine = [np.flatnonzero(fol == j) for j in range(n)]
+    leads = [lead_s[lead == j] for j in range(n)]
+    for _sweep in range(sweeps):
+        changed = False
+        for j in range(n):
+            idx = mine[j]
+            if len(idx) == 0:
+                continue
+            for i in np.unique(lead[idx]):
+                sel = idx[lead[idx] == i]
+                if profiles[i] is not None:  # releases only grow, so the iteration ends
+                    due[sel] = np.maximum(due[sel], profiles[i].reach(lead_s[sel]))
+            if np.all(profiles[j].reach(thr[idx]) >= due[idx] - _SLACK_S):
+                continue
+            profiles[j] = build_profile(
+                paths[j], list(zip(thr[idx].tolist(), due[idx].tolist())), leads[j], give_up_s, budget
+            )
+            changed = True
+            if profiles[j].finish > give_up_s:
+                raise Unresolved(f"robot {j} would finish after {give_up_s:.2f} s")
+        if not changed:
+            return profiles
+    raise Unresolved("precedence constraints did not settle")
+
+
+def sample_robots(paths: list[RobotPath], profiles, dt: float):
+    """(t, positions, velocities, accelerations) of all robots on one clock at `dt`."""
+    end = max([p.finish for p in profiles if p is not None] + [0.0])
+    steps = int(np.ceil(end / dt - 1e-9)) + 1
+    t = np.arange(steps) * dt
+    n = len(paths)
+    pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
+    for i, (path, prof) in enumerate(zip(paths, profiles)):
+        if path.q is None:
+            pos[i] = path.hold
+            continue
+        s = prof.table.sample(t, path.length)
+        u = np.clip(s[:, 0], 0.0, path.length)
+        d0, d1, d2 = path.q(u), path.q.derivative(1)(u), path.q.derivative(2)(u)
+        pos[i], vel[i] = d0, d1 * s[:, 1:2]
+        acc[i] = d2 * s[:, 1:2] ** 2 + d1 * s[:, 2:3]
+        vel[i, -1], acc[i, -1] = 0.0, 0.0
+    return t, pos, vel, acc

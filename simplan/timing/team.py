@@ -1,0 +1,208 @@
+"""Team timing (`--timing team`): one phase for the whole team, rest to rest, v/a/j limits in the 2D norm.
+
+Design (chosen because per-robot or per-waypoint ruckig goes badly wrong — late, loops, 0.5 m errors —
+and ruckig 0.19 community has no intermediate waypoints):
+
+1. Each robot's waypoints become a quintic B-spline p_i(τ) on the plan's own clock τ ∈ [0, T_plan]
+   (knots at the waypoints; C⁴, so jerk is continuous). By default it is jerk-penalised: λ∫|p'''|²
+   traded against waypoint error, λ as large as keeps every waypoint within `waypoint_tolerance`
+   (1.5 cm), start and goal exact. Jittery plans (diffusion samples) would otherwise have a huge
+   |p'''| and be slowed down a lot (5 mm noise: stretch 3.6 → 1.05); straight or constant-acceleration
+   paths come out unchanged. A hand-over from motion uses the exact interpolant instead. Plans
+   coarser than 0.1 s get extra knots on their polyline first, so the spline cannot swing wide.
+2. ONE shared phase τ(t) for the whole team is driven by ruckig in 1D, from τ = 0, τ̇ = τ̇0 to
+   τ = T_plan, τ̇ = 0, τ̈ = 0. Every robot sits at p_i(τ(t)), so all follow their planned paths on one
+   clock: if one robot is too fast for the limits, the whole team slows down together and the plan's
+   inter-robot timing (hence its clearance) survives.
+3. Chain rule: ṗ = p'τ̇, p̈ = p''τ̇² + p'τ̈, p⃛ = p'''τ̇³ + 3p''τ̇τ̈ + p'τ⃛. With V, A, J the largest
+   |p'|, |p''|, |p'''| over all robots (2D norms), ruckig's phase limits are chosen so the triangle
+   inequality bounds the 2D norms:  cruise τ̇max = min(1, v/V, √(½a/A), ∛(½j/J)); then τ̈max takes the
+   acceleration budget left at cruise, τ⃛max the jerk budget left (the cross term 3Aτ̇τ̈ gets at most
+   half of it). Straight constant-speed plans (A = J = 0) get the exact limits v/V, a/V, j/V.
+   The limits are then verified on the samples (finite differences for jerk) and all shrunk and
+   re-solved if violated. stretch = 1/τ̇max ≥ 1 (the plan is never sped up).
+
+4. One cruise rate for the whole plan lets one sharp corner slow everything (a 90° corner at 0.1 s
+   waypoints: stretch ≈ 3.4), so the phase is also timed in 12 equal stretches of plan time, each with its
+   own rate and limits from its own derivative bounds, joined state to state (ruckig, τ̈ = 0 at the
+   joints) with boundary rates capped by what the neighbours can brake or speed up to. Still one phase for
+   the whole team. Whichever of the two is faster (and within the limits on the samples) is used; on
+   diffusion plans the stretched one is 10–40 % shorter. `stretch` is then the slowest stretch's factor.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.interpolate import BSpline
+
+from simplan.plan import Plan
+from simplan.scenario import Limits
+from simplan.smoothing import densify, fit_spline
+from simplan.timing.phase import PhaseTable, edge_rates, phase_limits, worst_ratio
+from simplan.timing.reference import Reference
+
+_MAX_KNOT_DT = 0.1  # s of plan time between spline knots at most (plans are 0.1 s by default)
+
+
+def team_spline(plan: Plan, waypoint_tolerance: float = 0.015):
+    """The team's smoothed quintic on the plan clock (coarse plans densified first) and its knot times."""
+    # Coarse plans are the polyline through their waypoints: add points on it (≤ 0.1 s apart), so the
+    # spline follows the segments instead of swinging wide between few knots.
+    sub = max(1, math.ceil(plan.dt / _MAX_KNOT_DT - 1e-9))
+    positions = densify(plan.positions, sub)
+    tau = np.arange(positions.shape[1]) * (plan.dt / sub)
+    return positions, tau, fit_spline(positions, tau, waypoint_tolerance)
+
+
+def time_team(
+    plan: Plan,
+    limits: Limits,
+    control_dt: float = 0.01,
+    initial_velocity: np.ndarray | None = None,
+    waypoint_tolerance: float = 0.015,
+    segments: int = 12,
+) -> Reference:
+    """Turn a Plan into a Reference at `control_dt` that starts (and ends) at rest, within `limits`.
+
+    initial_velocity (N, 2): the robots' current velocities, so a closed loop hands over without
+    stopping: the phase starts moving (see below). Default: at rest.
+    waypoint_tolerance: how far a smoothing spline may pass from a waypoint (0 → always interpolate).
+    segments: the phase may cruise at a different rate in each of this many equal stretches of plan
+    time (1 → one rate for the whole plan); the faster of the two timings is kept.
+    """
+    positions, tau, spline = team_spline(plan, waypoint_tolerance)
+    n = positions.shape[0]
+    t_plan = float(tau[-1])
+    v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
+    if v0 is not None and not np.any(v0):
+        v0 = None
+
+    one = _limits_on(spline, tau, limits)
+    rate0 = 0.0
+    if v0 is not None:
+        # Hand-over: the phase starts at the rate that best explains v0 along the planned directions;
+        # an interpolant that starts exactly along v0 is used when it costs little speed, else the
+        # controller absorbs the (small) velocity mismatch.
+        d1 = spline.derivative(1)(0.0).reshape(n, 2)
+        rate0 = float(np.clip((d1 * v0).sum() / max((d1 * d1).sum(), 1e-12), 0.0, one[0]))
+        if rate0 > 1e-3:
+            clamped = fit_spline(positions, tau, 0.0, start_derivative=v0 / rate0)
+            limits_c = _limits_on(clamped, tau, limits)
+            if limits_c[0] >= 0.9 * one[0]:
+                spline, one = clamped, limits_c
+                rate0 = min(rate0, one[0])
+
+    best = _time_pieces(spline, np.array([0.0, t_plan]), [one], rate0, control_dt, limits)
+    if best is None:
+        raise RuntimeError("ruckig failed to time the team phase")
+    if segments > 1 and t_plan > 0:
+        edges = np.linspace(0.0, t_plan, segments + 1)
+        local = []
+        for a, b in zip(edges[:-1], edges[1:]):
+            inside = tau[(tau >= a - 1e-9) & (tau <= b + 1e-9)]
+            local.append(_limits_on(spline, np.unique(np.r_[a, inside, b]), limits))
+        varied = _time_pieces(spline, edges, local, rate0, control_dt, limits)
+        if varied is not None and varied[0][-1] < best[0][-1]:
+            best = varied  # never slower than the one-rate phase
+    ref_t, pos, vel, accel, stretch = best
+    return Reference(
+        t=ref_t,
+        positions=pos,
+        velocities=vel,
+        accelerations=accel,
+        control_dt=float(control_dt),
+        stretch=float(stretch),
+        duration_s=float(ref_t[-1]),
+        max_path_deviation_m=path_deviation(spline, plan.positions),
+        method="team",
+    )
+
+
+def derivative_bounds(spline: BSpline, tau: np.ndarray) -> tuple[float, float, float]:
+    """Largest 2D norm of the first three derivatives over all robots, on a dense τ grid."""
+    grid = np.linspace(tau[0], tau[-1], 40 * (len(tau) - 1) + 1)
+    out = []
+    for order in (1, 2, 3):
+        d = spline.derivative(order)(grid)  # (G, N·2)
+        norms = np.linalg.norm(d.reshape(len(grid), -1, 2), axis=-1)
+        out.append(float(norms.max()))
+    return tuple(out)
+
+
+def _limits_on(spline, tau, limits: Limits):
+    """Phase limits on the plan clock: never faster than the plan (rate at most 1)."""
+    return phase_limits(derivative_bounds(spline, tau), limits.v_max, limits.a_max, limits.j_max, 1.0)
+
+
+def _time_pieces(spline, edges, local, rate0, dt, limits: Limits):
+    """The phase from edges[0] to edges[-1], one ruckig piece per stretch with its own cruise rate and
+    limits, joined state to state (τ̈ = 0 at the joints; one stretch = one rate for the whole plan).
+
+    Boundary rates are capped by what the neighbouring stretch can brake or speed up to. Still one team
+    phase: every robot stays on its planned path on the same clock. All limits are shrunk and re-solved
+    while the samples violate them. None when it cannot satisfy the limits.
+    """
+    lengths = np.diff(edges)
+    scale = 1.0
+    for _attempt in range(12):
+        lims = [(r * scale, ac * scale**2, j * scale**3) for r, ac, j in local]
+        caps = [min(rate0, lims[0][0])] + [min(a[0], b[0]) for a, b in zip(lims[:-1], lims[1:])] + [0.0]
+        v = edge_rates(np.array(caps), lengths, *np.array([lim[1:] for lim in lims]).T)
+        table = PhaseTable()
+        try:
+            for k, lim in enumerate(lims):
+                table.add_solved(edges[k], edges[k + 1], v[k], v[k + 1], *lim)
+        except RuntimeError:
+            return None
+        ref_t, pos, vel, accel = sample_phase(spline, table, float(edges[-1]), dt)
+        worst = worst_ratio(vel, accel, dt, limits.v_max, limits.a_max, limits.j_max)
+        if worst <= 1.0:
+            slowest = min(r for r, _, _ in lims)
+            return ref_t, pos, vel, accel, 1.0 / slowest if slowest < 1.0 - 1e-9 else 1.0
+        # Shrink everything; the kinematic terms scale like τ̇, τ̇², τ̇³ so a cube root suffices.
+        scale *= worst ** (-1.0 / 3.0) * 0.98
+    return None
+
+
+def sample_phase(spline: BSpline, table: PhaseTable, end: float, dt: float):
+    """Sample a phase at `dt` and map (τ, τ̇, τ̈) through the spline: positions, velocities and
+    accelerations of every robot (chain rule)."""
+    steps = int(np.ceil(table.duration / dt - 1e-9)) + 1
+    t = np.arange(steps) * dt
+    s = table.sample(t, end)
+    n2 = spline.c.shape[1]
+    # Past the end of its domain (a fast hand-over that overshoots) the spline extrapolates smoothly.
+    tau, rate, acc = s[:, 0], s[:, 1:2], s[:, 2:3]
+    d0, d1, d2 = (spline.derivative(o)(tau) if o else spline(tau) for o in (0, 1, 2))
+    pos, vel, accel = d0, d1 * rate, d2 * rate**2 + d1 * acc
+    # The last sample is the goal at rest exactly (ruckig lands there up to float noise).
+    vel[-1], accel[-1] = 0.0, 0.0
+
+    def shape(x):
+        return x.reshape(steps, n2 // 2, 2).transpose(1, 0, 2).copy()
+
+    return t, shape(pos), shape(vel), shape(accel)
+
+
+def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int = 8) -> float:
+    """Largest distance from the reference path (the spline) to the robot's planned polyline.
+
+    A point of the spline between waypoints k and k+1 is compared with the polyline segments k-2..k+2
+    (its own stretch of the plan), which keeps this linear in the plan length.
+    """
+    n, horizon, _ = plan_positions.shape
+    if horizon < 2:
+        return 0.0
+    tau = np.linspace(0.0, spline.t[-1], per_segment * (horizon - 1) + 1)
+    pts = spline(tau).reshape(len(tau), n, 2)  # (G, N, 2)
+    seg_of = np.minimum((np.arange(len(tau)) // per_segment), horizon - 2)
+    window = np.clip(seg_of[:, None] + np.arange(-2, 3)[None], 0, horizon - 2)  # (G, 5)
+    a = plan_positions[:, window].transpose(1, 2, 0, 3)  # (G, 5, N, 2)
+    ab = plan_positions[:, window + 1].transpose(1, 2, 0, 3) - a
+    rel = pts[:, None] - a
+    ll = (ab * ab).sum(-1)
+    s = np.clip((rel * ab).sum(-1) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+    d = np.linalg.norm(rel - s[..., None] * ab, axis=-1).min(axis=1)  # (G, N)
+    return float(d.max())

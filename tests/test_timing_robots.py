@@ -1,0 +1,141 @@
+"""Per-robot timing with precedence, the reference proof and the lower bound (real ruckig)."""
+
+import numpy as np
+import pytest
+from ruckig import InputParameter, Ruckig, Trajectory
+
+from simplan.errors import UserError
+from simplan.plan import Plan
+from simplan.scenario import Limits
+from simplan.timing import time_plan
+from simplan.timing.phase import PhaseTable, solve_piece
+from simplan.timing.proof import lower_bound_s, prove, rest_to_rest_s
+from simplan.timing.reference import Reference
+
+LIMITS = Limits(v_max=1.0, a_max=2.0, j_max=10.0)
+
+
+def line(a, b, n=61):
+    return np.linspace(a, b, n)
+
+
+def test_phase_table_samples_exactly_what_ruckig_computed():
+    traj = solve_piece(0.0, 0.7, 0.3, 0.0, 1.0, 2.0, 10.0)
+    table = PhaseTable()
+    table.add_piece(traj)
+    table.add_hold(0.7, 0.5)
+    t = np.linspace(0.0, traj.duration, 37)
+    s = table.sample(t, 0.7)
+    for tk, row in zip(t, s):
+        p, v, a = traj.at_time(tk)
+        np.testing.assert_allclose(row, [p[0], v[0], a[0]], atol=1e-9)
+    held = table.sample(np.array([traj.duration + 0.2, traj.duration + 5.0]), 0.7)
+    np.testing.assert_allclose(held, [[0.7, 0, 0], [0.7, 0, 0]], atol=1e-9)
+
+
+def test_lower_bound_is_ruckig_rest_to_rest_of_the_slowest_robot():
+    inp = InputParameter(1)
+    inp.current_position, inp.target_position = [0.0], [6.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0], [2.0], [10.0]
+    traj = Trajectory(1)
+    Ruckig(1).calculate(inp, traj)
+    assert rest_to_rest_s(6.0, 1.0, 2.0, 10.0) == pytest.approx(traj.duration)
+    starts, goals = np.array([[0, 0], [0, 5]]), np.array([[6, 0], [1, 5]])
+    assert lower_bound_s(starts, goals, 1.0, 2.0, 10.0) == pytest.approx(traj.duration)
+    # a weakened robot makes its own (longer) bound the team's
+    assert lower_bound_s(starts, goals, [1.0, 0.1], 2.0, 10.0) > 10.0
+
+
+def test_far_apart_robots_each_run_at_their_own_pace():
+    # One slow plan clock (12 s) for a 6 m and a 1 m robot, 20 m apart: team timing never speeds a plan
+    # up and runs both on it; per robot, each goes at the limits.
+    pos = np.stack([line([0, 0], [6, 0], 121), line([0, 20], [1, 20], 121)])
+    plan = Plan(pos, 0.1)
+    team = time_plan(plan, LIMITS, timing="team")
+    robots = time_plan(plan, LIMITS, timing="robots")
+    assert robots.method == "robots" and robots.info["proof"]["ok"]
+    finish = robots.finish_times()
+    assert finish[1] < 0.5 * finish[0]  # the short robot is done long before the long one
+    assert team.finish_times()[1] > 0.9 * team.finish_times()[0]  # on one clock it is not
+    assert robots.info["fallback"] is None
+    assert finish.max() < 0.6 * team.finish_times().max()
+    # the long robot runs straight at the limits: its finish time is the lower bound (10 ms samples)
+    assert robots.info["makespan_over_lower_bound"] < 1.01
+    ratios = robots.info["proof"]["limit_ratios"]
+    assert max(ratios.values()) <= 1.0 + 1e-3
+
+
+def test_robot_that_passed_second_in_the_plan_still_passes_second():
+    # Robot 0 crosses x = 0 at plan time 2 s; robot 1 (starting right next to the crossing) waits in the
+    # plan until robot 0 is through, then crosses. Alone, robot 1 would reach the crossing first.
+    t = np.arange(0, 8.01, 0.1)
+    r0 = np.stack([-4 + t, np.zeros_like(t)], -1)
+    y1 = np.where(t < 3.5, -1.5, np.minimum(-1.5 + (t - 3.5) * 0.8, 2.5))
+    r1 = np.stack([np.zeros_like(t), y1], -1)
+    plan = Plan(np.stack([r0, r1]), 0.1)
+    ref = time_plan(plan, LIMITS, timing="robots")
+    assert ref.info["proof"]["ok"]
+    p = ref.positions
+    t0 = ref.t[np.argmax(p[0, :, 0] >= 0.0)]  # robot 0 at the crossing
+    t1 = ref.t[np.argmax(p[1, :, 1] >= 0.0)]  # robot 1 at the crossing
+    assert t0 < t1
+    assert ref.info["proof"]["min_distance_m"] >= ref.info["proof"]["plan_min_distance_m"] - 0.05
+
+
+def test_proof_catches_a_reference_that_breaks_the_plan_clearance_or_limits():
+    t = np.arange(0, 201) * 0.01
+    a = np.stack([-1 + t, 0 * t], -1)
+    b = np.stack([1 - t, 0 * t + 0.2], -1)  # passes 0.2 m from a: the plan kept 1 m
+    pos = np.stack([a, b])
+    vel = np.gradient(pos, 0.01, axis=1)
+    ref = Reference(t, pos, vel, np.zeros_like(pos), 0.01, 1.0, float(t[-1]), 0.0)
+    proof = prove(ref, pos, 1.0, 2.0, 10.0, plan_min=1.0)
+    assert not proof["ok"] and proof["min_distance_m"] == pytest.approx(0.2, abs=1e-6)
+    slow = prove(ref, pos, 0.5, 2.0, 10.0, plan_min=0.2)  # now the distance is fine, the speed is not
+    assert not slow["ok"] and slow["limit_ratios"]["speed"] == pytest.approx(2.0, rel=1e-3)
+    assert prove(ref, pos, 1.0, 2.0, 10.0, plan_min=0.2)["ok"]
+
+
+def test_report_section_has_makespan_finish_times_bound_and_proof():
+    plan = Plan(np.stack([line([0, 0], [3, 0]), line([0, 3], [0, 3.001])]), 0.1)
+    d = time_plan(plan, LIMITS).to_dict()
+    for key in ("method", "makespan_s", "finish_times_s", "lower_bound_s", "proof", "fallback"):
+        assert key in d
+    assert d["method"] == "team" and d["proof"]["ok"]
+    assert d["makespan_s"] == pytest.approx(max(d["finish_times_s"]))
+    assert d["makespan_s"] >= d["lower_bound_s"] - 0.011
+
+
+def test_unknown_timing_is_a_user_error():
+    with pytest.raises(UserError, match="unknown timing"):
+        time_plan(Plan(np.stack([line([0, 0], [1, 0], 5)]), 0.1), LIMITS, timing="fastest")
+
+
+def test_groups_give_robots_that_never_meet_their_own_clock():
+    # a crossing pair at 1/3 m/s and, 30 m away, a pair the plan has at 2.5 m/s (too fast: stretched):
+    # one clock would stretch the slow pair as well, a group each does not
+    near = [line([0, 0], [4, 0], 121), line([2, -2], [2, 2], 121)]
+    far = [line([30, 0], [60, 0], 121), line([30, 5], [60, 5], 121)]
+    plan = Plan(np.stack(near + far), 0.1)
+    ref = time_plan(plan, LIMITS, timing="groups")
+    assert ref.method == "groups" and ref.info["proof"]["ok"]
+    finish = ref.finish_times()
+    assert finish[:2].max() < 0.6 * finish[2:].max()
+    team = time_plan(plan, LIMITS, timing="team").finish_times()
+    assert team[:2].min() > 0.9 * team.max()
+    one = time_plan(Plan(np.stack(near), 0.1), LIMITS, timing="groups")
+    assert one.method == "team" and "one group" in one.info["fallback"]
+
+
+def test_cli_run_reports_the_timing_it_used(tmp_path):
+    import json
+
+    from simplan.cli import main
+
+    out = tmp_path / "run"
+    code = main(["run", "swap-2", "--planner", "orca-bias", "--timing", "team", "--out", str(out)])
+    assert code == 0
+    tm = json.loads((out / "report.json").read_text())["timing"]
+    assert tm["method"] == "team" and tm["requested"] == "team" and tm["proof"]["ok"]
+    assert tm["makespan_s"] >= tm["lower_bound_s"] > 0
+    assert len(tm["finish_times_s"]) == 2
