@@ -26,10 +26,12 @@ def test_pymapf_solutions_are_sound_on_real_maps(name, algorithm):
 
 def test_pymapf_plan_executes_in_physics():
     s = load_map_scenario(DATA / "empty-16-16.map", DATA / "empty-16-16-random-1.scen", 4)
-    stages = execute_plan(s, make_planner("pymapf").plan(s))
-    ex = stages["execution"]
+    plan = make_planner("pymapf").plan(s)
+    ex = execute_plan(s, plan, timing="team")["execution"]  # one clock: robots keep the grid's relative timing
     assert all(ex["reached"]) and ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0
     assert ex["grid_departure"]["max_lag_difference_s"] < 0.25
+    own = execute_plan(s, plan)["execution"]  # default per-robot timing: own pace, still no contact
+    assert all(own["reached"]) and own["robot_robot_contacts"] == 0 and own["robot_obstacle_contacts"] == 0
 
 
 def test_pymapf_options_are_checked():
