@@ -313,6 +313,8 @@ def _prepare_video(video, renderer: str) -> tuple[Path | None, str | None]:
         return path, "gl"
     if not chosen and "mujoco" not in sys.modules and select_gl_backend(required=False):
         return path, "gl"
+    if renderer == "gl" and chosen:
+        raise UserError(f"video renderer 'gl': MUJOCO_GL={chosen} turns rendering off; unset it or use 'matplotlib'")
     if renderer == "gl":
         raise UserError(INSTALL_HINT if "mujoco" not in sys.modules else
                         "video renderer 'gl': mujoco was imported before MUJOCO_GL was chosen; "

@@ -1,17 +1,22 @@
 """`simplan run --plot/--video` and the picture and page in every run folder, read back from the files."""
 
 import json
+import subprocess
+import sys
 
 import imageio.v3 as iio
 import numpy as np
 
-from tests.test_cli import assert_bad_input, simplan
+from tests.test_cli import ENV, assert_bad_input, simplan
 
 
-def test_run_writes_picture_page_plot_and_a_gl_free_video(tmp_path):
-    r = simplan("run", "swap-2", "--planner", "straight", "--out", tmp_path / "run", "--plot", tmp_path / "p.png",
-                "--video", tmp_path / "v.gif", "--video-renderer", "matplotlib")  # fmt: skip
+def test_run_without_gl_writes_picture_page_plot_and_a_matplotlib_video(tmp_path):
+    args = ["run", "swap-2", "--planner", "straight", "--out", tmp_path / "run", "--plot", tmp_path / "p.png",
+            "--video", tmp_path / "v.gif"]  # fmt: skip
+    r = subprocess.run([sys.executable, "-m", "simplan.cli", *map(str, args)], capture_output=True, text=True,
+                       env={**ENV, "MUJOCO_GL": "disable"}, timeout=300)  # fmt: skip
     assert r.returncode == 1, r.stderr  # straight swap: head-on contact
+    assert "drawing the video with matplotlib" in r.stderr  # no GL: the fallback, said once
     out = tmp_path / "run"
     assert sorted(p.name for p in out.iterdir()) == ["plan.npz", "report.html", "report.json", "run.png"]
     report = json.loads((out / "report.json").read_text())
@@ -30,3 +35,10 @@ def test_bad_plot_name_is_refused_before_any_work(tmp_path):
     r = simplan("run", "swap-2", "--planner", "straight", "--plot", tmp_path / "taken.png")
     assert_bad_input(r, "refusing to overwrite")
     assert (tmp_path / "taken.png").read_text() == "mine"
+
+
+def test_gl_renderer_with_rendering_turned_off_is_bad_input(tmp_path):
+    args = ["run", "swap-2", "--planner", "straight", "--video", tmp_path / "v.mp4", "--video-renderer", "gl"]
+    r = subprocess.run([sys.executable, "-m", "simplan.cli", *map(str, args)], capture_output=True, text=True,
+                       env={**ENV, "MUJOCO_GL": "disable"}, timeout=300)  # fmt: skip
+    assert_bad_input(r, "MUJOCO_GL=disable turns rendering off")
