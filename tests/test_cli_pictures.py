@@ -12,7 +12,7 @@ from tests.test_cli import ENV, assert_bad_input, simplan
 
 def test_run_without_gl_writes_picture_page_plot_and_a_matplotlib_video(tmp_path):
     args = ["run", "swap-2", "--planner", "straight", "--out", tmp_path / "run", "--plot", tmp_path / "p.png",
-            "--video", tmp_path / "v.gif"]  # fmt: skip
+            "--video", tmp_path / "v.mp4"]  # fmt: skip
     r = subprocess.run([sys.executable, "-m", "simplan.cli", *map(str, args)], capture_output=True, text=True,
                        env={**ENV, "MUJOCO_GL": "disable"}, timeout=300)  # fmt: skip
     assert r.returncode == 1, r.stderr  # straight swap: head-on contact
@@ -20,13 +20,13 @@ def test_run_without_gl_writes_picture_page_plot_and_a_matplotlib_video(tmp_path
     out = tmp_path / "run"
     assert sorted(p.name for p in out.iterdir()) == ["plan.npz", "report.html", "report.json", "run.png"]
     report = json.loads((out / "report.json").read_text())
-    assert report["video"] == str(tmp_path / "v.gif")
+    assert report["video"] == str(tmp_path / "v.mp4")
     folder_png, plot = iio.imread(out / "run.png"), iio.imread(tmp_path / "p.png")
     assert folder_png.shape == plot.shape and np.array_equal(folder_png, plot)  # the same picture
-    frames = iio.imread(tmp_path / "v.gif", index=None)
+    frames = iio.imread(tmp_path / "v.mp4", index=None)
     assert frames.shape[0] == int(report["execution"]["sim_seconds"] * 20) + 1
     page = (out / "report.html").read_text()
-    assert "data:image/gif;base64," in page and "data:image/png;base64," in page and "FAILED" in page
+    assert "data:video/mp4;base64," in page and "data:image/png;base64," in page and "FAILED" in page
 
 
 def test_bad_plot_name_is_refused_before_any_work(tmp_path):
@@ -42,3 +42,14 @@ def test_gl_renderer_with_rendering_turned_off_is_bad_input(tmp_path):
     r = subprocess.run([sys.executable, "-m", "simplan.cli", *map(str, args)], capture_output=True, text=True,
                        env={**ENV, "MUJOCO_GL": "disable"}, timeout=300)  # fmt: skip
     assert_bad_input(r, "MUJOCO_GL=disable turns rendering off")
+
+
+def test_bench_writes_its_page(tmp_path):
+    from simplan.cli import main
+
+    argv = ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--out", str(tmp_path),
+            "--workers", "1"]  # fmt: skip
+    assert main(argv) == 0
+    page = (tmp_path / "bench.html").read_text()
+    assert page.count('src="data:image/png;base64,') == 3  # success, length, plan time vs N
+    assert "swap-2" in page and "0 %" in page  # straight lines collide head-on

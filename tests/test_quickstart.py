@@ -24,6 +24,7 @@ def test_quickstart_runs_top_to_bottom(tmp_path, monkeypatch):
     code = [c for c in nb.cells if c.cell_type == "code"]
     run_cell = next(c for c in code if c.source.strip().endswith("\nrun"))
     assert any("<table" in h and "data:image/png;base64," in h for h in outputs(run_cell, "text/html"))
+    assert outputs(run_cell, "application/vnd.jupyter.widget-view+json"), "no tqdm notebook widget"
     figure_cell = next(c for c in code if "bump.figure()" in c.source)
     assert outputs(figure_cell, "image/png"), "the matplotlib figure did not display"
     anim_cell = next(c for c in code if ".animate(" in c.source)
