@@ -141,12 +141,15 @@ def run_figure(
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    fig = RunFigure(figsize=(width_in, width_in * 0.5), layout="constrained")
+    fig = RunFigure(figsize=(width_in, width_in * 0.5))
     FigureCanvasAgg(fig)
-    grid = fig.add_gridspec(2, 2, width_ratios=(1.15, 1.0))
+    # fixed margins, not constrained layout: that costs a second full draw (~40 % of the figure's time)
+    grid = fig.add_gridspec(2, 2, width_ratios=(1.15, 1.0), left=0.065, right=0.985, bottom=0.09, top=0.93,
+                            wspace=0.2, hspace=0.1)  # fmt: skip
     ax_map = fig.add_subplot(grid[:, 0])
     ax_dist = fig.add_subplot(grid[0, 1])
     ax_err = fig.add_subplot(grid[1, 1], sharex=ax_dist)
+    ax_dist.tick_params(labelbottom=False)  # shared time axis: labelled once, below
     colors = robot_palette(scenario.n_robots)
     draw_map(ax_map, scenario, colors)
     if plan is not None and plan.n_robots == scenario.n_robots:
