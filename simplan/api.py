@@ -239,14 +239,18 @@ def execute(
 
 def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, progress, timing="robots") -> Run:
     from simplan import pipeline
+    from simplan.feasibility import check_plan, describe
     from simplan.outcome import build_report
 
+    check = check_plan(plan.positions, scenario, plan.dt)
+    if not check["feasible"]:  # said before executing; execution still runs, for diagnosis
+        print(f"{scenario.name}: {describe(check)}; executing it anyway for diagnosis", file=sys.stderr)
     with _gl_staged(video_path, renderer) as staged:
         reference, execution = pipeline.time_and_execute(
             scenario, plan, video=staged and staged.tmp, progress=progress, safety_filter=safety, timing=timing
         )
         gl_video = staged and staged.publish()
-    report = build_report(scenario, label, seed, plan=plan, plan_wall_s=wall, video=gl_video,
+    report = build_report(scenario, label, seed, plan=plan, plan_wall_s=wall, video=gl_video, check=check,
                           **pipeline.stages(reference, execution, scenario, plan))  # fmt: skip
     result = Run(scenario, plan, reference, execution, report)
     if video_path is not None and renderer == "matplotlib":

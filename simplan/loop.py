@@ -24,6 +24,10 @@ robot is at its goal or the time limit passes.
   takes the prior, the timing speed-up, the captured robots' radius. Planners without hints get no
   prior, plans timed as planned, full-size captured robots.
 
+Every plan passes the exact swept check (simplan.feasibility, against the sub-problem's radius, obstacles
+and captured discs) before the loop switches to it; a plan that fails is not followed: the loop keeps the
+last reference (or holds still before the first) and tries again next period (`rejected_infeasible`).
+
 Success is simplan.outcome's one rule (stopped robots' goals do not count). The planning wall time is
 measured per replan; physics pauses meanwhile.
 """
@@ -36,6 +40,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from simplan.execution import Execution
+from simplan.feasibility import check_plan, describe
 from simplan.geometry import Circle
 from simplan.outcome import build_report
 from simplan.plan import Plan
@@ -186,6 +191,7 @@ def run_closed_loop(
     sim = Simulation(scenario, safety=SafetyFilter() if config.safety_filter else None)
     n = scenario.n_robots
     replans: list[dict] = []
+    rejected: list[dict] = []  # replans that failed the exact plan check (not followed)
     captured: set[int] = set()
     last = None  # (team reference, its start time)
     first = None  # (plan, reference, wall) of the first plan, for the report's plan/timing sections
@@ -228,6 +234,15 @@ def run_closed_loop(
                 else:
                     plan = planner.plan(sub, seed=seed + len(replans))
                 wall = _time.perf_counter() - wall0
+                check = check_plan(plan.positions, sub, plan.dt)
+                if not check["feasible"]:  # never switch to a plan that fails its own check
+                    rejected.append({"time_s": round(now, 4), "violations": check["violation_count"]})
+                    if log:
+                        log(f"  t={now:5.2f} s  replan rejected: {describe(check)}")
+                    if last is None:  # nothing to keep following: hold still until a feasible replan
+                        sim.follow(_full_reference([], pos, sim.control_dt))
+                    sim.run_until(min(now + config.replan_period, config.time_limit), on_frame=recorder)
+                    continue
                 # Timed on a faster clock (dt / speedup) where the planner asks for it: ruckig never
                 # speeds a plan up. One team-wide time scale keeps the coordination; the limits then
                 # set the actual speed.
@@ -299,6 +314,7 @@ def run_closed_loop(
         "prior_to_planner": hints.uses_prior,
         "ended": reason,
         "replans": len(replans),
+        "rejected_infeasible": rejected,
         "mode_changes": sum(p["mode_change"] for p in replans),
         "replan_wall_seconds": {
             "total": float(sum(walls)),

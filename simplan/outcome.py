@@ -6,6 +6,7 @@ here, and every command, bench and script that reports a verdict follows.
 
 from __future__ import annotations
 
+from simplan.feasibility import check_plan
 from simplan.plan import Plan, plan_metrics
 from simplan.scenario import Scenario
 
@@ -17,8 +18,11 @@ def stopped_robots(execution: dict) -> list[int]:
 
 
 def success(report: dict) -> bool:
-    """Stable physics, no contact of either kind, and every working (not stopped) robot within the goal
-    tolerance at the end of the run."""
+    """An executed plan that passed its exact check (simplan.feasibility; a closed loop only ever follows
+    plans that pass), stable physics, no contact of either kind, and every working (not stopped) robot
+    within the goal tolerance at the end of the run."""
+    if report.get("mode") != "closed-loop" and not report.get("plan", {}).get("feasible", True):
+        return False
     ex = report["execution"]
     stopped = set(stopped_robots(ex))
     contacts = ex["robot_robot_contacts"] + ex["robot_obstacle_contacts"]
@@ -39,11 +43,12 @@ def build_report(
     video=None,
     closed_loop: dict | None = None,
     replans: list[dict] | None = None,
+    check: dict | None = None,
 ) -> dict:
     """report.json. `plan` (made for `plan_scenario`, default the scenario) gives the plan and timing
     sections: the plan that was executed, or a closed loop's first plan. `closed_loop` and `replans` are
     a closed loop's summary and per-replan records. `pipeline.execute_plan`'s stages fit as
-    `**stages` (timing, execution)."""
+    `**stages` (timing, execution). `check`: the plan's exact check if already made (else made here)."""
     report = {
         "scenario": scenario.name,
         "planner": planner,
@@ -57,6 +62,7 @@ def build_report(
         report["replans"] = replans if replans is not None else []
     if plan is not None:
         metrics = plan_metrics(plan, plan_scenario or scenario)
+        metrics.update(check or check_plan(plan.positions, plan_scenario or scenario, plan.dt))
         metrics["wall_seconds"] = plan_wall_s
         if plan.info:
             metrics["planner_info"] = plan.info

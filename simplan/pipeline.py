@@ -12,6 +12,7 @@ import numpy as np
 
 from simplan import limits
 from simplan.errors import UserError
+from simplan.feasibility import check_starts
 from simplan.outputs import publish_dir
 from simplan.plan import Plan, path_lengths, save_plan
 from simplan.registry import make_planner
@@ -24,6 +25,7 @@ PLAN_NAME = "plan.npz"
 def make_plan(scenario: Scenario, planner, seed: int = 0, **options) -> tuple[Plan, float]:
     """Plan with a registered planner (a name, with options) or a planner object; returns the plan and
     the planning wall time in seconds."""
+    check_starts(scenario)  # no plan can be feasible from overlapping starts: bad input, exit 2
     p = make_planner(planner, **options) if isinstance(planner, str) else planner
     t0 = time.perf_counter()
     plan = p.plan(scenario, seed=seed)
