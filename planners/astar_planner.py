@@ -18,6 +18,7 @@ from planners.data.astar import astar, inflated_free
 from planners.data.trajopt import TrajoptConfig, arc_length, clearance, optimize, resample
 from planners.data.worlds import truncated_sdf_grid
 from simplan.errors import UserError
+from simplan.feasibility import MARGINS
 from simplan.plan import Plan
 from simplan.scenario import Scenario
 
@@ -25,7 +26,13 @@ from simplan.scenario import Scenario
 class AStarPlanner:
     name = "astar"
 
-    def __init__(self, horizon: int = 60, resolution: float = 0.05, inflate_margin: float = 0.1, **options):
+    def __init__(
+        self,
+        horizon: int = 60,
+        resolution: float = 0.05,
+        inflate_margin: float = MARGINS.baseline_obstacle,
+        **options,
+    ):
         reject_options(self.name, options, ("horizon", "resolution", "inflate_margin"))
         if int(horizon) < 2 or resolution <= 0 or inflate_margin < 0:
             raise UserError("planner 'astar': horizon must be ≥ 2, resolution > 0, inflate_margin ≥ 0")

@@ -26,6 +26,7 @@ from simplan.prior import straight_line
 from simplan.scenario import Scenario
 
 HORIZON = 60
+PAPER_RADIUS = 0.3  # m, the robots the paper's d_robot = d_safe = 1 m were chosen for
 DT = 0.1
 
 
@@ -40,7 +41,12 @@ class CostOnlyPlanner:
         self.cost_config = cost or CostConfig()
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
-        config = replace(self.cost_config, dt=DT, v_max=scenario.limits.v_max)
+        c = self.cost_config
+        # the paper's distances are for 0.3 m robots: other radii shift them by the size difference
+        grow = scenario.robot_radius - PAPER_RADIUS
+        config = replace(
+            c, dt=DT, v_max=scenario.limits.v_max, d_robot=c.d_robot + 2 * grow, d_safe=c.d_safe + grow
+        )
         goals = torch.as_tensor(scenario.goals, dtype=torch.float64)
         cost = PlanningCost(config, goals, scenario.obstacle_field)
 

@@ -31,12 +31,13 @@ from scipy.sparse.csgraph import shortest_path
 
 from planners.base import number_option, reject_options
 from simplan.errors import UserError
+from simplan.feasibility import MARGINS
 from simplan.geometry import Box, Circle
 from simplan.plan import Plan
 from simplan.scenario import Scenario
 
 DT = 0.1  # s, ORCA step and plan waypoint spacing
-MARGIN = 0.05  # m added to the agent radius: the plan is tracked by a PD controller, not followed exactly
+MARGIN = MARGINS.orca  # m added to the agent radius: the plan is tracked by a PD controller, not followed exactly
 GOAL_TOL = 0.05  # m, a robot within this of its goal has arrived
 CIRCLE_SIDES = 16  # sides of the polygon standing in for a circle
 NEIGHBOR_DIST = 5.0  # m, agents farther than this are ignored

@@ -42,6 +42,9 @@ class Margins:
 
 
 MARGINS = Margins()
+# depth below which a reading is a tie, not a violation: ORCA slides along obstacles at exactly its
+# inflated radius, and float rounding then reads ~1e-6 m of depth
+TOLERANCE_M = 1e-3
 
 
 def separation(radius: float, margin: float) -> float:
@@ -59,7 +62,10 @@ def check_starts(scenario, margins: Margins = MARGINS) -> None:
     (no plan can be feasible from them; a goal that does is a scene without solution, reported by the
     plan check instead)."""
     s = scenario.starts
-    sep, clr = separation(scenario.robot_radius, margins.check), clearance(scenario.robot_radius, margins.check)
+    sep, clr = (
+        separation(scenario.robot_radius, margins.check),
+        clearance(scenario.robot_radius, margins.check),
+    )
     if len(s) > 1:
         d = np.linalg.norm(s[:, None] - s[None], axis=-1) + np.eye(len(s)) * 1e9
         i, j = np.unravel_index(np.argmin(d), d.shape)
@@ -138,7 +144,7 @@ def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_l
             depth = need[:, None] - closest
             k = depth.argmax(1)
             best = depth[np.arange(len(k)), k]
-            for jj in np.flatnonzero(best > 0):
+            for jj in np.flatnonzero(best > TOLERANCE_M):
                 violations.append(
                     {
                         "kind": "robots",
@@ -160,8 +166,8 @@ def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_l
             vals, frac = segment_obstacle_clearance(a[idx], b[idx], field)
             depth = need[idx, None] - vals  # (S, M)
             seg_depth = depth.max(1)
-            for robot in np.unique(idx[seg_depth > 0] // (t - 1)):
-                rows = np.flatnonzero((idx // (t - 1) == robot) & (seg_depth > 0))
+            for robot in np.unique(idx[seg_depth > TOLERANCE_M] // (t - 1)):
+                rows = np.flatnonzero((idx // (t - 1) == robot) & (seg_depth > TOLERANCE_M))
                 row = rows[np.argmax(seg_depth[rows])]
                 obstacle = int(depth[row].argmax())
                 step = int(idx[row] % (t - 1))
@@ -181,6 +187,7 @@ def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_l
         "required_robot_distance_m": sep,
         "required_obstacle_clearance_m": clr,
         "margins": margins.to_dict(),
+        "tolerance_m": TOLERANCE_M,
         "violation_count": len(violations),
         "worst_robot_depth_m": worst_pair,
         "worst_obstacle_depth_m": worst_obs,
@@ -191,8 +198,16 @@ def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_l
 def describe(check: dict) -> str:
     """One line for the user about an infeasible plan."""
     v = check["violations"][0]
-    who = f"robots {v['robots'][0]} and {v['robots'][1]}" if v["kind"] == "robots" else f"robot {v['robots'][0]}"
-    what = "closer than 2·radius + margin" if v["kind"] == "robots" else f"inside obstacle {v['obstacle']}'s margin"
+    who = (
+        f"robots {v['robots'][0]} and {v['robots'][1]}"
+        if v["kind"] == "robots"
+        else f"robot {v['robots'][0]}"
+    )
+    what = (
+        "closer than 2·radius + margin"
+        if v["kind"] == "robots"
+        else f"inside obstacle {v['obstacle']}'s margin"
+    )
     return (
         f"plan is INFEASIBLE ({check['violation_count']} violation(s)): {who} {what} by {v['depth_m']:.3f} m "
         f"at t = {v['time_s']:.2f} s"

@@ -19,6 +19,7 @@ class Prior:
     trajectory: np.ndarray  # (N, T, 2) world metres
     mask: np.ndarray  # (N, T) bool: waypoints the prior guides
     spec: str  # how it was made, for report.json
+    seconds: float | None = None  # the source plan's duration, when it came from a timed plan
 
     def describe(self) -> dict:
         return {"spec": self.spec, "masked_waypoints": int(self.mask[0].sum())}

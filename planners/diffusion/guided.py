@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 import torch
 
-from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
+from planners.diffusion.costs import TERMS, CostConfig, PlanningCost, near_pairs
 from planners.diffusion.process import DiffusionSchedule
 from planners.diffusion.refine import refine
 from simplan.errors import UserError
@@ -39,6 +39,9 @@ class SamplerConfig:
     method: str = "ddim"  # "ddim" | "ddpm"
     guidance_step: float = 0.0025  # η
     prior_lambda: float = 2.0  # λ of w_t
+    # lower bound on w_t (0 = the paper): a dense space-time prior among obstacles is held at this
+    # weight down to the clean end, so the sample keeps the prior's homotopy (which side of each wall)
+    prior_floor: float = 0.0
     cost: CostConfig = field(default_factory=CostConfig)
     pin_goal: bool = False  # force the last waypoint onto the goal after each step (off in the paper)
     clip_x0: float | None = 2.0  # bound on |x̂0| in the data frame (data reach 1.73); None disables
@@ -112,19 +115,34 @@ def guided_sample(
     config: SamplerConfig,
     generator: torch.Generator,
     horizon: int = 60,
+    candidates: int = 1,
+    pair_reach: float | None = None,
 ) -> SampleResult:
-    """Sample N trajectories (one per robot) jointly; returns world-metre positions and diagnostics."""
+    """Sample N trajectories (one per robot) jointly, `candidates` independent joint samples in one
+    network batch (candidate-major rows); returns world-metre positions (B·N, T, 2) and diagnostics.
+    pair_reach: when given, the collision term only sums robot pairs whose prior paths come within it
+    (neighbour list for large teams; None: every pair)."""
     dev = next(model.parameters()).device
+    b = int(candidates)
+    starts, goals = np.tile(starts, (b, 1)), np.tile(goals, (b, 1))
     n = len(starts)
     scale = config.scale
-    start_t = torch.as_tensor(starts, dtype=torch.float32, device=dev)[:, None]  # (N, 1, 2)
-    cost = PlanningCost(config.cost, torch.as_tensor(goals, dtype=torch.float32, device=dev), obstacles)
+    start_t = torch.as_tensor(starts, dtype=torch.float32, device=dev)[:, None]  # (B·N, 1, 2)
+    goals_t = torch.as_tensor(goals, dtype=torch.float32, device=dev)
+    cost = PlanningCost(config.cost, goals_t, obstacles, candidates=b)
     ts = _timesteps(schedule, config)
+    reach = torch.linalg.norm(goals_t - start_t[:, 0], dim=-1).max()
 
     if prior is not None:
-        x_prior = (torch.as_tensor(prior.trajectory, dtype=torch.float32, device=dev) - start_t) / scale
-        mask = torch.as_tensor(prior.mask, device=dev)[..., None].to(torch.float32)  # (N, T, 1)
+        traj = torch.as_tensor(np.tile(prior.trajectory, (b, 1, 1)), dtype=torch.float32, device=dev)
+        x_prior = (traj - start_t) / scale
+        mask = torch.as_tensor(np.tile(prior.mask, (b, 1)), device=dev)[..., None].to(torch.float32)
         mask[:, 0] = 0.0  # the start is pinned exactly anyway
+        reach = torch.maximum(reach, torch.linalg.norm(traj - start_t, dim=-1).max())
+        if pair_reach is not None:
+            cost.pairs = near_pairs(traj[: len(traj) // b][None].to(torch.float64), pair_reach)
+    # |x̂0| bound: the data's reach (clip_x0), or farther on maps larger than the 10 m data frame
+    clip = None if config.clip_x0 is None else max(config.clip_x0, 1.25 * float(reach) / scale)
     shape = (n, horizon, 2)
 
     def randn():
@@ -157,14 +175,14 @@ def guided_sample(
     for i in range(first, len(ts)):
         k = ts[i]
         k_prev = ts[i + 1] if i + 1 < len(ts) else -1
-        w = prior_weight(k + 1, schedule.K, config.prior_lambda)  # index k is the paper's step k+1
+        w = max(prior_weight(k + 1, schedule.K, config.prior_lambda), config.prior_floor)  # k: step k+1
 
         t0 = time.perf_counter()
         eps = model(x, kk.fill_(k))
         t_net += time.perf_counter() - t0
         x0 = schedule.predict_x0(x, k, eps)
-        if config.clip_x0 is not None:
-            x0 = x0.clamp(-config.clip_x0, config.clip_x0)
+        if clip is not None:
+            x0 = x0.clamp(-clip, clip)
         x0 = pin(x0, goal_frame)
         if prior is not None:
             x0 = x0 + mask * w * (x_prior - x0)
@@ -197,7 +215,9 @@ def guided_sample(
         positions[:, -1] = goals
     if config.refine_iters > 0:
         refine_cost = config.refine_cost or config.cost
-        positions = refine(positions, goals, obstacles, refine_cost, config.refine_iters, config.pin_goal)
+        positions = refine(
+            positions, goals, obstacles, refine_cost, config.refine_iters, config.pin_goal, b, pair_reach
+        )
     return SampleResult(
         positions=positions,
         cost_history={k: np.asarray(v) for k, v in history.items()},

@@ -16,13 +16,14 @@ from dataclasses import replace
 import numpy as np
 import torch
 
-from planners.base import reject_options
+from planners.base import number_option, reject_options
 from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
 from planners.diffusion.priors import Prior, make_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
+from simplan.feasibility import MARGINS, check_plan, clearance, separation
 from simplan.plan import Plan
 from simplan.protocol import LoopHints
 from simplan.scenario import Scenario
@@ -60,7 +61,31 @@ PRESETS: dict[str, SamplerConfig] = {
 
 
 def default_prior(scenario: Scenario) -> str:
-    return "planner:astar:6" if scenario.obstacles else "uniform-sparse:30"
+    """Free space: Uniform-Sparse 30 of the straight line (the paper). Among obstacles: a whole space-time
+    plan, so the sample inherits its route and waiting order — prioritized-astar's (complete on the map
+    benchmark's families a–d), else orca-bias's if that one passes the exact check; large teams ask
+    orca-bias first (its cost grows linearly with N, space-time A*'s with the reservations; measured on
+    e-blocks-36: 0.6 s against 7.5 s of CPU, and A* left 20 robots without a path)."""
+    if not scenario.obstacles:
+        return "uniform-sparse:30"
+    astar = f"prioritized-astar@max_expansions={PRIOR_EXPANSIONS}"
+    if scenario.n_robots >= PAIR_LIST_FROM:
+        return f"first-feasible:orca-bias|{astar}"
+    return f"first-feasible:{astar}|orca-bias"
+
+
+def default_candidates(scenario: Scenario) -> int:
+    """Joint candidates per plan (docs/maps.md measured 1, 2, 4): one in free space (Table I is met by
+    one and its plan-time targets leave no room), DEFAULT_CANDIDATES among obstacles."""
+    return DEFAULT_CANDIDATES if scenario.obstacles else 1
+
+
+DEFAULT_CANDIDATES = 2
+PRIOR_FLOOR = 0.5  # w_t ≥ this for plan priors (_follow_plan_prior)
+PLAN_PRIOR_START = 0.8  # warm start at this fraction of the DDIM steps for plan priors
+SWEEP = 2  # points between waypoints that the refine's hinges also hold clear among obstacles
+PRIOR_EXPANSIONS = 20_000  # per robot, for the prioritized-astar prior (bounds its cost on big teams)
+PAIR_LIST_FROM = 24  # robots: from here the collision term uses a neighbour list (near_pairs)
 
 
 class DiffusionPlanner:
@@ -86,6 +111,7 @@ class DiffusionPlanner:
         pin_goal: bool | None = None,
         record_steps: tuple[int, ...] = (),
         cost: CostConfig | None = None,
+        candidates=None,
         **options,
     ):
         reject_options(self.name, options)
@@ -107,6 +133,7 @@ class DiffusionPlanner:
         self.config = replace(config, **changes)
         self.preset = preset
         self.prior_spec = prior
+        self.candidates = number_option(self.name, "candidates", candidates, None, 1, 64, integer=True)
         self.device = torch.device(device)
         self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)
         self.model.eval()
@@ -119,16 +146,32 @@ class DiffusionPlanner:
         if self.config.method == "ddim" and not 1 <= self.config.steps <= self.schedule.K:
             raise UserError(f"--steps {self.config.steps}: must be in 1..{self.schedule.K}")
 
-    def _config_for(self, scenario: Scenario, has_prior: bool = True) -> SamplerConfig:
-        config = self.config.with_costs(lambda c: replace(c, dt=self.dt, v_max=scenario.limits.v_max))
+    def _config_for(
+        self, scenario: Scenario, has_prior: bool = True, dt: float | None = None
+    ) -> SamplerConfig:
+        """The preset with the scenario's geometry: hinges rest at 2r + cost_robot between robots and
+        r + cost_obstacle from obstacles (1.1 m and 1.0 m at r = 0.3, the tuned values); among obstacles
+        the refine also holds the points between waypoints clear (swept terms)."""
+        r = scenario.robot_radius
+        d_robot, d_safe = separation(r, MARGINS.cost_robot), clearance(r, MARGINS.cost_obstacle)
+        config = self.config.with_costs(
+            lambda c: replace(
+                c, dt=dt or self.dt, v_max=scenario.limits.v_max, d_robot=d_robot, d_safe=d_safe
+            )
+        )
+        if scenario.obstacles and config.refine_cost is not None:
+            config = replace(config, refine_cost=replace(config.refine_cost, sweep=SWEEP))
         if not has_prior:  # a warm start needs something to start from: begin at pure noise
             config = replace(config, start_level=None)
         if config.start_level is not None and config.start_level >= config.steps:
             raise UserError(f"--steps {config.steps}: the preset warm-starts at step {config.start_level}")
         return config
 
-    def _sample(self, scenario: Scenario, prior: Prior | None, config: SamplerConfig, seed: int):
+    def _sample(
+        self, scenario: Scenario, prior: Prior | None, config: SamplerConfig, seed: int, candidates: int = 1
+    ):
         generator = torch.Generator(device="cpu").manual_seed(int(seed))
+        horizon = prior.trajectory.shape[1] if prior is not None else self.horizon
         return guided_sample(
             self.model,
             self.schedule,
@@ -138,7 +181,9 @@ class DiffusionPlanner:
             prior,
             config,
             generator,
-            horizon=self.horizon,
+            horizon=horizon,
+            candidates=candidates,
+            pair_reach=config.cost.d_robot + 2.0 if scenario.n_robots >= PAIR_LIST_FROM else None,
         )
 
     def sample_single_agent(self, scenario: Scenario, samples: int, robot: int = 0, seed: int = 0):
@@ -150,7 +195,9 @@ class DiffusionPlanner:
             starts=scenario.starts[[robot] * samples],
             goals=scenario.goals[[robot] * samples],
         )
-        prior = make_prior(self.prior_spec or default_prior(scenario), one, self.horizon, seed=seed)
+        # the copies overlap, so a space-time prior cannot be planned for them: the coarse A* paths
+        spec = self.prior_spec or ("planner:astar:6" if scenario.obstacles else "uniform-sparse:30")
+        prior = make_prior(spec, one, self.horizon, seed=seed)
         config = self._config_for(one, prior is not None)
         result = self._sample(one, prior, config.with_costs(CostConfig.without_collision), seed)
         return result, prior
@@ -160,11 +207,26 @@ class DiffusionPlanner:
         closed loop's shifted remainder of its last plan); it overrides the --prior spec."""
         if prior is not None:
             prior = _as_prior(prior, scenario.n_robots, self.horizon)
+            dt = self.dt
         else:
             spec = self.prior_spec or default_prior(scenario)
-            prior = make_prior(spec, scenario, self.horizon, seed=seed)
-        config = self._config_for(scenario, prior is not None)
-        result = self._sample(scenario, prior, config, seed)
+            prior = make_prior(spec, scenario, self.horizon, seed=seed, long_horizon=True)
+            dt = (
+                prior.seconds / (prior.trajectory.shape[1] - 1)
+                if prior is not None and prior.seconds
+                else self.dt
+            )
+        config = self._config_for(scenario, prior is not None, dt)
+        if prior is not None and prior.spec.startswith(("planner:", "file:", "first-feasible:")):
+            config = _follow_plan_prior(config)
+        b = self.candidates or default_candidates(scenario)
+        result = self._sample(scenario, prior, config, seed, b)
+        n = scenario.n_robots
+        teams = result.positions.reshape(b, n, *result.positions.shape[1:])
+        checks = [check_plan(team, scenario, dt) for team in teams]
+        lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
+        # best: feasible first, then the longest path (makespan proxy), then the mean length
+        best = min(range(b), key=lambda k: (not checks[k]["feasible"], lengths[k].max(), lengths[k].mean()))
         info = {
             "planner": self.name,
             "seed": seed,
@@ -178,12 +240,26 @@ class DiffusionPlanner:
             "sampling_wall_seconds": result.wall_seconds,
             "network_seconds": result.network_seconds,
             "final_cost": {k: float(v[-1]) for k, v in result.cost_history.items()},
+            "horizon": int(teams.shape[2]),
+            "candidates": b,
+            "candidates_feasible": int(sum(c["feasible"] for c in checks)),
+            "chosen_candidate": int(best),
+            "cost_geometry": {"d_robot_m": config.cost.d_robot, "d_safe_m": config.cost.d_safe},
             "weights": {k: self.meta.get(k) for k in ("steps_trained", "final_loss", "dataset_sha256")},
         }
         arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
-        return Plan(positions=result.positions, dt=self.dt, info=info, arrays=arrays)
+        return Plan(positions=teams[best], dt=dt, info=info, arrays=arrays)
+
+
+def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:
+    """A whole plan as the prior (a space-time plan among obstacles): held at weight ≥ PRIOR_FLOOR to the
+    clean end and warm-started late (80 % of the steps), so the sample keeps the plan's homotopy and
+    waiting order. Measured on doorway and rooms maps (docs/maps.md): with the paper's w_t alone every
+    candidate cut a wall's corner, with the floor every candidate passed the exact check."""
+    start = max(config.start_level or 0, round(PLAN_PRIOR_START * config.steps))
+    return replace(config, prior_floor=PRIOR_FLOOR, start_level=min(start, config.steps - 1))
 
 
 def _as_prior(prior, n: int, horizon: int) -> Prior:

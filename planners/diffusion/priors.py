@@ -6,6 +6,8 @@ Priors are built in world metres; the sampler maps them into the data frame. Kin
   prefix-ratio:R        the same line, its first R·T waypoints (R in [0, 1])
   file:PATH[:K]         a user trajectory (.npz with positions (N, T', 2) metres), resampled to T
   planner:NAME[:K]      another registered planner's plan (e.g. orca, straight), resampled to T
+  first-feasible:A|B    the first of these planners' plans that passes the exact plan check (every
+                        waypoint; NAME@key=value+key=value passes integer options)
 For file and planner priors K (default: every waypoint) picks the masked waypoints evenly.
 """
 
@@ -33,8 +35,50 @@ def _split_k(rest: str, spec: str, horizon: int) -> tuple[str, np.ndarray]:
     return rest, np.ones(horizon, bool)
 
 
-def make_prior(spec: str | None, scenario: Scenario, horizon: int, seed: int = 0) -> Prior | None:
-    """Parse a `--prior` string into a Prior for this scenario (None for 'none')."""
+WAYPOINT_STEP_M = 0.2  # long plan priors: one waypoint per this much motion at full speed
+
+
+def long_horizon(model_horizon: int, plan) -> int:
+    """Waypoints for a prior plan: the model's horizon, or, for a longer task, one per WAYPOINT_STEP_M of
+    motion at the plan's top speed (never more than the plan has), rounded up to a multiple of 4 (the
+    U-Net's two halvings), so a long space-time plan is followed step by step instead of being cut to
+    60 corners."""
+    p = plan.positions
+    speed = float(np.linalg.norm(np.diff(p, axis=1), axis=-1).max()) / plan.dt
+    wanted = min(p.shape[1], int(np.ceil(plan.seconds * max(speed, 1e-9) / WAYPOINT_STEP_M)) + 1)
+    return max(model_horizon, -(-wanted // 4) * 4)
+
+
+def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
+    """Plan with each named planner in turn; the first plan that passes the exact check and ends at
+    every goal, else the one with the fewest violations (unreached goals counted as violations)."""
+    from simplan.feasibility import check_plan
+    from simplan.registry import make_planner
+
+    best = None
+    for name in names:
+        planner, _, opts = name.partition("@")
+        options = dict(kv.split("=") for kv in opts.split("+") if kv)
+        plan = make_planner(planner, **{k: int(v) for k, v in options.items()}).plan(scenario, seed=seed)
+        check = check_plan(plan.positions, scenario, plan.dt)
+        unreached = int((np.linalg.norm(plan.positions[:, -1] - scenario.goals, axis=-1) > 0.1).sum())
+        score = check["violation_count"] + unreached
+        if best is None or score < best[0]:
+            best = (score, name, plan)
+        if score == 0:
+            break
+    return best[2], best[1]
+
+
+_long = long_horizon
+
+
+def make_prior(
+    spec: str | None, scenario: Scenario, horizon: int, seed: int = 0, long_horizon: bool = False
+) -> Prior | None:
+    """Parse a `--prior` string into a Prior for this scenario (None for 'none').
+
+    long_horizon: file and planner priors keep their own length (`long_horizon()`), not `horizon`."""
     if spec is None or spec == "none":
         return None
     kind, _, arg = spec.partition(":")
@@ -50,20 +94,36 @@ def make_prior(spec: str | None, scenario: Scenario, horizon: int, seed: int = 0
             else prefix_ratio_mask(horizon, value)
         )
         traj = straight_line(scenario.starts, scenario.goals, horizon)
+        seconds = None
     elif kind == "file":
+        plan = load_plan(_split_k(arg, spec, horizon)[0], n_robots=n)
+        horizon = _long(horizon, plan) if long_horizon else horizon
         path, mask = _split_k(arg, spec, horizon)
-        plan = load_plan(path, n_robots=n)
         traj = resample_in_time(plan.positions, horizon)
+        seconds = plan.seconds
     elif kind == "planner":
         from simplan.registry import make_planner
 
-        name, mask = _split_k(arg, spec, horizon)
+        name = _split_k(arg, spec, horizon)[0]
         if name == "diffusion":
             raise UserError("prior planner:diffusion would call itself; name another planner")
         plan = make_planner(name).plan(scenario, seed=seed)
+        horizon = _long(horizon, plan) if long_horizon else horizon
+        mask = _split_k(arg, spec, horizon)[1]
         traj = resample_in_time(plan.positions, horizon)
+        seconds = plan.seconds
+    elif kind == "first-feasible":
+        if not arg or "diffusion" in arg.split("|"):
+            raise UserError(f"prior '{spec}': expected first-feasible:NAME|NAME (not diffusion)")
+        plan, used = first_feasible_plan(arg.split("|"), scenario, seed)
+        spec = f"{spec} (used {used})"
+        horizon = _long(horizon, plan) if long_horizon else horizon
+        mask = np.ones(horizon, bool)
+        traj = resample_in_time(plan.positions, horizon)
+        seconds = plan.seconds
     else:
         raise UserError(
-            f"unknown prior '{spec}' (choices: none, uniform-sparse:K, prefix-ratio:R, file:PATH, planner:NAME)"
+            f"unknown prior '{spec}' (choices: none, uniform-sparse:K, prefix-ratio:R, file:PATH, planner:NAME, "
+            "first-feasible:NAME|NAME)"
         )
-    return Prior(trajectory=traj, mask=np.broadcast_to(mask, (n, horizon)).copy(), spec=spec)
+    return Prior(trajectory=traj, mask=np.broadcast_to(mask, (n, horizon)).copy(), spec=spec, seconds=seconds)

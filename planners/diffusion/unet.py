@@ -152,9 +152,12 @@ class UNet(nn.Module):
         self.final = nn.Sequential(ConvBlock(cfg.dim, cfg.dim, ks), nn.Conv1d(cfg.dim, cfg.transition_dim, 1))
 
     def forward(self, x: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
-        if x.dim() != 3 or x.shape[1:] != (self.config.horizon, self.config.transition_dim):
+        # fully convolutional: any T the stages can halve works (trained at config.horizon; longer
+        # horizons keep the learned waypoint-to-waypoint structure for tasks longer than one window)
+        factor = 2 ** (len(self.config.dim_mults) - 1)
+        if x.dim() != 3 or x.shape[2] != self.config.transition_dim or x.shape[1] % factor:
             raise ValueError(
-                f"expected x of shape (B, {self.config.horizon}, {self.config.transition_dim}), "
+                f"expected x of shape (B, T, {self.config.transition_dim}) with T divisible by {factor}, "
                 f"got {tuple(x.shape)}"
             )
         if k.dim() == 0:

@@ -28,6 +28,7 @@ from planners.base import number_option, reject_options
 from planners.data.astar import SQRT2, GridGraph, inflated_free
 from planners.data.worlds import truncated_sdf_grid
 from simplan.errors import UserError
+from simplan.feasibility import MARGINS
 from simplan.plan import Plan, min_pairwise_distance
 from simplan.scenario import Scenario
 
@@ -65,8 +66,8 @@ class PrioritizedAStarPlanner:
             raise UserError(f"planner '{self.name}': option 'order' must be one of {_ORDERS}, got {order!r}")
         opt = partial(number_option, self.name)
         self.resolution = opt("resolution", resolution, 0.2, 0.01, 2.0)
-        self.margin = opt("margin", margin, 0.1, 0.0)
-        self.inflate_margin = opt("inflate_margin", inflate_margin, 0.1, 0.0)
+        self.margin = opt("margin", margin, MARGINS.baseline_robot, 0.0)
+        self.inflate_margin = opt("inflate_margin", inflate_margin, MARGINS.baseline_obstacle, 0.0)
         self.max_steps = opt("max_steps", max_steps, None, 1, integer=True)
         self.max_expansions = opt("max_expansions", max_expansions, 300_000, 1, integer=True)
         self.smooth = opt("smooth", smooth, 3, 1, integer=True)

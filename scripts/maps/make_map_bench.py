@@ -102,7 +102,10 @@ def scene(name, starts, goals, obstacles, radius=0.3) -> dict:
         "name": name,
         "robot_radius": float(radius),
         "robots": [
-            {"start": [round(float(s[0]), 3), round(float(s[1]), 3)], "goal": [round(float(g[0]), 3), round(float(g[1]), 3)]}
+            {
+                "start": [round(float(s[0]), 3), round(float(s[1]), 3)],
+                "goal": [round(float(g[0]), 3), round(float(g[1]), 3)],
+            }
             for s, g in zip(starts, goals)
         ],
         "obstacles": [o.to_dict() for o in _round_obstacles(obstacles)],
@@ -125,7 +128,13 @@ def _round_obstacles(obs):
         if isinstance(o, Circle):
             out.append(Circle(tuple(round(float(v), 3) for v in o.center), round(float(o.radius), 3)))
         else:
-            out.append(Box(tuple(round(float(v), 3) for v in o.center), tuple(round(float(v), 3) for v in o.size), round(float(o.yaw), 3)))
+            out.append(
+                Box(
+                    tuple(round(float(v), 3) for v in o.center),
+                    tuple(round(float(v), 3) for v in o.size),
+                    round(float(o.yaw), 3),
+                )
+            )
     return out
 
 
@@ -164,8 +173,12 @@ def doorway(n, width, seed, radius=0.3, doors=1):
     def make(rng):
         ys = [0.0] if doors == 1 else list(np.linspace(-h / 4, h / 4, doors) + rng.uniform(-0.5, 0.5))
         obs = enclosure(w, h) + wall_with_gaps("y", 0.0, -h / 2, h / 2, [(y, width) for y in ys])
-        left = free_points(rng, obs, n, ((-w / 2 + 0.6, -h / 2 + 0.6), (-1.5, h / 2 - 0.6)), radius, 2 * radius + 0.5)
-        right = free_points(rng, obs, n, ((1.5, -h / 2 + 0.6), (w / 2 - 0.6, h / 2 - 0.6)), radius, 2 * radius + 0.5)
+        left = free_points(
+            rng, obs, n, ((-w / 2 + 0.6, -h / 2 + 0.6), (-1.5, h / 2 - 0.6)), radius, 2 * radius + 0.5
+        )
+        right = free_points(
+            rng, obs, n, ((1.5, -h / 2 + 0.6), (w / 2 - 0.6, h / 2 - 0.6)), radius, 2 * radius + 0.5
+        )
         if left is None or right is None:
             return None
         k = n // 2  # k robots go left → right, n − k right → left; goals are the other side's spare points
@@ -217,8 +230,12 @@ def bottleneck(n, width, seed, radius=0.3):
     def make(rng):
         gap_half = width / 2 + WALL / 2
         obs = enclosure(w, h) + _funnel(gap_half, h)
-        a = free_points(rng, obs, n, ((-w / 2 + 0.6, -h / 2 + 0.6), (-3.0, h / 2 - 0.6)), radius, 2 * radius + 0.5)
-        b = free_points(rng, obs, n, ((2.5, -h / 2 + 0.6), (w / 2 - 0.6, h / 2 - 0.6)), radius, 2 * radius + 0.5)
+        a = free_points(
+            rng, obs, n, ((-w / 2 + 0.6, -h / 2 + 0.6), (-3.0, h / 2 - 0.6)), radius, 2 * radius + 0.5
+        )
+        b = free_points(
+            rng, obs, n, ((2.5, -h / 2 + 0.6), (w / 2 - 0.6, h / 2 - 0.6)), radius, 2 * radius + 0.5
+        )
         if a is None or b is None:
             return None
         return a, b, obs
@@ -232,7 +249,13 @@ def _funnel(gap_half, h):
     for sign in (1, -1):
         p, q = np.array([-2.0, sign * h / 2]), np.array([1.0, sign * gap_half])
         c, d = (p + q) / 2, q - p
-        out.append(Box((float(c[0]), float(c[1])), (float(np.linalg.norm(d)) + WALL, WALL), float(math.atan2(d[1], d[0]))))
+        out.append(
+            Box(
+                (float(c[0]), float(c[1])),
+                (float(np.linalg.norm(d)) + WALL, WALL),
+                float(math.atan2(d[1], d[0])),
+            )
+        )
     return _round_obstacles(out)
 
 
@@ -255,7 +278,14 @@ def rooms(rows, cols, n, seed, radius=0.3, room=4.0, door=1.2):
             gaps = [(-w / 2 + (c + rng.uniform(0.3, 0.7)) * room, door) for c in range(cols)]
             obs += wall_with_gaps("x", y, -w / 2, w / 2, gaps)
         obs = _round_obstacles(obs)
-        pts = free_points(rng, obs, 2 * n, ((-w / 2 + 0.5, -h / 2 + 0.5), (w / 2 - 0.5, h / 2 - 0.5)), radius, 2 * radius + 0.5)
+        pts = free_points(
+            rng,
+            obs,
+            2 * n,
+            ((-w / 2 + 0.5, -h / 2 + 0.5), (w / 2 - 0.5, h / 2 - 0.5)),
+            radius,
+            2 * radius + 0.5,
+        )
         if pts is None:
             return None
         s, g = pts[:n], pts[n:]
@@ -280,20 +310,39 @@ def shelves(n_shelves, length, aisle, n, seed, radius=0.3, cross_aisle=False):
         for y in ys:
             if cross_aisle:
                 half = (length - aisle) / 2
-                obs += [Box((-(aisle + half) / 2, y), (half, depth), 0.0), Box(((aisle + half) / 2, y), (half, depth), 0.0)]
+                obs += [
+                    Box((-(aisle + half) / 2, y), (half, depth), 0.0),
+                    Box(((aisle + half) / 2, y), (half, depth), 0.0),
+                ]
             else:
                 obs.append(Box((0.0, y), (length, depth), 0.0))
         aisles = [-h / 2 + aisle / 2 + i * (depth + aisle) for i in range(n_shelves + 1)]
         k = n // 2
-        docks = free_points(rng, obs, n, ((-w / 2 + 0.5, -h / 2 + 0.5), (-length / 2 - 0.8, h / 2 - 0.5)), radius, 2 * radius + 0.4)
-        docks_r = free_points(rng, obs, n, ((length / 2 + 0.8, -h / 2 + 0.5), (w / 2 - 0.5, h / 2 - 0.5)), radius, 2 * radius + 0.4)
+        docks = free_points(
+            rng,
+            obs,
+            n,
+            ((-w / 2 + 0.5, -h / 2 + 0.5), (-length / 2 - 0.8, h / 2 - 0.5)),
+            radius,
+            2 * radius + 0.4,
+        )
+        docks_r = free_points(
+            rng,
+            obs,
+            n,
+            ((length / 2 + 0.8, -h / 2 + 0.5), (w / 2 - 0.5, h / 2 - 0.5)),
+            radius,
+            2 * radius + 0.4,
+        )
         if docks is None or docks_r is None:
             return None
         picks = []
         for _ in range(4000):
             if len(picks) == n:
                 break
-            p = np.array([rng.uniform(-length / 2 + 0.5, length / 2 - 0.5), aisles[rng.integers(len(aisles))]])
+            p = np.array(
+                [rng.uniform(-length / 2 + 0.5, length / 2 - 0.5), aisles[rng.integers(len(aisles))]]
+            )
             if all(np.linalg.norm(p - q) >= 2 * radius + 0.6 for q in picks):
                 picks.append(p)
         if len(picks) < n:
@@ -318,8 +367,14 @@ def highway(length, lanes, n, seed, radius=0.3, lane_w=2.0, gaps=2):
         obs = enclosure(length, h)
         for i in range(1, lanes):
             y = -h / 2 + i * lane_w
-            xs = [(x + rng.uniform(-1.0, 1.0), 1.6) for x in np.linspace(-length / 2, length / 2, gaps + 2)[1:-1]]
-            obs += [Box(o.center, (o.size[0], 0.2), 0.0) for o in wall_with_gaps("x", y, -length / 2 + 3.0, length / 2 - 3.0, xs)]
+            xs = [
+                (x + rng.uniform(-1.0, 1.0), 1.6)
+                for x in np.linspace(-length / 2, length / 2, gaps + 2)[1:-1]
+            ]
+            obs += [
+                Box(o.center, (o.size[0], 0.2), 0.0)
+                for o in wall_with_gaps("x", y, -length / 2 + 3.0, length / 2 - 3.0, xs)
+            ]
         centres = [-h / 2 + (i + 0.5) * lane_w for i in range(lanes)]
         depth = -(-n // lanes) + 1  # slots per lane at each end: one more than needed, for choice
         xs = length / 2 - 0.8 - 1.2 * np.arange(depth)
@@ -369,7 +424,9 @@ def catalogue() -> list[tuple[str, callable]]:
     files = []
     for i, density in enumerate(("sparse", "medium", "dense")):
         for j, n in enumerate((4, 8, 12, 16)):
-            files.append((f"a-field-{density}-{n}", lambda n=n, d=density, s=100 + 10 * i + j: field(n, d, s)))
+            files.append(
+                (f"a-field-{density}-{n}", lambda n=n, d=density, s=100 + 10 * i + j: field(n, d, s))
+            )
     files.append(("a-field-medium-6-r015", lambda: (*field(6, "medium", 131, 0.15), 0.15)))
     files.append(("a-field-sparse-6-r06", lambda: (*field(6, "sparse", 132, 0.6), 0.6)))
     for name, f in (
