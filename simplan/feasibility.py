@@ -14,7 +14,8 @@ obstacle at centre clearance r. Every consumer adds a margin from `MARGINS` to t
 The check is exact between waypoints: both robots of a pair move linearly over a segment, so their
 closest approach is closed form (simplan.plan.segment_distances); the signed distance of one convex
 obstacle is a convex function along a segment, so its minimum is found by golden-section search to 1e-9
-of the segment (segments that cannot come close, by the SDF's 1-Lipschitz bound, are skipped).
+of the segment (segments that cannot come close, by the SDF's 1-Lipschitz bound, are skipped). A reading
+is a violation when it falls short by more than TOLERANCE_M (1 mm).
 """
 
 from __future__ import annotations

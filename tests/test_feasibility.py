@@ -95,7 +95,9 @@ def test_execute_says_a_planted_infeasible_plan_is_one_and_never_reports_success
     line = np.linspace(0, 1, 40)[None, :, None]
     plan = Plan(positions=s.starts[:, None] + line * (s.goals - s.starts)[:, None], dt=0.1)
     save_plan(plan, tmp_path / "p.npz")
-    code = cli.main(["execute", str(tmp_path / "s.yaml"), str(tmp_path / "p.npz"), "--out", str(tmp_path / "o")])
+    code = cli.main(
+        ["execute", str(tmp_path / "s.yaml"), str(tmp_path / "p.npz"), "--out", str(tmp_path / "o")]
+    )
     err = capsys.readouterr().err
     assert code == 1 and "INFEASIBLE" in err and "robots 0 and 1" in err
     report = json.loads((tmp_path / "o" / "report.json").read_text())
@@ -105,7 +107,12 @@ def test_execute_says_a_planted_infeasible_plan_is_one_and_never_reports_success
 
 
 def test_a_walled_in_goal_exits_1_with_plan_feasible_false(tmp_path, capsys):
-    ring = [Box((4, 1.0), (2.4, 0.2)), Box((4, -1.0), (2.4, 0.2)), Box((3, 0), (0.2, 2.2)), Box((5, 0), (0.2, 2.2))]
+    ring = [
+        Box((4, 1.0), (2.4, 0.2)),
+        Box((4, -1.0), (2.4, 0.2)),
+        Box((3, 0), (0.2, 2.2)),
+        Box((5, 0), (0.2, 2.2)),
+    ]
     write_scene(tmp_path / "s.yaml", [[-3, 0]], [[4, 0]], ring)
     code = cli.main(["run", str(tmp_path / "s.yaml"), "--planner", "straight", "--out", str(tmp_path / "o")])
     assert code == 1 and "INFEASIBLE" in capsys.readouterr().err

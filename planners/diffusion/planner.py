@@ -5,8 +5,12 @@ Presets bundle sampler settings:
   default the tuned setting `simplan run` uses (see docs/RESULTS.md for what changed and why)
   fast    fewest steps that still meet the swap targets on 2 CPU cores
 Without --prior the planner picks Uniform-Sparse 30 of the straight line in free space (the paper's choice)
-and, among obstacles, Uniform-Sparse 6 of the A* paths (the paper's "coarse planning procedure"; its own
-choice, 6 waypoints of the straight line, warm-starts robots inside obstacles on random fields).
+and, among obstacles, a whole space-time plan (`default_prior`: prioritized-astar's, else orca-bias's),
+followed waypoint by waypoint over as many waypoints as the task needs (docs/maps.md; Uniform-Sparse 6 of
+per-robot A* paths, the earlier choice, cut walls' corners and lost the waiting order on real maps).
+Geometry comes from the scenario's robot_radius (simplan.feasibility.MARGINS). Among obstacles it samples
+B joint candidates in one network batch, refines them together and returns the best that passes the exact
+plan check (simplan.feasibility), reporting how many passed.
 """
 
 from __future__ import annotations
