@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+import yaml
 
 from simplan import cli
 from simplan.feasibility import MARGINS, check_plan, check_starts, segment_obstacle_clearance
@@ -86,7 +87,7 @@ def test_overlapping_starts_under_the_margin_are_bad_input_naming_the_robots():
 
 def write_scene(path, starts, goals, obstacles=(), radius=0.3):
     s = scene(starts, goals, obstacles, radius)
-    s.save(path)
+    path.write_text(yaml.safe_dump(s.to_dict(), sort_keys=False))
     return s
 
 
@@ -137,9 +138,9 @@ class _CrashingPlanner:
 
 
 def test_closed_loop_never_switches_to_an_infeasible_plan():
-    from simplan.loop import run_closed_loop
+    from simplan.loop import LoopConfig, run_closed_loop
 
     s = scene([[-2, 0], [2, 0]], [[2, 0], [-2, 0]])
-    rep = run_closed_loop(s, _CrashingPlanner(), replan_period=1.0, time_limit=3.0)
+    rep = run_closed_loop(s, _CrashingPlanner(), LoopConfig(replan_period=1.0, time_limit=3.0)).report
     assert len(rep["closed_loop"]["rejected_infeasible"]) == 3 and rep["closed_loop"]["replans"] == 0
     assert rep["execution"]["robot_robot_contacts"] == 0 and not rep["success"]
