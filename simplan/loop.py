@@ -192,6 +192,7 @@ def run_closed_loop(
     n = scenario.n_robots
     replans: list[dict] = []
     rejected: list[dict] = []  # replans that failed the exact plan check (not followed)
+    first_rejected = None  # (plan, wall): reported as the plan when no plan was ever followed
     captured: set[int] = set()
     last = None  # (team reference, its start time)
     first = None  # (plan, reference, wall) of the first plan, for the report's plan/timing sections
@@ -237,6 +238,8 @@ def run_closed_loop(
                 check = check_plan(plan.positions, sub, plan.dt)
                 if not check["feasible"]:  # never switch to a plan that fails its own check
                     rejected.append({"time_s": round(now, 4), "violations": check["violation_count"]})
+                    if first_rejected is None:
+                        first_rejected = (plan, wall)
                     if log:
                         log(f"  t={now:5.2f} s  replan rejected: {describe(check)}")
                     if last is None:  # nothing to keep following: hold still until a feasible replan
@@ -325,6 +328,9 @@ def run_closed_loop(
         "working_robots_reached": int(sum(ex["reached"][i] for i in working)),
         "working_robots": len(working),
     }
+    if first is None and first_rejected is not None:  # the report shows the plan that was refused
+        plan, wall = first_rejected
+        first = (plan, time_plan(plan, scenario.limits, sim.control_dt), wall)
     plan, ref, wall = first if first is not None else (None, None, None)
     report = build_report(
         scenario,

@@ -84,7 +84,9 @@ def test_animation_gif_decodes_with_moving_robots(swap4, tmp_path):
 
 
 def test_closed_loop_through_the_api(tmp_path):
-    run = simplan.run("swap-2", planner="straight", closed_loop=True, time_limit=3.0, progress=False)
+    # orca-bias, not straight: straight plans swap-2's robots through each other, and the loop never
+    # follows a plan that fails the exact check
+    run = simplan.run("swap-2", planner="orca-bias", closed_loop=True, time_limit=3.0, progress=False)
     assert run.closed_loop and run.report["closed_loop"]["replans"] >= 1
     assert "safety_filter" in run.report["execution"]  # on by default in the closed loop
     assert not any(k.startswith("_") for k in run.report)

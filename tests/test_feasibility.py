@@ -144,3 +144,4 @@ def test_closed_loop_never_switches_to_an_infeasible_plan():
     rep = run_closed_loop(s, _CrashingPlanner(), LoopConfig(replan_period=1.0, time_limit=3.0)).report
     assert len(rep["closed_loop"]["rejected_infeasible"]) == 3 and rep["closed_loop"]["replans"] == 0
     assert rep["execution"]["robot_robot_contacts"] == 0 and not rep["success"]
+    assert rep["plan"]["feasible"] is False  # the refused plan is reported as such
