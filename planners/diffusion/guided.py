@@ -72,6 +72,7 @@ class SampleResult:
     snapshots: dict[int, np.ndarray]  # step index → (N, T, 2) world x̂0^g
     wall_seconds: float
     network_seconds: float
+    raw_positions: np.ndarray | None = None  # the sample before the refine (None without one)
 
 
 def _timesteps(schedule: DiffusionSchedule, config: SamplerConfig) -> list[int]:
@@ -213,6 +214,7 @@ def guided_sample(
     positions[:, 0] = starts  # exact, not float32-rounded
     if config.pin_goal:
         positions[:, -1] = goals
+    raw = positions.copy() if config.refine_iters > 0 else None
     if config.refine_iters > 0:
         refine_cost = config.refine_cost or config.cost
         positions = refine(
@@ -224,4 +226,5 @@ def guided_sample(
         snapshots=snapshots,
         wall_seconds=time.perf_counter() - t_wall,
         network_seconds=t_net,
+        raw_positions=raw,
     )

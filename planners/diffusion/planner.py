@@ -231,6 +231,16 @@ class DiffusionPlanner:
         lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
         # best: feasible first, then the longest path (makespan proxy), then the mean length
         best = min(range(b), key=lambda k: (not checks[k]["feasible"], lengths[k].max(), lengths[k].mean()))
+        chosen, plan_positions = f"refined {best}", teams[best]
+        if not checks[best]["feasible"] and result.raw_positions is not None:
+            # the refine is a local solve that can trade one hinge against another (measured on 3-lane
+            # highways: raw samples feasible, refined ones 4–13 cm into a divider's margin): never hand
+            # back a refined plan that fails the check when its own unrefined sample passes
+            raws = result.raw_positions.reshape(teams.shape)
+            for k in sorted(range(b), key=lambda k: lengths[k].max()):
+                if check_plan(raws[k], scenario, dt)["feasible"]:
+                    chosen, plan_positions = f"raw {k}", raws[k]
+                    break
         info = {
             "planner": self.name,
             "seed": seed,
@@ -247,14 +257,14 @@ class DiffusionPlanner:
             "horizon": int(teams.shape[2]),
             "candidates": b,
             "candidates_feasible": int(sum(c["feasible"] for c in checks)),
-            "chosen_candidate": int(best),
+            "chosen_candidate": chosen,
             "cost_geometry": {"d_robot_m": config.cost.d_robot, "d_safe_m": config.cost.d_safe},
             "weights": {k: self.meta.get(k) for k in ("steps_trained", "final_loss", "dataset_sha256")},
         }
         arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
-        return Plan(positions=teams[best], dt=dt, info=info, arrays=arrays)
+        return Plan(positions=plan_positions, dt=dt, info=info, arrays=arrays)
 
 
 def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:
