@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from simplan.errors import UserError
-from simplan.plan import _closest_approach
+from simplan.plan import closest_approach
 
 
 @dataclass(frozen=True)
@@ -140,7 +140,7 @@ def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_l
     if n > 1 and t > 1:
         for i in range(n - 1):  # one robot against all later ones: memory O(N·T), not O(N²·T)
             d = p[i] - p[i + 1 :]  # (n-i-1, T, 2)
-            closest, s = _closest_approach(d[:, :-1], d[:, 1:])
+            closest, s = closest_approach(d[:, :-1], d[:, 1:])
             need = np.minimum(sep, np.linalg.norm(d[:, 0], axis=-1) - 1e-9)
             depth = need[:, None] - closest
             k = depth.argmax(1)

@@ -191,7 +191,7 @@ def path_lengths(positions: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.diff(positions, axis=1), axis=-1).sum(axis=1)
 
 
-def _closest_approach(d0: np.ndarray, d1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def closest_approach(d0: np.ndarray, d1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Offsets d0 → d1 (..., 2) moving linearly over s ∈ [0, 1]: smallest norm and the s where it falls."""
     e = d1 - d0
     ee = (e * e).sum(-1)
@@ -203,7 +203,7 @@ def segment_distances(a0, a1, b0, b1) -> np.ndarray:
     """Smallest distance between points moving linearly a0 → a1 and b0 → b1 over the same interval
     (closed form; broadcasts over leading axes of (..., 2) arrays)."""
     a0, a1 = np.asarray(a0, float), np.asarray(a1, float)
-    return _closest_approach(a0 - b0, a1 - b1)[0]
+    return closest_approach(a0 - b0, a1 - b1)[0]
 
 
 def min_pairwise_distance(positions: np.ndarray) -> tuple[float, tuple[int, int], float]:
@@ -217,7 +217,7 @@ def min_pairwise_distance(positions: np.ndarray) -> tuple[float, tuple[int, int]
         return float("inf"), (-1, -1), 0.0
     i, j = np.triu_indices(n, k=1)
     d = positions[i] - positions[j]  # (P, T, 2)
-    closest, s = _closest_approach(d[:, :-1], d[:, 1:])  # (P, T-1)
+    closest, s = closest_approach(d[:, :-1], d[:, 1:])  # (P, T-1)
     p, t = np.unravel_index(np.argmin(closest), closest.shape)
     return float(closest[p, t]), (int(i[p]), int(j[p])), float(t + s[p, t])
 

@@ -40,7 +40,9 @@ def test_every_report_key_is_documented():
     s = dataclasses.replace(builtin("swap-2"), events=(Event("stop", 0.5, robot=1),))
     plan = StraightPlanner().plan(s)
     opened = build_report(s, "straight", 0, plan=plan, **execute_plan(s, plan, safety_filter=True))
-    closed = run_closed_loop(s, StraightPlanner(), LoopConfig(time_limit=1.0, safety_filter=True)).report
+    # straight swap-2 plans cross, and the loop never follows a plan that fails the exact check: offset lanes
+    lanes = dataclasses.replace(s, starts=s.starts + [[0, 1.0], [0, -1.0]])
+    closed = run_closed_loop(lanes, StraightPlanner(), LoopConfig(time_limit=1.0, safety_filter=True)).report
     keys = _keys(opened) | _keys(closed)
     for section in ("plan", "timing", "execution", "closed_loop"):
         for rep in (opened, closed):

@@ -89,7 +89,7 @@ class _SpyPlanner:
 
 def test_each_replan_gets_the_shifted_remainder_of_the_last_plan():
     s = builtin("swap-2")
-    s = dataclasses.replace(s, starts=s.starts + [[0, 0.6], [0, 0.6]])  # lanes apart: no contact
+    s = dataclasses.replace(s, starts=s.starts + [[0, 1.0], [0, -1.0]])  # lanes apart: a feasible plan
     spy = _SpyPlanner()
     rep = run_closed_loop(s, spy, LoopConfig(replan_period=1.0, time_limit=4.0)).report
     assert len(spy.calls) >= 3 and spy.calls[0][1] is None
