@@ -206,9 +206,12 @@ def _summarise_closed_loop(report: dict, out_dir: Path) -> None:
         f"{cl['working_robots_reached']}/{cl['working_robots']} after {ex['sim_seconds']:.1f} s ({cl['ended']})"
     )
     w = cl["replan_wall_seconds"]
+    refused = len(cl.get("rejected_infeasible", ()))
     print(
-        f"  {cl['replans']} replans, {w['mean']:.2f} s mean / {w['max']:.2f} s max wall, "
-        f"{cl['mode_changes']} mode changes"
+        f"  {cl['replans']} replans"
+        + (f", {w['mean']:.2f} s mean / {w['max']:.2f} s max wall" if w["mean"] is not None else "")
+        + f", {cl['mode_changes']} mode changes"
+        + (f", {refused} refused (failed the plan check)" if refused else "")
     )
     _summarise_physics(ex)
     _summarise_safety(ex)
