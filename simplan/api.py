@@ -61,7 +61,9 @@ def load_scenario(spec: str | Path | dict | Scenario) -> Scenario:
         return scenarios.scenario_from_dict(spec, source=str(spec.get("name", "scenario")))
     if not isinstance(spec, (str, Path)):
         raise UserError(f"scenario: expected a name, a YAML path, a dict or a Scenario, got {type(spec).__name__}")
-    return scenarios.load_scenario(spec)
+    from simplan.loaders import load_scenario as load_spec
+
+    return load_spec(spec)
 
 
 def make_scenario(

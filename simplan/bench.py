@@ -114,9 +114,9 @@ def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) 
     """Everything a bench needs, checked before any cell runs: non-empty lists, known scenarios, planners
     that accept their options, an output folder that is a folder, writable, and not another bench's."""
     from simplan.limits import short
+    from simplan.loaders import load_scenario
     from simplan.outputs import check_writable
     from simplan.registry import make_planner
-    from simplan.scenario import load_scenario
 
     if not scenarios:
         raise UserError("--scenarios: empty list")
@@ -252,7 +252,7 @@ def run_bench(
 ) -> list[dict]:
     """Run every missing cell on `executor` (default: a local pool of `workers`), then return all rows
     (finished cells from earlier runs, by any executor, included)."""
-    from simplan.scenario import load_scenario
+    from simplan.loaders import load_scenario
 
     check_request(scenarios, variants, out_dir)  # bad input fails before any work starts
     loaded = {s: load_scenario(s) for s in scenarios}

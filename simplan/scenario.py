@@ -18,6 +18,7 @@ from simplan import fields, limits
 from simplan.errors import UserError
 from simplan.events import parse_events, validate_events
 from simplan.geometry import Box, Circle, Obstacle, ObstacleField
+from simplan.grid_frame import GridFrame
 from simplan.limits import short
 
 
@@ -45,7 +46,7 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = ()
     limits: Limits = field(default_factory=Limits)
     events: tuple = ()  # simplan.events.Event, sorted by time (optional `events:` list)
-    grid: object = None  # simplan.formats.gridworld.GridFrame when the scenario came from a grid map
+    grid: object = None  # simplan.grid_frame.GridFrame when the scenario came from a grid map
 
     @property
     def n_robots(self) -> int:
@@ -135,8 +136,6 @@ def scenario_from_dict(data, source: str = "scenario") -> Scenario:
 def _grid_frame(value, source: str):
     if value is None:
         return None
-    from simplan.formats.gridworld import GridFrame  # grid maps are optional; no import cycle at load
-
     return GridFrame.from_dict(value, f"{source}: grid")
 
 
@@ -278,22 +277,3 @@ def builtin(name: str) -> Scenario:
         f"unknown scenario {short(name)} (builtins: swap-N for N ≥ 2, field-N-sSEED, {', '.join(sorted(_BUILTINS))}; "
         "or a path to a .yaml file)"
     )
-
-
-def load_scenario(spec: str | Path) -> Scenario:
-    """A builtin name, a path to a YAML scenario file (read with simplan.safe_yaml), or a grid map
-    `MAP.map@SCEN.scen:N[:cell=C]`."""
-    from simplan.formats.gridworld import is_map_spec, load_map_spec
-    from simplan.safe_yaml import load_yaml_file
-
-    spec = str(spec)
-    if not spec.strip():
-        raise UserError("scenario: empty name (a builtin name or a .yaml file)")
-    if is_map_spec(spec):
-        return load_map_spec(spec)
-    path = Path(spec)
-    if not (spec.endswith((".yaml", ".yml")) or path.exists()):
-        return builtin(spec)
-    if not path.is_file():
-        raise UserError(f"scenario file not found: {short(spec)}")
-    return scenario_from_dict(load_yaml_file(path), source=spec)

@@ -10,8 +10,9 @@ from planners.orca import OrcaBiasPlanner, OrcaPlanner, obstacle_polygon
 from planners.straight import StraightPlanner
 from simplan.errors import UserError
 from simplan.geometry import Box, Circle, ObstacleField
+from simplan.loaders import load_scenario
 from simplan.plan import min_obstacle_clearance, min_pairwise_distance
-from simplan.scenario import Scenario, load_scenario
+from simplan.scenario import Scenario
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ import pytest
 from simplan.bench import Variant, cell_key, load_cell, run_bench, run_cell, without_wall_times
 from simplan.errors import UserError
 from simplan.executors import LocalExecutor, _check_reachable, make_executor
-from simplan.scenario import load_scenario
+from simplan.loaders import load_scenario
 from tests.worker_killer import WorkerKiller, pool_worker, processes
 
 

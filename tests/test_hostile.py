@@ -46,7 +46,7 @@ def test_name_cannot_switch_contacts_off(tmp_path, capsys):
 
 @pytest.mark.parametrize("name", ['a"b', "<mujoco>", "a&b", '"/><x a="', "x" * 200])
 def test_markup_characters_in_names_are_plain_data(tmp_path, name):
-    from simplan.scenario import load_scenario
+    from simplan.loaders import load_scenario
     from simplan.scene import MODEL_NAME, build_mjcf
     from simplan.sim import Simulation
 
@@ -117,7 +117,7 @@ def test_yaml_aliases_and_duplicate_keys_are_refused(tmp_path, capsys):
 
 
 def test_exponent_without_a_dot_is_a_number(tmp_path):
-    from simplan.scenario import load_scenario
+    from simplan.loaders import load_scenario
 
     path = _swap2(tmp_path, "e")
     path.write_text(path.read_text() + "robot_radius: 3e-1\n")

@@ -24,9 +24,7 @@ UPPER = (
     "simplan.pipeline",
     "simplan.loop",
 )
-KNOWN_EDGES = {  # (importer, imported): the back edges that close a circle today, and who removes them
-    ("simplan.scenario", "simplan.formats.gridworld"),  # #16: map specs load above the scenario layer
-}
+KNOWN_EDGES: set[tuple[str, str]] = set()  # (importer, imported): back edges that close a circle, if one is ever tolerated
 KNOWN_PRIVATE: set[tuple[str, str, str]] = set()  # (importer, imported, name)
 
 

@@ -9,6 +9,7 @@ import yaml
 
 from simplan.errors import UserError
 from simplan.events import Event
+from simplan.loaders import load_scenario
 from simplan.loop import (
     LoopConfig,
     masked_prior,
@@ -19,7 +20,7 @@ from simplan.loop import (
 )
 from simplan.plan import Plan
 from simplan.protocol import LoopHints
-from simplan.scenario import builtin, load_scenario, scenario_from_dict
+from simplan.scenario import builtin, scenario_from_dict
 from simplan.sim import Simulation, execute
 from simplan.timing import time_plan
 

@@ -30,7 +30,8 @@ from simplan.formats.solution import (
     read_solution_paths,
     solution_plan,
 )
-from simplan.scenario import Scenario, load_scenario
+from simplan.loaders import load_scenario
+from simplan.scenario import Scenario
 
 DATA = Path(__file__).parent / "data" / "movingai"
 MAPS = ["room-32-32-4", "warehouse-10-20-10-2-1", "random-32-32-10", "empty-16-16"]

@@ -8,9 +8,10 @@ from planners.astar_planner import AStarPlanner
 from planners.prioritized_astar import Grid, PrioritizedAStarPlanner, ReservationTable
 from simplan.errors import UserError
 from simplan.geometry import Box, SdfGrid
+from simplan.loaders import load_scenario
 from simplan.pipeline import execute_plan
 from simplan.plan import min_pairwise_distance, plan_metrics
-from simplan.scenario import Scenario, load_scenario, validate_layout
+from simplan.scenario import Scenario, validate_layout
 
 
 def corridor(bay: bool) -> Scenario:

@@ -16,7 +16,7 @@ from planners.data.dataset import _prepare_chunks, build_dataset, generate_chunk
 from simplan.bench import Variant, cell_key, load_cell, run_bench, run_cell, without_wall_times
 from simplan.cli import main
 from simplan.executors import RayExecutor
-from simplan.scenario import load_scenario
+from simplan.loaders import load_scenario
 from tests.test_dataset import tiny
 from tests.worker_killer import WorkerKiller, processes, ray_task
 

@@ -5,7 +5,8 @@ import pytest
 import yaml
 
 from simplan.errors import UserError
-from simplan.scenario import builtin, builtin_names, load_scenario, scenario_from_dict
+from simplan.loaders import load_scenario
+from simplan.scenario import builtin, builtin_names, scenario_from_dict
 
 
 def _base(**over):

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from planners.straight import StraightPlanner
+from simplan.loaders import load_scenario
 from simplan.plan import Plan
-from simplan.scenario import Limits, load_scenario
+from simplan.scenario import Limits
 from simplan.timing import time_plan
 
 LIMITS = Limits(v_max=1.0, a_max=2.0, j_max=10.0)

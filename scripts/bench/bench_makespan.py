@@ -46,7 +46,7 @@ def finish_times(times: np.ndarray, positions: np.ndarray, goals: np.ndarray, to
 
 def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:
     from simplan import pipeline
-    from simplan.scenario import load_scenario
+    from simplan.loaders import load_scenario
     from simplan.sim import execute
     from simplan.timing import time_plan
 
@@ -125,7 +125,7 @@ def timing_speed(repeats: int = 3) -> list[dict]:
     proof and bound, time_plan(robots); straight swaps (10, 100 robots) and a diffusion swap-10 plan."""
     from planners.straight import StraightPlanner
     from simplan import pipeline
-    from simplan.scenario import load_scenario
+    from simplan.loaders import load_scenario
     from simplan.timing import time_plan, time_team
 
     cases = []

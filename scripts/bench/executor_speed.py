@@ -53,7 +53,7 @@ def timed(fn, repeats):
 
 def bench_execution(repeats: int) -> None:
     from planners.straight import StraightPlanner
-    from simplan.scenario import load_scenario
+    from simplan.loaders import load_scenario
     from simplan.sim import execute
     from simplan.timing import time_plan
 
@@ -75,8 +75,8 @@ def bench_execution(repeats: int) -> None:
 
 def bench_render(frames: int) -> None:
     from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
     from simplan.render import VideoRecorder
-    from simplan.scenario import load_scenario
     from simplan.sim import Simulation
     from simplan.timing import time_plan
 
@@ -106,8 +106,8 @@ def bench_render(frames: int) -> None:
 
 def bench_timing(repeats: int) -> None:
     from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
     from simplan.plan import Plan
-    from simplan.scenario import load_scenario
     from simplan.timing import time_plan
 
     scenario = load_scenario("swap-10")

@@ -39,8 +39,8 @@ def respace(positions: np.ndarray, window: int) -> np.ndarray:
 
 def main(argv=None) -> int:
     from simplan import pipeline
+    from simplan.loaders import load_scenario
     from simplan.plan import Plan, min_pairwise_distance
-    from simplan.scenario import load_scenario
     from simplan.timing import time_plan
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

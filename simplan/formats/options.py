@@ -42,7 +42,7 @@ def add_map_args(p: argparse.ArgumentParser, solution: bool = False) -> None:
 
 def scenario_from_args(args, agents: int | None = None):
     """The scenario named on the command line: a builtin, a YAML file, a map spec, or MAP.map --scen."""
-    from simplan.scenario import load_scenario
+    from simplan.loaders import load_scenario
 
     spec = str(args.scenario)
     if args.scen is None:
