@@ -14,6 +14,7 @@ from simplan import limits
 from simplan.errors import UserError
 from simplan.limits import one_line
 from simplan.option_types import option_float, option_int, option_text
+from simplan.summary import print_closed_loop_summary, print_run_summary
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 _COMMANDS = ("run", "plan", "execute", "scenarios", "bench")
@@ -86,50 +87,6 @@ def _checked_scale(scenario):
     return scenario
 
 
-def _summarise(report: dict, out_dir: Path) -> None:
-    ex, pl, tm = report["execution"], report["plan"], report["timing"]
-    verdict = "SUCCESS" if report["success"] else "FAILED"
-    reached = sum(ex["reached"])
-    md = pl["min_robot_distance_m"]
-    print(
-        f"{report['scenario']} · {report['planner']} · seed {report['seed']}: {verdict} — "
-        f"{ex['robot_robot_contacts']} robot–robot and {ex['robot_obstacle_contacts']} robot–obstacle "
-        f"contacts, goals reached {reached}/{len(ex['reached'])}"
-    )
-    wall = pl.get("wall_seconds")
-    print(
-        f"  plan {pl['seconds']:.1f} s, length mean {pl['length_m']['mean']:.2f} m"
-        + (f", min distance {md:.3f} m" if md is not None else "")
-        + (f", planned in {wall:.2f} s" if wall is not None else "")
-        + f" · timed {tm['makespan_s']:.1f} s ({tm['method']}, {tm['makespan_over_lower_bound'] or 0:.2f}× the "
-        f"{tm['lower_bound_s']:.1f} s bound{'' if tm['proof']['ok'] else ', PROOF FAILED'})"
-        + (f" · executed min distance {emd:.3f} m" if (emd := ex["min_robot_distance_m"]) is not None else "")
-    )
-    _summarise_physics(ex)
-    _summarise_safety(ex)
-    if "grid_departure" in ex:
-        from simplan.formats.departure import summary_line
-
-        print("  " + summary_line(ex["grid_departure"], report["plan"].get("planner_info", {})))
-    print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
-
-
-def _summarise_physics(ex: dict) -> None:
-    ph = ex["physics"]
-    if not ph["stable"]:
-        print(f"  PHYSICS UNSTABLE at {ph['unstable_at_s']:.2f} s ({ph['message']}); the run counts as failed")
-
-
-def _summarise_safety(ex: dict) -> None:
-    sf = ex.get("safety_filter")
-    if sf:
-        busy = [i for i, k in enumerate(sf["interventions"]) if k]
-        print(
-            f"  safety filter: {sf['total_interventions']} interventions (control steps × robots)"
-            + (f", robots {busy}" if busy else "")
-        )
-
-
 def _add_picture_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--video", type=option_text, default=None, help="write an mp4 (or .gif) of the execution")
     p.add_argument(
@@ -193,29 +150,8 @@ def cmd_run(args) -> int:
         **_planner_options(args),
     )
     out_dir = _write_run(run, out_dir, plot)
-    (_summarise_closed_loop if run.closed_loop else _summarise)(run.report, out_dir)
+    (print_closed_loop_summary if run.closed_loop else print_run_summary)(run.report, out_dir)
     return EXIT_OK if run.success else EXIT_FAILED
-
-
-def _summarise_closed_loop(report: dict, out_dir: Path) -> None:
-    ex, cl = report["execution"], report["closed_loop"]
-    print(
-        f"{report['scenario']} · {report['planner']} · seed {report['seed']} · closed loop: "
-        f"{'SUCCESS' if report['success'] else 'FAILED'} — {ex['robot_robot_contacts']} robot–robot and "
-        f"{ex['robot_obstacle_contacts']} robot–obstacle contacts, working robots at goal "
-        f"{cl['working_robots_reached']}/{cl['working_robots']} after {ex['sim_seconds']:.1f} s ({cl['ended']})"
-    )
-    w = cl["replan_wall_seconds"]
-    refused = len(cl.get("rejected_infeasible", ()))
-    print(
-        f"  {cl['replans']} replans"
-        + (f", {w['mean']:.2f} s mean / {w['max']:.2f} s max wall" if w["mean"] is not None else "")
-        + f", {cl['mode_changes']} mode changes"
-        + (f", {refused} refused (failed the plan check)" if refused else "")
-    )
-    _summarise_physics(ex)
-    _summarise_safety(ex)
-    print(f"  wrote {out_dir / 'report.json'}" + (f" and {report['video']}" if report["video"] else ""))
 
 
 def cmd_plan(args) -> int:
@@ -271,7 +207,7 @@ def cmd_execute(args) -> int:
     run = simplan.execute(scenario, plan, safety_filter=bool(args.safety_filter), timing=args.timing, video=args.video,
                           video_renderer=args.video_renderer, label=f"file:{limits.short(args.plan)}")  # fmt: skip
     out_dir = _write_run(run, out_dir, plot)
-    _summarise(run.report, out_dir)
+    print_run_summary(run.report, out_dir)
     return EXIT_OK if run.success else EXIT_FAILED
 
 
