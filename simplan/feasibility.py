@@ -84,23 +84,6 @@ def check_starts(scenario, margins: Margins = MARGINS) -> None:
             )
 
 
-def _per_obstacle_sdf(field, p: np.ndarray) -> np.ndarray:
-    """Signed distance of p (..., M, 2) to obstacle m (circles first, then boxes) in the last axis."""
-    nc = len(field.circle_radii)
-    out = np.empty(p.shape[:-1])
-    if nc:
-        q = p[..., :nc, :] - field.circle_centers
-        out[..., :nc] = np.hypot(q[..., 0], q[..., 1]) - field.circle_radii
-    if len(field.box_half):
-        rel = p[..., nc:, :] - field.box_centers
-        lx = field.box_cos * rel[..., 0] + field.box_sin * rel[..., 1]
-        ly = -field.box_sin * rel[..., 0] + field.box_cos * rel[..., 1]
-        qx, qy = np.abs(lx) - field.box_half[:, 0], np.abs(ly) - field.box_half[:, 1]
-        outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-        out[..., nc:] = outside + np.minimum(np.maximum(qx, qy), 0.0)
-    return out
-
-
 def segment_obstacle_clearance(a: np.ndarray, b: np.ndarray, field) -> tuple[np.ndarray, np.ndarray]:
     """Smallest signed distance to each obstacle along segments a → b (S, 2): (S, M) values and the
     (S, M) segment fractions where they fall (golden section: the SDF of a convex set is convex)."""
@@ -111,14 +94,14 @@ def segment_obstacle_clearance(a: np.ndarray, b: np.ndarray, field) -> tuple[np.
     g = (math.sqrt(5.0) - 1.0) / 2.0
 
     def f(s):
-        return _per_obstacle_sdf(field, a3 + s[..., None] * e3)
+        return field.distances_each(a3 + s[..., None] * e3)
 
     for _ in range(44):  # the bracket shrinks by 0.618 per step: 0.618^44 < 1e-9
         x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
         left = f(x1) <= f(x2)  # convex: the minimum lies in [lo, x2], else in [x1, hi]
         hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
     s = 0.5 * (lo + hi)
-    ends = np.stack([_per_obstacle_sdf(field, a3), _per_obstacle_sdf(field, a3 + e3), f(s)])
+    ends = np.stack([field.distances_each(a3), field.distances_each(a3 + e3), f(s)])
     k = ends.argmin(0)
     return np.take_along_axis(ends, k[None], 0)[0], np.choose(k, [np.zeros_like(s), np.ones_like(s), s])
 

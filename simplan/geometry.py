@@ -66,15 +66,31 @@ class ObstacleField:
             d = np.linalg.norm(p[..., None, :] - self.circle_centers, axis=-1) - self.circle_radii
             out = np.minimum(out, d.min(axis=-1))
         if len(self.box_half):
-            rel = p[..., None, :] - self.box_centers
-            # rotate into each box's frame (inverse rotation)
-            lx = self.box_cos * rel[..., 0] + self.box_sin * rel[..., 1]
-            ly = -self.box_sin * rel[..., 0] + self.box_cos * rel[..., 1]
-            qx = np.abs(lx) - self.box_half[:, 0]
-            qy = np.abs(ly) - self.box_half[:, 1]
-            outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-            inside = np.minimum(np.maximum(qx, qy), 0.0)
-            out = np.minimum(out, (outside + inside).min(axis=-1))
+            out = np.minimum(out, self._box_distances(p[..., None, :] - self.box_centers).min(axis=-1))
+        return out
+
+    def _box_distances(self, rel: np.ndarray) -> np.ndarray:
+        """Signed distance to every box of offsets `rel` (..., B, 2) from the box centres."""
+        # rotate into each box's frame (inverse rotation)
+        lx = self.box_cos * rel[..., 0] + self.box_sin * rel[..., 1]
+        ly = -self.box_sin * rel[..., 0] + self.box_cos * rel[..., 1]
+        qx = np.abs(lx) - self.box_half[:, 0]
+        qy = np.abs(ly) - self.box_half[:, 1]
+        outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+        return outside + np.minimum(np.maximum(qx, qy), 0.0)
+
+    def distances_each(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance of point m to obstacle m: points (..., M, 2), one per obstacle (circles first,
+        then boxes) → (..., M). The swept plan check evaluates each obstacle at its own point along a
+        segment; asking every point about every obstacle would cost M² there."""
+        p = np.asarray(points, float)
+        nc = len(self.circle_radii)
+        out = np.empty(p.shape[:-1])
+        if nc:
+            q = p[..., :nc, :] - self.circle_centers
+            out[..., :nc] = np.hypot(q[..., 0], q[..., 1]) - self.circle_radii
+        if len(self.box_half):
+            out[..., nc:] = self._box_distances(p[..., nc:, :] - self.box_centers)
         return out
 
     def distances_and_normals(self, points) -> tuple[np.ndarray, np.ndarray]:

@@ -99,3 +99,14 @@ def test_per_obstacle_distances_and_normals_match_the_field_sdf_and_its_gradient
             - field.distances_and_normals(pts - step)[0][k, m]
         ) / (2 * eps)
         assert np.median(np.abs(num - grad[k, m, axis])) < 1e-6  # away from the medial axis
+
+
+def test_distances_each_is_the_diagonal_of_the_per_obstacle_distances():
+    field = ObstacleField([Circle((0.5, -1.0), 0.4), Box((1.0, 2.0), (1.2, 0.5), 0.7), Box((-2.0, 0.0), (0.3, 2.0), -0.2)])
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(-3, 3, (50, len(field), 2))  # point m is asked about obstacle m only
+    each = field.distances_each(pts)
+    full = np.stack([field.distances_and_normals(pts[:, m])[0][:, m] for m in range(len(field))], axis=1)
+    assert each.shape == (50, len(field))
+    np.testing.assert_allclose(each, full, atol=1e-12)
+    np.testing.assert_allclose(field.sdf(pts[:, 1]), field.distances_and_normals(pts[:, 1])[0].min(1), atol=1e-12)
