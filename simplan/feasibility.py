@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.geometry import closest_pair
 from simplan.plan import closest_approach
 
 
@@ -68,11 +69,10 @@ def check_starts(scenario, margins: Margins = MARGINS) -> None:
         clearance(scenario.robot_radius, margins.check),
     )
     if len(s) > 1:
-        d = np.linalg.norm(s[:, None] - s[None], axis=-1) + np.eye(len(s)) * 1e9
-        i, j = np.unravel_index(np.argmin(d), d.shape)
-        if d[i, j] < sep:
+        i, j, d = closest_pair(s)
+        if d < sep:
             raise UserError(
-                f"robots {min(i, j)} and {max(i, j)} start {d[i, j]:.3f} m apart, closer than 2·radius + margin "
+                f"robots {i} and {j} start {d:.3f} m apart, closer than 2·radius + margin "
                 f"= {sep:.3f} m (robot_radius {scenario.robot_radius}, check margin {margins.check})"
             )
     if len(scenario.obstacles):

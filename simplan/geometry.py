@@ -193,6 +193,14 @@ class SdfGrid:
         )
 
 
+def closest_pair(points: np.ndarray) -> tuple[int, int, float]:
+    """The two closest of points (K ≥ 2, 2): indices i < j and their distance."""
+    p = np.asarray(points, float)
+    d = np.linalg.norm(p[:, None] - p[None], axis=-1) + np.eye(len(p)) * 1e9
+    i, j = np.unravel_index(np.argmin(d), d.shape)
+    return int(min(i, j)), int(max(i, j)), float(d[i, j])
+
+
 def rasterize(
     field: ObstacleField,
     lower: tuple[float, float],

@@ -17,7 +17,7 @@ import numpy as np
 from simplan import fields, limits
 from simplan.errors import UserError
 from simplan.events import parse_events, validate_events
-from simplan.geometry import Box, Circle, Obstacle, ObstacleField
+from simplan.geometry import Box, Circle, Obstacle, ObstacleField, closest_pair
 from simplan.grid_frame import GridFrame
 from simplan.limits import short
 
@@ -155,11 +155,10 @@ def validate_layout(s: Scenario, source: str = "scenario") -> None:
     """Starts (and goals) pairwise ≥ 2·radius apart; none inside or touching an obstacle."""
     for label, pts in (("start", s.starts), ("goal", s.goals)):
         if len(pts) > 1:
-            d = np.linalg.norm(pts[:, None] - pts[None], axis=-1) + np.eye(len(pts)) * 1e9
-            i, j = np.unravel_index(np.argmin(d), d.shape)
-            if d[i, j] < 2 * s.robot_radius:
+            i, j, d = closest_pair(pts)
+            if d < 2 * s.robot_radius:
                 raise UserError(
-                    f"{source}: robots[{i}].{label} and robots[{j}].{label} are {d[i, j]:.3f} m apart, "
+                    f"{source}: robots[{i}].{label} and robots[{j}].{label} are {d:.3f} m apart, "
                     f"closer than 2·robot_radius = {2 * s.robot_radius:.3f} m"
                 )
         if s.obstacles:
