@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from stopwatch import timed  # this folder's helper
 
 from simplan.machine import machine_line
 from simplan.render import select_gl_backend
@@ -40,17 +41,6 @@ def rotate_plan(scenario, dt=0.1):
     return Plan(radius * np.stack([np.cos(ang), np.sin(ang)], -1), dt)
 
 
-def timed(fn, repeats):
-    """Median wall and CPU seconds of fn() over repeats, and its last result."""
-    walls, cpus, out = [], [], None
-    for _ in range(repeats):
-        w, c = time.perf_counter(), time.process_time()
-        out = fn()
-        walls.append(time.perf_counter() - w)
-        cpus.append(time.process_time() - c)
-    return statistics.median(walls), statistics.median(cpus), out
-
-
 def bench_execution(repeats: int) -> None:
     from planners.straight import StraightPlanner
     from simplan.loaders import load_scenario
@@ -65,7 +55,7 @@ def bench_execution(repeats: int) -> None:
             ("straight", StraightPlanner().plan(scenario)),
         ):
             ref = time_plan(plan, scenario.limits)
-            wall, cpu, ex = timed(lambda ref=ref, sc=scenario: execute(sc, ref), repeats)
+            ex, wall, cpu = timed(lambda ref=ref, sc=scenario: execute(sc, ref), repeats)
             print(
                 f"  {name:8s} {label:10s} sim {ex.sim_seconds:5.1f} s  wall {wall:6.3f} s  "
                 f"{ex.sim_seconds / wall:6.1f}x real time  ({ex.sim_seconds / cpu:6.1f}x per CPU-s)  "
@@ -116,7 +106,7 @@ def bench_timing(repeats: int) -> None:
     noisy[:, 1:-1] += np.random.default_rng(0).normal(0.0, 0.004, noisy[:, 1:-1].shape)
     print(f"\nruckig timing, 10 robots, median of {repeats}:")
     for label, plan in (("straight", straight), ("jitter 4 mm", Plan(noisy, straight.dt))):
-        wall, cpu, ref = timed(lambda plan=plan: time_plan(plan, scenario.limits), repeats)
+        ref, wall, cpu = timed(lambda plan=plan: time_plan(plan, scenario.limits), repeats)
         print(
             f"  {label:12s} T={plan.horizon:3d} waypoints  {wall * 1e3:7.1f} ms wall ({cpu * 1e3:7.1f} CPU-ms)  "
             f"stretch {ref.stretch:.3f}  duration {ref.duration_s:.2f} s"

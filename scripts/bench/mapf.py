@@ -22,11 +22,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from stopwatch import timed  # this folder's helper
 
 from simplan.machine import machine_line
 from simplan.startup import start
@@ -34,16 +35,6 @@ from simplan.startup import start
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data" / "movingai"
 MAPS = ["room-32-32-4", "warehouse-10-20-10-2-1", "random-32-32-10", "empty-16-16", "Berlin_1_256"]
-
-
-def timed(fn, repeats: int):
-    walls, cpus, out = [], [], None
-    for _ in range(repeats):
-        w, c = time.perf_counter(), time.process_time()
-        out = fn()
-        walls.append(time.perf_counter() - w)
-        cpus.append(time.process_time() - c)
-    return out, statistics.median(walls), statistics.median(cpus)
 
 
 def import_map(name: str):

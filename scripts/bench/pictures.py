@@ -15,23 +15,18 @@ import os
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from stopwatch import measure  # this folder's helper
 
 import simplan
 from simplan.machine import machine_line
 from simplan.startup import start
 
 
-def timed(fn) -> tuple[float, float]:
-    w0, c0 = time.perf_counter(), time.process_time()
-    fn()
-    return time.perf_counter() - w0, time.process_time() - c0
-
-
 def bench_figure(run, repeats: int, folder: Path) -> dict:
     """run.figure() + PNG write, as `Run.plot` does; the first call includes matplotlib's import."""
-    times = [timed(lambda k=k: run.plot(folder / f"fig{k}.png")) for k in range(repeats + 1)]
+    times = [measure(lambda k=k: run.plot(folder / f"fig{k}.png"))[1:] for k in range(repeats + 1)]
     steady = times[1:]
     return {
         "first_wall": times[0][0],
@@ -46,10 +41,10 @@ def bench_animation(run, fps: float, folder: Path) -> dict:
 
     animator = MatplotlibAnimator(run.scenario, run.execution, plan=run.plan)
     ts = frame_times(run.execution.sim_seconds, fps)
-    wall, cpu = timed(lambda: [animator.frame(float(t)) for t in ts])
+    _, wall, cpu = measure(lambda: [animator.frame(float(t)) for t in ts])
     out = {"frames": len(ts), "render_fps_wall": len(ts) / wall, "render_fps_cpu": len(ts) / cpu}
     for suffix in ("mp4", "gif"):
-        w, c = timed(lambda s=suffix: run.animate(folder / f"anim.{s}", fps=fps))
+        _, w, c = measure(lambda s=suffix: run.animate(folder / f"anim.{s}", fps=fps))
         out[f"{suffix}_fps_wall"], out[f"{suffix}_fps_cpu"] = len(ts) / w, len(ts) / c
         out[f"{suffix}_bytes"] = (folder / f"anim.{suffix}").stat().st_size
     return out

@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 import timeit
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from stopwatch import measure  # this folder's helper
 
 from controllers.safety import SafetyFilter
 from simplan.events import Event
@@ -36,9 +36,7 @@ from simplan.timing import time_plan
 
 
 def _run(scenario, ref, on: bool, settle_s=1.0):
-    w, c = time.perf_counter(), time.process_time()
-    ex = execute(scenario, ref, settle_s=settle_s, safety=SafetyFilter() if on else None)
-    return ex, time.perf_counter() - w, time.process_time() - c
+    return measure(lambda: execute(scenario, ref, settle_s=settle_s, safety=SafetyFilter() if on else None))
 
 
 def cost_rows(repeats: int) -> list[dict]:
