@@ -46,7 +46,7 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = ()
     limits: Limits = field(default_factory=Limits)
     events: tuple = ()  # simplan.events.Event, sorted by time (optional `events:` list)
-    grid: object = None  # simplan.grid_frame.GridFrame when the scenario came from a grid map
+    grid: GridFrame | None = None  # where the grid lies, when the scenario came from a grid map
 
     @property
     def n_robots(self) -> int:
