@@ -10,6 +10,7 @@ Reference returned carries the proof (proof.py: 2D-norm limits on the samples, s
 
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
 
 import numpy as np
@@ -49,15 +50,10 @@ def time_plan(
     v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
     team_limits = replace(limits, v_max=float(v_max.min()))
 
-    memo: list = []
-
+    @functools.cache
     def team():  # computed at most once, only when needed
-        if not memo:
-            ref = time_team(plan, team_limits, control_dt, v0, waypoint_tolerance, segments)
-            memo.append(
-                (ref, prove(ref, plan.positions, team_limits.v_max, limits.a_max, limits.j_max, plan_min))
-            )
-        return memo[0]
+        ref = time_team(plan, team_limits, control_dt, v0, waypoint_tolerance, segments)
+        return ref, prove(ref, plan.positions, team_limits.v_max, limits.a_max, limits.j_max, plan_min)
 
     if timing == "team":
         return _with_info(*team(), bound, timing, None)
