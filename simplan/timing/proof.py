@@ -34,36 +34,42 @@ def limit_ratios(ref, v_max, a_max, j_max) -> dict:
 
 
 def swept_min_distance(positions: np.ndarray, near_m: float = 0.0) -> float:
-    """Smallest centre distance of any two robots over time, between samples too (linear motion).
+    """Smallest centre distance of any two robots over time, between samples too (linear motion), exact.
 
-    Broad phase: same-time distances on the samples thinned to ≤ 0.1 m steps; only pairs that come within
-    near_m + 0.5 m + twice the thinned step there are checked exactly (segment distances on every
-    sample interval), so 100 robots are not N² × samples. The others are at least that far apart.
+    Branch and bound, so 100 robots are not N² × samples: the same-time distances D on every k-th sample
+    (k such that no robot moves more than r ≤ 0.1 m in k samples) bound the minimum from above; within a
+    window of k samples two robots are at least max(D_c, D_c+1) − 2r apart, so only the windows whose
+    bound falls below the best D are checked exactly (segment distances on each sample interval).
+    near_m is unused (kept for callers): the result is the exact minimum either way.
     """
+    del near_m
     n, s, _ = positions.shape
     if n < 2:
         return float("inf")
-    steps = np.linalg.norm(np.diff(positions, axis=1), axis=-1) if s > 1 else np.zeros((n, 1))
-    every = max(1, int(0.1 / max(float(steps.max()), 1e-9)))
-    coarse = positions[:, ::every]
-    reach = every * float(steps.max())
+    if s == 1:
+        return float(min_pairwise_distance(positions)[0])
+    step = float(np.linalg.norm(np.diff(positions, axis=1), axis=-1).max())
+    every = int(max(1, min(s - 1, 0.1 / max(step, 1e-9))))
+    marks = np.unique(np.r_[np.arange(0, s, every), s - 1])  # coarse samples, the last one included
+    coarse = positions[:, marks]  # (N, C, 2)
+    reach = every * step
     i, j = np.triu_indices(n, 1)
-    near = np.empty(len(i))
-    for k in range(0, len(i), 4096):  # bounded memory
-        near[k : k + 4096] = np.linalg.norm(coarse[i[k : k + 4096]] - coarse[j[k : k + 4096]], axis=-1).min(
-            axis=1
-        )
-    cand = near <= max(near_m, 0.0) + 0.5 + 2 * reach
-    best = float(near[~cand].min()) if (~cand).any() else float("inf")
-    i, j = i[cand], j[cand]
-    chunk = max(1, 2_000_000 // max(s, 1))  # pairs per batch: bounded memory
+    chunk = max(1, 4_000_000 // (2 * len(marks)))  # pairs per batch: bounded memory
+    d = np.empty((len(i), len(marks)))
     for k in range(0, len(i), chunk):
-        a, b = i[k : k + chunk], j[k : k + chunk]
-        if s > 1:
-            d = segment_distances(positions[a, :-1], positions[a, 1:], positions[b, :-1], positions[b, 1:])
-        else:
-            d = np.linalg.norm(positions[a] - positions[b], axis=-1)
-        best = min(best, float(d.min()))
+        d[k : k + chunk] = np.linalg.norm(coarse[i[k : k + chunk]] - coarse[j[k : k + chunk]], axis=-1)
+    best = float(d.min())
+    low = np.maximum(d[:, :-1], d[:, 1:]) - 2 * reach  # (P, C-1) lower bound per window
+    pair, win = np.nonzero(low < best)
+    if len(pair) == 0:
+        return best
+    offs = np.arange(every)
+    for k in range(0, len(pair), max(1, 1_000_000 // every)):
+        p, w = pair[k : k + 1_000_000 // every], win[k : k + 1_000_000 // every]
+        t = np.minimum(marks[w][:, None] + offs[None], marks[w + 1][:, None] - 1)  # (W, every) intervals
+        a, b = i[p][:, None], j[p][:, None]
+        dd = segment_distances(positions[a, t], positions[a, t + 1], positions[b, t], positions[b, t + 1])
+        best = min(best, float(dd.min()))
     return best
 
 

@@ -79,7 +79,9 @@ def time_team(
     if v0 is not None and not np.any(v0):
         v0 = None
 
-    one = _limits_on(spline, tau, limits)
+    edges = np.linspace(0.0, t_plan, max(segments, 1) + 1)
+    norms = DerivativeNorms(spline, tau, edges)
+    one = _limits_on(norms, tau[0], tau[-1], limits)
     rate0 = 0.0
     if v0 is not None:
         # Hand-over: the phase starts at the rate that best explains v0 along the planned directions;
@@ -89,20 +91,17 @@ def time_team(
         rate0 = float(np.clip((d1 * v0).sum() / max((d1 * d1).sum(), 1e-12), 0.0, one[0]))
         if rate0 > 1e-3:
             clamped = fit_spline(positions, tau, 0.0, start_derivative=v0 / rate0)
-            limits_c = _limits_on(clamped, tau, limits)
+            norms_c = DerivativeNorms(clamped, tau, edges)
+            limits_c = _limits_on(norms_c, tau[0], tau[-1], limits)
             if limits_c[0] >= 0.9 * one[0]:
-                spline, one = clamped, limits_c
+                spline, one, norms = clamped, limits_c, norms_c
                 rate0 = min(rate0, one[0])
 
     best = _time_pieces(spline, np.array([0.0, t_plan]), [one], rate0, control_dt, limits)
     if best is None:
         raise RuntimeError("ruckig failed to time the team phase")
     if segments > 1 and t_plan > 0:
-        edges = np.linspace(0.0, t_plan, segments + 1)
-        local = []
-        for a, b in zip(edges[:-1], edges[1:]):
-            inside = tau[(tau >= a - 1e-9) & (tau <= b + 1e-9)]
-            local.append(_limits_on(spline, np.unique(np.r_[a, inside, b]), limits))
+        local = [_limits_on(norms, a, b, limits) for a, b in zip(edges[:-1], edges[1:])]
         varied = _time_pieces(spline, edges, local, rate0, control_dt, limits)
         if varied is not None and varied[0][-1] < best[0][-1]:
             best = varied  # never slower than the one-rate phase
@@ -120,20 +119,28 @@ def time_team(
     )
 
 
-def derivative_bounds(spline: BSpline, tau: np.ndarray) -> tuple[float, float, float]:
-    """Largest 2D norm of the first three derivatives over all robots, on a dense τ grid."""
-    grid = np.linspace(tau[0], tau[-1], 40 * (len(tau) - 1) + 1)
-    out = []
-    for order in (1, 2, 3):
-        d = spline.derivative(order)(grid)  # (G, N·2)
-        norms = np.linalg.norm(d.reshape(len(grid), -1, 2), axis=-1)
-        out.append(float(norms.max()))
-    return tuple(out)
+class DerivativeNorms:
+    """The largest 2D norm over all robots of the spline's first three derivatives, on a dense τ grid
+    (40 points per knot interval, plus the stretch edges) evaluated once: bounds over any stretch are
+    then a max over its grid points."""
+
+    def __init__(self, spline: BSpline, tau: np.ndarray, edges: np.ndarray = ()):
+        grid = np.linspace(tau[0], tau[-1], 40 * (len(tau) - 1) + 1)
+        self.grid = np.unique(np.r_[grid, np.clip(edges, tau[0], tau[-1])])
+        n = spline.c.shape[1] // 2
+        self.norms = [
+            np.linalg.norm(spline.derivative(order)(self.grid).reshape(len(self.grid), n, 2), axis=-1).max(1)
+            for order in (1, 2, 3)
+        ]
+
+    def bounds(self, a: float, b: float) -> tuple[float, float, float]:
+        lo, hi = np.searchsorted(self.grid, [a - 1e-9, b + 1e-9])
+        return tuple(float(x[lo:hi].max()) for x in self.norms)
 
 
-def _limits_on(spline, tau, limits: Limits):
-    """Phase limits on the plan clock: never faster than the plan (rate at most 1)."""
-    return phase_limits(derivative_bounds(spline, tau), limits.v_max, limits.a_max, limits.j_max, 1.0)
+def _limits_on(norms: DerivativeNorms, a: float, b: float, limits: Limits):
+    """Phase limits on the plan clock over [a, b]: never faster than the plan (rate at most 1)."""
+    return phase_limits(norms.bounds(a, b), limits.v_max, limits.a_max, limits.j_max, 1.0)
 
 
 def _time_pieces(spline, edges, local, rate0, dt, limits: Limits):
