@@ -147,3 +147,17 @@ def test_execute_validates_a_user_plan(tmp_path, plan_file):
     assert r.returncode == 0, r.stdout + r.stderr
     rep = json.loads((tmp_path / "ex" / "report.json").read_text())
     assert rep["success"] is True and rep["execution"]["robot_robot_contacts"] == 0
+
+
+@pytest.mark.parametrize(
+    "positions, dt, fragment",
+    [
+        (np.zeros((4, 1, 2)), 0.1, "T≥2"),  # fewer than 2 waypoints
+        (np.full((4, 5, 2), np.nan), 0.1, "NaN"),
+        (np.zeros((4, 5, 2)), 0.0, "dt"),
+    ],
+)
+def test_execute_refuses_bad_plans_in_one_line(tmp_path, positions, dt, fragment):
+    path = tmp_path / "bad.npz"
+    np.savez(path, positions=positions, dt=dt)
+    assert_bad_input(simplan("execute", "swap-4", path, cwd=tmp_path), fragment)

@@ -59,3 +59,19 @@ def test_refine_keeps_an_obstacle_on_the_same_side_and_clear():
     assert path_lengths(out)[0] < path_lengths(path)[0]
     assert out[0, 30, 1] > 0.5  # still passes above the disc: same mode
     assert min_obstacle_clearance(out, field) > 0.6
+
+
+def test_bending_term_rounds_the_kinks_the_hinges_leave(monkeypatch):
+    """Four robots swapping: without the bending term energy + collision hinge leave polylines with sharp
+    corners where the hinges hold them (largest second difference 1.4 cm); with it the turns are spread
+    over several waypoints (0.8 cm), the separation kept."""
+    import planners.diffusion.refine as refine_module
+
+    x, goals = wobbly_swap()
+    bends = []
+    for weight in (0.0, refine_module.BENDING_WEIGHT):
+        monkeypatch.setattr(refine_module, "BENDING_WEIGHT", weight)
+        out = refine(x, goals, ObstacleField([]), COST, iters=100, pin_goal=True)
+        bends.append(np.linalg.norm(out[:, 2:] - 2 * out[:, 1:-1] + out[:, :-2], axis=-1).max())
+        assert min_pairwise_distance(out)[0] > 1.0
+    assert bends[1] < 0.7 * bends[0]

@@ -139,3 +139,24 @@ def test_cli_run_reports_the_timing_it_used(tmp_path):
     assert tm["method"] == "team" and tm["requested"] == "team" and tm["proof"]["ok"]
     assert tm["makespan_s"] >= tm["lower_bound_s"] > 0
     assert len(tm["finish_times_s"]) == 2
+
+
+def test_swept_min_distance_is_exact_against_every_sample_interval():
+    """The windowed branch and bound returns the brute-force minimum, also for a close pass that falls
+    between two coarse samples (two fast robots crossing mid-window) and for many robots."""
+    from simplan.plan import segment_distances
+    from simplan.timing.proof import swept_min_distance
+
+    def brute(pos):
+        i, j = np.triu_indices(pos.shape[0], 1)
+        return float(segment_distances(pos[i, :-1], pos[i, 1:], pos[j, :-1], pos[j, 1:]).min())
+
+    t = np.linspace(0.0, 1.0, 101)[:, None]
+    a = np.array([-3.0, 0.0]) + t * np.array([6.0, 0.0])  # 6 cm per sample
+    b = np.array([0.0, -3.0]) + (t - 0.005) * np.array([0.0, 6.0])  # passes a between two samples
+    pos = np.stack([a, b])
+    assert swept_min_distance(pos) == pytest.approx(brute(pos), abs=1e-12)
+    assert swept_min_distance(pos) < np.linalg.norm(a - b, axis=-1).min() - 0.005
+    rng = np.random.default_rng(0)
+    walk = np.cumsum(rng.normal(scale=0.03, size=(30, 400, 2)), axis=1) + rng.uniform(-4, 4, size=(30, 1, 2))
+    assert swept_min_distance(walk) == pytest.approx(brute(walk), abs=1e-12)

@@ -6,13 +6,11 @@ jitter. L-BFGS on the same cost plus the path energy Σ‖Δx‖² (whose minimu
 straight, evenly spaced line) converges in ~100 iterations to the nearest local optimum, which keeps the
 mode because the collision and obstacle hinges are barriers between modes. Float64, deterministic.
 
-Two more terms shape the paths for the timing that follows (simplan.timing, issue #15; measured in
+One more term shapes the paths for the timing that follows (simplan.timing, issue #15; measured in
 docs/makespan.md): energy + hinges alone leave polylines with sharp kinks where a hinge holds a robot
-(curvature up to 10 m⁻¹, which the timing must crawl through), and plan speeds from 0.4 to 1.9 m/s
-(the team timing's rate in each stretch is set by whichever robot is fastest there). So the refine
-also minimises a bending energy Σ‖Δ²x‖² (rounds the kinks over several waypoints) and a pace hinge
-Σ max(0, ‖Δx‖ − h)², h = the candidate's largest mean step (no robot faster than the team's own
-average pace needs; fixed from the sample).
+(curvature up to 10 m⁻¹, which the timing must crawl through), so the refine also minimises a bending
+energy Σ‖Δ²x‖² (rounds the kinks over several waypoints). A pace hinge (no robot faster than the team's
+largest mean speed) timed better still but lengthened Table I's 8-robot paths past the paper's; not used.
 """
 
 from __future__ import annotations
@@ -20,11 +18,12 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from planners.diffusion.costs import CostConfig, PlanningCost, near_pairs
+from planners.diffusion.costs import CostConfig, PlanningCost, near_pairs, smoothness_cost
 from simplan.geometry import ObstacleField
 
-BENDING_WEIGHT = 10.0  # × Σ‖Δ²x‖², against the path energy's 1.0 (swept 2–50 on swap-8/10)
-PACE_WEIGHT = 100.0  # × Σ max(0, ‖Δx‖ − h)² (swept 10–1000; stronger lengthens Table I 8/10-robot paths)
+# × Σ‖Δ²x‖² (costs.smoothness_cost), on top of the cost's own `smooth`, against the path energy's 1.0;
+# swept 2–50 on swap-8/10 (docs/makespan.md)
+BENDING_WEIGHT = 10.0
 
 
 def refine(
@@ -69,14 +68,10 @@ def refine(
         tolerance_change=1e-12,
     )
 
-    with torch.no_grad():  # h per row: its candidate's largest mean waypoint step
-        mean_step = (x[:, 1:] - x[:, :-1]).norm(dim=-1).mean(dim=1).reshape(candidates, -1)
-        pace = mean_step.amax(dim=1, keepdim=True).expand_as(mean_step).reshape(-1, 1)
-
     def closure():
         opt.zero_grad()
         xx = full(z)
-        value = planning_cost(xx) + timing_shape_cost(xx, pace)
+        value = planning_cost(xx) + BENDING_WEIGHT * smoothness_cost(xx)
         value.backward()
         return value
 
@@ -87,14 +82,6 @@ def refine(
     if not np.isfinite(out).all():  # never hand back a broken plan; the sample itself is still valid
         return x.numpy().copy()
     return out
-
-
-def timing_shape_cost(x: torch.Tensor, pace: torch.Tensor) -> torch.Tensor:
-    """Bending energy + pace hinge (module docstring) of x (R, T, 2); pace (R, 1) metres per step."""
-    bend = x[:, 2:] - 2 * x[:, 1:-1] + x[:, :-2]
-    step = x[:, 1:] - x[:, :-1]
-    speed = torch.sqrt((step * step).sum(-1) + 1e-12)
-    return BENDING_WEIGHT * (bend * bend).sum() + PACE_WEIGHT * (torch.relu(speed - pace) ** 2).sum()
 
 
 def _energy_cholesky(m: int, pin_goal: bool) -> torch.Tensor:
