@@ -6,11 +6,13 @@ jitter. L-BFGS on the same cost plus the path energy Σ‖Δx‖² (whose minimu
 straight, evenly spaced line) converges in ~100 iterations to the nearest local optimum, which keeps the
 mode because the collision and obstacle hinges are barriers between modes. Float64, deterministic.
 
-One more term shapes the paths for the timing that follows (simplan.timing, issue #15; measured in
+Two more terms shape the paths for the timing that follows (simplan.timing, issue #15; measured in
 docs/makespan.md): energy + hinges alone leave polylines with sharp kinks where a hinge holds a robot
-(curvature up to 10 m⁻¹, which the timing must crawl through), so the refine also minimises a bending
-energy Σ‖Δ²x‖² (rounds the kinks over several waypoints). A pace hinge (no robot faster than the team's
-largest mean speed) timed better still but lengthened Table I's 8-robot paths past the paper's; not used.
+(curvature up to 10 m⁻¹, which the timing must crawl through), and plan speeds from 0.4 to 1.9 m/s
+(one team clock runs each stretch at the pace its fastest robot allows). So the refine also minimises a
+bending energy Σ‖Δ²x‖² (rounds the kinks over several waypoints) and a pace hinge
+Σ max(0, ‖Δx‖ − h)², h = 1.1 × the candidate's largest mean step (fixed from the sample): no robot
+much faster than the team's slowest-finishing one needs to be.
 """
 
 from __future__ import annotations
@@ -24,6 +26,10 @@ from simplan.geometry import ObstacleField
 # × Σ‖Δ²x‖² (costs.smoothness_cost), on top of the cost's own `smooth`, against the path energy's 1.0;
 # swept 2–50 on swap-8/10 (docs/makespan.md)
 BENDING_WEIGHT = 10.0
+# × Σ max(0, ‖Δx‖ − h)²; swept 10–1000 and h at 1.0–1.1 × the largest mean step: stronger or tighter
+# times faster still but lengthens Table I's 8-robot paths past the paper's means
+PACE_WEIGHT = 30.0
+PACE_OVER_MEAN = 1.1
 
 
 def refine(
@@ -68,10 +74,14 @@ def refine(
         tolerance_change=1e-12,
     )
 
+    with torch.no_grad():  # h per row: PACE_OVER_MEAN × its candidate's largest mean waypoint step
+        mean_step = (x[:, 1:] - x[:, :-1]).norm(dim=-1).mean(dim=1).reshape(candidates, -1)
+        pace = (PACE_OVER_MEAN * mean_step.amax(dim=1, keepdim=True)).expand_as(mean_step).reshape(-1, 1)
+
     def closure():
         opt.zero_grad()
         xx = full(z)
-        value = planning_cost(xx) + BENDING_WEIGHT * smoothness_cost(xx)
+        value = planning_cost(xx) + BENDING_WEIGHT * smoothness_cost(xx) + PACE_WEIGHT * pace_cost(xx, pace)
         value.backward()
         return value
 
@@ -82,6 +92,12 @@ def refine(
     if not np.isfinite(out).all():  # never hand back a broken plan; the sample itself is still valid
         return x.numpy().copy()
     return out
+
+
+def pace_cost(x: torch.Tensor, pace: torch.Tensor) -> torch.Tensor:
+    """Σ max(0, ‖x_{t+1} − x_t‖ − h)² over x (R, T, 2), h (R, 1) metres per waypoint step."""
+    step = x[:, 1:] - x[:, :-1]
+    return (torch.relu(torch.sqrt((step * step).sum(-1) + 1e-12) - pace) ** 2).sum()
 
 
 def _energy_cholesky(m: int, pin_goal: bool) -> torch.Tensor:

@@ -7,7 +7,7 @@ executed in MuJoCo: the executed makespan is when the last robot is within the g
 good; the lower bound is the slowest robot alone, straight start → goal at the scenario's limits, rest to
 rest; contacts are MuJoCo's. Also: the closed loop with one robot slowed to 0.3 m/s on a scene of two
 separate swaps (robots 2 and 3 never meet the slowed robot 0), finish times against the undisturbed run.
-Timings are wall-clock on whatever machine runs this (ratios side by side in one run).
+Timing costs are CPU seconds (time.process_time: honest on a shared machine), side by side in one run.
 """
 
 from __future__ import annotations
@@ -17,13 +17,13 @@ import dataclasses
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from stopwatch import measure  # noqa: E402  (this folder's helper)
 
 SCENARIOS = ["swap-8", "swap-10", "obstacle-swap-4", "field-6-s0", "field-8-s2", "field-8-s3"]
 PLANNERS = ["diffusion", "orca-bias", "prioritized-astar"]
@@ -54,9 +54,7 @@ def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:
     plan, _ = pipeline.make_plan(scenario, planner, seed=seed)
     rows = []
     for timing in TIMINGS:
-        t0 = time.perf_counter()
-        ref = time_plan(plan, scenario.limits, timing=timing)
-        wall = time.perf_counter() - t0
+        ref, _, cpu = measure(lambda timing=timing: time_plan(plan, scenario.limits, timing=timing))
         ex = execute(scenario, ref)
         done = finish_times(ex.times, ex.positions, scenario.goals)
         bound = ref.info["lower_bound_s"]
@@ -75,7 +73,7 @@ def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:
                 "lower_bound_s": bound,
                 "ratio": float(done.max()) / bound,
                 "contacts": d["robot_robot_contacts"] + d["robot_obstacle_contacts"],
-                "timing_ms": 1e3 * wall,
+                "timing_ms": 1e3 * cpu,
             }
         )
     return rows
@@ -121,8 +119,9 @@ def closed_loop_finish(planner_name: str, seed: int, timing: str, slowed: bool) 
 
 
 def timing_speed(repeats: int = 3) -> list[dict]:
-    """Wall time of the timing itself (best of `repeats`): team phase alone, time_plan(team) with its
-    proof and bound, time_plan(robots); straight swaps (10, 100 robots) and a diffusion swap-10 plan."""
+    """CPU seconds of the timing itself (best of `repeats`; 100 robots: once): team phase alone,
+    time_plan(team) with its proof and bound, time_plan(robots); straight swaps (10, 100 robots) and a
+    diffusion swap-10 plan."""
     from planners.straight import StraightPlanner
     from simplan import pipeline
     from simplan.loaders import load_scenario
@@ -137,17 +136,13 @@ def timing_speed(repeats: int = 3) -> list[dict]:
     out = []
     for label, sc, plan in cases:
         row = {"case": label}
-        for key, fn in (
+        for key, fn in (  # (CPU seconds, side by side in one run)
             ("team phase", lambda plan=plan, sc=sc: time_team(plan, sc.limits)),
             ("time_plan team", lambda plan=plan, sc=sc: time_plan(plan, sc.limits, timing="team")),
             ("time_plan robots", lambda plan=plan, sc=sc: time_plan(plan, sc.limits, timing="robots")),
         ):
-            best = np.inf
-            for _ in range(repeats if plan.n_robots <= 10 else 1):
-                t0 = time.perf_counter()
-                fn()
-                best = min(best, time.perf_counter() - t0)
-            row[key] = best
+            row[key] = min(measure(fn)[2] for _ in range(repeats if plan.n_robots <= 10 else 1))
+        row["robots / team"] = row["time_plan robots"] / row["time_plan team"]
         out.append(row)
         print(label, {k: round(v, 3) for k, v in row.items() if k != "case"}, flush=True)
     return out
@@ -166,7 +161,7 @@ def write_markdown(
     lines = [
         "# Makespan: per-robot vs team timing (issue #15)",
         "",
-        f"Reproduce: `{command}` (machine shared with other jobs; timing_ms is wall time there).",
+        f"Reproduce: `{command}` (machine shared with other jobs; timing ms are CPU milliseconds).",
         "",
         "Executed makespan (last robot within 0.1 m of its goal for good, MuJoCo) / lower bound (slowest",
         "robot alone, straight, at the limits, rest to rest). Worst and mean over seeds; contacts summed.",
@@ -215,7 +210,7 @@ def write_markdown(
             )
     if speed:
         keys = [k for k in speed[0] if k != "case"]
-        lines += ["", "## Cost of the timing itself (wall seconds, best of 3; 100 robots once)", ""]
+        lines += ["", "## Cost of the timing itself (CPU seconds, best of 3; 100 robots once)", ""]
         lines += ["| plan | " + " | ".join(keys) + " |", "|---" * (len(keys) + 1) + "|"]
         lines += ["| " + r["case"] + " | " + " | ".join(f"{r[k]:.3f}" for k in keys) + " |" for r in speed]
     notes = ""

@@ -16,10 +16,10 @@ from dataclasses import replace
 import numpy as np
 
 from simplan.errors import UserError
-from simplan.plan import Plan, min_pairwise_distance
+from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
-from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove
+from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
 from simplan.timing.robots import Unresolved, precedence, robot_paths, sample_robots, time_robots
 from simplan.timing.team import path_deviation, team_spline, time_team
@@ -45,7 +45,7 @@ def time_plan(
         raise UserError(f"unknown timing '{timing}' (choices: {', '.join(TIMINGS)})")
     n = plan.n_robots
     v_max = np.full(n, limits.v_max) if robot_v_max is None else np.asarray(robot_v_max, float).reshape(n)
-    plan_min = min_pairwise_distance(plan.positions)[0]
+    plan_min = swept_min_distance(plan.positions)  # = plan.min_pairwise_distance, by branch and bound
     bound = lower_bound_s(plan.positions[:, 0], plan.positions[:, -1], v_max, limits.a_max, limits.j_max)
     v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
     team_limits = replace(limits, v_max=float(v_max.min()))

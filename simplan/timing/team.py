@@ -128,10 +128,10 @@ class DerivativeNorms:
         grid = np.linspace(tau[0], tau[-1], 40 * (len(tau) - 1) + 1)
         self.grid = np.unique(np.r_[grid, np.clip(edges, tau[0], tau[-1])])
         n = spline.c.shape[1] // 2
-        self.norms = [
-            np.linalg.norm(spline.derivative(order)(self.grid).reshape(len(self.grid), n, 2), axis=-1).max(1)
-            for order in (1, 2, 3)
-        ]
+        self.norms = []
+        for order in (1, 2, 3):
+            d = spline.derivative(order)(self.grid).reshape(len(self.grid), n, 2)
+            self.norms.append(np.hypot(d[..., 0], d[..., 1]).max(1))
 
     def bounds(self, a: float, b: float) -> tuple[float, float, float]:
         lo, hi = np.searchsorted(self.grid, [a - 1e-9, b + 1e-9])
@@ -211,5 +211,6 @@ def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int
     rel = pts[:, None] - a
     ll = (ab * ab).sum(-1)
     s = np.clip((rel * ab).sum(-1) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
-    d = np.linalg.norm(rel - s[..., None] * ab, axis=-1).min(axis=1)  # (G, N)
+    off = rel - s[..., None] * ab
+    d = np.hypot(off[..., 0], off[..., 1]).min(axis=1)  # (G, N)
     return float(d.max())
