@@ -160,3 +160,6 @@ def test_swept_min_distance_is_exact_against_every_sample_interval():
     rng = np.random.default_rng(0)
     walk = np.cumsum(rng.normal(scale=0.03, size=(30, 400, 2)), axis=1) + rng.uniform(-4, 4, size=(30, 1, 2))
     assert swept_min_distance(walk) == pytest.approx(brute(walk), abs=1e-12)
+    assert swept_min_distance(walk[:, :1]) == pytest.approx(  # a one-sample reference
+        min(np.linalg.norm(walk[i, 0] - walk[j, 0]) for i in range(30) for j in range(i))
+    )

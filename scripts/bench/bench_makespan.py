@@ -25,7 +25,16 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from stopwatch import measure  # noqa: E402  (this folder's helper)
 
-SCENARIOS = ["swap-8", "swap-10", "obstacle-swap-4", "field-6-s0", "field-8-s2", "field-8-s3"]
+SCENARIOS = [
+    "swap-4",
+    "swap-6",
+    "swap-8",
+    "swap-10",
+    "obstacle-swap-4",
+    "field-6-s0",
+    "field-8-s2",
+    "field-8-s3",
+]
 PLANNERS = ["diffusion", "orca-bias", "prioritized-astar"]
 TIMINGS = ["team", "robots"]
 DETERMINISTIC = {"orca-bias", "prioritized-astar"}  # same plan for every seed (checked: bit-identical)
@@ -230,7 +239,7 @@ def main(argv=None) -> int:
         help="seeds for orca-bias and prioritized-astar, whose plans do not depend on the seed",
     )
     ap.add_argument(
-        "--loop-planner", default="orca-bias", help="planner of the closed-loop part ('' skips it)"
+        "--loop-planners", default="orca-bias", help="planners of the closed-loop part, commas ('' skips it)"
     )
     ap.add_argument("--out", default="docs/makespan.md")
     ap.add_argument("--speed", action="store_true", help="also time the timing itself (10 and 100 robots)")
@@ -249,13 +258,13 @@ def main(argv=None) -> int:
                         flush=True,
                     )
     loop_rows = []
-    if args.loop_planner:
-        for seed in seeds:
+    for loop_planner in filter(None, args.loop_planners.split(",")):
+        for seed in parse_seeds(args.deterministic_seeds) if loop_planner in DETERMINISTIC else seeds:
             for timing in TIMINGS:
-                base, c0 = closed_loop_finish(args.loop_planner, seed, timing, slowed=False)
-                slow, c1 = closed_loop_finish(args.loop_planner, seed, timing, slowed=True)
+                base, c0 = closed_loop_finish(loop_planner, seed, timing, slowed=False)
+                slow, c1 = closed_loop_finish(loop_planner, seed, timing, slowed=True)
                 r = {
-                    "planner": args.loop_planner,
+                    "planner": loop_planner,
                     "seed": seed,
                     "timing": timing,
                     "far_base": float(base[2:].max()),

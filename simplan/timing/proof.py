@@ -46,8 +46,9 @@ def swept_min_distance(positions: np.ndarray, near_m: float = 0.0) -> float:
     n, s, _ = positions.shape
     if n < 2:
         return float("inf")
-    if s == 1:
-        return float(min_pairwise_distance(positions)[0])
+    if s == 1:  # one sample: the same-time distances are all there is
+        i, j = np.triu_indices(n, 1)
+        return float(np.linalg.norm(positions[i, 0] - positions[j, 0], axis=-1).min())
     step = float(np.linalg.norm(np.diff(positions, axis=1), axis=-1).max())
     every = int(max(1, min(s - 1, 0.1 / max(step, 1e-9))))
     marks = np.unique(np.r_[np.arange(0, s, every), s - 1])  # coarse samples, the last one included
