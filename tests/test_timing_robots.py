@@ -163,3 +163,20 @@ def test_swept_min_distance_is_exact_against_every_sample_interval():
     assert swept_min_distance(walk[:, :1]) == pytest.approx(  # a one-sample reference
         min(np.linalg.norm(walk[i, 0] - walk[j, 0]) for i in range(30) for j in range(i))
     )
+
+
+def test_a_slowed_robot_does_not_drag_the_others_onto_its_limit():
+    """A real closed-loop hand-over (diffusion on two separate swaps, robot 0 just slowed to 0.3 m/s, the
+    robots still moving): on its re-fitted path robot 0 alone needs 9.97 s, 2 % more than the team clock's
+    9.78 s, which runs EVERY robot at 0.3 m/s. The per-robot timing is kept (HETEROGENEOUS_SLACK): the
+    others finish in a fraction of that, and the result is proven."""
+    from pathlib import Path
+
+    f = np.load(Path(__file__).parent / "data" / "slowed_handover.npz")
+    plan = Plan(f["positions"], float(f["dt"]))
+    kw = dict(control_dt=0.01, initial_velocity=f["v0"], robot_v_max=f["v_max"])
+    team = time_plan(plan, LIMITS, timing="team", **kw)
+    robots = time_plan(plan, LIMITS, timing="robots", **kw)
+    assert robots.method == "robots" and robots.info["proof"]["ok"]
+    assert robots.finish_times().max() > team.finish_times().max()  # the case the slack is for
+    assert robots.finish_times()[2:].max() < 0.2 * team.finish_times()[2:].max()

@@ -26,6 +26,7 @@ from simplan.timing.team import path_deviation, team_spline, time_team
 
 TIMINGS = ("team", "groups", "robots")
 CONFLICT_PAD_M = 0.05
+HETEROGENEOUS_SLACK = 1.25
 
 
 def time_plan(
@@ -74,9 +75,14 @@ def time_plan(
             ref = time_groups(plan, limits, v_max, groups, control_dt, v0, waypoint_tolerance, segments)
         else:
             # Per-robot timing is not always faster than one clock: it gives up as soon as some robot
-            # would finish after the team timing's makespan (then the team timing is used).
+            # would finish after the team timing's makespan (then the team timing is used). Where the
+            # robots' limits differ the team clock runs everyone at the slowest robot's limit, so the
+            # per-robot result is kept up to HETEROGENEOUS_SLACK × that makespan (measured: a robot slowed
+            # to 0.3 m/s needed 9.97 s alone on its re-fitted path against the team's 9.78 s, and the
+            # fallback then dragged the far robots to 0.3 m/s).
+            slack = HETEROGENEOUS_SLACK if np.ptp(v_max) > 0 else 1.0
             beat = (
-                float(team()[0].finish_times().max())
+                slack * float(team()[0].finish_times().max())
                 if team()[1]["ok"]
                 else 10 * max(bound, plan.seconds) + 10
             )
