@@ -17,6 +17,11 @@ from ruckig import InputParameter, Result, Ruckig, Trajectory
 _TOL = 1e-6  # relative slack on the limits checked on the samples (float noise)
 
 
+def norm2d(x: np.ndarray) -> np.ndarray:
+    """2D norm over the last axis (hypot: no (…, 2) square-and-sum temporaries, as accurate)."""
+    return np.hypot(x[..., 0], x[..., 1])
+
+
 def phase_limits(bounds, v_max: float, a_max: float, j_max: float, rate_cap: float = math.inf):
     """ṡmax, s̈max, s⃛max so that |q'ṡ|, |q''ṡ² + q's̈|, |q'''ṡ³ + 3q''ṡs̈ + q's⃛| stay within the 2D-norm
     limits, given V, A, J = the largest |q'|, |q''|, |q'''| (triangle inequality, chain rule):
@@ -165,9 +170,9 @@ def worst_ratio(vel: np.ndarray, accel: np.ndarray, dt: float, v_max, a_max, j_m
     v_max, a_max, j_max = (
         np.broadcast_to(np.asarray(x, float), (vel.shape[0],)) for x in (v_max, a_max, j_max)
     )
-    v = (np.linalg.norm(vel, axis=-1).max(axis=1) / v_max).max()
-    a = (np.linalg.norm(accel, axis=-1).max(axis=1) / a_max).max()
+    v = (norm2d(vel).max(axis=1) / v_max).max()
+    a = (norm2d(accel).max(axis=1) / a_max).max()
     j = 0.0
     if accel.shape[1] > 1:
-        j = (np.linalg.norm(np.diff(accel, axis=1), axis=-1).max(axis=1) / dt / j_max).max()
+        j = (norm2d(np.diff(accel, axis=1)).max(axis=1) / dt / j_max).max()
     return float(max(v, a, j) / (1 + _TOL))

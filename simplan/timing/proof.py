@@ -15,6 +15,7 @@ import numpy as np
 from ruckig import InputParameter, Ruckig, Trajectory
 
 from simplan.plan import min_pairwise_distance, segment_distances
+from simplan.timing.phase import norm2d
 
 DISTANCE_TOLERANCE_M = 0.05
 INTERACTION_M = 1.5  # robots farther apart than this never interact: a plan minimum above it counts as it
@@ -25,11 +26,11 @@ def limit_ratios(ref, v_max, a_max, j_max) -> dict:
     """Largest measured/limit ratio of speed, acceleration and jerk over all robots and samples."""
     n = ref.n_robots
     v_max, a_max, j_max = (np.broadcast_to(np.asarray(x, float), (n,)) for x in (v_max, a_max, j_max))
-    v = np.linalg.norm(ref.velocities, axis=-1).max(axis=1) / v_max
-    a = np.linalg.norm(ref.accelerations, axis=-1).max(axis=1) / a_max
+    v = norm2d(ref.velocities).max(axis=1) / v_max
+    a = norm2d(ref.accelerations).max(axis=1) / a_max
     j = np.zeros(n)
     if ref.positions.shape[1] > 1:
-        j = np.linalg.norm(np.diff(ref.accelerations, axis=1), axis=-1).max(axis=1) / ref.control_dt / j_max
+        j = norm2d(np.diff(ref.accelerations, axis=1)).max(axis=1) / ref.control_dt / j_max
     return {"speed": float(v.max()), "acceleration": float(a.max()), "jerk": float(j.max())}
 
 

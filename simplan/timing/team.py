@@ -40,7 +40,7 @@ from scipy.interpolate import BSpline
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.smoothing import densify, fit_spline
-from simplan.timing.phase import PhaseTable, edge_rates, phase_limits, worst_ratio
+from simplan.timing.phase import PhaseTable, edge_rates, norm2d, phase_limits, worst_ratio
 from simplan.timing.reference import Reference
 
 _MAX_KNOT_DT = 0.1  # s of plan time between spline knots at most (plans are 0.1 s by default)
@@ -131,7 +131,7 @@ class DerivativeNorms:
         self.norms = []
         for order in (1, 2, 3):
             d = spline.derivative(order)(self.grid).reshape(len(self.grid), n, 2)
-            self.norms.append(np.hypot(d[..., 0], d[..., 1]).max(1))
+            self.norms.append(norm2d(d).max(1))
 
     def bounds(self, a: float, b: float) -> tuple[float, float, float]:
         lo, hi = np.searchsorted(self.grid, [a - 1e-9, b + 1e-9])
@@ -205,12 +205,15 @@ def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int
     tau = np.linspace(0.0, spline.t[-1], per_segment * (horizon - 1) + 1)
     pts = spline(tau).reshape(len(tau), n, 2)  # (G, N, 2)
     seg_of = np.minimum((np.arange(len(tau)) // per_segment), horizon - 2)
-    window = np.clip(seg_of[:, None] + np.arange(-2, 3)[None], 0, horizon - 2)  # (G, 5)
-    a = plan_positions[:, window].transpose(1, 2, 0, 3)  # (G, 5, N, 2)
-    ab = plan_positions[:, window + 1].transpose(1, 2, 0, 3) - a
-    rel = pts[:, None] - a
-    ll = (ab * ab).sum(-1)
-    s = np.clip((rel * ab).sum(-1) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
-    off = rel - s[..., None] * ab
-    d = np.hypot(off[..., 0], off[..., 1]).min(axis=1)  # (G, N)
+    plan_t = plan_positions.transpose(1, 0, 2)  # (T, N, 2)
+    d = np.full(pts.shape[:2], np.inf)
+    for offset in range(-2, 3):  # one window offset at a time: (G, N) arrays, not (G, 5, N, 2)
+        k = np.clip(seg_of + offset, 0, horizon - 2)
+        a = plan_t[k]
+        ab = plan_t[k + 1] - a
+        rel = pts - a
+        ll = (ab * ab).sum(-1)
+        u = np.clip((rel * ab).sum(-1) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+        off = rel - u[..., None] * ab
+        np.minimum(d, norm2d(off), out=d)
     return float(d.max())
