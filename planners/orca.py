@@ -45,6 +45,10 @@ TIME_HORIZON = 2.0  # s, horizon of agent-agent avoidance
 TIME_HORIZON_OBST = 1.0  # s, horizon of agent-obstacle avoidance
 STALL_WINDOW = 5.0  # s without any robot moving STALL_MOVE ⇒ a fixed point: ORCA will never leave it
 STALL_MOVE = 1e-3  # m
+# default simulated time: this many times the longest robot's route (roadmap or straight) at v_max, at
+# least 60 s — a crowd takes several times its free-space time (e-blocks-100: 6x), a fixed 60 s cut it off
+TIME_PER_ROUTE = 8.0
+MIN_TIME_LIMIT = 60.0
 
 
 def obstacle_polygon(obstacle) -> np.ndarray:
@@ -118,8 +122,9 @@ class Roadmap:
 
 class OrcaPlanner:
     """Plain ORCA. Options: `bias` (rad, clockwise rotation of the preferred velocity; 0 here),
-    `bias_distance` (m, 1), `time_limit` (s of ORCA simulation, 60), `margin` (m added to the agent
-    radius, 0.05), `roadmap` (follow the visibility roadmap around obstacles, true)."""
+    `bias_distance` (m, 1), `time_limit` (s of ORCA simulation; default max(60, 8 × the longest route /
+    v_max)), `margin` (m added to the agent radius, 0.05), `roadmap` (follow the visibility roadmap
+    around obstacles, true)."""
 
     name = "orca"
     default_bias = 0.0
@@ -135,7 +140,7 @@ class OrcaPlanner:
     ):
         reject_options(self.name, options)
         self.bias = number_option(self.name, "bias", bias, self.default_bias, -1.5, 1.5)
-        self.time_limit = number_option(self.name, "time_limit", time_limit, 60.0, DT, 3600.0)
+        self.time_limit = number_option(self.name, "time_limit", time_limit, None, DT, 3600.0)
         self.bias_distance = number_option(self.name, "bias_distance", bias_distance, 1.0, 0.0, 1e6)
         self.margin = number_option(self.name, "margin", margin, MARGIN, 0.0, 1.0)
         self.roadmap = _to_bool(self.name, "roadmap", roadmap, True)
@@ -161,7 +166,14 @@ class OrcaPlanner:
 
         pos = scenario.starts.astype(float).copy()
         trace = [pos.copy()]
-        steps = int(round(self.time_limit / DT))
+        if self.time_limit is None:
+            routes = np.linalg.norm(goals - pos, axis=1)
+            if roadmap is not None:
+                routes = [roadmap.target(i, pos[i], goals[i])[1] for i in range(n)]
+            time_limit = max(MIN_TIME_LIMIT, TIME_PER_ROUTE * float(np.max(routes)) / v_max)
+        else:
+            time_limit = self.time_limit
+        steps = int(round(time_limit / DT))
         window = max(1, int(round(STALL_WINDOW / DT)))
         stop = "time_limit"
         for _ in range(steps):
@@ -194,6 +206,7 @@ class OrcaPlanner:
             "deadlock": not reached,
             "stop": stop,
             "orca_seconds": (len(trace) - 1) * DT,
+            "time_limit_s": time_limit,
             "robots_at_goal": int((final_err <= GOAL_TOL).sum()),
             "agent_radius_m": radius,
             "roadmap_nodes": None if roadmap is None else len(roadmap.nodes),

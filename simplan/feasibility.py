@@ -37,7 +37,7 @@ class Margins:
     cost_obstacle: float = 0.7
     baseline_robot: float = 0.1
     baseline_obstacle: float = 0.1
-    orca: float = 0.05
+    orca: float = 0.065  # 0.05 let ORCA's dense crowds (e-blocks-64/-100) cut into the check by 1-5 mm
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -52,6 +52,17 @@ def test_orca_keeps_planned_centres_out_of_obstacles(cls):
         assert plan.info["reached"] is True
 
 
+def test_orca_simulates_long_enough_for_a_long_route():
+    """A 70 m drive at 1 m/s: a fixed 60 s of simulation stopped it short; the default limit scales
+    with the longest route (8× its time at v_max), an explicit one is kept."""
+    far = Scenario("far", np.array([[0.0, 0.0], [0.0, 3.0]]), np.array([[70.0, 0.0], [5.0, 3.0]]))
+    plan = OrcaBiasPlanner().plan(far)
+    assert plan.info["reached"] is True and plan.info["time_limit_s"] == pytest.approx(560.0)
+    assert np.linalg.norm(plan.positions[:, -1] - far.goals, axis=1).max() < 0.05
+    short = OrcaBiasPlanner(time_limit=60).plan(far)
+    assert short.info["stop"] == "time_limit" and short.info["robots_at_goal"] == 1
+
+
 def test_orca_roadmap_leads_around_a_wall():
     """Goal-directed ORCA stops dead at a wall across its path; the visibility roadmap leads around it."""
     wall = Scenario(

@@ -7,6 +7,7 @@ import pytest
 from planners.astar_planner import AStarPlanner
 from planners.prioritized_astar import Grid, PrioritizedAStarPlanner, ReservationTable
 from simplan.errors import UserError
+from simplan.feasibility import check_plan
 from simplan.geometry import Box, SdfGrid
 from simplan.loaders import load_scenario
 from simplan.pipeline import execute_plan
@@ -89,6 +90,50 @@ def test_a_blocked_robot_is_reported_not_raised():
     )
 
 
+def group_crossing() -> Scenario:
+    """A 2×2 group (1.1 m apart, as in the map benchmark's four-blocks file) crossing diagonally between
+    four 4 m blocks to its mirror image: whoever is planned first drives through the front robot's start
+    while the flanking robots box it in."""
+    obstacles = tuple(Box((sx * 3.0, sy * 3.0), (4.0, 4.0), 0.0) for sx in (-1, 1) for sy in (-1, 1))
+    starts = np.array([[-6.55 + a, -6.55 + b] for a in (0.0, 1.1) for b in (0.0, 1.1)])
+    s = Scenario("group-crossing", starts, -starts, obstacles=obstacles)
+    validate_layout(s)
+    return s
+
+
+def test_a_boxed_in_robot_is_replanned_first_and_the_crossing_passes_the_exact_check():
+    scenario = group_crossing()
+    once = PrioritizedAStarPlanner(restarts=0).plan(scenario)  # the planner before restarts existed
+    assert once.info["failed_robots"] == [3] and once.info["stop"] == "restarts"
+    assert once.info["failure_reasons"]["3"].startswith("boxed in")
+    assert not check_plan(once.positions, scenario, once.dt)["feasible"]
+    plan = PrioritizedAStarPlanner().plan(scenario)
+    assert plan.info["failed_robots"] == [] and plan.info["stop"] == "solved"
+    assert plan.info["attempts"] == 2 and plan.info["priority"][0] == 3  # the boxed-in robot went first
+    assert check_plan(plan.positions, scenario, plan.dt)["feasible"]
+    assert_exact_ends(plan, scenario)
+
+
+def test_time_limit_stops_with_every_robot_listed_and_a_full_plan():
+    scenario = load_scenario("swap-8")
+    plan = PrioritizedAStarPlanner(time_limit=0.01, weight=1).plan(scenario)
+    assert plan.info["stop"] == "time_limit" and plan.info["failed_robots"]
+    assert "time_limit" in plan.info["failure_reasons"].values() and plan.info["attempts"] == 1
+    assert_exact_ends(plan, scenario)  # the unrouted robots still get their fallback to the goal
+    assert PrioritizedAStarPlanner().plan(scenario).info["stop"] == "solved"
+
+
+def test_weighted_search_takes_over_past_the_optimal_budget():
+    scenario = load_scenario("swap-8")
+    optimal = PrioritizedAStarPlanner(weight=1).plan(scenario)
+    weighted = PrioritizedAStarPlanner(optimal_budget=0).plan(scenario)  # weight 2 from the start
+    assert optimal.info["weighted_search_robots"] == []
+    assert weighted.info["weighted_search_robots"] == list(range(8))
+    assert weighted.info["expanded_total"] < optimal.info["expanded_total"]
+    for plan in (optimal, weighted):
+        assert plan.info["failed_robots"] == [] and check_plan(plan.positions, scenario, plan.dt)["feasible"]
+
+
 def test_reservation_table_blocks_cells_and_swaps():
     grid = Grid(SdfGrid(values=np.ones((20, 30)), origin=(0.0, 0.0), resolution=0.2), np.ones((20, 30), bool))
     table = ReservationTable(grid, radius=0.7)
@@ -129,6 +174,10 @@ def test_distance_order_plans_longest_first():
         {"max_steps": 2.5},
         {"max_expansions": 0},
         {"smooth": 0},
+        {"time_limit": 0},
+        {"restarts": -1},
+        {"weight": 0.5},
+        {"optimal_budget": 1.5},
         {"prior": "uniform"},
         {"horizon": 60},
     ],

@@ -8,18 +8,26 @@ reservation table (reservation.py) of the robots planned before it. All robots s
 dt) and are padded to the same length by waiting at their goals; the team's plan is then smoothed where
 the clearances allow (smoothing.py).
 
-Known incompleteness: prioritised planning is not complete. A higher-priority robot ignores lower ones, so
-it may park on or cross a lower robot's start while that one is still there, or block its only corridor;
-the lower robot then finds no path within `max_steps` (or `max_expansions`). It is not a crash: that robot
-waits at its start until every higher-priority robot has arrived, then follows its independent shortest
-path (possibly colliding), and is listed in info["failed_robots"]. Robots placed closer than D at their
-starts (or goals) fail in the same way.
+Each robot's search is first optimal (heuristic = exact distance on the inflated grid) within
+`optimal_budget` expansions per cell of its independent path; a robot that needs more (a long wait in
+traffic) is searched again with the heuristic weighted by `weight` (bounded-suboptimal weighted A*, far
+fewer expansions: on the 100-robot four-blocks crossing 7.6 s instead of over 60 s of CPU).
+
+Prioritised planning is not complete: a higher-priority robot ignores lower ones, so it may drive through
+a lower robot's start while that one still waits there, or park across its only way in. Such a robot then
+finds no path; the planner re-plans the whole team with the failed robots first (adaptive priorities,
+the last-failed first), up to `restarts` times within `time_limit` CPU seconds, and keeps the attempt
+with the fewest failures. A robot still without a path is not a crash: it waits at its start until every
+routed robot has arrived, then follows its independent shortest path (possibly colliding), and is listed
+in info["failed_robots"] with the reason in info["failure_reasons"]; info["stop"] says why the planner
+stopped ("solved", "restarts", "time_limit").
 """
 
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -38,13 +46,34 @@ from .smoothing import fallback_path, smoothed
 
 _ORDERS = ("distance", "index")
 _GRID_MARGIN = 1.0  # m of free grid around starts, goals and obstacles: room to step aside
+TIME_LIMIT = 60.0  # CPU seconds for all attempts together
+RESTARTS = 8  # re-plans with the failed robots first
+WEIGHT = 2.0  # heuristic weight of the second, bounded-suboptimal search of a robot
+OPTIMAL_BUDGET = 10  # optimal-search expansions per cell of the robot's independent path
+
+
+@dataclass
+class Attempt:
+    """One pass over the team in one priority order."""
+
+    order: list
+    table: ReservationTable
+    paths: dict = field(default_factory=dict)
+    failed: list = field(default_factory=list)
+    reasons: dict = field(default_factory=dict)
+    expanded: dict = field(default_factory=dict)
+    wall: dict = field(default_factory=dict)
+    weighted: list = field(default_factory=list)  # robots routed by the weighted search
+    out_of_time: bool = False
 
 
 class PrioritizedAStarPlanner:
     """Options: `order` ("distance" | "index"), `resolution` (m, 0.2), `margin` (m of inter-robot
     separation beyond 2·radius, 0.1), `inflate_margin` (m of obstacle clearance beyond the radius, 0.1),
     `max_steps` (arrival step limit per robot; default 4× the longest independent path + 20),
-    `max_expansions` (per robot, 300000), `smooth` (moving-average window in steps, 3; 1 = raw grid plan)."""
+    `max_expansions` (per robot and search, 300000), `smooth` (moving-average window in steps, 3; 1 = raw
+    grid plan), `time_limit` (CPU s for the whole plan, 60), `restarts` (8), `weight` (of the second
+    search's heuristic, 2; 1 = optimal searches only), `optimal_budget` (10; 0 = weighted search only)."""
 
     name = "prioritized-astar"
 
@@ -57,9 +86,22 @@ class PrioritizedAStarPlanner:
         max_steps=None,
         max_expansions=None,
         smooth=None,
+        time_limit=None,
+        restarts=None,
+        weight=None,
+        optimal_budget=None,
         **options,
     ):
-        accepted = ("order", "resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth")
+        accepted = (
+            "order",
+            "resolution",
+            "margin",
+            "inflate_margin",
+            "max_steps",
+            "max_expansions",
+            "smooth",
+        )
+        accepted += ("time_limit", "restarts", "weight", "optimal_budget")
         reject_options(self.name, options, accepted)
         self.order = "distance" if order is None else str(order).strip().lower()
         if self.order not in _ORDERS:
@@ -71,6 +113,10 @@ class PrioritizedAStarPlanner:
         self.max_steps = opt("max_steps", max_steps, None, 1, integer=True)
         self.max_expansions = opt("max_expansions", max_expansions, 300_000, 1, integer=True)
         self.smooth = opt("smooth", smooth, 3, 1, integer=True)
+        self.time_limit = opt("time_limit", time_limit, TIME_LIMIT, 0.01)
+        self.restarts = opt("restarts", restarts, RESTARTS, 0, integer=True)
+        self.weight = opt("weight", weight, WEIGHT, 1.0, 10.0)
+        self.optimal_budget = opt("optimal_budget", optimal_budget, OPTIMAL_BUDGET, 0, integer=True)
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         # deterministic: no randomness at all; no use for a prior
@@ -98,28 +144,39 @@ class PrioritizedAStarPlanner:
         longest = max((len(c) for c in independent if c is not None), default=2)
         max_steps = self.max_steps or 4 * longest + 20
 
+        separation = 2 * r + self.margin
         straight = np.linalg.norm(scenario.goals - scenario.starts, axis=1)
         order = list(range(n)) if self.order == "index" else sorted(range(n), key=lambda i: -straight[i])
-        separation = 2 * r + self.margin
         # largest relative displacement in one step: a diagonal move between cell centres against a
         # reserved step that may also join exact points (≤ res/√2 off their cells) at both ends
         step = SQRT2 * res + 2 * SQRT2 * res
-        table = ReservationTable(grid, math.sqrt(separation**2 + step**2 / 16), capacity=max_steps + 2)
-
-        paths: list[np.ndarray | None] = [None] * n
-        failed, expanded, wall = [], {}, {}
-        for i in order:
-            t0 = time.perf_counter()
-            ctx = SpaceTimeSearch(
-                grid, table, scenario.starts[i], scenario.goals[i], start_cells[i], goal_cells[i]
-            )
-            path, expanded[i] = ctx.run(heuristics[i], separation, max_steps, self.max_expansions)
-            if path is None:
-                failed.append(i)
-                path = fallback_path(scenario, i, grid, independent[i], table.last_move())
-            paths[i] = path
-            table.reserve(path)
-            wall[i] = time.perf_counter() - t0
+        radius = math.sqrt(separation**2 + step**2 / 16)
+        budgets = [self.optimal_budget * len(c) if c is not None else 0 for c in independent]
+        robots = Robots(scenario, list(zip(start_cells, goal_cells)), heuristics, budgets)
+        search = partial(self._attempt, robots, grid, radius, separation, max_steps)
+        deadline = time.process_time() + self.time_limit
+        best, tried, stop, expanded_all = None, [], "solved", 0
+        while True:
+            attempt = search(order, deadline)
+            tried.append(len(attempt.failed))
+            expanded_all += sum(attempt.expanded.values())
+            if best is None or len(attempt.failed) < len(best.failed):
+                best = attempt
+            if not attempt.failed:
+                break
+            if attempt.out_of_time or time.process_time() > deadline:
+                stop = "time_limit"
+                break
+            if len(tried) > self.restarts:
+                stop = "restarts"
+                break
+            # adaptive priorities: the robots that found no path go first next time
+            order = attempt.failed[::-1] + [i for i in attempt.order if i not in attempt.failed]
+        order, failed, table = best.order, sorted(best.failed), best.table
+        paths = [best.paths.get(i) for i in range(n)]
+        for i in best.failed:  # wait until every routed robot has arrived, then drive the grid path
+            paths[i] = fallback_path(scenario, i, grid, independent[i], table.last_move())
+        expanded, wall = best.expanded, best.wall
 
         length = max(len(p) for p in paths)
         raw = np.stack([np.concatenate([p, np.repeat(p[-1:], length - len(p), 0)]) for p in paths])
@@ -135,14 +192,71 @@ class PrioritizedAStarPlanner:
             "grid_dt_s": dt,
             "separation_m": separation,
             "max_steps": max_steps,
-            "failed_robots": sorted(failed),
+            "failed_robots": failed,
+            "failure_reasons": {str(i): best.reasons[i] for i in failed},
+            "attempts": len(tried),
+            "failed_per_attempt": tried,
+            "stop": stop,
             "arrival_steps": arrival,
             "grid_makespan_s": max(arrival) * dt,
             "smooth_window": window,
             "expanded_nodes": [int(expanded[i]) for i in range(n)],
             "expanded_total": int(sum(expanded.values())),
+            "weighted_search_robots": sorted(best.weighted),
+            "expanded_all_attempts": int(expanded_all),
             "robot_wall_s": [round(wall[i], 4) for i in range(n)],
             "wall_s": round(time.perf_counter() - t_begin, 4),
             "min_robot_distance_m": float(dmin) if math.isfinite(dmin) else None,
         }
         return Plan(positions=positions, dt=dt, info=info)
+
+    def _attempt(self, robots: Robots, grid, radius, separation, max_steps, order, deadline) -> Attempt:
+        """Plan the robots one by one in `order` against the reservations of those routed before; a
+        robot that finds no path is left out of the table (it is routed first in the next attempt)."""
+        table = ReservationTable(grid, radius, capacity=max_steps + 2)
+        out = Attempt(order=list(order), table=table)
+        sc = robots.scenario
+        for k, i in enumerate(order):
+            if time.process_time() > deadline:  # the rest are not searched at all
+                out.out_of_time = True
+                for j in order[k:]:
+                    out.failed.append(j)
+                    out.reasons[j], out.expanded[j], out.wall[j] = "time_limit", 0, 0.0
+                break
+            t0 = time.perf_counter()
+            ctx = SpaceTimeSearch(grid, table, sc.starts[i], sc.goals[i], *robots.cells[i])
+            run = partial(ctx.run, separation=separation, max_steps=max_steps, deadline=deadline)
+            path, out.expanded[i] = None, 0
+            cap = self.max_expansions
+            if self.weight == 1 or robots.budgets[i]:  # optimal first, within its budget
+                budget = cap if self.weight == 1 else min(cap, robots.budgets[i])
+                path, out.expanded[i] = run(robots.heuristics[i], max_expansions=budget)
+            if path is None and self.weight > 1 and ctx.failure in (None, "max_expansions"):
+                path, more = run(robots.weighted(i, self.weight), max_expansions=cap)
+                out.expanded[i] += more
+                out.weighted.append(i)
+            out.wall[i] = time.perf_counter() - t0
+            if path is None:
+                out.failed.append(i)
+                out.reasons[i] = ctx.failure
+                continue
+            out.paths[i] = path
+            table.reserve(path)
+        return out
+
+
+@dataclass
+class Robots:
+    """Per robot, fixed over the attempts: grid cells, heuristic (and its weighted copy, made when
+    first needed), optimal-search budget."""
+
+    scenario: Scenario
+    cells: list
+    heuristics: list
+    budgets: list
+    _weighted: dict = field(default_factory=dict)
+
+    def weighted(self, i: int, weight: float) -> list:
+        if i not in self._weighted:
+            self._weighted[i] = [weight * x for x in self.heuristics[i]]
+        return self._weighted[i]

@@ -16,7 +16,13 @@ import math
 
 import numpy as np
 
+from planners.data.astar import SQRT2
 from simplan.geometry import SdfGrid
+
+# (d_row, d_col, cost in cells) of one step; the wait first
+_MOVES = ((0, 0, 1.0),) + tuple(
+    (dr, dc, SQRT2 if dr and dc else 1.0) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc
+)
 
 
 def cell_of(sdf: SdfGrid, point) -> tuple[int, int]:
@@ -44,6 +50,29 @@ class Grid:
         # a cell's index on the half-cell lattice (2·hp × 2·wp): a move's midpoint is dbl[u] + the move's
         # lattice offset, whatever the move
         self.dbl = (2 * rows * 2 * self.wp + 2 * cols).tolist()
+        self.moves = self._legal_moves(pad)
+
+    def _legal_moves(self, pad: np.ndarray) -> list[tuple]:
+        """Per padded cell: the (neighbour, cost in cells, half-lattice offset) of every legal move, the
+        wait first, 8-connected without corner cutting (as planners/data/astar.py), built once."""
+        h, w = pad.shape
+        cells = pad.ravel()
+        legal = []
+        for dr, dc, cost in _MOVES:
+            ok = np.zeros_like(pad)
+            rows = slice(max(0, -dr), h - max(0, dr))
+            cols = slice(max(0, -dc), w - max(0, dc))
+            ok[rows, cols] = (
+                pad[rows, cols] & pad[rows.start + dr : rows.stop + dr, cols.start + dc : cols.stop + dc]
+            )
+            if dr and dc:  # both side cells free
+                ok[rows, cols] &= pad[rows.start + dr : rows.stop + dr, cols]
+                ok[rows, cols] &= pad[rows, cols.start + dc : cols.stop + dc]
+            legal.append((ok.ravel() & cells, dr * w + dc, cost, dr * 2 * w + dc))
+        out = [() for _ in range(h * w)]
+        for u in np.flatnonzero(cells).tolist():
+            out[u] = tuple((u + off, cost, eoff) for ok, off, cost, eoff in legal if ok[u])
+        return out
 
     def index(self, cell) -> int:
         """Padded flat index of an (unpadded) (row, col) cell."""

@@ -16,19 +16,15 @@ from __future__ import annotations
 
 import heapq
 import math
+import time
 
 import numpy as np
 
-from planners.data.astar import SQRT2
 from simplan.plan import segment_distances
 
 from .reservation import Grid, ReservationTable
 
 _START, _CELL, _GOAL = 0, 1, 2  # where a search node's robot is: exact start, a cell centre, exact goal
-# (d_row, d_col, cost in cells); the wait move first
-_MOVES = ((0, 0, 1.0),) + tuple(
-    (dr, dc, SQRT2 if dr and dc else 1.0) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc
-)
 
 
 class ExactChecks:
@@ -65,42 +61,41 @@ class SpaceTimeSearch:
         self.start, self.goal = np.asarray(start, float), np.asarray(goal, float)
         self.s, self.g = grid.index(start_cell), grid.index(goal_cell)
 
-    def run(self, h: list, separation: float, max_steps: int, max_expansions: int):
-        """(T, 2) world waypoints from the exact start to the exact goal, or None; and expansions."""
+    failure: str | None = None  # why run() returned None: one of FAILURES
+
+    def run(self, h, separation, max_steps, max_expansions, deadline=math.inf):
+        """(T, 2) world waypoints from the exact start to the exact goal, or None (then `failure` says
+        why); and expansions. `deadline`: a time.process_time() value (CPU s) after which it gives up."""
         if not math.isfinite(h[self.s]):
+            self.failure = "no path on the map"
             return None, 0
         exact = ExactChecks(self.table, separation)
         self.table.grow(exact.static + 2)
         # the earliest step from which resting on the exact goal stays clear for ever
         goal_ok = exact.resting_clear(self.goal)
         if not goal_ok[-1]:
+            self.failure = "goal taken by a higher-priority robot"
             return None, 0
         bad = np.flatnonzero(~goal_ok)
         goal_from = int(bad[-1]) + 1 if len(bad) else 0
         start_wait_ok = exact.resting_clear(self.start).tolist()
-        return self._astar(h, exact, goal_from, start_wait_ok, max_steps, max_expansions)
+        limits = (max_steps, max_expansions, deadline)
+        return self._astar(h, exact, goal_from, start_wait_ok, limits)
 
-    def _moves(self) -> list[tuple]:
-        """Per move: (flat offset, cost, corner cells' offsets for a diagonal, half-lattice offset)."""
-        wp = self.grid.wp
-        return [
-            (dr * wp + dc, cost, dr * wp if dr and dc else 0, dc if dr and dc else 0, dr * 2 * wp + dc)
-            for dr, dc, cost in _MOVES
-        ]
-
-    def _astar(self, h, exact: ExactChecks, goal_from, start_wait_ok, max_steps, max_expansions):
+    def _astar(self, h, exact: ExactChecks, goal_from, start_wait_ok, limits):
         # hot loop: flat lists and byte strings instead of numpy indexing, locals instead of attributes
         grid, table, static, clear = self.grid, self.table, exact.static, exact.clear
-        ok, dbl, centres = grid.ok, grid.dbl, grid.centres
+        dbl, centres, moves_of = grid.dbl, grid.centres, grid.moves
         hw, he = grid.hp * grid.wp, 4 * grid.hp * grid.wp
         vtab = table.vertex[: static + 2].tobytes()
         etab = table.edge[: static + 1].tobytes()
-        moves = self._moves()
+        max_steps, max_expansions, deadline = limits
         goal_u = self.g
         closed: dict[int, tuple] = {}
         best: dict[int, float] = {}
         heap = [(h[self.s], 0.0, 0, 0, self.s, _START, None)]  # (f, -g, tiebreak, t, cell, kind, parent)
         pushes = expansions = 0
+        horizon_hit = False
         while heap:
             _, neg_g, _, t, u, kind, parent = heapq.heappop(heap)
             tc = t if t < static else static
@@ -112,18 +107,20 @@ class SpaceTimeSearch:
                 return self._waypoints(closed, key), expansions
             expansions += 1
             if expansions > max_expansions:
-                break
+                self.failure = "max_expansions"
+                return None, expansions
+            if not expansions & 1023 and time.process_time() > deadline:
+                self.failure = "time_limit"
+                return None, expansions
             nt = t + 1
             if nt > max_steps:
+                horizon_hit = True
                 continue
             g = -neg_g
             here = self.start if kind == _START else centres[u]
             vbase = (nt if nt <= static + 1 else static + 1) * hw
             ebase = tc * he + dbl[u]
-            for off, cost, side_r, side_c, eoff in moves:
-                v = u + off
-                if not ok[v] or (side_r and not (ok[u + side_r] and ok[u + side_c])):
-                    continue
+            for v, cost, eoff in moves_of[u]:
                 ng = g + cost
                 hv = h[v]
                 if hv == math.inf:
@@ -132,7 +129,7 @@ class SpaceTimeSearch:
                     pushes += 1  # arrival: the robot rests on the exact goal from nt on
                     heapq.heappush(heap, (round(ng, 6), -ng, pushes, nt, v, _GOAL, key))
                     continue
-                if kind == _START and off == 0:
+                if kind == _START and v == u:
                     if not start_wait_ok[tc]:
                         continue
                     nkind, nkey = _START, -((nt if nt < static else static) + 1)
@@ -151,6 +148,7 @@ class SpaceTimeSearch:
                 pushes += 1
                 # f rounded so float noise does not hide ties, which then go deeper first (as in astar.py)
                 heapq.heappush(heap, (round(ng + hv, 6), -ng, pushes, nt, v, nkind, key))
+        self.failure = "max_steps" if horizon_hit else "boxed in (every reachable state searched)"
         return None, expansions
 
     def _waypoints(self, closed: dict, key) -> np.ndarray:
