@@ -37,7 +37,9 @@ from simplan.plan import Plan
 from simplan.scenario import Scenario
 
 DT = 0.1  # s, ORCA step and plan waypoint spacing
-MARGIN = MARGINS.orca  # m added to the agent radius: the plan is tracked by a PD controller, not followed exactly
+MARGIN = (
+    MARGINS.orca
+)  # m added to the agent radius: the plan is tracked by a PD controller, not followed exactly
 GOAL_TOL = 0.05  # m, a robot within this of its goal has arrived
 CIRCLE_SIDES = 16  # sides of the polygon standing in for a circle
 NEIGHBOR_DIST = 5.0  # m, agents farther than this are ignored
@@ -48,6 +50,10 @@ STALL_MOVE = 1e-3  # m
 # default simulated time: this many times the longest robot's route (roadmap or straight) at v_max, at
 # least 60 s — a crowd takes several times its free-space time (e-blocks-100: 6x), a fixed 60 s cut it off
 TIME_PER_ROUTE = 8.0
+STUCK_WINDOW = 20  # steps (2 s) ...
+STUCK_MOVE = 0.05  # m moved in them, short of the goal: stuck (orca-bias sidesteps, see Unstick)
+SIDESTEP = 10  # steps of a sidestep
+MAKE_WAY = 1.5  # m: robots resting at their goals this close to a stuck one step away from it
 MIN_TIME_LIMIT = 60.0
 
 
@@ -120,6 +126,39 @@ class Roadmap:
         return goal, float(np.linalg.norm(goal - pos))  # boxed in: fall back to plain ORCA
 
 
+class Unstick:
+    """A robot short of its goal that has moved less than STUCK_MOVE in STUCK_WINDOW (pressed against a
+    wall by a robot parked at its goal, or two robots head-on at a corner) sidesteps: its preferred
+    velocity turns 90° for SIDESTEP steps, to the right first and alternating at each new episode; a
+    robot resting at its goal within MAKE_WAY of it steps away from it meanwhile, then returns."""
+
+    def __init__(self, n: int):
+        self.until = np.zeros(n, int)
+        self.sign = np.ones(n)
+        self.count = 0
+
+    def step(self, trace: list, goals: np.ndarray, pref: np.ndarray, v_max: float) -> np.ndarray:
+        t, pos = len(trace), trace[-1]
+        away = np.linalg.norm(goals - pos, axis=1) > GOAL_TOL
+        if t > STUCK_WINDOW:
+            moved = np.linalg.norm(pos - trace[-1 - STUCK_WINDOW], axis=1)
+            new = (moved < STUCK_MOVE) & away & (self.until <= t)
+            self.until[new] = t + SIDESTEP
+            self.sign[new] *= -1
+            self.count += int(new.sum())
+        active = self.until > t
+        if not active.any():
+            return pref
+        side = np.stack([pref[:, 1], -pref[:, 0]], axis=1) * -self.sign[:, None]  # first: clockwise
+        out = np.where(active[:, None], side, pref)
+        for i in np.flatnonzero(active):
+            gap = pos - pos[i]
+            dist = np.linalg.norm(gap, axis=1)
+            near = ~away & (dist < MAKE_WAY) & (dist > 0)
+            out[near] = 0.5 * v_max * gap[near] / dist[near, None]
+        return out
+
+
 class OrcaPlanner:
     """Plain ORCA. Options: `bias` (rad, clockwise rotation of the preferred velocity; 0 here),
     `bias_distance` (m, 1), `time_limit` (s of ORCA simulation; default max(60, 8 × the longest route /
@@ -128,6 +167,7 @@ class OrcaPlanner:
 
     name = "orca"
     default_bias = 0.0
+    default_unstick = False
 
     def __init__(
         self,
@@ -136,6 +176,7 @@ class OrcaPlanner:
         bias_distance=None,
         margin=None,
         roadmap=None,
+        unstick=None,
         **options,
     ):
         reject_options(self.name, options)
@@ -144,6 +185,7 @@ class OrcaPlanner:
         self.bias_distance = number_option(self.name, "bias_distance", bias_distance, 1.0, 0.0, 1e6)
         self.margin = number_option(self.name, "margin", margin, MARGIN, 0.0, 1.0)
         self.roadmap = _to_bool(self.name, "roadmap", roadmap, True)
+        self.unstick = _to_bool(self.name, "unstick", unstick, self.default_unstick)
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         # ORCA is deterministic and takes no randomness: `seed` is accepted for the protocol, unused.
@@ -176,6 +218,7 @@ class OrcaPlanner:
         steps = int(round(time_limit / DT))
         window = max(1, int(round(STALL_WINDOW / DT)))
         stop = "time_limit"
+        unstick = Unstick(n) if self.unstick else None
         for _ in range(steps):
             if np.all(np.linalg.norm(goals - pos, axis=1) <= GOAL_TOL):
                 stop = "reached"
@@ -184,6 +227,8 @@ class OrcaPlanner:
                 stop = "stalled"
                 break
             pref = self._preferred(pos, goals, v_max, roadmap)
+            if unstick is not None:
+                pref = unstick.step(trace, goals, pref, v_max)
             for i in range(n):
                 sim.set_agent_pref_velocity(i, (float(pref[i, 0]), float(pref[i, 1])))
             sim.do_step()
@@ -210,6 +255,7 @@ class OrcaPlanner:
             "robots_at_goal": int((final_err <= GOAL_TOL).sum()),
             "agent_radius_m": radius,
             "roadmap_nodes": None if roadmap is None else len(roadmap.nodes),
+            "sidesteps": None if unstick is None else int(unstick.count),
         }
         return Plan(positions=positions, dt=DT, info=info)
 
@@ -235,3 +281,4 @@ class OrcaBiasPlanner(OrcaPlanner):
 
     name = "orca-bias"
     default_bias = 0.3
+    default_unstick = True

@@ -39,7 +39,7 @@ def test_plain_orca_deadlocks_on_swap4(swap4):
 
 def test_bias_is_an_option_of_plain_orca(swap4):
     assert OrcaPlanner(bias="0.3").plan(swap4).info["reached"] is True
-    assert OrcaBiasPlanner(bias=0).plan(swap4).info["deadlock"] is True
+    assert OrcaBiasPlanner(bias=0, unstick="false").plan(swap4).info["deadlock"] is True
 
 
 @pytest.mark.parametrize("cls", [OrcaPlanner, OrcaBiasPlanner])
@@ -61,6 +61,22 @@ def test_orca_simulates_long_enough_for_a_long_route():
     assert np.linalg.norm(plan.positions[:, -1] - far.goals, axis=1).max() < 0.05
     short = OrcaBiasPlanner(time_limit=60).plan(far)
     assert short.info["stop"] == "time_limit" and short.info["robots_at_goal"] == 1
+
+
+def test_orca_bias_makes_way_where_a_robot_parked_in_a_gap_blocks_another():
+    """Robot 0's goal is in the middle of a 1.6 m gap; robot 1 must pass through it. Without unsticking,
+    robot 1 is pressed against the parked robot until the time limit; with it, it sidesteps and the
+    parked robot steps aside and comes back."""
+    walls = (Box((0.0, 2.8), (0.6, 4.0)), Box((0.0, -2.8), (0.6, 4.0)))
+    gap = Scenario(
+        "gap", np.array([[-1.0, 0.0], [-4.0, 0.3]]), np.array([[0.0, 0.0], [4.0, 0.0]]), obstacles=walls
+    )
+    stuck = OrcaBiasPlanner(unstick="false").plan(gap)
+    assert stuck.info["reached"] is False and stuck.info["robots_at_goal"] == 1
+    plan = OrcaBiasPlanner().plan(gap)
+    assert plan.info["reached"] is True and plan.info["sidesteps"] >= 1
+    assert min_pairwise_distance(plan.positions)[0] >= 2 * gap.robot_radius
+    assert min_obstacle_clearance(plan.positions, gap.obstacle_field) >= gap.robot_radius
 
 
 def test_orca_roadmap_leads_around_a_wall():
