@@ -152,7 +152,7 @@ class PrioritizedAStarPlanner:
         step = SQRT2 * res + 2 * SQRT2 * res
         radius = math.sqrt(separation**2 + step**2 / 16)
         budgets = [self.optimal_budget * len(c) if c is not None else 0 for c in independent]
-        robots = Robots(scenario, list(zip(start_cells, goal_cells)), heuristics, budgets)
+        robots = Robots(scenario, list(zip(start_cells, goal_cells)), heuristics, budgets, longest)
         search = partial(self._attempt, robots, grid, radius, separation, max_steps)
         deadline = time.process_time() + self.time_limit
         best, tried, stop, expanded_all = None, [], "solved", 0
@@ -213,7 +213,8 @@ class PrioritizedAStarPlanner:
     def _attempt(self, robots: Robots, grid, radius, separation, max_steps, order, deadline) -> Attempt:
         """Plan the robots one by one in `order` against the reservations of those routed before; a
         robot that finds no path is left out of the table (it is routed first in the next attempt)."""
-        table = ReservationTable(grid, radius, capacity=max_steps + 2)
+        # room for a typical team's plan; the table grows (doubling) when a plan is longer
+        table = ReservationTable(grid, radius, capacity=min(max_steps, robots.longest) + 22)
         out = Attempt(order=list(order), table=table)
         sc = robots.scenario
         for k, i in enumerate(order):
@@ -254,6 +255,7 @@ class Robots:
     cells: list
     heuristics: list
     budgets: list
+    longest: int  # cells of the longest independent path
     _weighted: dict = field(default_factory=dict)
 
     def weighted(self, i: int, weight: float) -> list:

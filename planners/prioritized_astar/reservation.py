@@ -85,9 +85,18 @@ class ReservationTable:
 
     def __init__(self, grid: Grid, radius: float, capacity: int = 64):
         self.grid, self.radius = grid, float(radius)
-        self.vertex = np.zeros((capacity, grid.hp, grid.wp), bool)  # [t]: positions at t
-        self.edge = np.zeros((capacity, 2 * grid.hp, 2 * grid.wp), bool)  # [t]: positions at t + ½
         self.paths: list[np.ndarray] = []  # reserved world trajectories, each (T_i, 2)
+        self._allocate(capacity)
+
+    def _allocate(self, capacity: int) -> None:
+        """Tables in bytearrays with numpy views on them: numpy stamps them, the search reads the bytes
+        directly (no per-search copy of the whole space-time table)."""
+        hp, wp = self.grid.hp, self.grid.wp
+        self.vertex_bytes = bytearray(capacity * hp * wp)
+        self.edge_bytes = bytearray(capacity * 4 * hp * wp)
+        # [t]: positions at t; [t]: positions at t + ½ (half-cell lattice)
+        self.vertex = np.frombuffer(self.vertex_bytes, bool).reshape(capacity, hp, wp)
+        self.edge = np.frombuffer(self.edge_bytes, bool).reshape(capacity, 2 * hp, 2 * wp)
 
     @property
     def capacity(self) -> int:
@@ -99,10 +108,12 @@ class ReservationTable:
 
     def grow(self, capacity: int) -> None:
         """Extend the time axis; every reserved robot rests in the added steps (copy of the last one)."""
-        extra = capacity - self.capacity
-        if extra > 0:
-            self.vertex = np.concatenate([self.vertex, np.repeat(self.vertex[-1:], extra, 0)])
-            self.edge = np.concatenate([self.edge, np.repeat(self.edge[-1:], extra, 0)])
+        old = self.capacity
+        if capacity > old:
+            vertex, edge = self.vertex, self.edge
+            self._allocate(capacity)
+            self.vertex[:old], self.vertex[old:] = vertex, vertex[-1]
+            self.edge[:old], self.edge[old:] = edge, edge[-1]
 
     def padded(self, length: int) -> np.ndarray:
         """(M, length, 2) reserved trajectories, each resting at its end."""

@@ -87,8 +87,7 @@ class SpaceTimeSearch:
         grid, table, static, clear = self.grid, self.table, exact.static, exact.clear
         dbl, centres, moves_of = grid.dbl, grid.centres, grid.moves
         hw, he = grid.hp * grid.wp, 4 * grid.hp * grid.wp
-        vtab = table.vertex[: static + 2].tobytes()
-        etab = table.edge[: static + 1].tobytes()
+        vtab, etab = table.vertex_bytes, table.edge_bytes  # rows ≤ static + 1 exist: run() grew the table
         max_steps, max_expansions, deadline = limits
         goal_u = self.g
         closed: dict[int, tuple] = {}
