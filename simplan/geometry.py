@@ -11,6 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from simplan import limits
+from simplan.errors import UserError
+
 
 @dataclass(frozen=True)
 class Circle:
@@ -201,6 +204,22 @@ def closest_pair(points: np.ndarray) -> tuple[int, int, float]:
     return int(min(i, j)), int(max(i, j)), float(d[i, j])
 
 
+def grid_axes(lower, upper, resolution: float, who: str = "planning grid") -> tuple[np.ndarray, np.ndarray]:
+    """Cell-centre x and y coordinates of a grid covering [lower, upper]; refused in one line, before
+    anything is allocated, when it would exceed limits.PLANNING_GRID_CELLS_MAX cells."""
+    nx = int((upper[0] - lower[0]) / resolution) + 1
+    ny = int((upper[1] - lower[1]) / resolution) + 1
+    if nx * ny > limits.PLANNING_GRID_CELLS_MAX:
+        raise UserError(
+            f"{who}: {upper[0] - lower[0]:.0f} × {upper[1] - lower[1]:.0f} m at {resolution:g} m per cell is "
+            f"{nx * ny / 1e6:.0f} M cells, more than the {limits.PLANNING_GRID_CELLS_MAX / 1e6:.0f} M a "
+            "planning grid may have; use a coarser resolution or a smaller map"
+        )
+    xs = np.arange(lower[0], upper[0] + 0.5 * resolution, resolution)
+    ys = np.arange(lower[1], upper[1] + 0.5 * resolution, resolution)
+    return xs, ys
+
+
 def rasterize(
     field: ObstacleField,
     lower: tuple[float, float],
@@ -208,8 +227,7 @@ def rasterize(
     resolution: float = 0.05,
 ) -> SdfGrid:
     """Exact SDF at the centres of a grid covering [lower, upper] at `resolution` metres per cell."""
-    xs = np.arange(lower[0], upper[0] + 0.5 * resolution, resolution)
-    ys = np.arange(lower[1], upper[1] + 0.5 * resolution, resolution)
+    xs, ys = grid_axes(lower, upper, resolution)
     gx, gy = np.meshgrid(xs, ys)
     values = field.sdf(np.stack([gx, gy], axis=-1))
     return SdfGrid(values=values, origin=(float(xs[0]), float(ys[0])), resolution=resolution)

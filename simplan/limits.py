@@ -32,6 +32,11 @@ FILE_MAX_BYTES = 4 * 1024 * 1024  # a scenario file or a weights record is read 
 # ---- grid maps (MovingAI .map/.scen, grid solutions)
 GRID_SIDE_MAX = 4096  # cells per map side (the largest MovingAI MAPF map, orz900d, is 1491 × 656)
 GRID_TASKS_MAX = 100_000  # lines of a .scen file read (benchmark files have at most a few thousand)
+# Grid maps may span more than ARENA_MAX (a 256 × 256 map at 0.7 m cells is 179 m), so the planners' own
+# grids are bounded where they are made, before anything is allocated:
+PLANNING_GRID_CELLS_MAX = 25_000_000  # cells of one continuous-space planning grid (float64 SDF: 200 MB)
+SEARCH_GRID_CELLS_MAX = 1_500_000  # prioritized-astar's grid: per-cell move lists in Python, ~1.4 kB a cell
+SPACETIME_BYTES_MAX = 2 * 1024**3  # prioritized-astar's space-time reservation tables, all steps together
 
 # ---- time
 EVENT_TIME_MAX = 3600.0  # s

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simplan.errors import UserError
-from simplan.geometry import Box, Circle, ObstacleField, SdfGrid
+from simplan.geometry import Box, Circle, ObstacleField, SdfGrid, grid_axes
 
 
 @dataclass(frozen=True)
@@ -101,8 +101,7 @@ def truncated_sdf_grid(field: ObstacleField, lower, upper, resolution: float, ca
     """Same cells as `geometry.rasterize`, but each obstacle is evaluated only in a window of `cap` metres
     around it: values below `cap` are exact, the rest read `cap`. This is ~20x cheaper than the full
     raster for cluttered worlds (obstacles × cells) and is all that occupancy and clearance need."""
-    xs = np.arange(lower[0], upper[0] + 0.5 * resolution, resolution)
-    ys = np.arange(lower[1], upper[1] + 0.5 * resolution, resolution)
+    xs, ys = grid_axes(lower, upper, resolution)
     values = np.full((len(ys), len(xs)), cap)
     for o in field.obstacles:
         reach = _extent(o) + cap

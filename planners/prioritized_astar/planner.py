@@ -40,7 +40,7 @@ from simplan.feasibility import MARGINS
 from simplan.plan import Plan, min_pairwise_distance
 from simplan.scenario import Scenario
 
-from .reservation import Grid, ReservationTable, cell_of
+from .reservation import Grid, ReservationTable, cell_of, refuse_oversized
 from .search import SpaceTimeSearch
 from .smoothing import fallback_path, smoothed
 
@@ -124,6 +124,11 @@ class PrioritizedAStarPlanner:
         r, res = scenario.robot_radius, self.resolution
         n = scenario.n_robots
         lower, upper = scenario.bounds(margin=_GRID_MARGIN)
+        # refused before anything is allocated: the padded grid, and the tables for the longest straight
+        # crossing (a move covers at most √2 cells; the table grows from there on demand)
+        hp, wp = (int((upper[k] - lower[k]) / res) + 3 for k in (1, 0))
+        straight = np.linalg.norm(scenario.goals - scenario.starts, axis=1)
+        refuse_oversized(hp, wp, int(straight.max() / (SQRT2 * res)) + 2, res)
         inflate = r + self.inflate_margin
         sdf = truncated_sdf_grid(scenario.obstacle_field, lower, upper, res, cap=inflate + res)
         free = inflated_free(sdf.values, inflate)
@@ -145,7 +150,6 @@ class PrioritizedAStarPlanner:
         max_steps = self.max_steps or 4 * longest + 20
 
         separation = 2 * r + self.margin
-        straight = np.linalg.norm(scenario.goals - scenario.starts, axis=1)
         order = list(range(n)) if self.order == "index" else sorted(range(n), key=lambda i: -straight[i])
         # largest relative displacement in one step: a diagonal move between cell centres against a
         # reserved step that may also join exact points (≤ res/√2 off their cells) at both ends

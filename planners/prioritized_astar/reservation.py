@@ -17,6 +17,8 @@ import math
 import numpy as np
 
 from planners.data.astar import SQRT2
+from simplan import limits
+from simplan.errors import UserError
 from simplan.geometry import SdfGrid
 
 # (d_row, d_col, cost in cells) of one step; the wait first
@@ -79,6 +81,26 @@ class Grid:
         return (int(cell[0]) + 1) * self.wp + int(cell[1]) + 1
 
 
+def refuse_oversized(hp: int, wp: int, steps: int, res: float) -> None:
+    """One line, before any allocation, when the search's per-cell lists (~1.4 kB a cell) or the
+    space-time tables (5 bytes a cell and step) would pass their limits."""
+    hint = (
+        f"plan it with a coarser resolution (planner option resolution, now {res:g} m), another planner "
+        "(e.g. orca-bias) or a smaller map"
+    )
+    if hp * wp > limits.SEARCH_GRID_CELLS_MAX:
+        raise UserError(
+            f"prioritized-astar: its grid would have {hp * wp / 1e6:.1f} M cells ({hp} × {wp}), more than "
+            f"{limits.SEARCH_GRID_CELLS_MAX / 1e6:g} M; {hint}"
+        )
+    need = 5 * steps * hp * wp  # vertex table + the edge table on the half-cell lattice (4×)
+    if need > limits.SPACETIME_BYTES_MAX:
+        raise UserError(
+            f"prioritized-astar: its space-time tables would take {need / 2**30:.1f} GiB ({hp} × {wp} "
+            f"cells × {steps} steps), more than {limits.SPACETIME_BYTES_MAX / 2**30:.0f} GiB; {hint}"
+        )
+
+
 class ReservationTable:
     """Where higher-priority robots are, in space-time: per step t, the cells (and half-cell lattice
     points, at t + ½) whose centre lies closer than `radius` to a reserved robot."""
@@ -92,6 +114,7 @@ class ReservationTable:
         """Tables in bytearrays with numpy views on them: numpy stamps them, the search reads the bytes
         directly (no per-search copy of the whole space-time table)."""
         hp, wp = self.grid.hp, self.grid.wp
+        refuse_oversized(hp, wp, capacity, self.grid.res)
         self.vertex_bytes = bytearray(capacity * hp * wp)
         self.edge_bytes = bytearray(capacity * 4 * hp * wp)
         # [t]: positions at t; [t]: positions at t + ½ (half-cell lattice)
