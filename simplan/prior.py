@@ -20,6 +20,7 @@ class Prior:
     mask: np.ndarray  # (N, T) bool: waypoints the prior guides
     spec: str  # how it was made, for report.json
     seconds: float | None = None  # the source plan's duration, when it came from a timed plan
+    plan: object | None = None  # that timed plan itself (simplan.plan.Plan), unresampled
 
     def describe(self) -> dict:
         return {"spec": self.spec, "masked_waypoints": int(self.mask[0].sum())}

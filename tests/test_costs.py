@@ -98,3 +98,23 @@ def test_total_is_the_weighted_sum_with_paper_weights_and_gradient_is_finite():
     total.backward()
     assert torch.isfinite(x.grad).all() and x.grad.abs().sum() > 0
     assert cfg.without_collision().col == 0.0
+
+
+@pytest.mark.parametrize("window", [1, 7, 16, 64])
+def test_windowed_collision_is_the_full_sum_value_and_gradient(window):
+    # a crowd of 30 in 5 m x 5 m, 2 candidates: the neighbour blocks skip only terms that are exactly 0
+    x = t(np.random.default_rng(3).uniform(0, 5, (2, 30, 45, 2))).requires_grad_(True)
+    full = collision_cost(x, 1.1)
+    (g_full,) = torch.autograd.grad(full, x)
+    part = collision_cost(x, 1.1, window=window)
+    (g_part,) = torch.autograd.grad(part, x)
+    assert full.item() > 0 and part.item() == pytest.approx(full.item(), rel=1e-12)
+    assert torch.allclose(g_part, g_full, atol=1e-12)
+
+
+def test_hard_hinge_adds_both_hinges_at_the_hard_distances():
+    cfg = CostConfig(vel=0, sdf=0, goal=0, col=0, smooth=0, hard=1.0, hard_robot=0.8, hard_obstacle=0.4)
+    terms = PlanningCost(cfg, t(GOALS), FIELD).terms(t(X))
+    want = float(collision_cost(t(X), 0.8)) + float(sdf_cost(t(X), FIELD, 0.4))
+    assert want > 0 and float(terms["hard"]) == pytest.approx(want, rel=1e-12)
+    assert float(terms["col"]) == 0.0 and float(terms["sdf"]) == 0.0

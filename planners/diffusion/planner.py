@@ -25,6 +25,7 @@ from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
 from planners.diffusion.priors import Prior, make_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
+from planners.diffusion.refine import refine
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
@@ -73,23 +74,35 @@ def default_prior(scenario: Scenario) -> str:
     if not scenario.obstacles:
         return "uniform-sparse:30"
     astar = f"prioritized-astar@max_expansions={PRIOR_EXPANSIONS}"
+    orca = f"orca-bias@time_limit={PRIOR_ORCA_SECONDS}"
     if scenario.n_robots >= PAIR_LIST_FROM:
-        return f"first-feasible:orca-bias|{astar}"
-    return f"first-feasible:{astar}|orca-bias"
+        return f"first-feasible:{orca}|{astar}"
+    return f"first-feasible:{astar}|{orca}"
 
 
 def default_candidates(scenario: Scenario) -> int:
     """Joint candidates per plan (docs/maps.md measured 1, 2, 4): one in free space (Table I is met by
-    one and its plan-time targets leave no room), DEFAULT_CANDIDATES among obstacles."""
-    return DEFAULT_CANDIDATES if scenario.obstacles else 1
+    one and its plan-time targets leave no room), DEFAULT_CANDIDATES among obstacles while the batch
+    stays within MAX_BATCH_ROBOTS rows (sampling and refine cost grow with B·N·T)."""
+    if not scenario.obstacles:
+        return 1
+    return max(1, min(DEFAULT_CANDIDATES, MAX_BATCH_ROBOTS // scenario.n_robots))
 
 
 DEFAULT_CANDIDATES = 2
+MAX_BATCH_ROBOTS = 64  # B·N rows per batch at most (B ≥ 1): a crowd of 36 or more samples one candidate
 PRIOR_FLOOR = 0.5  # w_t ≥ this for plan priors (_follow_plan_prior)
 PLAN_PRIOR_START = 0.8  # warm start at this fraction of the DDIM steps for plan priors
 SWEEP = 2  # points between waypoints that the refine's hinges also hold clear among obstacles
+# s of ORCA simulation for the orca-bias prior: a crowd of 64–100 flows out in 90–125 s (60 s, ORCA's
+# default, left 35 of 64 and 69 of 100 robots short); a deadlock still ends early (ORCA's stall test)
+PRIOR_ORCA_SECONDS = 300
 PRIOR_EXPANSIONS = 20_000  # per robot, for the prioritized-astar prior (bounds its cost on big teams)
-PAIR_LIST_FROM = 24  # robots: from here the collision term uses a neighbour list (near_pairs)
+PAIR_LIST_FROM = 24  # robots: from here the collision term sums only blocks of robots that meet
+HARD_WEIGHT = 1e4  # the refine's stiff hinges at the check's distances + HARD_SLACK_M (costs.CostConfig)
+HARD_SLACK_M = 0.03
+GOAL_TOL_M = 0.05  # a prior plan handed on as it is must end this close to every goal
+PAIR_WINDOW = 16  # time steps per block of that neighbour list (costs.active_blocks)
 
 
 class DiffusionPlanner:
@@ -163,8 +176,19 @@ class DiffusionPlanner:
                 c, dt=dt or self.dt, v_max=scenario.limits.v_max, d_robot=d_robot, d_safe=d_safe
             )
         )
-        if scenario.obstacles and config.refine_cost is not None:
-            config = replace(config, refine_cost=replace(config.refine_cost, sweep=SWEEP))
+        if config.refine_cost is not None:
+            config = replace(
+                config,
+                refine_cost=replace(
+                    config.refine_cost,
+                    sweep=SWEEP if scenario.obstacles else 0,
+                    hard=HARD_WEIGHT,
+                    hard_robot=separation(r, MARGINS.check + HARD_SLACK_M),
+                    hard_obstacle=clearance(r, MARGINS.check + HARD_SLACK_M),
+                ),
+            )
+        if scenario.n_robots >= PAIR_LIST_FROM:  # exact neighbour blocks instead of N² × T pair terms
+            config = config.with_costs(lambda c: replace(c, pair_window=PAIR_WINDOW))
         if not has_prior:  # a warm start needs something to start from: begin at pure noise
             config = replace(config, start_level=None)
         if config.start_level is not None and config.start_level >= config.steps:
@@ -187,7 +211,6 @@ class DiffusionPlanner:
             generator,
             horizon=horizon,
             candidates=candidates,
-            pair_reach=config.cost.d_robot + 2.0 if scenario.n_robots >= PAIR_LIST_FROM else None,
         )
 
     def sample_single_agent(self, scenario: Scenario, samples: int, robot: int = 0, seed: int = 0):
@@ -227,20 +250,14 @@ class DiffusionPlanner:
         result = self._sample(scenario, prior, config, seed, b)
         n = scenario.n_robots
         teams = result.positions.reshape(b, n, *result.positions.shape[1:])
-        checks = [check_plan(team, scenario, dt) for team in teams]
-        lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
-        # best: feasible first, then the longest path (makespan proxy), then the mean length
-        best = min(range(b), key=lambda k: (not checks[k]["feasible"], lengths[k].max(), lengths[k].mean()))
-        chosen, plan_positions = f"refined {best}", teams[best]
-        if not checks[best]["feasible"] and result.raw_positions is not None:
-            # the refine is a local solve that can trade one hinge against another (measured on 3-lane
-            # highways: raw samples feasible, refined ones 4–13 cm into a divider's margin): never hand
-            # back a refined plan that fails the check when its own unrefined sample passes
-            raws = result.raw_positions.reshape(teams.shape)
-            for k in sorted(range(b), key=lambda k: lengths[k].max()):
-                if check_plan(raws[k], scenario, dt)["feasible"]:
-                    chosen, plan_positions = f"raw {k}", raws[k]
-                    break
+        raws = None if result.raw_positions is None else result.raw_positions.reshape(teams.shape)
+        def repair(team):  # one more refine from where the first stopped (L-BFGS restarts fresh)
+            cost = config.refine_cost or config.cost
+            return refine(team, scenario.goals, scenario.obstacle_field, cost, config.refine_iters, config.pin_goal)
+
+        chosen, plan_positions, plan_dt, checks = _choose(
+            teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None
+        )
         info = {
             "planner": self.name,
             "seed": seed,
@@ -256,7 +273,14 @@ class DiffusionPlanner:
             "final_cost": {k: float(v[-1]) for k, v in result.cost_history.items()},
             "horizon": int(teams.shape[2]),
             "candidates": b,
-            "candidates_feasible": int(sum(c["feasible"] for c in checks)),
+            "candidates_feasible": int(sum(c["feasible"] for c in checks["refined"])),
+            # checked only when no refined candidate passed (None: not checked)
+            "raw_candidates_feasible": None
+            if "raw" not in checks
+            else int(sum(c["feasible"] for c in checks["raw"])),
+            "candidate_violations": {
+                kind: [_violation_summary(c) for c in cs] for kind, cs in checks.items()
+            },
             "chosen_candidate": chosen,
             "cost_geometry": {"d_robot_m": config.cost.d_robot, "d_safe_m": config.cost.d_safe},
             "weights": {k: self.meta.get(k) for k in ("steps_trained", "final_loss", "dataset_sha256")},
@@ -264,7 +288,57 @@ class DiffusionPlanner:
         arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
-        return Plan(positions=plan_positions, dt=dt, info=info, arrays=arrays)
+        return Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
+
+
+def _choose(teams, raws, prior, scenario, dt, repair=None):
+    """The plan to hand on: the best refined candidate that passes the exact check (shortest longest
+    path, then mean length); else the best raw sample that passes (the refine is a local solve that can
+    trade one hinge against another: on 3-lane highways raw samples passed and refined ones sat 4–13 cm
+    in a divider's margin); else the least-bad refined candidate refined once more (`repair`: the first
+    solve stops at its iteration limit, a crowd of 100 a few mm inside the hard hinges); else the
+    prior's own plan if it passes (diffusion then adds nothing, and `chosen_candidate` says 'prior');
+    else the candidate with the fewest violations.
+    Returns (label, positions, dt, checks by kind)."""
+    checks = {"refined": [check_plan(team, scenario, dt) for team in teams]}
+    lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
+    order = sorted(range(len(teams)), key=lambda k: (lengths[k].max(), lengths[k].mean()))
+    for k in order:
+        if checks["refined"][k]["feasible"]:
+            return f"refined {k}", teams[k], dt, checks
+    if raws is not None:
+        checks["raw"] = [check_plan(raw, scenario, dt) for raw in raws]
+        for k in order:
+            if checks["raw"][k]["feasible"]:
+                return f"raw {k}", raws[k], dt, checks
+    best = min(order, key=lambda k: _badness(checks["refined"][k]))
+    if repair is not None:
+        repaired = repair(teams[best])
+        checks["repaired"] = [check_plan(repaired, scenario, dt)]
+        if checks["repaired"][0]["feasible"]:
+            return f"repaired {best}", repaired, dt, checks
+        if _badness(checks["repaired"][0]) < _badness(checks["refined"][best]):
+            teams = teams.copy()
+            teams[best] = repaired
+    source = getattr(prior, "plan", None)
+    at_goals = source is not None and np.allclose(source.positions[:, -1], scenario.goals, atol=GOAL_TOL_M)
+    if at_goals and source.positions.shape[0] == scenario.n_robots:
+        checks["prior"] = [check_plan(source.positions, scenario, source.dt)]
+        if checks["prior"][0]["feasible"]:
+            return "prior", np.asarray(source.positions, float), float(source.dt), checks
+    return f"refined {best}", teams[best], dt, checks
+
+
+def _badness(check: dict) -> tuple:
+    return check["violation_count"], check["worst_robot_depth_m"] + check["worst_obstacle_depth_m"]
+
+
+def _violation_summary(check: dict) -> dict:
+    return {
+        "violations": check["violation_count"],
+        "worst_robot_depth_m": round(check["worst_robot_depth_m"], 4),
+        "worst_obstacle_depth_m": round(check["worst_obstacle_depth_m"], 4),
+    }
 
 
 def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:

@@ -49,9 +49,14 @@ def long_horizon(model_horizon: int, plan) -> int:
     return max(model_horizon, -(-wanted // 4) * 4)
 
 
+REPAIRABLE_DEPTH_M = 0.1  # a prior plan this close to feasible is kept: the refine's hard hinges repair it
+
+
 def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
-    """Plan with each named planner in turn; the first plan that passes the exact check and ends at
-    every goal, else the one with the fewest violations (unreached goals counted as violations)."""
+    """Plan with each named planner in turn; the first plan that ends at every goal and passes the exact
+    check — or misses it by at most REPAIRABLE_DEPTH_M (ORCA in a crowd of 100: 49 pairs 1–6 cm short,
+    every one repaired by the refine) — so a slower planner later in the list is only run when it is
+    needed. Else the one that leaves the fewest robots short of their goals, then the shallowest."""
     from simplan.feasibility import check_plan
     from simplan.registry import make_planner
 
@@ -62,10 +67,11 @@ def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
         plan = make_planner(planner, **{k: int(v) for k, v in options.items()}).plan(scenario, seed=seed)
         check = check_plan(plan.positions, scenario, plan.dt)
         unreached = int((np.linalg.norm(plan.positions[:, -1] - scenario.goals, axis=-1) > 0.1).sum())
-        score = check["violation_count"] + unreached
+        depth = max(check["worst_robot_depth_m"], check["worst_obstacle_depth_m"])
+        score = (unreached, depth, check["violation_count"])
         if best is None or score < best[0]:
             best = (score, name, plan)
-        if score == 0:
+        if unreached == 0 and depth <= REPAIRABLE_DEPTH_M:
             break
     return best[2], best[1]
 
@@ -94,7 +100,7 @@ def make_prior(
             else prefix_ratio_mask(horizon, value)
         )
         traj = straight_line(scenario.starts, scenario.goals, horizon)
-        seconds = None
+        seconds, plan = None, None
     elif kind == "file":
         plan = load_plan(_split_k(arg, spec, horizon)[0], n_robots=n)
         horizon = _long(horizon, plan) if long_horizon else horizon
@@ -126,4 +132,5 @@ def make_prior(
             f"unknown prior '{spec}' (choices: none, uniform-sparse:K, prefix-ratio:R, file:PATH, planner:NAME, "
             "first-feasible:NAME|NAME)"
         )
-    return Prior(trajectory=traj, mask=np.broadcast_to(mask, (n, horizon)).copy(), spec=spec, seconds=seconds)
+    mask = np.broadcast_to(mask, (n, horizon)).copy()
+    return Prior(trajectory=traj, mask=mask, spec=spec, seconds=seconds, plan=plan)
