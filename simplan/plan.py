@@ -215,11 +215,14 @@ def min_pairwise_distance(positions: np.ndarray) -> tuple[float, tuple[int, int]
     n = positions.shape[0]
     if n < 2:
         return float("inf"), (-1, -1), 0.0
-    i, j = np.triu_indices(n, k=1)
-    d = positions[i] - positions[j]  # (P, T, 2)
-    closest, s = closest_approach(d[:, :-1], d[:, 1:])  # (P, T-1)
-    p, t = np.unravel_index(np.argmin(closest), closest.shape)
-    return float(closest[p, t]), (int(i[p]), int(j[p])), float(t + s[p, t])
+    best = (float("inf"), (-1, -1), 0.0)
+    for a in range(n - 1):  # one robot against the later ones: memory O(N·T), not O(N²·T)
+        d = positions[a] - positions[a + 1 :]  # (n-a-1, T, 2)
+        closest, s = closest_approach(d[:, :-1], d[:, 1:])  # (n-a-1, T-1)
+        p, t = np.unravel_index(np.argmin(closest), closest.shape)
+        if closest[p, t] < best[0]:
+            best = (float(closest[p, t]), (a, a + 1 + int(p)), float(t + s[p, t]))
+    return best
 
 
 def min_obstacle_clearance(positions: np.ndarray, obstacle_field) -> float:

@@ -323,9 +323,10 @@ class Simulation:
         tracking = float(np.nanmax(err)) if np.isfinite(err).any() else 0.0
         min_dist = None
         if self.n > 1:
-            i, j = np.triu_indices(self.n, k=1)
-            min_dist = float(np.linalg.norm(pos[i] - pos[j], axis=-1).min())
+            # one robot against the later ones: memory O(N·T), not O(N²·T) (100 robots: 10 GB)
+            min_dist = min(float(np.linalg.norm(pos[a] - pos[a + 1 :], axis=-1).min()) for a in range(self.n - 1))
             final = self.final_positions()
+            i, j = np.triu_indices(self.n, k=1)
             min_dist = min(min_dist, float(np.linalg.norm(final[i] - final[j], axis=-1).min()))
         clearance = None
         if self.scenario.obstacles:

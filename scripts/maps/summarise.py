@@ -66,6 +66,8 @@ def load(dirs) -> list[dict]:
                     "makespan": rep["timing"]["duration_s"],
                     "wall": pl["wall_seconds"],
                     "cand": (info.get("candidates_feasible"), info.get("candidates")),
+                    # refined / raw / repaired / prior: which plan the diffusion planner handed on
+                    "chosen": str(info.get("chosen_candidate", "")).split(" ")[0] or None,
                 }
             )
     return rows
@@ -74,6 +76,21 @@ def load(dirs) -> list[dict]:
 def mean(vals):
     vals = [v for v in vals if v is not None]
     return float(np.mean(vals)) if vals else float("nan")
+
+
+def chosen(rows: list[dict]) -> str:
+    """'refined 2, prior 1': how often each kind of plan was handed on (diffusion cells only)."""
+    kinds = [r["chosen"] for r in rows if r.get("chosen")]
+    return ", ".join(f"{k} {kinds.count(k)}" for k in sorted(set(kinds))) or "–"
+
+
+def chosen_share(rows: list[dict]) -> str:
+    kinds = [r["chosen"] for r in rows if r.get("chosen")]
+    if not kinds:
+        return ""
+    return "Plans handed on by diffusion: " + ", ".join(
+        f"{k} {kinds.count(k)}/{len(kinds)} ({100 * kinds.count(k) / len(kinds):.0f} %)" for k in sorted(set(kinds))
+    ) + " (refined: a refined sample; raw: an unrefined sample; repaired: a sample refined twice; prior: the prior planner's own plan).\n"
 
 
 def table(rows: list[dict]) -> str:
@@ -94,11 +111,11 @@ def table(rows: list[dict]) -> str:
         ok = sum(r["success"] for r in pr)
         tot.append(f"**{ok}/{len(pr)} ({100 * ok / max(len(pr), 1):.1f} %)**")
     out.append(f"| all | {len({r['file'] for r in rows})} | " + " | ".join(tot) + " |")
+    out += ["", chosen_share(rows)]
     out += [
-        "",
         "| file | planner | success | feasible plans | planned min dist − 2r (m) | executed min dist − 2r (m) "
-        "| planned clearance − r (m) | makespan (s) | plan wall (s) | candidates feasible |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| planned clearance − r (m) | makespan (s) | plan wall (s) | candidates feasible | plan handed on |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     groups = defaultdict(list)
     for r in rows:
@@ -118,7 +135,8 @@ def table(rows: list[dict]) -> str:
             + (f" ({len(errs)}× {errs[0][:24]})" if errs else "")
             + f" | {sum(r['feasible'] for r in ok)}/{len(rs)} | {m('plan_dist', 2 * rad, '.3f')} "
             f"| {m('exec_dist', 2 * rad, '.3f')} | {m('plan_clear', rad, '.3f')} | {m('makespan', fmt='.1f')} "
-            f"| {m('wall')} | {sum(c[0] for c in cand)}/{sum(c[1] for c in cand) if cand else '–'} |"
+            f"| {m('wall')} | {sum(c[0] for c in cand)}/{sum(c[1] for c in cand) if cand else '–'} "
+            f"| {chosen(ok)} |"
         )
     return "\n".join(out) + "\n"
 
