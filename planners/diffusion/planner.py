@@ -67,17 +67,15 @@ PRESETS: dict[str, SamplerConfig] = {
 
 def default_prior(scenario: Scenario) -> str:
     """Free space: Uniform-Sparse 30 of the straight line (the paper). Among obstacles: a whole space-time
-    plan, so the sample inherits its route and waiting order — prioritized-astar's (complete on the map
-    benchmark's families a–d), else orca-bias's if that one passes the exact check; large teams ask
-    orca-bias first (its cost grows linearly with N, space-time A*'s with the reservations; measured on
-    e-blocks-36: 0.6 s against 7.5 s of CPU, and A* left 20 robots without a path)."""
+    plan, so the sample inherits its route and waiting order — prioritized-astar's within its own CPU time
+    limit, else orca-bias's when that one passes the exact check or is close enough to repair
+    (priors.first_feasible_plan). prioritized-astar first at every team size: on e-blocks-100 it gave a
+    plan 3× shorter in time than orca-bias's, so the whole diffusion plan took 32.7 s of CPU instead of
+    93.1 s (docs/maps.md)."""
     if not scenario.obstacles:
         return "uniform-sparse:30"
-    astar = f"prioritized-astar@max_expansions={PRIOR_EXPANSIONS}"
-    orca = f"orca-bias@time_limit={PRIOR_ORCA_SECONDS}"
-    if scenario.n_robots >= PAIR_LIST_FROM:
-        return f"first-feasible:{orca}|{astar}"
-    return f"first-feasible:{astar}|{orca}"
+    astar = f"prioritized-astar@max_expansions={PRIOR_EXPANSIONS}+time_limit={PRIOR_ASTAR_SECONDS}"
+    return f"first-feasible:{astar}|orca-bias"
 
 
 def default_candidates(scenario: Scenario) -> int:
@@ -94,9 +92,8 @@ MAX_BATCH_ROBOTS = 64  # B·N rows per batch at most (B ≥ 1): a crowd of 36 or
 PRIOR_FLOOR = 0.5  # w_t ≥ this for plan priors (_follow_plan_prior)
 PLAN_PRIOR_START = 0.8  # warm start at this fraction of the DDIM steps for plan priors
 SWEEP = 2  # points between waypoints that the refine's hinges also hold clear among obstacles
-# s of ORCA simulation for the orca-bias prior: a crowd of 64–100 flows out in 90–125 s (60 s, ORCA's
-# default, left 35 of 64 and 69 of 100 robots short); a deadlock still ends early (ORCA's stall test)
-PRIOR_ORCA_SECONDS = 300
+# CPU s for the prioritized-astar prior (its own time limit): a slow prior cannot eat the plan's budget
+PRIOR_ASTAR_SECONDS = 20
 PRIOR_EXPANSIONS = 20_000  # per robot, for the prioritized-astar prior (bounds its cost on big teams)
 PAIR_LIST_FROM = 24  # robots: from here the collision term sums only blocks of robots that meet
 HARD_WEIGHT = 1e4  # the refine's stiff hinges at the check's distances + HARD_SLACK_M (costs.CostConfig)
