@@ -6,6 +6,7 @@ import argparse
 import sys
 from dataclasses import replace
 
+from planners.diffusion.objective import AUGMENTS, PREDICTIONS
 from planners.diffusion.training import TrainConfig
 from simplan import limits
 from simplan.option_types import option_float, option_int, option_text
@@ -40,6 +41,18 @@ def add_train_command(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=option_int(0, limits.SEED_MAX), metavar="S", help=f"seed (default {cpu.seed})")
     p.add_argument("--checkpoint-every", type=option_int(1, 10_000_000), metavar="N", help=f"default {cpu.checkpoint_every}")
     p.add_argument("--device", type=option_text, default="cpu", help="cpu or cuda (default cpu)")
+    p.add_argument("--augment", choices=AUGMENTS, help="random orthogonal map of each trajectory's start-centred "
+                   "frame: d4 (quarter turns, mirrors) or rotate (any angle, mirrors); default none")
+    p.add_argument("--prediction", choices=PREDICTIONS, help="network output: eps (default), x0 or v")
+    p.add_argument("--min-snr-gamma", type=option_float(0.0, 1e6), metavar="G", help="min-SNR-γ loss weighting (0: off, the default)")
+    p.add_argument("--low-k-fraction", type=option_float(0.0, 1.0), metavar="F", help="share of training noise levels drawn from the lowest --low-k-max (default 0)")
+    p.add_argument("--low-k-max", type=option_int(1, 100_000), metavar="N", help="see --low-k-fraction (default 100)")
+    p.add_argument("--warmup", type=option_int(0, 10_000_000), metavar="N", help="linear lr warm-up steps (default 0)")
+    p.add_argument("--lr-decay-steps", type=option_int(0, 10_000_000), metavar="N", help="cosine lr decay to --lr-min over N steps (default 0: constant)")
+    p.add_argument("--lr-min", type=option_float(0.0, 1.0), metavar="LR", help="lr after the decay (default 0)")
+    p.add_argument("--ema-decay", type=option_float(0.0, 0.999999), metavar="D", help=f"EMA decay (default {cpu.ema_decay})")
+    p.add_argument("--ema-start", type=option_int(0, 10_000_000), metavar="N", help=f"EMA copies the weights before step N (default {cpu.ema_start})")
+    p.add_argument("--init", type=option_text, metavar="WEIGHTS", help="start from these weights (fine-tune; same architecture)")
     p.add_argument("--threads", type=option_int(1, 256), metavar="N", help="CPU threads per pool (default: the thread policy, simplan/startup.py: 1 or OMP_NUM_THREADS)")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.safetensors")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -50,9 +63,12 @@ def add_train_command(subparsers) -> argparse.ArgumentParser:
 def config_from_args(args) -> TrainConfig:
     cfg = TrainConfig.paper() if args.paper else TrainConfig()
     over = {"device": args.device}
-    for name in ("steps", "batch", "lr", "seed", "checkpoint_every"):
-        if getattr(args, name) is not None:
-            over[name] = getattr(args, name)
+    names = {"warmup": "warmup_steps", "init": "init_from"}
+    for arg in ("steps", "batch", "lr", "seed", "checkpoint_every", "augment", "prediction", "min_snr_gamma",
+                "low_k_fraction", "low_k_max",
+                "warmup", "lr_decay_steps", "lr_min", "ema_decay", "ema_start", "init"):
+        if getattr(args, arg) is not None:
+            over[names.get(arg, arg)] = getattr(args, arg)
     if args.dim is not None:
         over["model"] = replace(cfg.model, dim=args.dim)
     return replace(cfg, **over)

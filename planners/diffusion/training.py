@@ -24,9 +24,17 @@ from safetensors import SafetensorError, safe_open
 from safetensors.torch import load_file
 from tqdm.auto import tqdm
 
+from planners.diffusion.objective import (
+    AUGMENTS,
+    PREDICTIONS,
+    as_eps_model,
+    augment,
+    check_choice,
+    training_loss,
+)
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
 from planners.diffusion.unet import UNet, UNetConfig
-from planners.diffusion.weights import atomic_save_tensors, save_weights
+from planners.diffusion.weights import atomic_save_tensors, load_weights, save_weights
 from simplan.errors import UserError
 
 SCALE_M = 10.0  # data frame: start at the origin, divided by 10 m
@@ -35,6 +43,16 @@ CHECKPOINT = "checkpoint.safetensors"
 CHECKPOINT_FORMAT = "simplan-train-checkpoint"
 # Fields that change the numbers a run produces; a resume must match them exactly.
 RESULT_FIELDS = ("batch", "lr", "ema_decay", "ema_start", "grad_clip", "seed", "model", "schedule")
+# Added later; a checkpoint without them was made with their defaults.
+OPTION_FIELDS = (
+    "augment",
+    "prediction",
+    "min_snr_gamma",
+    "warmup_steps",
+    "lr_decay_steps",
+    "lr_min",
+    "init_from",
+)
 
 
 @dataclass(frozen=True)
@@ -53,6 +71,25 @@ class TrainConfig:
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
     preview_samples: int = 64  # samples.png
     preview_ddim_steps: int = 100
+    augment: str = "none"  # none | d4 | rotate: random orthogonal map of each trajectory's local frame
+    prediction: str = "eps"  # eps | x0 | v: the network's output (samplers always get ε, see objective.py)
+    min_snr_gamma: float = 0.0  # > 0: min-SNR-γ loss weighting
+    low_k_fraction: float = 0.0  # share of k drawn from U{0..low_k_max-1} (objective.training_loss)
+    low_k_max: int = 100
+    warmup_steps: int = 0  # linear lr warm-up from lr/warmup_steps to lr
+    lr_decay_steps: int = 0  # > 0: cosine decay from lr to lr_min over this many steps, then lr_min
+    lr_min: float = 0.0
+    init_from: str | None = None  # weights (NAME or NAME.safetensors) to start from: fine-tuning
+
+    def lr_at(self, step: int) -> float:
+        """Learning rate for the update that makes step `step` + 1 (a pure function of the step)."""
+        lr = self.lr
+        if self.lr_decay_steps > 0:
+            t = min(step, self.lr_decay_steps) / self.lr_decay_steps
+            lr = self.lr_min + 0.5 * (self.lr - self.lr_min) * (1.0 + math.cos(math.pi * t))
+        if step < self.warmup_steps:
+            lr = lr * (step + 1) / self.warmup_steps
+        return lr
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -80,6 +117,22 @@ class TrainConfig:
             raise UserError(f"lr must be positive, got {self.lr!r}")
         if not 0.0 <= self.ema_decay < 1.0:
             raise UserError(f"ema-decay must be in [0, 1), got {self.ema_decay!r}")
+        for name in ("warmup_steps", "lr_decay_steps"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or v < 0:
+                raise UserError(f"{name.replace('_', '-')} must be a whole number >= 0, got {v!r}")
+        if not 0.0 <= self.lr_min <= self.lr:
+            raise UserError(f"lr-min must be in [0, lr], got {self.lr_min!r}")
+        if not 0.0 <= self.low_k_fraction <= 1.0:
+            raise UserError(f"low-k-fraction must be in [0, 1], got {self.low_k_fraction!r}")
+        if not isinstance(self.low_k_max, int) or not 1 <= self.low_k_max <= self.schedule.K:
+            raise UserError(
+                f"low-k-max must be a whole number in 1..K ({self.schedule.K}), got {self.low_k_max!r}"
+            )
+        if not (self.min_snr_gamma >= 0 and math.isfinite(self.min_snr_gamma)):
+            raise UserError(f"min-snr-gamma must be >= 0 (0: off), got {self.min_snr_gamma!r}")
+        check_choice(self.augment, AUGMENTS, "augment")
+        check_choice(self.prediction, PREDICTIONS, "prediction")
         if self.device.startswith("cuda") and not torch.cuda.is_available():
             raise UserError(f"device {self.device!r} requested but CUDA is not available")
         if self.device != "cpu" and not self.device.startswith("cuda"):
@@ -123,23 +176,47 @@ def load_dataset(path, horizon: int) -> tuple[np.ndarray, str]:
 # ---- state -----------------------------------------------------------------------------------
 
 
-def _seeds(seed: int) -> tuple[int, int, int]:
-    """Independent streams for init, batch indices and diffusion noise."""
-    a, b, c = (int(s.generate_state(1, np.uint64)[0] >> 1) for s in np.random.SeedSequence(seed).spawn(3))
-    return a, b, c
+def _seeds(seed: int) -> tuple[int, int, int, int]:
+    """Independent streams for init, batch indices, diffusion noise and augmentation (spawn keys 0-3:
+    the first three are the same whether 3 or 4 are spawned)."""
+    return tuple(int(s.generate_state(1, np.uint64)[0] >> 1) for s in np.random.SeedSequence(seed).spawn(4))
+
+
+def _init_weights(cfg: TrainConfig) -> tuple[UNet | None, str | None]:
+    """The network to fine-tune from (cfg.init_from) and its safetensors sha256."""
+    if cfg.init_from is None:
+        return None, None
+    net, meta = load_weights(cfg.init_from)
+    if UNetConfig.from_dict(meta["model"]) != cfg.model:
+        raise UserError(f"init weights {cfg.init_from}: model {meta['model']} differs from the run's")
+    if ScheduleConfig.from_dict(meta.get("schedule", {})) != cfg.schedule:
+        raise UserError(f"init weights {cfg.init_from}: diffusion schedule differs from the run's")
+    if meta.get("prediction", "eps") != cfg.prediction:
+        raise UserError(
+            f"init weights {cfg.init_from} predict {meta.get('prediction', 'eps')}, not {cfg.prediction}"
+        )
+    st_path = Path(cfg.init_from)
+    st_path = (
+        st_path if st_path.suffix == ".safetensors" else st_path.with_name(st_path.name + ".safetensors")
+    )
+    return net, hashlib.sha256(st_path.read_bytes()).hexdigest()
 
 
 class _State:
     def __init__(self, cfg: TrainConfig):
-        s_init, s_data, s_noise = _seeds(cfg.seed)
+        s_init, s_data, s_noise, s_aug = _seeds(cfg.seed)
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(s_init)
             self.model = UNet(cfg.model)
+        init, self.init_sha256 = _init_weights(cfg)
+        if init is not None:
+            self.model.load_state_dict(init.state_dict())
         self.model.to(cfg.device)
         self.ema = copy.deepcopy(self.model).requires_grad_(False)
         self.opt = torch.optim.Adam(self.model.parameters(), lr=cfg.lr)
         self.g_data = torch.Generator().manual_seed(s_data)
         self.g_noise = torch.Generator().manual_seed(s_noise)
+        self.g_aug = torch.Generator().manual_seed(s_aug)
         self.step = 0
         self.losses: list[float] = []
         self.wall = 0.0
@@ -150,6 +227,7 @@ class _State:
         for i, st in self.opt.state_dict()["state"].items():
             t.update({f"optim.{i}.{k}": torch.as_tensor(v) for k, v in st.items()})
         t["rng.data"], t["rng.noise"] = self.g_data.get_state(), self.g_noise.get_state()
+        t["rng.aug"] = self.g_aug.get_state()
         t["loss_history"] = torch.tensor(self.losses, dtype=torch.float32)
         return t
 
@@ -164,6 +242,8 @@ class _State:
         self.opt.load_state_dict({"state": state, "param_groups": self.opt.state_dict()["param_groups"]})
         self.g_data.set_state(t["rng.data"])
         self.g_noise.set_state(t["rng.noise"])
+        if "rng.aug" in t:  # checkpoints from before augmentation never drew from it
+            self.g_aug.set_state(t["rng.aug"])
         self.losses = t["loss_history"].tolist()
 
     @torch.no_grad()
@@ -177,7 +257,7 @@ class _State:
 
 def _save_checkpoint(path: Path, st: _State, cfg: TrainConfig, sha: str) -> None:
     meta = {"format": CHECKPOINT_FORMAT, "version": 1, "step": st.step, "config": cfg.to_dict()}
-    meta.update(dataset_sha256=sha, wall_time_s=st.wall)
+    meta.update(dataset_sha256=sha, wall_time_s=st.wall, init_sha256=st.init_sha256)
     atomic_save_tensors(path, st.tensors(), metadata={"json": json.dumps(meta)})
 
 
@@ -192,7 +272,9 @@ def _load_checkpoint(path: Path, st: _State, cfg: TrainConfig, sha: str) -> None
         raise UserError(f"{path} is not a training checkpoint")
     old = meta["config"]
     new = cfg.to_dict()
+    defaults = TrainConfig().to_dict()
     diff = [k for k in RESULT_FIELDS if old.get(k) != new[k]]
+    diff += [k for k in OPTION_FIELDS if old.get(k, defaults[k]) != new[k]]
     if diff:
         k = diff[0]
         raise UserError(
@@ -200,6 +282,8 @@ def _load_checkpoint(path: Path, st: _State, cfg: TrainConfig, sha: str) -> None
         )
     if meta["dataset_sha256"] != sha:
         raise UserError(f"checkpoint {path} was trained on a different dataset (sha256 differs)")
+    if meta.get("init_sha256") != st.init_sha256:
+        raise UserError(f"checkpoint {path} started from other init weights (sha256 differs)")
     if meta["step"] > cfg.steps:
         raise UserError(f"checkpoint {path} is at step {meta['step']}, past the requested {cfg.steps} steps")
     try:
@@ -216,6 +300,8 @@ def _weights_meta(st: _State, cfg: TrainConfig, sha: str, complete: bool) -> dic
     tail = st.losses[-100:]
     return {
         "schedule": cfg.schedule.to_dict(),
+        "prediction": cfg.prediction,
+        "init_sha256": st.init_sha256,
         "scale_m": SCALE_M,
         "horizon": cfg.model.horizon,
         "dt": DT,
@@ -274,7 +360,9 @@ def _write_outputs(out: Path, st: _State, cfg: TrainConfig, sha: str, schedule: 
     plot_loss(st.losses, out / "loss.png")
     g = torch.Generator().manual_seed(_seeds(cfg.seed)[2] ^ 0x5A5A)  # not a training stream
     shape = (cfg.preview_samples, cfg.model.horizon, cfg.model.transition_dim)
-    xs = sample_ddim(st.ema.eval(), schedule, shape, cfg.preview_ddim_steps, g)
+    xs = sample_ddim(
+        as_eps_model(st.ema.eval(), schedule, cfg.prediction), schedule, shape, cfg.preview_ddim_steps, g
+    )
     title = f"{cfg.preview_samples} DDIM-{cfg.preview_ddim_steps} samples, EMA weights, step {st.step}"
     plot_samples(xs.cpu().numpy() * SCALE_M, out / "samples.png", title)
     return meta
@@ -325,7 +413,19 @@ def train(data_path, out_dir, config: TrainConfig | None = None, resume=False, p
     try:
         while st.step < cfg.steps:
             idx = torch.randint(data.shape[0], (cfg.batch,), generator=st.g_data).to(dev)
-            loss = schedule.loss(st.model, data[idx], st.g_noise)
+            x0 = augment(data[idx], cfg.augment, st.g_aug)
+            loss = training_loss(
+                schedule,
+                st.model,
+                x0,
+                st.g_noise,
+                cfg.prediction,
+                cfg.min_snr_gamma,
+                cfg.low_k_fraction,
+                cfg.low_k_max,
+            )
+            for group in st.opt.param_groups:
+                group["lr"] = cfg.lr_at(st.step)
             st.opt.zero_grad(set_to_none=True)
             loss.backward()
             torch.nn.utils.clip_grad_norm_(st.model.parameters(), cfg.grad_clip)
@@ -334,7 +434,9 @@ def train(data_path, out_dir, config: TrainConfig | None = None, resume=False, p
             st.update_ema(cfg.ema_decay, cfg.ema_start)
             lv = loss.item()
             if not math.isfinite(lv):
-                raise UserError(f"training diverged: loss {lv} at step {st.step}; lower --lr (now {cfg.lr:g})")
+                raise UserError(
+                    f"training diverged: loss {lv} at step {st.step}; lower --lr (now {cfg.lr:g})"
+                )
             st.losses.append(lv)
             bar.update(1)
             if st.step % cfg.log_every == 0:

@@ -20,6 +20,7 @@ from simplan.limits import short
 
 FORMAT = "simplan-diffusion-weights"
 FORMAT_VERSION = 1
+PREDICTIONS = ("eps", "x0", "v")  # what the network outputs (training objective: planners.diffusion.objective)
 DEFAULT_DIR = Path(__file__).resolve().parent / "weights"
 
 
@@ -97,6 +98,8 @@ def check_record(meta, where: str) -> dict:
         fields.number(meta["dt"], f"{where}: dt", *limits.PLAN_DT_RANGE)
     if "scale_m" in meta:
         fields.number(meta["scale_m"], f"{where}: scale_m", 0.1, 10 * limits.ARENA_MAX)
+    if meta.get("prediction", "eps") not in PREDICTIONS:
+        raise UserError(f"{where}: prediction must be one of {', '.join(PREDICTIONS)}, got {short(meta['prediction'])}")
     sched = meta.get("schedule", {})
     fields.mapping(sched, f"{where}: schedule", {"K", "schedule"})
     if "K" in sched:
@@ -120,7 +123,8 @@ def read_meta(path) -> dict:
 
 
 def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
-    """Model in eval mode on `device`, and its metadata dict."""
+    """Model in eval mode on `device`, and its metadata dict. Weights whose record says they predict x0
+    or v come wrapped so that the model returns ε, the quantity every sampler consumes."""
     st_path, json_path = _paths(path)
     if not st_path.is_file():
         raise UserError(f"weights file {st_path} not found")
@@ -163,6 +167,13 @@ def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
         if t.is_floating_point() and not torch.isfinite(t).all():
             raise UserError(f"weights {st_path}: tensor {name} has non-finite values")
     model.load_state_dict(tensors, strict=True)
+    prediction = meta.get("prediction", "eps")
+    if prediction != "eps":
+        from planners.diffusion.objective import as_eps_model
+        from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
+
+        schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})), device)
+        model = as_eps_model(model.to(device), schedule, prediction)
     return model.to(device).eval(), meta
 
 

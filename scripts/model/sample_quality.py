@@ -1,10 +1,12 @@
-"""Sample quality of diffusion weights: unconditional DDIM samples vs a held-out dataset.
+"""Sample quality of diffusion weights: held-out ε-loss and unconditional DDIM samples vs a held-out dataset.
 
-    python scripts/model/sample_quality.py --data data/val.npz [--weights runs/unet32/weights] [--n 256] [--steps 100]
+    python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md \
+        planners/diffusion/weights/default planners/diffusion/weights/v2
 
-Prints (and with --out writes as markdown) the length-distribution distance (1-Wasserstein, metres), mean
-|second difference| (smoothness, metres), mean step length spread, and the start error, for the samples
-and for the held-out data itself, so the numbers read side by side.
+With no weights: every shipped model (planners/diffusion/weights/*.json). Prints one JSON row per weights
+file and with --out writes the markdown page (one row each, the held-out data's own numbers alongside):
+held-out ε-loss at fixed draws, the length-distribution distance (1-Wasserstein, metres), mean ‖second
+difference‖ (smoothness, metres) and mean step-length spread (CV). Measures: scripts/model/held_out.py.
 """
 
 from __future__ import annotations
@@ -13,78 +15,55 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
-import torch
-from scipy.stats import wasserstein_distance
+from held_out import load_held_out, measure  # this folder's helper
 
-from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
-from planners.diffusion.weights import load_default, load_weights
+from planners.diffusion.weights import DEFAULT_DIR, load_weights
 from simplan.startup import start
-
-SCALE = 10.0
-
-
-def stats(traj_m: np.ndarray) -> dict:
-    """traj_m: (M, T, 2) metres."""
-    steps = np.linalg.norm(np.diff(traj_m, axis=1), axis=-1)
-    second = np.linalg.norm(traj_m[:, 2:] - 2 * traj_m[:, 1:-1] + traj_m[:, :-2], axis=-1)
-    return {
-        "length_mean_m": float(steps.sum(1).mean()),
-        "smoothness_mean_abs_second_diff_m": float(second.mean()),
-        "step_cv": float((steps.std(1) / np.maximum(steps.mean(1), 1e-9)).mean()),
-        "start_error_max_m": float(np.abs(traj_m[:, 0]).max()),
-    }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("weights", nargs="*", help="weights paths (default: every shipped model)")
     ap.add_argument("--data", default="data/val.npz")
-    ap.add_argument("--weights", default=None, help="weights path (default: the shipped weights)")
-    ap.add_argument("--n", type=int, default=256)
-    ap.add_argument("--steps", type=int, default=100)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", default=None, help="append a markdown section to this file")
+    ap.add_argument("--n", type=int, default=256, help="unconditional samples (and held-out trajectories)")
+    ap.add_argument("--steps", type=int, default=100, help="DDIM steps")
+    ap.add_argument("--out", default=None, help="write the markdown page here")
     args = ap.parse_args()
     start()
-
-    model, meta = load_weights(args.weights) if args.weights else load_default()
-    schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))
-    g = torch.Generator().manual_seed(args.seed)
-    samples = sample_ddim(model, schedule, (args.n, 60, 2), args.steps, g, clip_x0=3.0).numpy() * SCALE
-    with np.load(args.data) as f:
-        held = f["trajectories"][: args.n].astype(np.float64) * SCALE
-
-    s_stats, h_stats = stats(samples), stats(held)
-    len_s = np.linalg.norm(np.diff(samples, axis=1), axis=-1).sum(1)
-    len_h = np.linalg.norm(np.diff(held, axis=1), axis=-1).sum(1)
-    result = {
-        "weights": args.weights or "shipped default",
-        "steps_trained": meta.get("steps_trained"),
-        "final_loss": meta.get("final_loss"),
-        "ddim_steps": args.steps,
-        "n": args.n,
-        "length_w1_m": float(wasserstein_distance(len_s, len_h)),
-        "samples": s_stats,
-        "held_out": h_stats,
-    }
-    print(json.dumps(result, indent=2))
-    if args.out:
-        lines = [
-            f"## Sample quality — {result['weights']} ({result['steps_trained']} steps, loss {result['final_loss']})",
-            "",
-            f"{args.n} unconditional DDIM-{args.steps} samples vs {args.n} held-out trajectories "
-            f"(`{args.data}`). Length W1 distance: **{result['length_w1_m']:.3f} m**.",
-            "",
-            "| | mean length (m) | mean ‖second difference‖ (m) | step-length CV | max start error (m) |",
-            "|---|---|---|---|---|",
-        ]
-        for label, st in (("samples", s_stats), ("held-out data", h_stats)):
-            lines.append(
-                f"| {label} | {st['length_mean_m']:.3f} | {st['smoothness_mean_abs_second_diff_m']:.4f} "
-                f"| {st['step_cv']:.3f} | {st['start_error_max_m']:.2e} |"
-            )
-        with Path(args.out).open("a") as f:
-            f.write("\n".join(lines) + "\n\n")
+    names = args.weights or [str(p.with_suffix("")) for p in sorted(DEFAULT_DIR.glob("*.json"))]
+    x0 = load_held_out(args.data, 1000)
+    rows = []
+    for w in names:
+        model, meta = load_weights(w)
+        rows.append({"weights": w, **measure(model, meta, x0, args.n, args.steps)})
+        print(json.dumps(rows[-1]))
+    if not args.out:
+        return
+    h = rows[0]
+    lines = [
+        "# Sample quality of the shipped models",
+        "",
+        f"Held-out set `{args.data}` (`simplan dataset --n 1000 --seed 1`). ε-loss: mean ε-MSE of 1000 held-out",
+        "trajectories × 2 seeded (k, ε) draws, the same draws for every model (bands: k < 100, 100–499, ≥ 500).",
+        f"Samples: {args.n} unconditional DDIM-{args.steps} samples (seed 0, x̂0 clipped at ±3) against the first",
+        f"{args.n} held-out trajectories. Targets (issue #13): length W1 ≤ 0.5 m, second difference ≤ 2× the data's.",
+        "",
+        "| weights | steps trained | held-out ε-loss (k<100 / 100–499 / ≥500) | length W1 (m) | mean length (m) "
+        "| mean ‖second diff‖ (m) | step-length CV |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| `{Path(r['weights']).name}` | {r['steps_trained']} | {r['eps_loss']:.5f} ({r['eps_loss_k0_100']:.4f} / "
+            f"{r['eps_loss_k100_500']:.4f} / {r['eps_loss_k500_1000']:.4f}) | **{r['length_w1_m']:.3f}** "
+            f"| {r['length_mean_m']:.3f} | **{r['second_diff_m']:.4f}** | {r['step_cv']:.3f} |"
+        )
+    lines.append(
+        f"| held-out data | – | – | 0 | {h['data_length_mean_m']:.3f} | {h['data_second_diff_m']:.4f} "
+        f"| {h['data_step_cv']:.3f} |"
+    )
+    lines += ["", "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_"]
+    Path(args.out).write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

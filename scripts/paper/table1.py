@@ -42,6 +42,7 @@ def main() -> None:
     ap.add_argument("--waypoints", default="30,15,6")
     ap.add_argument("--out", default="docs/table1")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--weights", default=None, help="diffusion weights (default: the shipped default)")
     args = ap.parse_args()
     start()
 
@@ -49,10 +50,9 @@ def main() -> None:
     waypoints = [int(k) for k in args.waypoints.split(",")]
     seeds = parse_seeds(args.seeds)
     out = Path(args.out)
+    weights = {"weights": args.weights} if args.weights else {}
     variants = {
-        k: Variant(
-            "diffusion", {"prior": f"uniform-sparse:{k}", "preset": args.preset}, f"us{k}-{args.preset}"
-        )
+        k: Variant("diffusion", {"prior": f"uniform-sparse:{k}", "preset": args.preset, **weights}, f"us{k}-{args.preset}")
         for k in waypoints
     }
     rows = run_bench([f"swap-{n}" for n in agents], list(variants.values()), seeds, out, workers=args.workers)
@@ -95,7 +95,8 @@ def main() -> None:
         w.writeheader()
         w.writerows(table)
     lines = [
-        f"# Table I — swap tasks, Uniform-Sparse priors (preset `{args.preset}`, seeds {args.seeds})",
+        f"# Table I — swap tasks, Uniform-Sparse priors (preset `{args.preset}`, seeds {args.seeds}"
+        + (f", weights `{args.weights}`)" if args.weights else ")"),
         "",
         "Ours: mean ± std over seeds; paper: the single numbers of its Table I. Min dist = planned minimum centre",
         "distance (between waypoints too); 'worst' = smallest over seeds. MuJoCo: contact-free with all goals reached.",

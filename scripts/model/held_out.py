@@ -1,0 +1,102 @@
+"""Held-out measures of diffusion weights, one JSON row per weights file.
+
+    python scripts/model/held_out.py --data data/val.npz planners/diffusion/weights/default [runs/x/weights ...]
+
+ε-loss on held-out trajectories at a fixed set of (k, ε) draws (seed 0: every weights file sees the same
+noise), overall and in three noise bands; then unconditional DDIM samples against the held-out data:
+length 1-Wasserstein (m), mean ‖second difference‖ (m), step-length CV (the sample_quality.py measures).
+Used by scripts/model/ablate.py during training and for docs/training.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+import torch
+from scipy.stats import wasserstein_distance
+
+from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
+from planners.diffusion.weights import load_weights
+
+SCALE = 10.0
+BANDS = ((0, 100), (100, 500), (500, 1000))  # low / mid / high noise (cosine K = 1000)
+
+
+def load_held_out(path: str, n: int) -> torch.Tensor:
+    with np.load(path) as f:
+        return torch.from_numpy(f["trajectories"][:n].astype(np.float32))
+
+
+@torch.no_grad()
+def eps_loss(model, schedule: DiffusionSchedule, x0: torch.Tensor, draws: int = 2, seed: int = 0) -> dict:
+    """Mean ε-MSE over waypoints 1… (waypoint 0 is never noised) at fixed seeded k and ε."""
+    g = torch.Generator().manual_seed(seed)
+    x = x0.repeat(draws, 1, 1)
+    k = torch.randint(0, schedule.K, (len(x),), generator=g)
+    eps = torch.randn(x.shape, generator=g)
+    eps[:, 0] = 0.0
+    err = torch.cat(
+        [
+            ((model(schedule.q_sample(xb, kb, eb), kb) - eb)[:, 1:] ** 2).mean(dim=(1, 2))
+            for xb, kb, eb in zip(x.split(500), k.split(500), eps.split(500), strict=True)
+        ]
+    )
+    out = {"eps_loss": float(err.mean())}
+    for lo, hi in BANDS:
+        m = (k >= lo) & (k < hi)
+        out[f"eps_loss_k{lo}_{hi}"] = float(err[m].mean())
+    return out
+
+
+def sample_stats(traj_m: np.ndarray) -> dict:
+    steps = np.linalg.norm(np.diff(traj_m, axis=1), axis=-1)
+    second = np.linalg.norm(traj_m[:, 2:] - 2 * traj_m[:, 1:-1] + traj_m[:, :-2], axis=-1)
+    return {
+        "length": steps.sum(1),
+        "second_diff_m": float(second.mean()),
+        "step_cv": float((steps.std(1) / np.maximum(steps.mean(1), 1e-9)).mean()),
+    }
+
+
+@torch.no_grad()
+def measure(model, meta: dict, x0: torch.Tensor, n_samples: int = 256, ddim_steps: int = 100) -> dict:
+    schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))
+    row = {"steps_trained": meta.get("steps_trained"), "wall_time_s": meta.get("wall_time_s")}
+    row.update(eps_loss(model, schedule, x0))
+    g = torch.Generator().manual_seed(0)
+    xs = sample_ddim(model, schedule, (n_samples, 60, 2), ddim_steps, g, clip_x0=3.0).numpy() * SCALE
+    s, h = sample_stats(xs), sample_stats(x0[:n_samples].numpy().astype(np.float64) * SCALE)
+    row.update(
+        length_w1_m=float(wasserstein_distance(s["length"], h["length"])),
+        length_mean_m=float(s["length"].mean()),
+        second_diff_m=s["second_diff_m"],
+        step_cv=s["step_cv"],
+        data_length_mean_m=float(h["length"].mean()),
+        data_second_diff_m=h["second_diff_m"],
+        data_step_cv=h["step_cv"],
+    )
+    return row
+
+
+def main() -> None:
+    from simplan.startup import start
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("weights", nargs="+")
+    ap.add_argument("--data", default="data/val.npz")
+    ap.add_argument("--n", type=int, default=1000, help="held-out trajectories for the ε-loss")
+    ap.add_argument("--samples", type=int, default=256)
+    ap.add_argument("--ddim-steps", type=int, default=100)
+    args = ap.parse_args()
+    start()
+    x0 = load_held_out(args.data, args.n)
+    for w in args.weights:
+        model, meta = load_weights(w)
+        row = {"weights": w, **measure(model, meta, x0, args.samples, args.ddim_steps)}
+        print(json.dumps(row))
+
+
+if __name__ == "__main__":
+    main()
