@@ -14,9 +14,9 @@ import math
 import torch
 
 from planners.diffusion.process import DiffusionSchedule
-from planners.diffusion.weights import PREDICTIONS
 from simplan.errors import UserError
 
+PREDICTIONS = ("eps", "x0", "v")  # what the network outputs; a weights record's "prediction"
 AUGMENTS = ("none", "d4", "rotate")
 
 # D4 (the square world's own symmetry): exact cos/sin of the four quarter turns, no rounding error.

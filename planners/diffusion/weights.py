@@ -14,13 +14,14 @@ import torch
 from safetensors import SafetensorError, safe_open
 from safetensors.torch import load_file, save_file
 
+from planners.diffusion.objective import PREDICTIONS, as_eps_model
+from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.unet import UNet, UNetConfig
 from simplan.errors import UserError
 from simplan.limits import short
 
 FORMAT = "simplan-diffusion-weights"
 FORMAT_VERSION = 1
-PREDICTIONS = ("eps", "x0", "v")  # what the network outputs (training objective: planners.diffusion.objective)
 DEFAULT_DIR = Path(__file__).resolve().parent / "weights"
 
 
@@ -169,9 +170,6 @@ def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
     model.load_state_dict(tensors, strict=True)
     prediction = meta.get("prediction", "eps")
     if prediction != "eps":
-        from planners.diffusion.objective import as_eps_model
-        from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
-
         schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})), device)
         model = as_eps_model(model.to(device), schedule, prediction)
     return model.to(device).eval(), meta
