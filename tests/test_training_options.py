@@ -161,3 +161,16 @@ def test_fine_tune_starts_from_the_given_weights(data, tmp_path):
 def test_shipped_weights_load_as_the_plain_eps_network():
     model, meta = load_default()
     assert type(model) is UNet and meta.get("prediction", "eps") == "eps"
+
+
+def test_every_shipped_model_loads_by_name_and_samples_from_the_origin():
+    from planners.diffusion.weights import DEFAULT_DIR
+
+    names = sorted(p.stem for p in DEFAULT_DIR.glob("*.json"))
+    assert "default" in names
+    for name in names:
+        model, meta = load_weights(name)  # a bare shipped name resolves to planners/diffusion/weights/
+        assert meta["steps_trained"] > 0 and (DEFAULT_DIR / f"{name}.safetensors").stat().st_size < 20 * 2**20
+        sched = DiffusionSchedule(ScheduleConfig.from_dict(meta["schedule"]))
+        x = sample_ddim(model, sched, (4, 60, 2), 5, torch.Generator().manual_seed(0), clip_x0=3.0)
+        assert torch.isfinite(x).all() and torch.equal(x[:, 0], torch.zeros(4, 2))

@@ -25,6 +25,14 @@ FORMAT_VERSION = 1
 DEFAULT_DIR = Path(__file__).resolve().parent / "weights"
 
 
+def shipped_or_path(path) -> Path:
+    """A bare name that is no weights file here but a shipped model's ("v2") means the shipped one."""
+    p = Path(path)
+    if len(p.parts) == 1 and not p.with_name(p.name + ".json").exists() and (DEFAULT_DIR / f"{p.name}.json").is_file():
+        return DEFAULT_DIR / p.name
+    return p
+
+
 def _paths(path) -> tuple[Path, Path]:
     p = Path(path)
     if p.suffix in (".safetensors", ".json"):
@@ -111,7 +119,7 @@ def check_record(meta, where: str) -> dict:
 def read_meta(path) -> dict:
     from simplan import limits
 
-    _, json_path = _paths(path)
+    _, json_path = _paths(shipped_or_path(path))
     if not json_path.is_file():
         raise UserError(f"weights metadata {short(json_path)} not found")
     if json_path.stat().st_size > limits.FILE_MAX_BYTES:
@@ -124,8 +132,9 @@ def read_meta(path) -> dict:
 
 
 def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
-    """Model in eval mode on `device`, and its metadata dict. Weights whose record says they predict x0
+    """Model in eval mode on `device`, and its metadata dict (path: PATH[.safetensors] or a shipped name). Weights whose record says they predict x0
     or v come wrapped so that the model returns ε, the quantity every sampler consumes."""
+    path = shipped_or_path(path)
     st_path, json_path = _paths(path)
     if not st_path.is_file():
         raise UserError(f"weights file {st_path} not found")

@@ -33,6 +33,7 @@ ARMS = {
     "aug+decay": {"augment": "rotate", "lr_decay_steps": -1, "lr_min": 2e-5},
     "ema999": {"ema_decay": 0.999},
     "lowk": {"low_k_fraction": 0.3, "low_k_max": 100},
+    "lowk+decay": {"low_k_fraction": 0.3, "low_k_max": 100, "lr_decay_steps": -1, "lr_min": 2e-5},
 }
 
 
