@@ -21,6 +21,18 @@ from planners.diffusion.weights import DEFAULT_DIR, load_weights
 from simplan.startup import start
 
 
+def paper_table1(name: str) -> str:
+    """'successes/cells (seeds)' of the paper preset's Table I for a shipped model, from its docs folder
+    (docs/table1-paper for default, docs/table1-paper-NAME otherwise; scripts/paper/table1.py)."""
+    folder = Path("docs") / ("table1-paper" if name == "default" else f"table1-paper-{name}")
+    cells = sorted((folder / "cells").glob("*.json"))
+    if not cells:
+        return "not run"
+    reports = [json.loads(c.read_text()) for c in cells]
+    seeds = sorted({r["seed"] for r in reports})
+    return f"{sum(bool(r['success']) for r in reports)}/{len(reports)} (seeds {seeds[0]}-{seeds[-1]}, `{folder}`)"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("weights", nargs="*", help="weights paths (default: every shipped model)")
@@ -35,7 +47,9 @@ def main() -> None:
     rows = []
     for w in names:
         model, meta = load_weights(w)
-        rows.append({"weights": w, **measure(model, meta, x0, args.n, args.steps)})
+        init = meta.get("train_config", {}).get("init_from")
+        init = f" after `{Path(init).name}`" if init else ""  # a fine-tune: steps on top of its init's
+        rows.append({"weights": w, "init": init, **measure(model, meta, x0, args.n, args.steps)})
         print(json.dumps(rows[-1]))
     if not args.out:
         return
@@ -49,18 +63,19 @@ def main() -> None:
         f"{args.n} held-out trajectories. Targets (issue #13): length W1 ≤ 0.5 m, second difference ≤ 2× the data's.",
         "",
         "| weights | steps trained | held-out ε-loss (k<100 / 100–499 / ≥500) | length W1 (m) | mean length (m) "
-        "| mean ‖second diff‖ (m) | step-length CV |",
-        "|---|---|---|---|---|---|---|",
+        "| mean ‖second diff‖ (m) | step-length CV | `--preset paper` Table I: contact-free, goals reached |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
-            f"| `{Path(r['weights']).name}` | {r['steps_trained']} | {r['eps_loss']:.5f} ({r['eps_loss_k0_100']:.4f} / "
+            f"| `{Path(r['weights']).name}` | {r['steps_trained']}{r['init']} | {r['eps_loss']:.5f} ({r['eps_loss_k0_100']:.4f} / "
             f"{r['eps_loss_k100_500']:.4f} / {r['eps_loss_k500_1000']:.4f}) | **{r['length_w1_m']:.3f}** "
-            f"| {r['length_mean_m']:.3f} | **{r['second_diff_m']:.4f}** | {r['step_cv']:.3f} |"
+            f"| {r['length_mean_m']:.3f} | **{r['second_diff_m']:.4f}** | {r['step_cv']:.3f} "
+            f"| {paper_table1(Path(r['weights']).name)} |"
         )
     lines.append(
         f"| held-out data | – | – | 0 | {h['data_length_mean_m']:.3f} | {h['data_second_diff_m']:.4f} "
-        f"| {h['data_step_cv']:.3f} |"
+        f"| {h['data_step_cv']:.3f} | – |"
     )
     lines += ["", "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_"]
     Path(args.out).write_text("\n".join(lines) + "\n")
