@@ -43,6 +43,9 @@ class Box:
 Obstacle = Circle | Box
 
 
+_SDF_PAIRS_PER_CHUNK = 1_000_000  # point-obstacle pairs per vectorised SDF evaluation (~100 MB of temporaries)
+
+
 class ObstacleField:
     """Obstacles packed into arrays so the SDF of many points is one vectorised expression."""
 
@@ -62,8 +65,20 @@ class ObstacleField:
         return len(self.obstacles)
 
     def sdf(self, points: np.ndarray) -> np.ndarray:
-        """Signed distance (..., ) of points (..., 2); +inf when there are no obstacles."""
+        """Signed distance (..., ) of points (..., 2); +inf when there are no obstacles. Evaluated in
+        chunks of points so that points × obstacles stays bounded (a 100 s execution among 2,500 grid-map
+        boxes asked for 12 GB at once); each value is the same elementwise expression either way."""
         p = np.asarray(points, float)
+        flat = p.reshape(-1, 2)
+        step = max(1, _SDF_PAIRS_PER_CHUNK // max(1, len(self)))
+        if len(flat) <= step:
+            return self._sdf(p)
+        out = np.empty(len(flat))
+        for k in range(0, len(flat), step):
+            out[k : k + step] = self._sdf(flat[k : k + step])
+        return out.reshape(p.shape[:-1])
+
+    def _sdf(self, p: np.ndarray) -> np.ndarray:
         out = np.full(p.shape[:-1], np.inf)
         if len(self.circle_radii):
             d = np.linalg.norm(p[..., None, :] - self.circle_centers, axis=-1) - self.circle_radii

@@ -47,3 +47,32 @@ def test_continuous_planning_grid_refused_before_allocating():
         rasterize(ObstacleField([]), (0.0, 0.0), (side, side), 0.05)
     grid = rasterize(ObstacleField([]), (0.0, 0.0), (1.0, 1.0), 0.05)
     assert grid.values.shape == (21, 21)
+
+
+def test_diffusion_prior_skips_a_planner_that_refuses_the_map(tmp_path):
+    """The default prior chain goes on to orca-bias when the map is too large for prioritized-astar."""
+    from planners.diffusion.priors import first_feasible_plan
+    from simplan.loaders import load_scenario
+
+    scenario = load_scenario(_open_map(tmp_path))
+    plan, name = first_feasible_plan(["prioritized-astar", "orca-bias"], scenario, seed=0)
+    assert name == "orca-bias"
+    assert abs(plan.positions[:, -1] - scenario.goals).max() < 0.1
+    with pytest.raises(UserError, match="M cells"):
+        first_feasible_plan(["prioritized-astar"], scenario, seed=0)
+
+
+def test_sdf_in_chunks_equals_one_evaluation():
+    """Many points among many obstacles are evaluated in bounded chunks, value for value the same."""
+    import numpy as np
+
+    from simplan.geometry import Box, Circle
+
+    rng = np.random.default_rng(0)
+    obstacles = [Box(center=tuple(rng.uniform(-50, 50, 2)), size=(1.0, 2.0), yaw=0.3) for _ in range(400)]
+    obstacles += [Circle(center=tuple(rng.uniform(-50, 50, 2)), radius=1.0) for _ in range(100)]
+    field = ObstacleField(obstacles)
+    points = rng.uniform(-60, 60, (1500, 3, 2))  # 4,500 points × 500 obstacles: 3 chunks
+    chunked = field.sdf(points)
+    assert chunked.shape == (1500, 3)
+    assert np.array_equal(chunked, field._sdf(points))

@@ -56,15 +56,21 @@ def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
     """Plan with each named planner in turn; the first plan that ends at every goal and passes the exact
     check — or misses it by at most REPAIRABLE_DEPTH_M (ORCA in a crowd of 100: 49 pairs 1–6 cm short,
     every one repaired by the refine) — so a slower planner later in the list is only run when it is
-    needed. Else the one that leaves the fewest robots short of their goals, then the shallowest."""
+    needed. Else the one that leaves the fewest robots short of their goals, then the shallowest. A planner
+    that refuses the scene (UserError: e.g. a map too large for its grid) is skipped; when every one
+    does, the last refusal is raised."""
     from simplan.feasibility import check_plan
     from simplan.registry import make_planner
 
-    best = None
+    best, refused = None, None
     for name in names:
         planner, _, opts = name.partition("@")
         options = dict(kv.split("=") for kv in opts.split("+") if kv)
-        plan = make_planner(planner, **{k: int(v) for k, v in options.items()}).plan(scenario, seed=seed)
+        try:
+            plan = make_planner(planner, **{k: int(v) for k, v in options.items()}).plan(scenario, seed=seed)
+        except UserError as e:  # e.g. a map too large for this planner's grid: the next one may do
+            refused = e
+            continue
         check = check_plan(plan.positions, scenario, plan.dt)
         unreached = int((np.linalg.norm(plan.positions[:, -1] - scenario.goals, axis=-1) > 0.1).sum())
         depth = max(check["worst_robot_depth_m"], check["worst_obstacle_depth_m"])
@@ -73,6 +79,8 @@ def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
             best = (score, name, plan)
         if unreached == 0 and depth <= REPAIRABLE_DEPTH_M:
             break
+    if best is None:
+        raise refused
     return best[2], best[1]
 
 
