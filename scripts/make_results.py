@@ -96,7 +96,10 @@ def main() -> None:
             lines = text.splitlines()
             if lines and lines[0].startswith("# "):
                 lines = lines[1:]  # the section heading replaces the file's own
-            parts += ["\n".join(lines).strip(), "", f"_Reproduce: `{command}`_", ""]
+            body = "\n".join(lines).strip()
+            parts += [body, ""]
+            if command not in body:  # a page that states its own command keeps it once
+                parts += [f"_Reproduce: `{command}`_", ""]
         else:
             parts += [f"Not measured yet — run `{command}`.", ""]
     for png in ("success_vs_n.png", "length_vs_n.png", "plan_time_vs_n.png"):
