@@ -75,21 +75,19 @@ def goal_cost(x: torch.Tensor, goals: torch.Tensor) -> torch.Tensor:
     return ((x[:, -1] - goals) ** 2).sum()
 
 
-def collision_cost(
-    x: torch.Tensor, d_robot: float, pairs: torch.Tensor | None = None, window: int = 0
-) -> torch.Tensor:
+def collision_cost(x: torch.Tensor, d_robot: float, window: int = 0) -> torch.Tensor:
     """Σ_t Σ_{i<j} max(0, d_robot − ‖x_t^i − x_t^j‖)²; x is (N, T, 2) or (B, N, T, 2) (B candidates,
-    robots of different candidates never interact). `pairs` (2, P) restricts the sum to those pairs;
-    `window` > 0 sums only the blocks of `window` steps that `active_blocks` finds (same value)."""
-    return collision_costs(x, (d_robot,), pairs, window)[0]
+    robots of different candidates never interact). `window` > 0 sums only the blocks of `window` steps
+    that `active_blocks` finds (same value)."""
+    return collision_costs(x, (d_robot,), window)[0]
 
 
-def collision_costs(x: torch.Tensor, distances, pairs=None, window: int = 0) -> list[torch.Tensor]:
+def collision_costs(x: torch.Tensor, distances, window: int = 0) -> list[torch.Tensor]:
     """collision_cost at each of `distances`, the pair distances computed once."""
     n = x.shape[-3]
     if n < 2:
         return [x.new_zeros(()) for _ in distances]
-    i, j = pairs if pairs is not None else torch.triu_indices(n, n, offset=1, device=x.device)
+    i, j = torch.triu_indices(n, n, offset=1, device=x.device)
     valid = None
     if window > 0:
         diff, valid = _active_differences(x if x.dim() == 4 else x[None], max(distances), i, j, int(window))
@@ -132,18 +130,6 @@ def _active_differences(x: torch.Tensor, reach: float, i, j, window: int):
     return xw[b, i[p], w] - xw[b, j[p], w], valid
 
 
-def near_pairs(x: torch.Tensor, reach: float) -> torch.Tensor:
-    """(2, P) robot pairs whose paths' bounding boxes (over every candidate of x (B, N, T, 2)) come
-    within `reach` metres: the others cannot meet the collision hinge, so it skips them. With N robots
-    spread over a map P grows far slower than N²."""
-    lo = x.amin(dim=(0, 2)) - reach / 2  # (N, 2)
-    hi = x.amax(dim=(0, 2)) + reach / 2
-    n = x.shape[1]
-    i, j = torch.triu_indices(n, n, offset=1, device=x.device)
-    overlap = ((lo[i] <= hi[j]) & (lo[j] <= hi[i])).all(-1)
-    return torch.stack([i[overlap], j[overlap]])
-
-
 def swept(x: torch.Tensor, k: int) -> torch.Tensor:
     """x (..., T, 2) with k evenly spaced points inserted in every segment: (..., (T − 1)(k + 1) + 1, 2)."""
     if k <= 0:
@@ -175,14 +161,13 @@ class PlanningCost:
     """C(X) for one scenario: goals and obstacles fixed, evaluated on world-metre trajectories.
 
     x is (B·N, T, 2): B candidates of the N robots, candidate-major; the collision term couples robots
-    within a candidate only. `pairs` (optional, (2, P)) limits it to robot pairs that can meet."""
+    within a candidate only."""
 
     def __init__(self, config: CostConfig, goals: torch.Tensor, field: ObstacleField, candidates: int = 1):
         self.config = config
         self.goals = goals
         self.field = field
         self.candidates = int(candidates)
-        self.pairs: torch.Tensor | None = None
 
     def terms(self, x: torch.Tensor) -> dict[str, torch.Tensor]:
         """Unweighted terms; a zero-weight term is skipped (its value reads 0)."""
@@ -193,7 +178,7 @@ class PlanningCost:
         # the hard hinges share the comfort hinges' distances (one field and one pair evaluation)
         sdf = sdf_costs(xs, self.field, (c.d_safe, c.hard_obstacle)) if c.sdf or c.hard else [zero, zero]
         col = (
-            collision_costs(teams, (c.d_robot, c.hard_robot), self.pairs, c.pair_window)
+            collision_costs(teams, (c.d_robot, c.hard_robot), c.pair_window)
             if c.col or c.hard
             else [zero, zero]
         )

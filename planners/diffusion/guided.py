@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 import torch
 
-from planners.diffusion.costs import TERMS, CostConfig, PlanningCost, near_pairs
+from planners.diffusion.costs import TERMS, CostConfig, PlanningCost
 from planners.diffusion.process import DiffusionSchedule
 from planners.diffusion.refine import refine
 from simplan.errors import UserError
@@ -117,12 +117,9 @@ def guided_sample(
     generator: torch.Generator,
     horizon: int = 60,
     candidates: int = 1,
-    pair_reach: float | None = None,
 ) -> SampleResult:
     """Sample N trajectories (one per robot) jointly, `candidates` independent joint samples in one
-    network batch (candidate-major rows); returns world-metre positions (B·N, T, 2) and diagnostics.
-    pair_reach: when given, the collision term only sums robot pairs whose prior paths come within it
-    (neighbour list for large teams; None: every pair)."""
+    network batch (candidate-major rows); returns world-metre positions (B·N, T, 2) and diagnostics."""
     dev = next(model.parameters()).device
     b = int(candidates)
     starts, goals = np.tile(starts, (b, 1)), np.tile(goals, (b, 1))
@@ -140,8 +137,6 @@ def guided_sample(
         mask = torch.as_tensor(np.tile(prior.mask, (b, 1)), device=dev)[..., None].to(torch.float32)
         mask[:, 0] = 0.0  # the start is pinned exactly anyway
         reach = torch.maximum(reach, torch.linalg.norm(traj - start_t, dim=-1).max())
-        if pair_reach is not None:
-            cost.pairs = near_pairs(traj[: len(traj) // b][None].to(torch.float64), pair_reach)
     # |x̂0| bound: the data's reach (clip_x0), or farther on maps larger than the 10 m data frame
     clip = None if config.clip_x0 is None else max(config.clip_x0, 1.25 * float(reach) / scale)
     shape = (n, horizon, 2)
@@ -218,7 +213,7 @@ def guided_sample(
     if config.refine_iters > 0:
         refine_cost = config.refine_cost or config.cost
         positions = refine(
-            positions, goals, obstacles, refine_cost, config.refine_iters, config.pin_goal, b, pair_reach
+            positions, goals, obstacles, refine_cost, config.refine_iters, config.pin_goal, b
         )
     return SampleResult(
         positions=positions,

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from planners.diffusion.costs import CostConfig, PlanningCost, near_pairs, smoothness_cost
+from planners.diffusion.costs import CostConfig, PlanningCost, smoothness_cost
 from simplan.geometry import ObstacleField
 
 # × Σ‖Δ²x‖² (costs.smoothness_cost), on top of the cost's own `smooth`, against the path energy's 1.0;
@@ -40,12 +40,10 @@ def refine(
     iters: int,
     pin_goal: bool,
     candidates: int = 1,
-    pair_reach: float | None = None,
 ) -> np.ndarray:
     """Minimise `cost` over the waypoints of `positions` (B·N, T, 2) world metres (B candidates of N
     robots, candidate-major, refined together: the cost is a sum over candidates), start (and goal when
-    pinned) held fixed; returns the refined (B·N, T, 2). iters ≤ 0 returns the input unchanged.
-    pair_reach: collision pairs limited to those whose sampled paths come within it (None: all)."""
+    pinned) held fixed; returns the refined (B·N, T, 2). iters ≤ 0 returns the input unchanged."""
     x = torch.as_tensor(np.asarray(positions, float), dtype=torch.float64)
     if iters <= 0 or x.shape[1] < 3:
         return x.numpy().copy()
@@ -54,8 +52,6 @@ def refine(
     chol = _energy_cholesky(end - 1, pin_goal)
     z = torch.zeros_like(base, requires_grad=True)
     planning_cost = PlanningCost(cost, torch.as_tensor(goals, dtype=torch.float64), obstacles, candidates)
-    if pair_reach is not None:
-        planning_cost.pairs = near_pairs(x.reshape(candidates, -1, *x.shape[1:]), pair_reach)
 
     def full(zz):
         # x_free = base + R⁻¹ z with RᵀR the path-energy Hessian: in z the energy is isotropic, so
