@@ -73,7 +73,7 @@ def prove_against(ref, original, min_pairwise_distance):
     from simplan.timing.proof import DISTANCE_TOLERANCE_M, INTERACTION_M, swept_min_distance
 
     need = min(min_pairwise_distance(original.positions)[0], INTERACTION_M) - DISTANCE_TOLERANCE_M
-    d = swept_min_distance(ref.positions, need)
+    d = swept_min_distance(ref.positions)
     return ref.info["proof"]["ok"] and d >= need, d
 
 

@@ -46,7 +46,7 @@ def time_plan(
         raise UserError(f"unknown timing '{timing}' (choices: {', '.join(TIMINGS)})")
     n = plan.n_robots
     v_max = np.full(n, limits.v_max) if robot_v_max is None else np.asarray(robot_v_max, float).reshape(n)
-    plan_min = swept_min_distance(plan.positions)  # = plan.min_pairwise_distance, by branch and bound
+    plan_min = swept_min_distance(plan.positions)  # the value of plan.min_pairwise_distance, by branch and bound
     bound = lower_bound_s(plan.positions[:, 0], plan.positions[:, -1], v_max, limits.a_max, limits.j_max)
     v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
     team_limits = replace(limits, v_max=float(v_max.min()))

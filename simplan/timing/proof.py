@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from ruckig import InputParameter, Ruckig, Trajectory
 
-from simplan.plan import min_pairwise_distance, segment_distances
+from simplan.plan import segment_distances
 from simplan.timing.phase import norm2d
 
 DISTANCE_TOLERANCE_M = 0.05
@@ -34,16 +34,14 @@ def limit_ratios(ref, v_max, a_max, j_max) -> dict:
     return {"speed": float(v.max()), "acceleration": float(a.max()), "jerk": float(j.max())}
 
 
-def swept_min_distance(positions: np.ndarray, near_m: float = 0.0) -> float:
+def swept_min_distance(positions: np.ndarray) -> float:
     """Smallest centre distance of any two robots over time, between samples too (linear motion), exact.
 
     Branch and bound, so 100 robots are not N² × samples: the same-time distances D on every k-th sample
     (k such that no robot moves more than r ≤ 0.1 m in k samples) bound the minimum from above; within a
     window of k samples two robots are at least max(D_c, D_c+1) − 2r apart, so only the windows whose
     bound falls below the best D are checked exactly (segment distances on each sample interval).
-    near_m is unused (kept for callers): the result is the exact minimum either way.
     """
-    del near_m
     n, s, _ = positions.shape
     if n < 2:
         return float("inf")
@@ -79,9 +77,9 @@ def prove(ref, plan_positions: np.ndarray, v_max, a_max, j_max, plan_min: float 
     """The `timing.proof` section: measured ratios, distances, and `ok` when all of them hold."""
     ratios = limit_ratios(ref, v_max, a_max, j_max)
     if plan_min is None:
-        plan_min = min_pairwise_distance(plan_positions)[0]
+        plan_min = swept_min_distance(plan_positions)
     need = min(plan_min, INTERACTION_M) - DISTANCE_TOLERANCE_M
-    swept = swept_min_distance(ref.positions, need if np.isfinite(need) else 0.0)
+    swept = swept_min_distance(ref.positions)
     ok_limits = max(ratios.values()) <= 1.0 + LIMIT_TOLERANCE
     ok_distance = not np.isfinite(plan_min) or swept >= need
     return {
