@@ -219,11 +219,15 @@ def closest_pair(points: np.ndarray) -> tuple[int, int, float]:
     return int(min(i, j)), int(max(i, j)), float(d[i, j])
 
 
+def grid_shape(lower, upper, resolution: float) -> tuple[int, int]:
+    """(rows, cols) of the grid `grid_axes` makes, computed without making it."""
+    return int((upper[1] - lower[1]) / resolution) + 1, int((upper[0] - lower[0]) / resolution) + 1
+
+
 def grid_axes(lower, upper, resolution: float, who: str = "planning grid") -> tuple[np.ndarray, np.ndarray]:
     """Cell-centre x and y coordinates of a grid covering [lower, upper]; refused in one line, before
     anything is allocated, when it would exceed limits.PLANNING_GRID_CELLS_MAX cells."""
-    nx = int((upper[0] - lower[0]) / resolution) + 1
-    ny = int((upper[1] - lower[1]) / resolution) + 1
+    ny, nx = grid_shape(lower, upper, resolution)
     if nx * ny > limits.PLANNING_GRID_CELLS_MAX:
         raise UserError(
             f"{who}: {upper[0] - lower[0]:.0f} × {upper[1] - lower[1]:.0f} m at {resolution:g} m per cell is "

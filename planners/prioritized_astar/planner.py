@@ -37,6 +37,7 @@ from planners.data.astar import SQRT2, GridGraph, inflated_free
 from planners.data.worlds import truncated_sdf_grid
 from simplan.errors import UserError
 from simplan.feasibility import MARGINS
+from simplan.geometry import grid_shape
 from simplan.plan import Plan, min_pairwise_distance
 from simplan.scenario import Scenario
 
@@ -126,7 +127,7 @@ class PrioritizedAStarPlanner:
         lower, upper = scenario.bounds(margin=_GRID_MARGIN)
         # refused before anything is allocated: the padded grid, and the tables for the longest straight
         # crossing (a move covers at most √2 cells; the table grows from there on demand)
-        hp, wp = (int((upper[k] - lower[k]) / res) + 3 for k in (1, 0))
+        hp, wp = (side + 2 for side in grid_shape(lower, upper, res))  # + Grid's blocked border ring
         straight = np.linalg.norm(scenario.goals - scenario.starts, axis=1)
         refuse_oversized(hp, wp, int(straight.max() / (SQRT2 * res)) + 2, res)
         inflate = r + self.inflate_margin
