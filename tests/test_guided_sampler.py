@@ -126,6 +126,9 @@ def test_masks_and_priors():
         ("banana:3", "unknown prior"),
         ("file:/nonexistent.npz", "not found"),
         ("planner:nope", "unknown planner"),
+        ("first-feasible:prioritized-astar@time_limit=x", "expected NAME@option=NUMBER"),
+        ("first-feasible:prioritized-astar@time_limit", "expected NAME@option=NUMBER"),
+        ("first-feasible:prioritized-astar@time_limit=nan", "must be in"),
     ],
 )
 def test_bad_priors(spec, match):
@@ -200,3 +203,9 @@ def test_bounded_guidance_steps_are_bounded():
     out = _limit(step, SamplerConfig(max_guidance_m=0.1), 10.0)
     np.testing.assert_allclose(out[0, 0].norm().item(), 0.01, rtol=1e-6)  # 0.1 m = 0.01 data units
     assert torch.equal(out[0, 1], step[0, 1])
+
+
+def test_first_feasible_prior_takes_fractional_planner_options():
+    """`NAME@opt=0.5` is a number like any other (it used to be parsed as int and raise ValueError)."""
+    p = make_prior("first-feasible:prioritized-astar@time_limit=0.5+restarts=2", builtin("swap-4"), 60)
+    assert "used prioritized-astar@time_limit=0.5+restarts=2" in p.spec

@@ -52,6 +52,22 @@ def long_horizon(model_horizon: int, plan) -> int:
 REPAIRABLE_DEPTH_M = 0.1  # a prior plan this close to feasible is kept: the refine's hard hinges repair it
 
 
+def _planner_spec(name: str) -> tuple[str, dict]:
+    """`NAME@opt=VALUE+opt=VALUE` → (NAME, {opt: number}); the planner itself checks each option's range."""
+    planner, _, opts = name.partition("@")
+    options = {}
+    for item in filter(None, opts.split("+")):
+        key, eq, value = item.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+        if not (key and eq) or number is None:
+            raise UserError(f"prior planner '{name}': expected NAME@option=NUMBER+option=NUMBER, got {item!r}")
+        options[key] = int(number) if number.is_integer() and "." not in value else number
+    return planner, options
+
+
 def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
     """Plan with each named planner in turn; the first plan that ends at every goal and passes the exact
     check — or misses it by at most REPAIRABLE_DEPTH_M (ORCA in a crowd of 100: 49 pairs 1–6 cm short,
@@ -64,10 +80,9 @@ def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
 
     best, refused = None, None
     for name in names:
-        planner, _, opts = name.partition("@")
-        options = dict(kv.split("=") for kv in opts.split("+") if kv)
+        planner, options = _planner_spec(name)
         try:
-            plan = make_planner(planner, **{k: int(v) for k, v in options.items()}).plan(scenario, seed=seed)
+            plan = make_planner(planner, **options).plan(scenario, seed=seed)
         except UserError as e:  # e.g. a map too large for this planner's grid: the next one may do
             refused = e
             continue
