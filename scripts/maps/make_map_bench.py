@@ -84,6 +84,17 @@ def valid(obstacles, starts, goals, radius, sep=None, clear=None) -> bool:
     return reachable(obstacles, starts, goals, radius)
 
 
+def both_ways(rng, obstacles, n, left_box, right_box, radius):
+    """n spare points on each side; n // 2 robots go left → right, the rest right → left, each to a spare
+    point of the other side: (starts, goals), or None when a side has no room."""
+    left = free_points(rng, obstacles, n, left_box, radius, 2 * radius + 0.5)
+    right = free_points(rng, obstacles, n, right_box, radius, 2 * radius + 0.5)
+    if left is None or right is None:
+        return None
+    k = n // 2
+    return np.concatenate([left[:k], right[: n - k]]), np.concatenate([right[n - k :], left[k:]])
+
+
 def free_points(rng, obstacles, n, box, radius, sep, tries=4000):
     """n points uniform in box ((x0, y0), (x1, y1)), clear of obstacles and ≥ sep apart (or None)."""
     f = ObstacleField(obstacles)
@@ -173,18 +184,10 @@ def doorway(n, width, seed, radius=0.3, doors=1):
     def make(rng):
         ys = [0.0] if doors == 1 else list(np.linspace(-h / 4, h / 4, doors) + rng.uniform(-0.5, 0.5))
         obs = enclosure(w, h) + wall_with_gaps("y", 0.0, -h / 2, h / 2, [(y, width) for y in ys])
-        left = free_points(
-            rng, obs, n, ((-w / 2 + 0.6, -h / 2 + 0.6), (-1.5, h / 2 - 0.6)), radius, 2 * radius + 0.5
-        )
-        right = free_points(
-            rng, obs, n, ((1.5, -h / 2 + 0.6), (w / 2 - 0.6, h / 2 - 0.6)), radius, 2 * radius + 0.5
-        )
-        if left is None or right is None:
-            return None
-        k = n // 2  # k robots go left → right, n − k right → left; goals are the other side's spare points
-        starts = np.concatenate([left[:k], right[: n - k]])
-        goals = np.concatenate([right[n - k :], left[k:]])
-        return starts, goals, obs
+        lbox = ((-w / 2 + 0.6, -h / 2 + 0.6), (-1.5, h / 2 - 0.6))
+        rbox = ((1.5, -h / 2 + 0.6), (w / 2 - 0.6, h / 2 - 0.6))
+        crossing = both_ways(rng, obs, n, lbox, rbox, radius)
+        return None if crossing is None else (*crossing, obs)
 
     return draw(make, seed, radius)
 
@@ -211,14 +214,8 @@ def corridor(n, width, length, seed, radius=0.3):
         ]
         lbox = ((-x_in - rw + 0.6, -rh / 2 + 0.6), (-x_in - 1.0, rh / 2 - 0.6))
         rbox = ((x_in + 1.0, -rh / 2 + 0.6), (x_in + rw - 0.6, rh / 2 - 0.6))
-        k = n // 2
-        a = free_points(rng, obs, n, lbox, radius, 2 * radius + 0.5)
-        b = free_points(rng, obs, n, rbox, radius, 2 * radius + 0.5)
-        if a is None or b is None:
-            return None
-        starts = np.concatenate([a[:k], b[: n - k]])
-        goals = np.concatenate([b[n - k :], a[k:]])
-        return starts, goals, obs
+        crossing = both_ways(rng, obs, n, lbox, rbox, radius)
+        return None if crossing is None else (*crossing, obs)
 
     return draw(make, seed, radius)
 
