@@ -69,7 +69,7 @@ def test_ctrl_c_on_a_ray_bench_cancels_its_tasks_and_a_rerun_finishes(ray_local,
         run_bench(*args, tmp_path, progress=False, executor=ex)
     kept = {p.name: p.stat().st_mtime_ns for p in cells.glob("*.json")}
     assert 0 < len(kept) < 6 and all(load_cell(cells / n) is not None for n in kept)
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 30  # a cold worker in a fresh CI venv can take >10 s to be reaped (seen once)
     while [p for p in processes() if running(*p)] and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not [p for p in processes() if running(*p)]  # cancelled, not left running
