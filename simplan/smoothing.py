@@ -59,11 +59,12 @@ def _smooth(positions, tau, tolerance, iterations=16) -> BSpline:
     rhs_ends = gram[inner, [0]].toarray() * y0 + gram[inner, [m - 1]].toarray() * ye
     bands_b, bands_g = _upper_bands(btb[inner, inner], k), _upper_bands(gram[inner, inner], k)
 
-    def solve(log_lam):  # per robot, each with its own λ
+    def solve(log_lam):  # per robot, each with its own λ; robots that share a λ share one solve
         coef = np.empty((m, 2 * n))
         coef[0], coef[-1] = y0, ye
-        for i in range(n):
-            lam, cols = scale * 10.0 ** log_lam[i], slice(2 * i, 2 * i + 2)
+        values, group = np.unique(log_lam, return_inverse=True)
+        for g, value in enumerate(values):
+            lam, cols = scale * 10.0**value, np.repeat(group == g, 2)
             rhs = rhs_data[:, cols] - lam * rhs_ends[:, cols]
             coef[1:-1, cols] = solveh_banded(bands_b + lam * bands_g, rhs)
         err = np.linalg.norm((basis @ coef - y).reshape(horizon, n, 2), axis=-1).max(axis=0)

@@ -53,7 +53,7 @@ def test_far_apart_robots_each_run_at_their_own_pace():
     plan = Plan(pos, 0.1)
     team = time_plan(plan, LIMITS, timing="team")
     robots = time_plan(plan, LIMITS, timing="robots")
-    assert robots.method == "robots" and robots.info["proof"]["ok"]
+    assert robots.method in ("robots", "release") and robots.info["proof"]["ok"]  # own pace, both
     finish = robots.finish_times()
     assert finish[1] < 0.5 * finish[0]  # the short robot is done long before the long one
     assert team.finish_times()[1] > 0.9 * team.finish_times()[0]  # on one clock it is not
@@ -177,6 +177,6 @@ def test_a_slowed_robot_does_not_drag_the_others_onto_its_limit():
     kw = dict(control_dt=0.01, initial_velocity=f["v0"], robot_v_max=f["v_max"])
     team = time_plan(plan, LIMITS, timing="team", **kw)
     robots = time_plan(plan, LIMITS, timing="robots", **kw)
-    assert robots.method == "robots" and robots.info["proof"]["ok"]
+    assert robots.method in ("robots", "release") and robots.info["proof"]["ok"]  # own pace, both
     assert robots.finish_times().max() > team.finish_times().max()  # the case the slack is for
     assert robots.finish_times()[2:].max() < 0.2 * team.finish_times()[2:].max()

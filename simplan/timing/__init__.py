@@ -19,12 +19,14 @@ from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
+from simplan.timing.phase import norm2d
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
+from simplan.timing.release import release_points, time_release
 from simplan.timing.robots import Unresolved, precedence, robot_paths, sample_robots, time_robots
-from simplan.timing.team import path_deviation, team_spline, time_team
+from simplan.timing.team import path_deviation, team_phase, team_spline, time_team
 
-TIMINGS = ("team", "groups", "robots")
+TIMINGS = ("team", "groups", "release", "robots")
 CONFLICT_PAD_M = 0.05
 HETEROGENEOUS_SLACK = 1.25
 
@@ -51,49 +53,91 @@ def time_plan(
     v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
     team_limits = replace(limits, v_max=float(v_max.min()))
 
+    fitted = team_spline(plan, waypoint_tolerance)  # fitted once: every timing below starts from it
+
+    @functools.cache
+    def deviation():  # of the fitted spline from the plan: the same for every timing that drives it
+        return path_deviation(fitted[2], plan.positions)
+
     @functools.cache
     def team():  # computed at most once, only when needed
-        ref = time_team(plan, team_limits, control_dt, v0, waypoint_tolerance, segments)
-        return ref, prove(ref, plan.positions, team_limits.v_max, limits.a_max, limits.j_max, plan_min)
+        return team_phase(plan, team_limits, control_dt, v0, waypoint_tolerance, segments, fitted, deviation)
+
+    @functools.cache
+    def team_proof():
+        return prove(team().ref, plan.positions, team_limits.v_max, limits.a_max, limits.j_max, plan_min)
+
+    def team_result(why=None):
+        return _with_info(team().ref, team_proof(), bound, timing, why)
 
     if timing == "team":
-        return _with_info(*team(), bound, timing, None)
-    positions, tau, spline = team_spline(plan, waypoint_tolerance)
+        return team_result()
+    positions, tau, spline = fitted
     grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)  # every half knot step
     grid_positions = spline(grid).reshape(len(grid), n, 2).transpose(1, 0, 2)
-    step = float(np.linalg.norm(np.diff(grid_positions, axis=1), axis=-1).max()) if len(grid) > 1 else 0.0
+    step = float(norm2d(np.diff(grid_positions, axis=1)).max()) if len(grid) > 1 else 0.0
     # Conflicts / interactions: closer than the plan minimum (capped) + a pad + one grid step (what a
     # robot moves between grid samples). Measured: with the proof's −5 cm instead, pairs slip below it.
     distance = (
         (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else INTERACTION_M) + CONFLICT_PAD_M + step
     )
+
+    @functools.cache
+    def released():  # the team clock, each robot at its own pace after its last interaction; None if
+        # no faster or unproven
+        try:
+            points = release_points(grid_positions, grid, distance)
+            ref = time_release(team(), points, v_max, limits.a_max, limits.j_max, control_dt)
+        except RuntimeError:
+            return None
+        if ref is None or ref.finish_times().max() >= team().ref.finish_times().max():
+            return None
+        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        return (ref, proof) if proof["ok"] else None
+
+    def best_clock(why=None):  # release where it is proven and faster, else team
+        if released() is None:
+            return team_result(why)
+        return _with_info(*released(), bound, timing, why)
+
+    def robots(beat):
+        return _time_robots(
+            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation()
+        )
+
     try:
+        if timing == "release":
+            return best_clock(None if released() else "release timing not proven faster: team timing")
         if timing == "groups":
             groups = interaction_groups(grid_positions, distance)
             if len(groups) == 1:
-                return _with_info(*team(), bound, timing, "all robots interact: one group (team timing)")
+                return team_result("all robots interact: one group (team timing)")
             ref = time_groups(plan, limits, v_max, groups, control_dt, v0, waypoint_tolerance, segments)
         else:
             # Per-robot timing is not always faster than one clock: it gives up as soon as some robot
-            # would finish after the team timing's makespan (then the team timing is used). Where the
+            # would finish after the best clock's makespan (then that clock is used). Where the
             # robots' limits differ the team clock runs everyone at the slowest robot's limit, so the
             # per-robot result is kept up to HETEROGENEOUS_SLACK × that makespan (measured: a robot slowed
             # to 0.3 m/s needed 9.97 s alone on its re-fitted path against the team's 9.78 s, and the
             # fallback then dragged the far robots to 0.3 m/s).
             slack = HETEROGENEOUS_SLACK if np.ptp(v_max) > 0 else 1.0
-            beat = (
-                slack * float(team()[0].finish_times().max())
-                if team()[1]["ok"]
-                else 10 * max(bound, plan.seconds) + 10
-            )
-            ref = _time_robots(
-                plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat
-            )
+            clock = released()[0] if released() else team().ref
+            clock_makespan = float(clock.finish_times().max())
+            try:  # (+ one control step: the clock's makespan is on the samples, a profile's is not)
+                ref = robots(slack * clock_makespan + control_dt)
+            except Unresolved:
+                # An unproven clock is no fallback: then search without that limit. (Proven lazily,
+                # only here: when the search wins the team proof is never needed.)
+                if released() or team_proof()["ok"]:
+                    raise
+                ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
-        return _with_info(*team(), bound, timing, f"{timing} timing gave up: {e}")
+        return best_clock(f"{timing} timing gave up: {e}")
+    if timing == "robots" and slack == 1.0 and ref.finish_times().max() > clock_makespan:
+        return best_clock("robots timing not faster than one clock")
     proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
     if not proof["ok"]:
-        return _with_info(*team(), bound, timing, f"{timing} timing failed its proof")
+        return best_clock(f"{timing} timing failed its proof")
     return _with_info(ref, proof, bound, timing, None)
 
 
@@ -109,7 +153,9 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
     return replace(ref, info=info)
 
 
-def _time_robots(plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up):
+def _time_robots(
+    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation
+):
     scale = 1.0
     for _attempt in range(4):
         paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
@@ -123,7 +169,7 @@ def _time_robots(plan, spline, grid, grid_positions, limits, v_max, control_dt, 
             control_dt=float(control_dt),
             stretch=1.0,
             duration_s=float(t[-1]),
-            max_path_deviation_m=path_deviation(spline, plan.positions) + max(p.fit_error for p in paths),
+            max_path_deviation_m=deviation + max(p.fit_error for p in paths),
             method="robots",
         )
         worst = max(limit_ratios(ref, v_max, limits.a_max, limits.j_max).values())

@@ -12,7 +12,7 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from ruckig import InputParameter, Result, Ruckig, Trajectory
+from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
 
 _TOL = 1e-6  # relative slack on the limits checked on the samples (float noise)
 
@@ -47,6 +47,24 @@ def phase_limits(bounds, v_max: float, a_max: float, j_max: float, rate_cap: flo
     return float(rate), float(acc), float(jerk)
 
 
+def phase_limits_many(v_b, a_b, j_b, v_max: float, a_max: float, j_max: float, rate_cap: float = math.inf):
+    """phase_limits for arrays of bounds (the same arithmetic, element by element): (rate, acc, jerk)."""
+    big = 1e-9
+    v_b, a_b, j_b = (np.asarray(x, float) for x in (v_b, a_b, j_b))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rate = np.full(v_b.shape, float(rate_cap))
+        rate = np.where(v_b > big, np.minimum(rate, v_max / v_b), rate)
+        rate = np.where(a_b > big, np.minimum(rate, np.sqrt(0.5 * a_max / a_b)), rate)
+        rate = np.where(j_b > big, np.minimum(rate, np.cbrt(0.5 * j_max / j_b)), rate)
+        acc = (a_max - a_b * rate**2) / v_b
+        jerk_left = j_max - j_b * rate**3
+        cross = 3 * a_b * rate * acc > 0.5 * jerk_left
+        acc = np.where(cross, 0.5 * jerk_left / (3 * a_b * rate), acc)
+        jerk = (jerk_left - 3 * a_b * rate * acc) / v_b
+    still = v_b <= big  # the path does not move here: the phase may run at any pace
+    return np.where(still, np.minimum(rate, 1e3), rate), np.where(still, 100.0, acc), np.where(still, 1000.0, jerk)
+
+
 _SOLVER = Ruckig(1)
 
 
@@ -59,7 +77,7 @@ def solve_piece(a: float, b: float, v_a: float, v_b: float, rate: float, acc: fl
     traj = Trajectory(1)
     try:
         ok = _SOLVER.calculate(inp, traj) in (Result.Working, Result.Finished)
-    except RuntimeError:
+    except (RuntimeError, RuckigError):  # ruckig 0.19 raises its own error (not a RuntimeError)
         ok = False
     if not ok:
         raise RuntimeError(f"ruckig could not time a phase piece {a:.4g}→{b:.4g} ({v_a:.3g}→{v_b:.3g})")
@@ -137,9 +155,20 @@ class PhaseTable:
 
     def add_solved(self, a, b, v_a, v_b, rate, acc, jerk) -> None:
         """solve_piece + add_piece, memoised: profile searches re-solve the same pieces many times."""
-        rows, duration = _solved_rows(*(float(x) for x in (a, b, v_a, v_b, rate, acc, jerk)))
+        f = float
+        rows, duration = _solved_rows(f(a), f(b), f(v_a), f(v_b), f(rate), f(acc), f(jerk))
         self._rows.extend(rows)
         self.duration += duration
+
+    @property
+    def n_rows(self) -> int:
+        return len(self._rows)
+
+    def head(self, rows: int, duration: float) -> PhaseTable:
+        """A new table with this one's first `rows` intervals (which last `duration`)."""
+        out = PhaseTable()
+        out._rows, out.duration = self._rows[:rows], duration
+        return out
 
     def add_hold(self, s: float, seconds: float) -> None:
         if seconds > 0:

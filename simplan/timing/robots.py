@@ -31,12 +31,15 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 from scipy.spatial import cKDTree
 
-from simplan.timing.phase import PhaseTable, edge_rates, phase_limits
+from simplan.timing.phase import PhaseTable, edge_rates, norm2d, phase_limits_many
 
 ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
 STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
 MERGE_RATIO = 0.8  # neighbouring stretches merge while their cruise rates are within this ratio
-PROFILES_PER_ROBOT = 150  # search budget: profiles computed per robot before giving up (bounded cost)
+# Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
+# plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
+# (field-8-s3 prioritized-astar: 234 for 8 robots); those that fail burn whatever they are given.
+PROFILES_PER_ROBOT = 50
 
 
 class Unresolved(RuntimeError):
@@ -60,7 +63,7 @@ def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None)
     n = spline.c.shape[1] // 2
     dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
     pts = spline(dense_tau).reshape(len(dense_tau), n, 2)
-    cum = np.concatenate([np.zeros((1, n)), np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=-1), 0)])
+    cum = np.concatenate([np.zeros((1, n)), np.cumsum(norm2d(np.diff(pts, axis=0)), 0)])
     grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
     out = []
     for i in range(n):
@@ -82,7 +85,7 @@ def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None)
             rate0 = float(
                 np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
             )
-        err = float(np.linalg.norm(q(cum[keep, i]) - pts[keep, i], axis=-1).max())
+        err = float(norm2d(q(cum[keep, i]) - pts[keep, i]).max())
         out.append(RobotPath(q, length, pts[-1, i], edges, lims, s_grid, rate0, err))
     return out
 
@@ -91,20 +94,26 @@ def _stretches(q, length, v_max, a_max, j_max):
     """Stretch edges and per-stretch phase limits along one path, merged where the rates are alike."""
     k = max(1, int(math.ceil(length / STRETCH_M)))
     fine = np.linspace(0.0, length, 10 * k + 1)
-    norms = [np.linalg.norm(q.derivative(o)(fine), axis=-1) for o in (1, 2, 3)]
+    norms = [norm2d(q.derivative(o)(fine)) for o in (1, 2, 3)]
     bounds = [np.maximum.reduceat(nm[:-1], np.arange(0, 10 * k, 10)) for nm in norms]
     for b, nm in zip(bounds, norms):  # include each stretch's right end
         b[:] = np.maximum(b, nm[10::10])
-    lims = [phase_limits((v, a, j), v_max, a_max, j_max) for v, a, j in zip(*bounds)]
-    edges = np.linspace(0.0, length, k + 1)
+    lims = list(zip(*(x.tolist() for x in phase_limits_many(*bounds, v_max, a_max, j_max))))
+    edges = np.linspace(0.0, length, k + 1).tolist()
     merged_edges, merged = [0.0], [lims[0]]
-    for e, lim in zip(edges[1:-1], lims[1:]):
-        cur = merged[-1]
-        if all(min(x, y) >= MERGE_RATIO * max(x, y) for x, y in zip(cur, lim)):
-            merged[-1] = tuple(min(x, y) for x, y in zip(cur, lim))
+    r0, a0, j0 = lims[0]
+    for e, (r, a, j) in zip(edges[1:-1], lims[1:]):
+        if (
+            min(r0, r) >= MERGE_RATIO * max(r0, r)
+            and min(a0, a) >= MERGE_RATIO * max(a0, a)
+            and min(j0, j) >= MERGE_RATIO * max(j0, j)
+        ):
+            r0, a0, j0 = min(r0, r), min(a0, a), min(j0, j)
+            merged[-1] = (r0, a0, j0)
         else:
-            merged_edges.append(float(e))
-            merged.append(lim)
+            merged_edges.append(e)
+            merged.append((r, a, j))
+            r0, a0, j0 = r, a, j
     merged_edges.append(length)
     return np.array(merged_edges), merged
 
@@ -287,21 +296,26 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
     early = gi < gj  # orient: leader = earlier plan time
     lead_r, lead_g = np.where(early, ri, rj), np.where(early, gi, gj)
     fol_r, fol_g = np.where(early, rj, ri), np.where(early, gj, gi)
-    out = []
     if len(lead_r) == 0:
-        return out
+        return []
     order = np.lexsort((lead_g, fol_g, lead_r, fol_r))
     fol_r, lead_r, fol_g, lead_g = fol_r[order], lead_r[order], fol_g[order], lead_g[order]
-    key = fol_r * n + lead_r
-    starts = np.r_[0, np.flatnonzero(np.diff(key)) + 1, len(key)]
-    for a, b in zip(starts[:-1], starts[1:]):
-        j, i = int(fol_r[a]), int(lead_r[a])
-        best = -1
-        for fb, lg in zip(fol_g[a:b].tolist(), lead_g[a:b].tolist()):
-            if lg > best:  # a record: the leader must be further along than for any earlier threshold
-                best = lg
-                out.append((j, float(paths[j].s_grid[fb]), i, float(paths[i].s_grid[lg])))
-    return out
+    # Records per (follower, leader) pair, in (follower time, leader time) order: the leader must be
+    # further along than for any earlier threshold. Offsetting each pair's leader times by its key
+    # (pairs sorted by key) lets one running maximum serve every pair at once.
+    key = (fol_r * n + lead_r).astype(np.int64)
+    value = key * (g + 1) + lead_g
+    before = np.r_[-1, np.maximum.accumulate(value)[:-1]]
+    rec = value > before
+    s_grid = np.stack([p.s_grid for p in paths])  # (N, G)
+    return list(
+        zip(
+            fol_r[rec].tolist(),
+            s_grid[fol_r[rec], fol_g[rec]].tolist(),
+            lead_r[rec].tolist(),
+            s_grid[lead_r[rec], lead_g[rec]].tolist(),
+        )
+    )
 
 
 def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60) -> list:
@@ -320,21 +334,28 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
         raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
     mine = [np.flatnonzero(fol == j) for j in range(n)]
     leads = [lead_s[lead == j] for j in range(n)]
+    led = [np.flatnonzero(lead == i) for i in range(n)]
+    lead_time = np.zeros(len(rows))  # when each constraint's leader reaches its point, on its current profile
+
+    def update_leader(i):
+        if profiles[i] is not None and len(led[i]):
+            lead_time[led[i]] = profiles[i].reach(lead_s[led[i]])
+
+    for i in range(n):
+        update_leader(i)
     for _sweep in range(sweeps):
         changed = False
         for j in range(n):
             idx = mine[j]
             if len(idx) == 0:
                 continue
-            for i in np.unique(lead[idx]):
-                sel = idx[lead[idx] == i]
-                if profiles[i] is not None:  # releases only grow, so the iteration ends
-                    due[sel] = np.maximum(due[sel], profiles[i].reach(lead_s[sel]))
+            due[idx] = np.maximum(due[idx], lead_time[idx])  # releases only grow, so the iteration ends
             if np.all(profiles[j].reach(thr[idx]) >= due[idx] - _SLACK_S):
                 continue
             profiles[j] = build_profile(
                 paths[j], list(zip(thr[idx].tolist(), due[idx].tolist())), leads[j], give_up_s, budget
             )
+            update_leader(j)
             changed = True
             if profiles[j].finish > give_up_s:
                 raise Unresolved(f"robot {j} would finish after {give_up_s:.2f} s")

@@ -33,6 +33,7 @@ and ruckig 0.19 community has no intermediate waypoints):
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import BSpline
@@ -64,7 +65,34 @@ def time_team(
     waypoint_tolerance: float = 0.015,
     segments: int = 12,
 ) -> Reference:
-    """Turn a Plan into a Reference at `control_dt` that starts (and ends) at rest, within `limits`.
+    """Turn a Plan into a Reference at `control_dt` that starts (and ends) at rest, within `limits`
+    (see team_phase)."""
+    return team_phase(plan, limits, control_dt, initial_velocity, waypoint_tolerance, segments).ref
+
+
+@dataclass
+class TeamPhase:
+    """The team timing and what it was made of (the per-robot release timing continues from it)."""
+
+    ref: Reference
+    spline: BSpline  # the team spline the phase drives (the clamped one after a hand-over)
+    table: PhaseTable  # the phase τ(t)
+    edges: np.ndarray  # (K+1,) plan times of the phase's piece joints (τ̈ = 0 there)
+    marks: list  # (rows of table, time) at each edge: where the phase is at that joint
+
+
+def team_phase(
+    plan: Plan,
+    limits: Limits,
+    control_dt: float = 0.01,
+    initial_velocity: np.ndarray | None = None,
+    waypoint_tolerance: float = 0.015,
+    segments: int = 12,
+    fitted=None,
+    deviation=None,
+) -> TeamPhase:
+    """The team timing (time_team's Reference) with its phase; `fitted` = team_spline(plan) if known,
+    `deviation()` = path_deviation of that spline if known.
 
     initial_velocity (N, 2): the robots' current velocities, so a closed loop hands over without
     stopping: the phase starts moving (see below). Default: at rest.
@@ -72,7 +100,8 @@ def time_team(
     segments: the phase may cruise at a different rate in each of this many equal stretches of plan
     time (1 → one rate for the whole plan); the faster of the two timings is kept.
     """
-    positions, tau, spline = team_spline(plan, waypoint_tolerance)
+    positions, tau, spline = fitted or team_spline(plan, waypoint_tolerance)
+    fitted_spline = spline
     n = positions.shape[0]
     t_plan = float(tau[-1])
     v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
@@ -97,16 +126,18 @@ def time_team(
                 spline, one, norms = clamped, limits_c, norms_c
                 rate0 = min(rate0, one[0])
 
-    best = _time_pieces(spline, np.array([0.0, t_plan]), [one], rate0, control_dt, limits)
+    one_edges = np.array([0.0, t_plan])
+    best = _time_pieces(spline, one_edges, [one], rate0, control_dt, limits)
     if best is None:
         raise RuntimeError("ruckig failed to time the team phase")
+    best_edges = one_edges
     if segments > 1 and t_plan > 0:
         local = [_limits_on(norms, a, b, limits) for a, b in zip(edges[:-1], edges[1:])]
         varied = _time_pieces(spline, edges, local, rate0, control_dt, limits)
         if varied is not None and varied[0][-1] < best[0][-1]:
-            best = varied  # never slower than the one-rate phase
-    ref_t, pos, vel, accel, stretch = best
-    return Reference(
+            best, best_edges = varied, edges  # never slower than the one-rate phase
+    ref_t, pos, vel, accel, stretch, table, marks = best
+    ref = Reference(
         t=ref_t,
         positions=pos,
         velocities=vel,
@@ -114,9 +145,12 @@ def time_team(
         control_dt=float(control_dt),
         stretch=float(stretch),
         duration_s=float(ref_t[-1]),
-        max_path_deviation_m=path_deviation(spline, plan.positions),
+        max_path_deviation_m=(
+            deviation() if deviation and spline is fitted_spline else path_deviation(spline, plan.positions)
+        ),
         method="team",
     )
+    return TeamPhase(ref, spline, table, best_edges, marks)
 
 
 class DerivativeNorms:
@@ -157,17 +191,18 @@ def _time_pieces(spline, edges, local, rate0, dt, limits: Limits):
         lims = [(r * scale, ac * scale**2, j * scale**3) for r, ac, j in local]
         caps = [min(rate0, lims[0][0])] + [min(a[0], b[0]) for a, b in zip(lims[:-1], lims[1:])] + [0.0]
         v = edge_rates(np.array(caps), lengths, *np.array([lim[1:] for lim in lims]).T)
-        table = PhaseTable()
+        table, marks = PhaseTable(), [(0, 0.0)]
         try:
             for k, lim in enumerate(lims):
                 table.add_solved(edges[k], edges[k + 1], v[k], v[k + 1], *lim)
+                marks.append((table.n_rows, table.duration))
         except RuntimeError:
             return None
         ref_t, pos, vel, accel = sample_phase(spline, table, float(edges[-1]), dt)
         worst = worst_ratio(vel, accel, dt, limits.v_max, limits.a_max, limits.j_max)
         if worst <= 1.0:
             slowest = min(r for r, _, _ in lims)
-            return ref_t, pos, vel, accel, 1.0 / slowest if slowest < 1.0 - 1e-9 else 1.0
+            return ref_t, pos, vel, accel, 1.0 / slowest if slowest < 1.0 - 1e-9 else 1.0, table, marks
         # Shrink everything; the kinematic terms scale like τ̇, τ̇², τ̇³ so a cube root suffices.
         scale *= worst ** (-1.0 / 3.0) * 0.98
     return None

@@ -1,0 +1,180 @@
+"""Cost and result of the timing itself, this checkout against a baseline commit, side by side (issue #15).
+
+    python scripts/bench/timing_speed.py                      # against main
+    python scripts/bench/timing_speed.py --baseline 92420fb --rounds 3
+
+The plans (diffusion swap-4..10 seeds 0-4, orca-bias swaps, obstacle-swap-4 and the fields for every
+planner, straight swap-10 / swap-100) are made once and cached (`--plans`, an .npz), so both versions
+time the very same plans. The baseline's `simplan/` is extracted with `git archive` into a temporary
+folder and run in its own process; the two versions alternate round by round (`--rounds`), each
+round timing every plan once, so a load change on the shared machine hits both alike. Cost: CPU
+seconds (time.process_time) of `time_plan`, best over the rounds, ruckig's piece cache cleared before
+every call (a warm cache would flatter repeated calls). Also compared: makespan, which timing was used,
+and whether the proof held.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+ROOT = Path(__file__).resolve().parents[2]
+SWAPS = ["swap-4", "swap-6", "swap-8", "swap-10"]
+OTHERS = ["obstacle-swap-4", "field-6-s0", "field-8-s2", "field-8-s3"]
+
+
+def make_plans(path: Path, seeds: range) -> None:
+    """The plan set, cached as positions keyed 'scenario|planner|seed|dt'."""
+    import numpy as np
+
+    from planners.straight import StraightPlanner
+    from simplan import pipeline
+    from simplan.loaders import load_scenario
+
+    cells = [(sc, "diffusion", s) for sc in SWAPS for s in seeds] + [(sc, "orca-bias", 0) for sc in SWAPS]
+    cells += [(sc, pl, 0) for sc in OTHERS for pl in ("diffusion", "orca-bias", "prioritized-astar")]
+    out = {}
+    for sc, pl, seed in cells:
+        plan, _ = pipeline.make_plan(load_scenario(sc), pl, seed=seed)
+        out[f"{sc}|{pl}|{seed}|{plan.dt}"] = plan.positions
+        print("planned", sc, pl, seed, flush=True)
+    for sc in ("swap-10", "swap-100"):
+        plan = StraightPlanner().plan(load_scenario(sc))
+        out[f"{sc}|straight|0|{plan.dt}"] = plan.positions
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(path, **out)
+
+
+def worker(plans_path: str, timings: list[str], only: str = "") -> list[dict]:
+    """Time every cached plan once with each timing (run inside the version under test)."""
+    import numpy as np
+
+    from simplan.loaders import load_scenario
+    from simplan.plan import Plan
+    from simplan.timing import phase, time_plan
+
+    z = np.load(plans_path)
+    rows = []
+    for key in z.files:
+        if only and not any(x in key for x in only.split(",")):
+            continue
+        sc, pl, seed, dt = key.split("|")
+        plan = Plan(positions=z[key], dt=float(dt))
+        limits = load_scenario(sc).limits
+        for timing in timings:
+            phase._solved_rows.cache_clear()
+            c = time.process_time()
+            ref = time_plan(plan, limits, timing=timing)
+            cpu = time.process_time() - c
+            proof = ref.info["proof"]
+            rows.append(
+                {
+                    "plan": f"{sc} {pl} {seed}",
+                    "robots": plan.n_robots,
+                    "timing": timing,
+                    "cpu_s": cpu,
+                    "used": ref.method,
+                    "makespan_s": float(ref.finish_times().max()),
+                    "ratio": ref.info["makespan_over_lower_bound"],
+                    "proof_ok": proof["ok"],
+                    "min_distance_m": proof["min_distance_m"],
+                }
+            )
+    return rows
+
+
+def run_version(src: Path, plans: Path, timings: list[str], only: str) -> list[dict]:
+    env = dict(os.environ, PYTHONPATH=f"{src}{os.pathsep}{ROOT}")
+    cmd = [sys.executable, __file__, "--worker", "--plans", str(plans), "--timings", ",".join(timings)]
+    cmd += ["--only", only]
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True, cwd=ROOT)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["src"].startswith(str(src)), f"{got['src']} is not the version under test ({src})"
+    return got["rows"]
+
+
+def summarise(base: list[list[dict]], new: list[list[dict]]) -> list[dict]:
+    """Best CPU over the rounds per (plan, timing), the results of the first round."""
+    table = []
+    for i, b0 in enumerate(base[0]):
+        n0 = new[0][i]
+        assert (b0["plan"], b0["timing"]) == (n0["plan"], n0["timing"])
+        table.append(
+            {
+                **{k: b0[k] for k in ("plan", "robots", "timing")},
+                "base_cpu": min(r[i]["cpu_s"] for r in base),
+                "new_cpu": min(r[i]["cpu_s"] for r in new),
+                "base": {k: b0[k] for k in ("used", "makespan_s", "ratio", "proof_ok", "min_distance_m")},
+                "new": {k: n0[k] for k in ("used", "makespan_s", "ratio", "proof_ok", "min_distance_m")},
+            }
+        )
+    return table
+
+
+def markdown(table: list[dict], baseline: str) -> str:
+    lines = [
+        f"| plan | timing | CPU s {baseline} | CPU s now | now / {baseline} | makespan s {baseline} → now "
+        "| used | proof |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in table:
+        b, n = r["base"], r["new"]
+        used = b["used"] if b["used"] == n["used"] else f"{b['used']} → {n['used']}"
+        proof = "ok" if b["proof_ok"] and n["proof_ok"] else f"{b['proof_ok']} → {n['proof_ok']}"
+        lines.append(
+            f"| {r['plan']} | {r['timing']} | {r['base_cpu']:.3f} | {r['new_cpu']:.3f} "
+            f"| {r['new_cpu'] / r['base_cpu']:.2f} | {b['makespan_s']:.2f} → {n['makespan_s']:.2f} "
+            f"| {used} | {proof} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", default="main", help="git commit or branch to compare against")
+    ap.add_argument("--plans", default="runs/timing_speed/plans.npz", help="plan cache (made if missing)")
+    ap.add_argument("--seeds", default="0-4", help="diffusion seeds on the swaps (when making the cache)")
+    ap.add_argument("--timings", default="team,robots")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--out", default="runs/timing_speed/result.json")
+    ap.add_argument("--only", default="", help="only plans whose key contains one of these (commas)")
+    ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    timings = args.timings.split(",")
+    if args.worker:
+        import simplan
+
+        print(json.dumps({"src": simplan.__file__, "rows": worker(args.plans, timings, args.only)}))
+        return 0
+    plans = Path(args.plans)
+    if not plans.exists():
+        a, b = (int(x) for x in args.seeds.split("-"))
+        make_plans(plans, range(a, b + 1))
+    base, new = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        archive = subprocess.run(
+            ["git", "archive", args.baseline, "simplan"], cwd=ROOT, capture_output=True, check=True
+        ).stdout
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        for k in range(args.rounds):  # alternate: both versions see the same machine load
+            base.append(run_version(Path(tmp), plans, timings, args.only))
+            new.append(run_version(ROOT, plans, timings, args.only))
+            print(f"round {k + 1}/{args.rounds} done", flush=True)
+    table = summarise(base, new)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(table, indent=1))
+    print(markdown(table, args.baseline))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
