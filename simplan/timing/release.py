@@ -51,34 +51,30 @@ def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float
 
 def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_max: float, dt: float):
     """The team reference with every robot released at the first phase joint at or after its release
-    point (RuntimeError when ruckig cannot time a tail)."""
+    point; None when that cannot finish before the team (RuntimeError when ruckig cannot time a tail).
+    """
     ref, spline = team.ref, team.spline
     n = ref.n_robots
     v_max = np.broadcast_to(np.asarray(v_max, float), (n,))
     end = float(team.edges[-1])
-    tables: list[PhaseTable | None] = []
+    finish = ref.finish_times()
+    tails = {}
     for i in range(n):
         k = int(np.searchsorted(team.edges, release[i] - 1e-9))
-        if k >= len(team.edges) - 1:
-            tables.append(None)  # interacts until the end: stays on the team clock
-            continue
-        rows, t_k = team.marks[k]
-        rate_k = float(team.table.sample(np.array([t_k]), end)[0, 1]) if t_k < team.table.duration else 0.0
-        own = _robot_spline(spline, i)
-        tables.append(
-            _tail(
-                team.table.head(rows, t_k),
-                own,
-                float(team.edges[k]),
-                end,
-                rate_k,
-                (v_max[i], a_max, j_max),
-                dt,
+        if k < len(team.edges) - 1:  # else it interacts until the end: stays on the team clock
+            rows, t_k = team.marks[k]
+            rate_k = (
+                float(team.table.sample(np.array([t_k]), end)[0, 1]) if t_k < team.table.duration else 0.0
             )
-        )
-    if all(t is None for t in tables):
+            own = _robot_spline(spline, i)
+            tails[i] = _Tail(team.table.head(rows, t_k), own, float(team.edges[k]), end, rate_k)
+    # Unshrunk tails are the fastest they can get: when even those do not beat the team, stop here.
+    lim = (a_max, j_max)
+    best = [tails[i].fastest((v_max[i], *lim), dt) if i in tails else finish[i] for i in range(n)]
+    if not tails or max(best) >= finish.max():
         return None
-    steps = max([len(ref.t)] + [int(np.ceil(t.duration / dt - 1e-9)) + 1 for t in tables if t is not None])
+    sampled = {i: tail.timed((v_max[i], *lim), dt) for i, tail in tails.items()}
+    steps = max([len(ref.t)] + [s0 + len(p) for s0, p, _, _ in sampled.values()])
     t = np.arange(steps) * dt
     pos, vel, acc = (
         np.repeat(x[:, -1:], steps, axis=1) for x in (ref.positions, ref.velocities, ref.accelerations)
@@ -86,10 +82,10 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
     for x, y in ((pos, ref.positions), (vel, ref.velocities), (acc, ref.accelerations)):
         x[:, : len(ref.t)] = y
     vel[:, len(ref.t) :], acc[:, len(ref.t) :] = 0.0, 0.0
-    for i, table in enumerate(tables):
-        if table is None:
-            continue
-        pos[i], vel[i], acc[i] = _sample_robot(_robot_spline(spline, i), table, end, t)
+    for i, (s0, p, v, a) in sampled.items():  # the tail's samples, then at rest at its goal
+        m = s0 + len(p)
+        pos[i, s0:m], vel[i, s0:m], acc[i, s0:m] = p, v, a
+        pos[i, m:], vel[i, m:], acc[i, m:] = p[-1], 0.0, 0.0
     return Reference(
         t=t,
         positions=pos,
@@ -107,31 +103,49 @@ def _robot_spline(spline: BSpline, i: int) -> BSpline:
     return BSpline(spline.t, spline.c[:, 2 * i : 2 * i + 2], spline.k, extrapolate=False)
 
 
-def _tail(head: PhaseTable, own: BSpline, start: float, end: float, rate0: float, lim, dt):
-    """head + the robot's own pieces from plan time `start` (at rate0, τ̈ = 0) to `end`, at rest."""
-    k = max(1, int(np.ceil((end - start) / TAIL_STRETCH_S - 1e-9)))
-    edges = np.linspace(start, end, k + 1)
-    fine = np.linspace(start, end, 40 * k + 1)
-    norms = [norm2d(own.derivative(o)(fine)) for o in (1, 2, 3)]
-    bounds = [np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 40 * k, 40)), x[40::40]) for x in norms]
-    local = [phase_limits(b, *lim, TAIL_RATE_CAP) for b in zip(*bounds)]
-    edges, local = _merge(edges, local)
-    scale = 1.0
-    for _attempt in range(12):
+class _Tail:
+    """One released robot: the team phase up to plan time `start` (head), then its own pieces to `end`
+    from rate0 (τ̈ = 0 at the hand-over), at rest."""
+
+    def __init__(self, head: PhaseTable, own: BSpline, start: float, end: float, rate0: float):
+        self.head, self.own, self.end, self.rate0 = head, own, end, rate0
+        k = max(1, int(np.ceil((end - start) / TAIL_STRETCH_S - 1e-9)))
+        fine = np.linspace(start, end, 40 * k + 1)
+        norms = [norm2d(own.derivative(o)(fine)) for o in (1, 2, 3)]
+        self.bounds = [
+            np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 40 * k, 40)), x[40::40]) for x in norms
+        ]
+        self.edges = np.linspace(start, end, k + 1)
+
+    def _table(self, lim, scale):
+        edges, local = _merge(self.edges, [phase_limits(b, *lim, TAIL_RATE_CAP) for b in zip(*self.bounds)])
         lims = [(r * scale, ac * scale**2, j * scale**3) for r, ac, j in local]
-        caps = [rate0] + [min(a[0], b[0]) for a, b in zip(lims[:-1], lims[1:])] + [0.0]
+        caps = [self.rate0] + [min(a[0], b[0]) for a, b in zip(lims[:-1], lims[1:])] + [0.0]
         v = edge_rates(np.array(caps), np.diff(edges), *np.array([x[1:] for x in lims]).T)
-        v[0] = rate0  # continuity with the team phase at the hand-over
-        table = head.head(head.n_rows, head.duration)
+        v[0] = self.rate0  # continuity with the team phase at the hand-over
+        table = self.head.head(self.head.n_rows, self.head.duration)
         for m, x in enumerate(lims):
             table.add_solved(edges[m], edges[m + 1], v[m], v[m + 1], *x)
-        t = np.arange(int(np.ceil(table.duration / dt - 1e-9)) + 1) * dt
-        _, vel, acc = _sample_robot(own, table, end, t)
-        worst = worst_ratio(vel[None], acc[None], dt, lim[0], lim[1], lim[2])
-        if worst <= 1.0:
-            return table
-        scale *= worst ** (-1.0 / 3.0) * 0.98
-    raise RuntimeError("a released robot's tail exceeds its limits")
+        return table
+
+    def fastest(self, lim, dt) -> float:
+        """Finish time with the unshrunk limits (shrinking only lengthens it), on the samples."""
+        return int(np.ceil(self._table(lim, 1.0).duration / dt - 1e-9)) * dt
+
+    def timed(self, lim, dt):
+        """(first sample index, positions, velocities, accelerations) from just before the hand-over to
+        the end, within the limits on the samples (shrunk and re-solved while they are not)."""
+        s0 = max(0, int(self.head.duration / dt) - 1)  # one sample before: the jerk across the joint
+        scale = 1.0
+        for _attempt in range(12):
+            table = self._table(lim, scale)
+            t = np.arange(s0, int(np.ceil(table.duration / dt - 1e-9)) + 1) * dt
+            pos, vel, acc = _sample_robot(self.own, table, self.end, t)
+            worst = worst_ratio(vel[None], acc[None], dt, *lim)
+            if worst <= 1.0:
+                return s0, pos, vel, acc
+            scale *= worst ** (-1.0 / 3.0) * 0.98
+        raise RuntimeError("a released robot's tail exceeds its limits")
 
 
 def _merge(edges, local):

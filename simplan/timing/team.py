@@ -127,13 +127,19 @@ def team_phase(
                 rate0 = min(rate0, one[0])
 
     one_edges = np.array([0.0, t_plan])
-    best = _time_pieces(spline, one_edges, [one], rate0, control_dt, limits)
-    if best is None:
-        raise RuntimeError("ruckig failed to time the team phase")
-    best_edges = one_edges
+    varied = None
     if segments > 1 and t_plan > 0:
         local = [_limits_on(norms, a, b, limits) for a, b in zip(edges[:-1], edges[1:])]
         varied = _time_pieces(spline, edges, local, rate0, control_dt, limits)
+    # The one-rate phase is only sampled (the costly part) when it could be the faster one: shrinking
+    # its limits only lengthens it, so its unshrunk duration bounds what the samples can give.
+    one_at_best = _time_pieces(spline, one_edges, [one], rate0, control_dt, limits, sample=False)
+    if varied is not None and one_at_best is not None and varied[0][-1] < one_at_best:
+        best, best_edges = varied, edges
+    else:
+        best, best_edges = _time_pieces(spline, one_edges, [one], rate0, control_dt, limits), one_edges
+        if best is None:
+            raise RuntimeError("ruckig failed to time the team phase")
         if varied is not None and varied[0][-1] < best[0][-1]:
             best, best_edges = varied, edges  # never slower than the one-rate phase
     ref_t, pos, vel, accel, stretch, table, marks = best
@@ -177,13 +183,14 @@ def _limits_on(norms: DerivativeNorms, a: float, b: float, limits: Limits):
     return phase_limits(norms.bounds(a, b), limits.v_max, limits.a_max, limits.j_max, 1.0)
 
 
-def _time_pieces(spline, edges, local, rate0, dt, limits: Limits):
+def _time_pieces(spline, edges, local, rate0, dt, limits: Limits, sample: bool = True):
     """The phase from edges[0] to edges[-1], one ruckig piece per stretch with its own cruise rate and
     limits, joined state to state (τ̈ = 0 at the joints; one stretch = one rate for the whole plan).
 
     Boundary rates are capped by what the neighbouring stretch can brake or speed up to. Still one team
     phase: every robot stays on its planned path on the same clock. All limits are shrunk and re-solved
-    while the samples violate them. None when it cannot satisfy the limits.
+    while the samples violate them. None when it cannot satisfy the limits. sample=False: only the
+    last sample time of the unshrunk phase (a lower bound of what sampling it would give).
     """
     lengths = np.diff(edges)
     scale = 1.0
@@ -198,6 +205,8 @@ def _time_pieces(spline, edges, local, rate0, dt, limits: Limits):
                 marks.append((table.n_rows, table.duration))
         except RuntimeError:
             return None
+        if not sample:
+            return int(np.ceil(table.duration / dt - 1e-9)) * dt  # = sample_phase's t[-1]
         ref_t, pos, vel, accel = sample_phase(spline, table, float(edges[-1]), dt)
         worst = worst_ratio(vel, accel, dt, limits.v_max, limits.a_max, limits.j_max)
         if worst <= 1.0:
