@@ -116,10 +116,11 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 def _add_timing_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--timing",
-        choices=("robots", "groups", "team"),
+        choices=("robots", "release", "groups", "team"),
         default="robots",
         help="robots (default): each robot at its own pace, coupled where the plan has robots meet (falls "
-        "back to team when unproven or slower); groups: one clock per group of robots that ever meet; "
+        "back to release/team when unproven or slower); release: the team clock until a robot's last "
+        "interaction, its own pace after; groups: one clock per group of robots that ever meet; "
         "team: one clock for the whole team",
     )
 

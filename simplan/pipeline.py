@@ -50,7 +50,8 @@ def execute_plan(
     """Time the plan with ruckig, execute it in MuJoCo; returns the timing and execution sections.
 
     timing: "robots" (each robot at its own pace, coupled where the plan has robots meet; falls back to
-    team when unproven or slower), "groups" or "team" (one phase for everyone); see simplan.timing.
+    release/team when unproven or slower), "release" (the team clock until a robot's last interaction),
+    "groups" or "team" (one phase for everyone); see simplan.timing.
     The timing section carries the makespan, per-robot finish times, the lower bound and the proof.
 
     safety_filter: run the CBF safety filter (controllers/safety.py) between controller and actuators;

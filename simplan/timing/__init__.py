@@ -1,11 +1,13 @@
 """Time-parameterise a Plan with ruckig into a proven Reference.
 
-`time_plan(plan, limits)` (timing="team", the default): one phase for the whole team (team.py).
-`timing="robots"`: each robot at its own time-optimal pace along its own path, coupled only where the
-plan has robots interact (robots.py); the team timing is the automatic fallback whenever the per-robot
-result fails its proof or is slower (measured in docs/makespan.md: on the dense swaps it is). Every
-Reference returned carries the proof (proof.py: 2D-norm limits on the samples, swept pairwise distance
-≥ the plan's minimum − 5 cm), the makespan, per-robot finish times and the lower bound in `info`.
+`time_plan(plan, limits)` (timing="team", this function's default): one phase for the whole team
+(team.py). `timing="release"`: that team clock while a robot still interacts, its own pace after its
+last interaction (release.py). `timing="robots"` (the command line's default): each robot at its own
+time-optimal pace along its own path, coupled only where the plan has robots interact (robots.py); it
+must beat the best proven clock (release, else team), which is the automatic fallback whenever the
+per-robot result fails its proof or is slower (measured in docs/makespan.md: on the dense swaps it is).
+Every Reference returned carries the proof (proof.py: 2D-norm limits on the samples, swept pairwise
+distance ≥ the plan's minimum − 5 cm), the makespan, per-robot finish times and the lower bound in `info`.
 """
 
 from __future__ import annotations
@@ -23,7 +25,14 @@ from simplan.timing.phase import norm2d
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
 from simplan.timing.release import release_points, time_release
-from simplan.timing.robots import Unresolved, precedence, robot_paths, sample_robots, time_robots
+from simplan.timing.robots import (
+    Unresolved,
+    close_pairs,
+    precedence,
+    robot_paths,
+    sample_robots,
+    time_robots,
+)
 from simplan.timing.team import path_deviation, team_phase, team_spline, time_team
 
 TIMINGS = ("team", "groups", "release", "robots")
@@ -83,10 +92,14 @@ def time_plan(
     )
 
     @functools.cache
+    def pairs():  # plan samples closer than the interaction distance: release and precedence share them
+        return close_pairs(grid_positions, distance)
+
+    @functools.cache
     def released():  # the team clock, each robot at its own pace after its last interaction; None if
         # no faster or unproven
         try:
-            points = release_points(grid_positions, grid, distance)
+            points = release_points(grid_positions, grid, distance, pairs())
             ref = time_release(team(), points, v_max, limits.a_max, limits.j_max, control_dt)
         except RuntimeError:
             return None
@@ -102,7 +115,7 @@ def time_plan(
 
     def robots(beat):
         return _time_robots(
-            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation()
+            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), pairs
         )
 
     try:
@@ -154,12 +167,14 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
 
 
 def _time_robots(
-    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation
+    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, pairs
 ):
     scale = 1.0
     for _attempt in range(4):
         paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
-        profiles = time_robots(paths, precedence(paths, grid_positions, distance), give_up)
+        profiles = time_robots(
+            paths, functools.partial(precedence, paths, grid_positions, distance, pairs()), give_up
+        )
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference(
             t=t,

@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.interpolate import BSpline
-from scipy.spatial import cKDTree
 
 from simplan.timing.phase import PhaseTable, edge_rates, norm2d, phase_limits, worst_ratio
 from simplan.timing.reference import Reference
+from simplan.timing.robots import close_pairs
 from simplan.timing.team import TeamPhase
 
 TAIL_RATE_CAP = 4.0  # a released robot may run up to 4× the plan's own pace (still within its limits)
@@ -33,13 +33,14 @@ TAIL_STRETCH_S = 0.25  # plan seconds per stretch of a released robot's own phas
 MERGE_RATIO = 0.8  # neighbouring stretches merge while their limits are within this ratio
 
 
-def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float) -> np.ndarray:
-    """(N,) plan time after which each robot no longer interacts (module docstring, step 1)."""
+def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float, pairs=None) -> np.ndarray:
+    """(N,) plan time after which each robot no longer interacts (module docstring, step 1); pairs:
+    the samples' robots.close_pairs if known."""
     n, g, _ = grid_positions.shape
     out = np.zeros(n)
     if n < 2:
         return out
-    pairs = cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+    pairs = close_pairs(grid_positions, distance) if pairs is None else pairs
     ri, gi = np.divmod(pairs[:, 0], g)
     rj, gj = np.divmod(pairs[:, 1], g)
     cross = ri != rj

@@ -281,14 +281,19 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
 # ---------------------------------------------------------------- coupling
 
 
-def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float):
+def close_pairs(grid_positions: np.ndarray, distance: float) -> np.ndarray:
+    """(P, 2) pairs of flat indices (robot · G + grid index) of plan samples closer than `distance`."""
+    return cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+
+
+def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
     """Constraints (follower j, threshold S_j, leader i, lead S_i) from the plan (module docstring,
-    step 2). grid_positions: (N, G, 2) smoothed plan positions on the plan-time grid."""
+    step 2). grid_positions: (N, G, 2) smoothed plan positions on the plan-time grid; pairs: their
+    close_pairs if known."""
     n, g, _ = grid_positions.shape
     if n < 2 or distance <= 0:
         return []
-    tree = cKDTree(grid_positions.reshape(-1, 2))
-    pairs = tree.query_pairs(distance, output_type="ndarray")
+    pairs = close_pairs(grid_positions, distance) if pairs is None else pairs
     ri, gi = np.divmod(pairs[:, 0], g)
     rj, gj = np.divmod(pairs[:, 1], g)
     keep = (ri != rj) & (gi != gj)
@@ -319,19 +324,21 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
 
 
 def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60) -> list:
-    """Profiles for every robot that satisfy every constraint (Gauss–Seidel over robots)."""
+    """Profiles for every robot that satisfy every constraint (Gauss–Seidel over robots). constraints:
+    a list, or a function that makes it (called only once no robot alone is already too slow)."""
     n = len(paths)
+    profiles = [free_profile(p) if p.q is not None else None for p in paths]
+    slowest = max([p.finish for p in profiles if p is not None] + [0.0])
+    if slowest > give_up_s:
+        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
+    constraints = constraints() if callable(constraints) else constraints
     rows = [c for c in constraints if paths[c[0]].q is not None]
     fol = np.array([c[0] for c in rows], int)
     thr = np.array([c[1] for c in rows], float)
     lead = np.array([c[2] for c in rows], int)
     lead_s = np.array([c[3] for c in rows], float)
     due = np.zeros(len(rows))
-    profiles = [free_profile(p) if p.q is not None else None for p in paths]
     budget = Budget(PROFILES_PER_ROBOT * n)
-    slowest = max([p.finish for p in profiles if p is not None] + [0.0])
-    if slowest > give_up_s:
-        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
     mine = [np.flatnonzero(fol == j) for j in range(n)]
     leads = [lead_s[lead == j] for j in range(n)]
     led = [np.flatnonzero(lead == i) for i in range(n)]
