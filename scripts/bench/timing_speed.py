@@ -63,6 +63,8 @@ def worker(plans_path: str, timings: list[str], only: str = "") -> list[dict]:
     from simplan.timing import phase, time_plan
 
     z = np.load(plans_path)
+    # (versions before clear_piece_cache existed: the same cache, reached by name)
+    clear = getattr(phase, "clear_piece_cache", None) or vars(phase)["_solved_rows"].cache_clear
     rows = []
     for key in z.files:
         if only and not any(x in key for x in only.split(",")):
@@ -71,7 +73,7 @@ def worker(plans_path: str, timings: list[str], only: str = "") -> list[dict]:
         plan = Plan(positions=z[key], dt=float(dt))
         limits = load_scenario(sc).limits
         for timing in timings:
-            phase._solved_rows.cache_clear()
+            clear()
             c = time.process_time()
             ref = time_plan(plan, limits, timing=timing)
             cpu = time.process_time() - c

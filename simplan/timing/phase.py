@@ -141,6 +141,11 @@ def _solved_rows(a, b, v_a, v_b, rate, acc, jerk):
     return _rows_of(solve_piece(a, b, v_a, v_b, rate, acc, jerk))
 
 
+def clear_piece_cache() -> None:
+    """Forget the memoised ruckig pieces (benchmarks: a warm cache would flatter repeated calls)."""
+    _solved_rows.cache_clear()
+
+
 class PhaseTable:
     """A phase as constant-jerk intervals: start times, and (s, ṡ, s̈, s⃛) at each interval's start."""
 
