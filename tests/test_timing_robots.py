@@ -180,3 +180,21 @@ def test_a_slowed_robot_does_not_drag_the_others_onto_its_limit():
     assert robots.method in ("robots", "release") and robots.info["proof"]["ok"]  # own pace, both
     assert robots.finish_times().max() > team.finish_times().max()  # the case the slack is for
     assert robots.finish_times()[2:].max() < 0.2 * team.finish_times()[2:].max()
+
+
+def test_cruise_time_to_go_bounds_every_profile_of_the_search_from_below():
+    from simplan.timing.robots import cruise_time_to_go, free_profile, robot_paths
+    from simplan.timing.team import team_spline
+
+    t = np.linspace(0.0, 1.0, 61)
+    arc = np.stack([3 * np.cos(np.pi * t), 3 * np.sin(np.pi * t)], -1)  # a half circle: curvature
+    plan = Plan(np.stack([arc, line([0, -6], [6, -6])]), 0.1)
+    _, tau, spline = team_spline(plan)
+    grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
+    for path in robot_paths(spline, grid, np.full(2, 1.0), 2.0, 10.0):
+        prof = free_profile(path)
+        for s in np.linspace(0.0, path.length, 7):
+            left = prof.finish - prof.reach([s])[0]
+            assert cruise_time_to_go(path, s) <= left + 0.005  # reach() reads 5 ms samples
+        assert cruise_time_to_go(path, path.length) == 0.0
+        assert cruise_time_to_go(path, 0.0) > 0.8 * prof.finish  # not vacuous

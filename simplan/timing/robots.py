@@ -350,6 +350,10 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
 
     for i in range(n):
         update_leader(i)
+    # A robot that may not reach thr before due finishes no earlier than due − slack + the rest of its
+    # path at its stretches' cruise rates (no profile of the search runs faster): once that passes
+    # give_up_s for any robot the search cannot succeed (dues only grow), so stop before building.
+    rest = np.array([cruise_time_to_go(paths[f], t) for f, t in zip(fol.tolist(), thr.tolist())])
     for _sweep in range(sweeps):
         changed = False
         for j in range(n):
@@ -357,6 +361,8 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
             if len(idx) == 0:
                 continue
             due[idx] = np.maximum(due[idx], lead_time[idx])  # releases only grow, so the iteration ends
+            if (due[idx] - _SLACK_S - _REACH_DT + rest[idx]).max() > give_up_s:  # (reach: ±5 ms)
+                raise Unresolved(f"robot {j} cannot finish before {give_up_s:.2f} s")
             if np.all(profiles[j].reach(thr[idx]) >= due[idx] - _SLACK_S):
                 continue
             profiles[j] = build_profile(
@@ -369,6 +375,15 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
         if not changed:
             return profiles
     raise Unresolved("precedence constraints did not settle")
+
+
+def cruise_time_to_go(path: RobotPath, s: float) -> float:
+    """Seconds from arc length s to the path's end at each stretch's cruise rate: a lower bound for
+    every profile of the search (their rates stay at or below these)."""
+    e, rates = path.edges, np.array([lim[0] for lim in path.lims])
+    seconds = np.diff(e) / rates
+    k = int(np.clip(np.searchsorted(e, s, side="right") - 1, 0, len(rates) - 1))
+    return float(seconds[k + 1 :].sum() + max(e[k + 1] - s, 0.0) / rates[k])
 
 
 def sample_robots(paths: list[RobotPath], profiles, dt: float):
