@@ -353,7 +353,10 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     # A robot that may not reach thr before due finishes no earlier than due − slack + the rest of its
     # path at its stretches' cruise rates (no profile of the search runs faster): once that passes
     # give_up_s for any robot the search cannot succeed (dues only grow), so stop before building.
-    rest = np.array([cruise_time_to_go(paths[f], t) for f, t in zip(fol.tolist(), thr.tolist())])
+    rest = np.zeros(len(rows))
+    for j in range(n):
+        if len(mine[j]):
+            rest[mine[j]] = cruise_time_to_go(paths[j], thr[mine[j]])
     for _sweep in range(sweeps):
         changed = False
         for j in range(n):
@@ -377,13 +380,13 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     raise Unresolved("precedence constraints did not settle")
 
 
-def cruise_time_to_go(path: RobotPath, s: float) -> float:
-    """Seconds from arc length s to the path's end at each stretch's cruise rate: a lower bound for
+def cruise_time_to_go(path: RobotPath, s):
+    """Seconds from arc length(s) s to the path's end at each stretch's cruise rate: a lower bound for
     every profile of the search (their rates stay at or below these)."""
     e, rates = path.edges, np.array([lim[0] for lim in path.lims])
-    seconds = np.diff(e) / rates
-    k = int(np.clip(np.searchsorted(e, s, side="right") - 1, 0, len(rates) - 1))
-    return float(seconds[k + 1 :].sum() + max(e[k + 1] - s, 0.0) / rates[k])
+    after = np.r_[np.cumsum((np.diff(e) / rates)[::-1])[::-1], 0.0]  # from each edge to the end
+    k = np.clip(np.searchsorted(e, s, side="right") - 1, 0, len(rates) - 1)
+    return after[k + 1] + np.maximum(e[k + 1] - s, 0.0) / rates[k]
 
 
 def sample_robots(paths: list[RobotPath], profiles, dt: float):
