@@ -36,6 +36,16 @@ SECTIONS = [
     ("Plan time vs DDIM steps", "speed/results.md", "python scripts/bench/planner_speed.py --out docs/speed"),
     ("Single-agent multimodality (Fig. 2)", "figures/fig2_diversity.md", "python scripts/paper/figures.py"),
     (
+        "Controllability: homotopy classes under class priors",
+        "controllability/default.md",
+        "python scripts/model/controllability.py --seeds 0-2 --samples 64",
+    ),
+    (
+        "The paper preset, one change at a time",
+        "paper_preset/arms-default.md",
+        "python scripts/model/paper_preset.py --seeds 0-2",
+    ),
+    (
         "Sample quality of the shipped weights",
         "sample_quality.md",
         "python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md",
