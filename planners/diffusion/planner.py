@@ -10,7 +10,8 @@ followed waypoint by waypoint over as many waypoints as the task needs (docs/map
 per-robot A* paths, the earlier choice, cut walls' corners and lost the waiting order on real maps).
 Geometry comes from the scenario's robot_radius (simplan.feasibility.MARGINS). Among obstacles it samples
 B joint candidates in one network batch, refines them together and returns the best that passes the exact
-plan check (simplan.feasibility), reporting how many passed.
+plan check (simplan.feasibility), reporting how many passed. A feasible plan is then re-solved on a shorter
+clock (time_polish.py, `polish=0` turns it off; off for `paper`) and kept when it times faster.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from planners.diffusion.guided import SamplerConfig, guided_sample
 from planners.diffusion.priors import Prior, make_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.refine import refine
+from planners.diffusion.time_polish import polish_plan
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
@@ -126,6 +128,7 @@ class DiffusionPlanner:
         record_steps: tuple[int, ...] = (),
         cost: CostConfig | None = None,
         candidates=None,
+        polish=None,
         **options,
     ):
         reject_options(self.name, options)
@@ -148,6 +151,8 @@ class DiffusionPlanner:
         self.preset = preset
         self.prior_spec = prior
         self.candidates = number_option(self.name, "candidates", candidates, None, 1, 64, integer=True)
+        # the time polish (time_polish.py): on by default except for the paper's own preset
+        self.polish = bool(number_option(self.name, "polish", polish, int(preset != "paper"), 0, 1, integer=True))
         self.device = torch.device(device)
         self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)
         self.model.eval()
@@ -229,7 +234,8 @@ class DiffusionPlanner:
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         """prior: an object with `trajectory` (N, T, 2) world metres and `mask` (N, T) bool (e.g. a
         closed loop's shifted remainder of its last plan); it overrides the --prior spec."""
-        if prior is not None:
+        given_prior = prior is not None
+        if given_prior:
             prior = _as_prior(prior, scenario.n_robots, self.horizon)
             dt = self.dt
         else:
@@ -285,7 +291,11 @@ class DiffusionPlanner:
         arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
-        return Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
+        plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
+        # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
+        if self.polish and not given_prior and _chosen_feasible(chosen, checks):
+            plan, info["time_polish"] = polish_plan(plan, scenario)
+        return plan
 
 
 def _choose(teams, raws, prior, scenario, dt, repair=None):
@@ -324,6 +334,13 @@ def _choose(teams, raws, prior, scenario, dt, repair=None):
         if checks["prior"][0]["feasible"]:
             return "prior", np.asarray(source.positions, float), float(source.dt), checks
     return f"refined {best}", teams[best], dt, checks
+
+
+def _chosen_feasible(label: str, checks: dict) -> bool:
+    """Whether _choose's pick passed the exact check ('refined 2' → checks['refined'][2], 'repaired 1' →
+    the one repaired team, 'prior' → the prior's plan)."""
+    kind, _, k = label.partition(" ")
+    return bool(checks[kind][0 if kind in ("repaired", "prior") else int(k)]["feasible"])
 
 
 def _badness(check: dict) -> tuple:

@@ -1,0 +1,62 @@
+"""The time polish (planners/diffusion/time_polish.py): a feasible, slowly timed plan re-solved on a shorter
+clock passes the exact check and times faster; what it tried is recorded; it never hands on worse."""
+
+from dataclasses import replace
+
+import numpy as np
+import torch
+
+from planners.diffusion.planner import _chosen_feasible
+from planners.diffusion.time_polish import PolishConfig, dynamics_excess, polish_plan
+from simplan.feasibility import check_plan
+from simplan.plan import Plan
+from simplan.scenario import Scenario
+from simplan.timing import time_plan
+
+# two robots swapping along x, passing 2 m apart on a sine bulge, with a jerky pace: fast in the middle
+S = Scenario("t", np.array([[-3.0, 0.0], [3.0, 0.0]]), np.array([[3.0, 0.0], [-3.0, 0.0]]), 0.3, ())
+T = 41
+PACE = np.linspace(0, 1, T) ** 2 * (3 - 2 * np.linspace(0, 1, T))  # smoothstep: slow ends, 1.5× in the middle
+LINE = PACE[None, :, None] * (S.goals - S.starts)[:, None] + S.starts[:, None]
+BULGE = np.sin(np.pi * PACE)[None, :] * np.array([[1.0], [-1.0]])
+APART = LINE + np.stack([np.zeros_like(BULGE), BULGE], -1)
+
+
+def test_dynamics_excess_measures_each_finite_difference_against_its_cap():
+    x = torch.tensor(np.linspace(0, 4.0, 11)[None, :, None] * np.array([0.6, 0.8]))  # 0.4 m per 0.2 s
+    total, worst = dynamics_excess(x, 0.2, (1.0, 1.0, 1.0))
+    assert np.allclose(worst, [2.0, 0.0, 0.0], atol=1e-5)  # 2 m/s against a cap of 1; no acceleration
+    assert np.isclose(float(total), 10 * (2.0 - 1.0) ** 2, atol=1e-4)  # ten steps, each 1 over
+    assert float(dynamics_excess(x, 0.2, (2.5, 1.0, 1.0))[0]) == 0.0
+
+
+def test_a_slow_feasible_plan_is_polished_to_a_shorter_proven_timing():
+    plan = Plan(APART, dt=0.25, info={"planner": "test"})  # 10 s for 6 m: slow and unevenly paced
+    before = time_plan(plan, S.limits, timing="team")
+    polished, info = polish_plan(plan, S)
+    assert info["accepted"] and info["tried"] and polished is not plan
+    assert check_plan(polished.positions, S, polished.dt)["feasible"]
+    after = time_plan(polished, S.limits, timing="team")
+    assert after.info["proof"]["ok"]
+    assert after.finish_times().max() < before.finish_times().max() - 0.5
+    assert np.isclose(after.finish_times().max(), info["makespan_after_s"])
+    # start and goal held, same waypoint count, the plan's own facts kept
+    assert np.array_equal(polished.positions[:, [0, -1]], plan.positions[:, [0, -1]])
+    assert polished.horizon == plan.horizon and polished.info["planner"] == "test"
+    assert info["clock_over_bound"] == min(t["clock_over_bound"] for t in info["tried"] if t["feasible"])
+
+
+def test_the_plan_is_kept_when_no_clock_beats_it():
+    plan = Plan(APART, dt=0.25)
+    # a floor above where the search would start: nothing is tried, the plan comes back as it was
+    same, info = polish_plan(plan, S, replace(PolishConfig(), floor=5.0))
+    assert same is plan and not info["accepted"] and info["reason"].startswith("no polished plan")
+    same, info = polish_plan(plan, S, replace(PolishConfig(), max_robots=1))
+    assert same is plan and info["reason"].startswith("skipped")
+
+
+def test_chosen_feasible_reads_the_check_of_the_pick():
+    ok, bad = {"feasible": True}, {"feasible": False}
+    checks = {"refined": [bad, ok], "repaired": [ok], "prior": [bad]}
+    assert _chosen_feasible("refined 1", checks) and not _chosen_feasible("refined 0", checks)
+    assert _chosen_feasible("repaired 0", checks) and not _chosen_feasible("prior", checks)
