@@ -31,7 +31,7 @@ from planners.diffusion.refine import _energy_cholesky
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
 from simplan.plan import Plan
 from simplan.timing import time_plan
-from simplan.timing.proof import lower_bound_s, rest_to_rest_s
+from simplan.timing.proof import lower_bound_s, swept_min_distance
 
 
 @dataclass(frozen=True)
@@ -39,10 +39,9 @@ class PolishConfig:
     speed: float = 1.0  # × v_max: the plan-clock speed the hinge allows (the timing proves the rest)
     accel: float = 0.5  # × a_max: ½ for the team timing's triangle inequality
     jerk: float = 0.5  # × j_max
-    # first clock tried, × the lower bound (capped below the unpolished makespan; at least PATH_SLACK × the
-    # longest path's own rest-to-rest time, so a map's detours do not start it where it cannot pass)
-    start: float = 1.25
-    retry: float = 1.35  # tried (cold) once when the first clock fails
+    start: float = 1.25  # first clock tried, × the lower bound (capped below the unpolished makespan)
+    # when the first clock fails (a cold solve settles in a local minimum, or a map's detours need more
+    # time than the straight-line bound says), tried once more halfway to the unpolished makespan
     step: float = 0.05  # the clock is lowered by this × the bound per stage
     floor: float = 1.05  # never below this × the bound
     iters: int = 60  # L-BFGS iterations per stage
@@ -51,13 +50,16 @@ class PolishConfig:
     hard_weight: float = 1e4  # on the hinges at the check's distances + HARD_SLACK_M
     comfort_weight: float = 20.0  # on the comfort hinges (the refine's 2r + cost margin), vs energy 1
     max_robots: int = 24  # larger teams are handed on unpolished (bounded CPU time)
+    # the stiff robot–robot hinge rests at the unpolished plan's own minimum distance (− KEEP_SLACK_M, at
+    # most the comfort distance) instead of the check's: the polish may not buy time with clearance
+    keep_clearance: bool = False  # measured: True times 0.04–0.09 × the bound slower on swap-6/8/10
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
 HARD_SLACK_M = 0.03  # the stiff hinges rest this far beyond the check's distances (as in the refine)
-PATH_SLACK = 1.05
+KEEP_SLACK_M = 0.02
 
 
 def _norm(v: torch.Tensor) -> torch.Tensor:
@@ -80,12 +82,15 @@ def dynamics_excess(x: torch.Tensor, dt: float, caps) -> tuple[torch.Tensor, lis
 class _Solve:
     """One plan's polish problem: the hinges fixed by the scenario, the clock given per solve."""
 
-    def __init__(self, scenario, config: PolishConfig):
+    def __init__(self, scenario, config: PolishConfig, plan_min: float = 0.0):
         r, lim = scenario.robot_radius, scenario.limits
         self.config = config
         self.field = scenario.obstacle_field
         self.caps = (config.speed * lim.v_max, config.accel * lim.a_max, config.jerk * lim.j_max)
-        self.robot_d = (separation(r, MARGINS.cost_robot), separation(r, MARGINS.check + HARD_SLACK_M))
+        comfort, hard = separation(r, MARGINS.cost_robot), separation(r, MARGINS.check + HARD_SLACK_M)
+        if config.keep_clearance:
+            hard = max(hard, min(plan_min, comfort) - KEEP_SLACK_M)
+        self.robot_d = (comfort, hard)
         self.obstacle_d = (clearance(r, MARGINS.cost_obstacle), clearance(r, MARGINS.check + HARD_SLACK_M))
 
     def cost(self, x: torch.Tensor, dt: float) -> torch.Tensor:
@@ -143,10 +148,9 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     if not np.isfinite(before) or bound <= 0:
         info["reason"] = "skipped: the unpolished plan has no proven team timing"
         return plan, info
-    solve = _Solve(scenario, config)
-    lengths = np.linalg.norm(np.diff(plan.positions, axis=1), axis=-1).sum(1)
-    path_bound = max(rest_to_rest_s(float(d), lim.v_max, lim.a_max, lim.j_max) for d in lengths)
-    c = min(max(config.start, PATH_SLACK * path_bound / bound), before / bound - config.step)
+    solve = _Solve(scenario, config, swept_min_distance(plan.positions))
+    c = min(config.start, before / bound - config.step)
+    retry = 0.5 * (c + before / bound)
     x, best, cold = plan.positions, None, True
     while c >= config.floor - 1e-9 and len(info["tried"]) < config.max_stages:
         dt = c * bound / (plan.horizon - 1)
@@ -161,8 +165,8 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
             best = (x.copy(), dt, makespan, c)
         if feasible:
             c, cold = c - config.step, False
-        elif len(info["tried"]) == 1 and c < config.retry < before / bound:
-            c = config.retry  # a cold solve this low settled in a local minimum: start higher
+        elif len(info["tried"]) == 1 and retry - c >= config.step:
+            c = retry  # a cold solve this low settled in a local minimum: start higher
         else:
             break  # lower clocks only get harder from here
     info["cpu_s"] = time.process_time() - cpu0
