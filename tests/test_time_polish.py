@@ -6,9 +6,11 @@ from dataclasses import replace
 import numpy as np
 import torch
 
+from planners.diffusion.costs import collision_costs, energy_cost, sdf_costs
 from planners.diffusion.planner import _chosen_feasible
-from planners.diffusion.time_polish import PolishConfig, dynamics_excess, polish_plan
+from planners.diffusion.time_polish import PolishConfig, _Solve, dynamics_excess, polish_plan
 from simplan.feasibility import check_plan
+from simplan.geometry import Box
 from simplan.plan import Plan
 from simplan.scenario import Scenario
 from simplan.timing import time_plan
@@ -23,11 +25,35 @@ APART = LINE + np.stack([np.zeros_like(BULGE), BULGE], -1)
 
 
 def test_dynamics_excess_measures_each_finite_difference_against_its_cap():
-    x = torch.tensor(np.linspace(0, 4.0, 11)[None, :, None] * np.array([0.6, 0.8]))  # 0.4 m per 0.2 s
-    total, worst = dynamics_excess(x, 0.2, (1.0, 1.0, 1.0))
+    x = np.linspace(0, 4.0, 11)[None, :, None] * np.array([0.6, 0.8])  # 0.4 m per 0.2 s
+    total, _, worst = dynamics_excess(x, 0.2, (1.0, 1.0, 1.0))
     assert np.allclose(worst, [2.0, 0.0, 0.0], atol=1e-5)  # 2 m/s against a cap of 1; no acceleration
-    assert np.isclose(float(total), 10 * (2.0 - 1.0) ** 2, atol=1e-4)  # ten steps, each 1 over
-    assert float(dynamics_excess(x, 0.2, (2.5, 1.0, 1.0))[0]) == 0.0
+    assert np.isclose(total, 10 * (2.0 - 1.0) ** 2, atol=1e-4)  # ten steps, each 1 over
+    assert dynamics_excess(x, 0.2, (2.5, 1.0, 1.0))[0] == 0.0
+
+
+def test_the_polish_cost_gradient_matches_finite_differences_and_the_planning_costs():
+    # three robots crowding a box, on a clock too fast for them: every term active
+    scene = replace(S, starts=np.array([[-3.0, 0.0], [3.0, 0.0], [0.0, -3.0]]),
+                    goals=np.array([[3.0, 0.0], [-3.0, 0.0], [0.0, 3.0]]), obstacles=(Box((0.0, 1.5), (0.4, 0.3)),))
+    rng = np.random.default_rng(0)
+    x = np.linspace(scene.starts, scene.goals, 12).transpose(1, 0, 2) + 0.1 * rng.standard_normal((3, 12, 2))
+    solve = _Solve(scene, PolishConfig())
+    value, grad = solve.value_and_grad(x, 0.1)
+    h, numeric = 1e-6, np.zeros_like(x)
+    for idx in np.ndindex(x.shape):
+        e = np.zeros_like(x)
+        e[idx] = h
+        numeric[idx] = (solve.value_and_grad(x + e, 0.1)[0] - solve.value_and_grad(x - e, 0.1)[0]) / (2 * h)
+    assert np.allclose(grad, numeric, rtol=1e-5, atol=1e-3 * np.abs(numeric).max())
+    # the hinge terms are the refine's own (planners.diffusion.costs), weighted
+    t = torch.as_tensor(x)
+    c = solve.config
+    col = collision_costs(t[None], solve.robot_d)
+    sdf = sdf_costs(t, scene.obstacle_field, solve.obstacle_d)
+    expected = float(energy_cost(t) + c.comfort_weight * (col[0] + sdf[0]) + c.hard_weight * (col[1] + sdf[1]))
+    expected += c.dynamics_weight * dynamics_excess(x, 0.1, solve.caps)[0]
+    assert np.isclose(value, expected, rtol=1e-9)
 
 
 def test_a_slow_feasible_plan_is_polished_to_a_shorter_proven_timing():

@@ -26,7 +26,6 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import torch
 
-from planners.diffusion.costs import collision_costs, energy_cost, sdf_costs
 from planners.diffusion.refine import _energy_cholesky
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
 from simplan.plan import Plan
@@ -45,7 +44,7 @@ class PolishConfig:
     step: float = 0.05  # the clock is lowered by this × the bound per stage
     floor: float = 1.05  # never below this × the bound
     iters: int = 60  # L-BFGS iterations per stage
-    max_stages: int = 5  # solves per plan at most (bounded, deterministic CPU time)
+    max_stages: int = 6  # solves per plan at most (bounded, deterministic CPU time)
     dynamics_weight: float = 1e4  # on the normalised speed / acceleration / jerk hinges
     hard_weight: float = 1e4  # on the hinges at the check's distances + HARD_SLACK_M
     comfort_weight: float = 20.0  # on the comfort hinges (the refine's 2r + cost margin), vs energy 1
@@ -60,23 +59,59 @@ class PolishConfig:
 
 HARD_SLACK_M = 0.03  # the stiff hinges rest this far beyond the check's distances (as in the refine)
 KEEP_SLACK_M = 0.02
+AGAIN_ITERS = 3  # × iters for the one continued solve after a failed stage
 
 
-def _norm(v: torch.Tensor) -> torch.Tensor:
-    return torch.sqrt((v * v).sum(-1) + 1e-12)
-
-
-def dynamics_excess(x: torch.Tensor, dt: float, caps) -> tuple[torch.Tensor, list[float]]:
-    """Σ max(0, ‖D^k x‖ / cap_k − 1)² over the first three finite differences D^k x / dt^k of
-    x (N, T, 2), and the largest ‖D^k x‖ / cap_k of each (for the record)."""
-    total, worst = x.new_zeros(()), []
+def dynamics_excess(x: np.ndarray, dt: float, caps) -> tuple[float, np.ndarray, list[float]]:
+    """Σ max(0, ‖D^k x‖ / cap_k − 1)² over the first three finite differences D^k x = Δ^k x / dt^k of
+    x (N, T, 2): its value, its gradient (N, T, 2), and the largest ‖D^k x‖ / cap_k of each."""
+    value, worst, grads = 0.0, [], []
     d = x
     for cap in caps:
-        d = (d[:, 1:] - d[:, :-1]) / dt
-        ratio = _norm(d) / cap
-        total = total + (torch.relu(ratio - 1.0) ** 2).sum()
-        worst.append(float(ratio.detach().max()) if ratio.numel() else 0.0)
-    return total, worst
+        d = np.diff(d, axis=1) / dt
+        norm = np.sqrt((d * d).sum(-1) + 1e-12)
+        over = np.maximum(norm / cap - 1.0, 0.0)
+        value += float((over * over).sum())
+        worst.append(float(norm.max() / cap) if norm.size else 0.0)
+        grads.append((2.0 * over / (cap * norm))[..., None] * d)
+    grad = np.zeros_like(x)
+    for k in range(len(caps), 0, -1):  # back through Δ^k: the adjoint of a forward difference, k times
+        g = grads[k - 1]
+        for _ in range(k):
+            up = np.zeros((g.shape[0], g.shape[1] + 1, 2))
+            up[:, 1:] += g
+            up[:, :-1] -= g
+            g = up / dt
+        grad += g
+    return value, grad, worst
+
+
+def pair_hinges(x: np.ndarray, distances, weights) -> tuple[float, np.ndarray]:
+    """Σ_t Σ_{i<j} Σ_k w_k max(0, d_k − ‖x_t^i − x_t^j‖)² (costs.collision_costs at each distance, weighted)
+    and its gradient; x (N, T, 2). Dense in N²·T: the polish runs on teams of at most max_robots."""
+    diff = x[:, None] - x[None]  # (N, N, T, 2)
+    dist = np.sqrt((diff * diff).sum(-1) + 1e-12)
+    value, slope = 0.0, np.zeros_like(dist)
+    off = ~np.eye(len(x), dtype=bool)[..., None]
+    for d, w in zip(distances, weights):
+        short = np.where(off, np.maximum(d - dist, 0.0), 0.0)
+        value += 0.5 * w * float((short * short).sum())  # every pair counted twice in the (N, N) grid
+        slope -= 2.0 * w * short
+    return value, ((slope / dist)[..., None] * diff).sum(1)
+
+
+def obstacle_hinges(x: np.ndarray, field, distances, weights) -> tuple[float, np.ndarray]:
+    """Σ Σ_k w_k max(0, d_k − D(x))² with D the field's signed distance (costs.sdf_costs) and its gradient."""
+    d, normals = field.distances_and_normals(x.reshape(-1, 2))
+    k = d.argmin(1)
+    rows = np.arange(len(d))
+    sdf, normal = d[rows, k], normals[rows, k]
+    value, slope = 0.0, np.zeros_like(sdf)
+    for dd, w in zip(distances, weights):
+        short = np.maximum(dd - sdf, 0.0)
+        value += w * float((short * short).sum())
+        slope -= 2.0 * w * short
+    return value, (slope[:, None] * normal).reshape(x.shape)
 
 
 class _Solve:
@@ -93,43 +128,52 @@ class _Solve:
         self.robot_d = (comfort, hard)
         self.obstacle_d = (clearance(r, MARGINS.cost_obstacle), clearance(r, MARGINS.check + HARD_SLACK_M))
 
-    def cost(self, x: torch.Tensor, dt: float) -> torch.Tensor:
+    def value_and_grad(self, x: np.ndarray, dt: float) -> tuple[float, np.ndarray]:
+        """The polish cost of x (N, T, 2) on clock dt and its gradient (numpy: ~5× cheaper than autograd
+        on these small problems, where every torch op's overhead dominates)."""
         c = self.config
-        col = collision_costs(x[None], self.robot_d)
-        value = energy_cost(x) + c.comfort_weight * col[0] + c.hard_weight * col[1]
+        step = np.diff(x, axis=1)
+        value = float((step * step).sum())  # path energy (costs.energy_cost)
+        grad = np.zeros_like(x)
+        grad[:, :-1] -= 2.0 * step
+        grad[:, 1:] += 2.0 * step
+        weights = (c.comfort_weight, c.hard_weight)
+        terms = [pair_hinges(x, self.robot_d, weights)] if len(x) > 1 else []
         if len(self.field):
-            sdf = sdf_costs(x, self.field, self.obstacle_d)
-            value = value + c.comfort_weight * sdf[0] + c.hard_weight * sdf[1]
-        return value + c.dynamics_weight * dynamics_excess(x, dt, self.caps)[0]
+            terms.append(obstacle_hinges(x, self.field, self.obstacle_d, weights))
+        dyn, dyn_grad, _ = dynamics_excess(x, dt, self.caps)
+        terms.append((c.dynamics_weight * dyn, c.dynamics_weight * dyn_grad))
+        for v, g in terms:
+            value += v
+            grad += g
+        return value, grad
 
-    def __call__(self, x_init: np.ndarray, dt: float) -> tuple[np.ndarray, list[float]]:
+    def __call__(self, x_init: np.ndarray, dt: float, iters: int) -> tuple[np.ndarray, list[float]]:
         """L-BFGS from x_init (N, M, 2) on clock dt, ends fixed; the solution and its worst ratios."""
-        x = torch.as_tensor(x_init, dtype=torch.float64)
+        x = np.asarray(x_init, float)
         m = x.shape[1]
-        base = x[:, 1:-1].contiguous()
-        chol = _energy_cholesky(m - 2, True)  # the refine's change of variables: energy isotropic in z
-        z = torch.zeros_like(base, requires_grad=True)
+        # the refine's change of variables x_free = base + R⁻¹ z (RᵀR the path energy's Hessian): the
+        # energy is isotropic in z, so L-BFGS need not learn the path Laplacian's spread of curvatures
+        r_inv = torch.linalg.inv(_energy_cholesky(m - 2, True)).numpy()
+        base = x[:, 1:-1]
+        z = torch.zeros(base.shape, dtype=torch.float64, requires_grad=True)
 
-        def full(zz):
-            return torch.cat([x[:, :1], base + torch.linalg.solve_triangular(chol, zz, upper=True), x[:, -1:]], 1)
+        def full(zz: np.ndarray) -> np.ndarray:
+            return np.concatenate([x[:, :1], base + np.matmul(r_inv, zz), x[:, -1:]], 1)
 
         opt = torch.optim.LBFGS(
-            [z], lr=1.0, max_iter=self.config.iters, history_size=20, line_search_fn="strong_wolfe",
+            [z], lr=1.0, max_iter=int(iters), history_size=20, line_search_fn="strong_wolfe",
             tolerance_grad=1e-9, tolerance_change=1e-12,
         )
 
         def closure():
-            opt.zero_grad()
-            value = self.cost(full(z), dt)
-            value.backward()
-            return value
+            value, grad = self.value_and_grad(full(z.detach().numpy()), dt)
+            z.grad = torch.from_numpy(np.matmul(r_inv.T, grad[:, 1:-1]))
+            return torch.tensor(value, dtype=torch.float64)
 
-        with torch.enable_grad():
-            opt.step(closure)
-        with torch.no_grad():
-            out = full(z)
-            worst = dynamics_excess(out, dt, self.caps)[1]
-        return out.numpy(), worst
+        opt.step(closure)
+        out = full(z.detach().numpy())
+        return out, dynamics_excess(out, dt, self.caps)[2]
 
 
 def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tuple[Plan, dict]:
@@ -151,10 +195,11 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     solve = _Solve(scenario, config, swept_min_distance(plan.positions))
     c = min(config.start, before / bound - config.step)
     retry = 0.5 * (c + before / bound)
-    x, best, cold = plan.positions, None, True
+    x, best, cold, again = plan.positions, None, True, False
     while c >= config.floor - 1e-9 and len(info["tried"]) < config.max_stages:
         dt = c * bound / (plan.horizon - 1)
-        x, worst = solve(plan.positions if cold else x, dt)  # the plan on the new clock, or the last stage
+        # the plan on the new clock, or the last solve (continued longer when it just failed)
+        x, worst = solve(plan.positions if cold else x, dt, config.iters * (AGAIN_ITERS if again else 1))
         feasible = bool(check_plan(x, scenario, dt)["feasible"])
         makespan = _team_makespan(Plan(x, dt), lim) if feasible else None
         info["tried"].append(
@@ -164,9 +209,11 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
         if feasible and makespan < (best[2] if best else before):
             best = (x.copy(), dt, makespan, c)
         if feasible:
-            c, cold = c - config.step, False
-        elif len(info["tried"]) == 1 and retry - c >= config.step:
+            c, cold, again = c - config.step, False, False
+        elif cold and len(info["tried"]) == 1 and retry - c >= config.step:
             c = retry  # a cold solve this low settled in a local minimum: start higher
+        elif not cold and not again:
+            again = True  # measured: a warm solve that stops a few mm inside a hinge passes when continued
         else:
             break  # lower clocks only get harder from here
     info["cpu_s"] = time.process_time() - cpu0

@@ -40,6 +40,7 @@ TIMINGS = ["team", "robots"]
 DETERMINISTIC = {"orca-bias", "prioritized-astar"}  # same plan for every seed (checked: bit-identical)
 GOAL_TOL = 0.1
 NOTES_MARK = "<!-- notes: kept when the tables are regenerated -->"
+SPEED_HEADING = "## Cost of the timing itself (CPU seconds, best of 3; 100 robots once)"
 
 
 def finish_times(times: np.ndarray, positions: np.ndarray, goals: np.ndarray, tol: float = GOAL_TOL):
@@ -219,12 +220,14 @@ def write_markdown(
             )
     if speed:
         keys = [k for k in speed[0] if k != "case"]
-        lines += ["", "## Cost of the timing itself (CPU seconds, best of 3; 100 robots once)", ""]
+        lines += ["", SPEED_HEADING, ""]
         lines += ["| plan | " + " | ".join(keys) + " |", "|---" * (len(keys) + 1) + "|"]
         lines += ["| " + r["case"] + " | " + " | ".join(f"{r[k]:.3f}" for k in keys) + " |" for r in speed]
     notes = ""
     if out.exists() and NOTES_MARK in out.read_text():  # hand-written findings below the tables survive
-        notes = out.read_text().split(NOTES_MARK, 1)[1]
+        head, notes = out.read_text().split(NOTES_MARK, 1)
+        if not speed and SPEED_HEADING in head:  # and so does the last --speed table when not rerun
+            lines += ["", SPEED_HEADING + head.split(SPEED_HEADING, 1)[1].rstrip()]
     out.write_text("\n".join(lines) + "\n\n" + NOTES_MARK + notes)
 
 
