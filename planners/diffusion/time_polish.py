@@ -6,10 +6,13 @@ sharpest robot allows (1.5–1.6 × the makespan bound on swap-8/10, docs/makesp
 re-solved on a FIXED plan clock T = c × (lower bound): the waypoints of the time-dilated plan are
 optimised (L-BFGS, float64, start and goal fixed) against hinges on the finite-difference speed,
 acceleration and jerk in the 2D norm, the refine's robot–robot and robot–obstacle hinges (comfort and
-the stiff ones at the exact check's distances) and the path energy. c is lowered in steps, each solve
-warm-started from the last (a cold solve at a small c settles in a local minimum with robots in
-contact), and the smallest c whose plan passes the exact check AND whose team-timed makespan beats the
-unpolished plan's is kept; otherwise the plan is handed on unchanged. What was tried is recorded.
+the stiff ones at the exact check's distances) and the path energy. c starts at 1.25 and is lowered in
+steps of 0.05, bisected once a failed clock below a feasible one is known, each solve warm-started from
+the lowest feasible one (a cold solve at a small c settles in a local minimum with robots in contact);
+at most 6 solves. The plan with the shortest team-timed makespan that passes the exact check is kept if
+it beats the unpolished plan's; otherwise the plan is handed on unchanged. What was tried is recorded.
+Cost and gradient in numpy (the refine's terms, planners.diffusion.costs, checked against them in
+tests/test_time_polish.py); L-BFGS is torch's, as in the refine.
 
 Why the limits are ½ a_max and ½ j_max on the plan clock, and the ends are NOT rest to rest (measured,
 docs/makespan.md): the team timing bounds each 2D norm by the triangle inequality and cruises at rate 1
@@ -195,27 +198,36 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     solve = _Solve(scenario, config, swept_min_distance(plan.positions))
     c = min(config.start, before / bound - config.step)
     retry = 0.5 * (c + before / bound)
-    x, best, cold, again = plan.positions, None, True, False
+    # Search over the clock: from the first feasible one down in steps, bisecting once a failed clock
+    # below it is known; each solve warm-starts from the lowest feasible clock's plan (the unpolished
+    # plan until one is found), and a failed warm solve is continued once before the clock counts as failed.
+    best, x, x_hi, hi, lo, again = None, plan.positions, plan.positions, None, None, False
     while c >= config.floor - 1e-9 and len(info["tried"]) < config.max_stages:
         dt = c * bound / (plan.horizon - 1)
-        # the plan on the new clock, or the last solve (continued longer when it just failed)
-        x, worst = solve(plan.positions if cold else x, dt, config.iters * (AGAIN_ITERS if again else 1))
+        x, worst = solve(x if again else x_hi, dt, config.iters * (AGAIN_ITERS if again else 1))
         feasible = bool(check_plan(x, scenario, dt)["feasible"])
         makespan = _team_makespan(Plan(x, dt), lim) if feasible else None
         info["tried"].append(
             {"clock_over_bound": round(c, 4), "feasible": feasible, "makespan_s": makespan,
              "worst_ratios": [round(w, 3) for w in worst]}
         )
-        if feasible and makespan < (best[2] if best else before):
-            best = (x.copy(), dt, makespan, c)
         if feasible:
-            c, cold, again = c - config.step, False, False
-        elif cold and len(info["tried"]) == 1 and retry - c >= config.step:
-            c = retry  # a cold solve this low settled in a local minimum: start higher
-        elif not cold and not again:
+            hi, x_hi, again = c, x, False
+            if makespan < (best[2] if best else before):
+                best = (x.copy(), dt, makespan, c)
+        elif hi is not None and not again:
             again = True  # measured: a warm solve that stops a few mm inside a hinge passes when continued
+            continue
         else:
-            break  # lower clocks only get harder from here
+            lo, again = c, False
+            if hi is None:  # a cold solve this low settled in a local minimum: start higher, once
+                if len(info["tried"]) > 1 or retry - c < config.step:
+                    break
+                c = retry
+                continue
+        c = hi - config.step if lo is None else min(hi - config.step, 0.5 * (lo + hi))
+        if lo is not None and c <= lo + 1e-9:
+            break
     info["cpu_s"] = time.process_time() - cpu0
     if best is None:
         info["reason"] = "no polished plan passed the check with a shorter team timing"
