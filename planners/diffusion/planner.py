@@ -11,7 +11,7 @@ per-robot A* paths, the earlier choice, cut walls' corners and lost the waiting 
 Geometry comes from the scenario's robot_radius (simplan.feasibility.MARGINS). Among obstacles it samples
 B joint candidates in one network batch, refines them together and returns the best that passes the exact
 plan check (simplan.feasibility), reporting how many passed. A feasible plan is then re-solved on a shorter
-clock (time_polish.py, `polish=0` turns it off; off for `paper`) and kept when it times faster.
+clock (time_polish.py; on for `default`, `polish=0|1` switches it) and kept when it times faster.
 """
 
 from __future__ import annotations
@@ -151,8 +151,9 @@ class DiffusionPlanner:
         self.preset = preset
         self.prior_spec = prior
         self.candidates = number_option(self.name, "candidates", candidates, None, 1, 64, integer=True)
-        # the time polish (time_polish.py): on by default except for the paper's own preset
-        self.polish = bool(number_option(self.name, "polish", polish, int(preset != "paper"), 0, 1, integer=True))
+        # the time polish (time_polish.py): on by default for `default` only (0.4-0.8 CPU s on swap-10 would
+        # triple `fast`'s 0.25 s; `paper` is the paper's method)
+        self.polish = bool(number_option(self.name, "polish", polish, int(preset == "default"), 0, 1, integer=True))
         self.device = torch.device(device)
         self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)
         self.model.eval()

@@ -9,10 +9,11 @@ acceleration and jerk in the 2D norm, the refine's robot–robot and robot–obs
 the stiff ones at the exact check's distances) and the path energy. c starts at 1.25 and is lowered in
 steps of 0.05, bisected once a failed clock below a feasible one is known, each solve warm-started from
 the lowest feasible one (a cold solve at a small c settles in a local minimum with robots in contact);
-at most 6 solves. The plan with the shortest team-timed makespan that passes the exact check is kept if
+at most 4 solves (6 among obstacles, where the prior already costs seconds). The plan with the shortest team-timed makespan that passes the exact check is kept if
 it beats the unpolished plan's; otherwise the plan is handed on unchanged. What was tried is recorded.
 Cost and gradient in numpy (the refine's terms, planners.diffusion.costs, checked against them in
-tests/test_time_polish.py); L-BFGS is torch's, as in the refine.
+tests/test_time_polish.py) and scipy's L-BFGS-B: on these small problems autograd and torch's L-BFGS
+were most of the time (swap-10: 1.4 → 0.5 CPU s per plan, same plans to the reported digits).
 
 Why the limits are ½ a_max and ½ j_max on the plan clock, and the ends are NOT rest to rest (measured,
 docs/makespan.md): the team timing bounds each 2D norm by the triangle inequality and cruises at rate 1
@@ -28,6 +29,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 import torch
+from scipy.optimize import minimize
 
 from planners.diffusion.refine import _energy_cholesky
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
@@ -47,7 +49,8 @@ class PolishConfig:
     step: float = 0.05  # the clock is lowered by this × the bound per stage
     floor: float = 1.05  # never below this × the bound
     iters: int = 60  # L-BFGS iterations per stage
-    max_stages: int = 6  # solves per plan at most (bounded, deterministic CPU time)
+    max_stages: int = 4  # solves per plan at most (bounded, deterministic CPU time)
+    max_stages_obstacles: int = 6  # among obstacles (measured: c-rooms-2x2-8 1.56 → 1.45 with 6)
     dynamics_weight: float = 1e4  # on the normalised speed / acceleration / jerk hinges
     hard_weight: float = 1e4  # on the hinges at the check's distances + HARD_SLACK_M
     comfort_weight: float = 20.0  # on the comfort hinges (the refine's 2r + cost margin), vs energy 1
@@ -159,23 +162,17 @@ class _Solve:
         # energy is isotropic in z, so L-BFGS need not learn the path Laplacian's spread of curvatures
         r_inv = torch.linalg.inv(_energy_cholesky(m - 2, True)).numpy()
         base = x[:, 1:-1]
-        z = torch.zeros(base.shape, dtype=torch.float64, requires_grad=True)
 
         def full(zz: np.ndarray) -> np.ndarray:
             return np.concatenate([x[:, :1], base + np.matmul(r_inv, zz), x[:, -1:]], 1)
 
-        opt = torch.optim.LBFGS(
-            [z], lr=1.0, max_iter=int(iters), history_size=20, line_search_fn="strong_wolfe",
-            tolerance_grad=1e-9, tolerance_change=1e-12,
-        )
+        def value_and_grad(zf: np.ndarray):
+            value, grad = self.value_and_grad(full(zf.reshape(base.shape)), dt)
+            return value, np.matmul(r_inv.T, grad[:, 1:-1]).ravel()
 
-        def closure():
-            value, grad = self.value_and_grad(full(z.detach().numpy()), dt)
-            z.grad = torch.from_numpy(np.matmul(r_inv.T, grad[:, 1:-1]))
-            return torch.tensor(value, dtype=torch.float64)
-
-        opt.step(closure)
-        out = full(z.detach().numpy())
+        options = {"maxiter": int(iters), "maxcor": 20, "gtol": 1e-9, "ftol": 1e-15}
+        res = minimize(value_and_grad, np.zeros(base.size), jac=True, method="L-BFGS-B", options=options)
+        out = full(res.x.reshape(base.shape))
         return out, dynamics_excess(out, dt, self.caps)[2]
 
 
@@ -202,7 +199,8 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     # below it is known; each solve warm-starts from the lowest feasible clock's plan (the unpolished
     # plan until one is found), and a failed warm solve is continued once before the clock counts as failed.
     best, x, x_hi, hi, lo, again = None, plan.positions, plan.positions, None, None, False
-    while c >= config.floor - 1e-9 and len(info["tried"]) < config.max_stages:
+    stages = config.max_stages_obstacles if len(scenario.obstacles) else config.max_stages
+    while c >= config.floor - 1e-9 and len(info["tried"]) < stages:
         dt = c * bound / (plan.horizon - 1)
         x, worst = solve(x if again else x_hi, dt, config.iters * (AGAIN_ITERS if again else 1))
         feasible = bool(check_plan(x, scenario, dt)["feasible"])
