@@ -145,6 +145,12 @@ class _Solve:
         grad[:, 1:] += 2.0 * step
         weights = (c.comfort_weight, c.hard_weight)
         terms = [pair_hinges(x, self.robot_d, weights)] if len(x) > 1 else []
+        if len(self.field) and len(x) > 1:  # among obstacles also at segment midpoints (the refine's sweep)
+            v, g_mid = pair_hinges(0.5 * (x[:, 1:] + x[:, :-1]), self.robot_d, weights)
+            g = np.zeros_like(x)
+            g[:, 1:] += 0.5 * g_mid
+            g[:, :-1] += 0.5 * g_mid
+            terms.append((v, g))
         if len(self.field):
             terms.append(obstacle_hinges(x, self.field, self.obstacle_d, weights))
         dyn, dyn_grad, _ = dynamics_excess(x, dt, self.caps)
