@@ -46,10 +46,13 @@ def test_the_polish_cost_gradient_matches_finite_differences_and_the_planning_co
         e[idx] = h
         numeric[idx] = (solve.value_and_grad(x + e, 0.1)[0] - solve.value_and_grad(x - e, 0.1)[0]) / (2 * h)
     assert np.allclose(grad, numeric, rtol=1e-5, atol=1e-3 * np.abs(numeric).max())
-    # the hinge terms are the refine's own (planners.diffusion.costs), weighted
+    # the hinge terms are the refine's own (planners.diffusion.costs), weighted; among obstacles the
+    # robot pairs are also held at segment midpoints
     t = torch.as_tensor(x)
     c = solve.config
     col = collision_costs(t[None], solve.robot_d)
+    mid = collision_costs(0.5 * (t[None, :, 1:] + t[None, :, :-1]), solve.robot_d)  # among obstacles
+    col = [col[k] + mid[k] for k in range(2)]
     sdf = sdf_costs(t, scene.obstacle_field, solve.obstacle_d)
     expected = float(energy_cost(t) + c.comfort_weight * (col[0] + sdf[0]) + c.hard_weight * (col[1] + sdf[1]))
     expected += c.dynamics_weight * dynamics_excess(x, 0.1, solve.caps)[0]
