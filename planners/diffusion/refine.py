@@ -49,7 +49,7 @@ def refine(
         return x.numpy().copy()
     end = x.shape[1] - 1 if pin_goal else x.shape[1]
     base = x[:, 1:end]
-    chol = _energy_cholesky(end - 1, pin_goal)
+    chol = energy_cholesky(end - 1, pin_goal)
     z = torch.zeros_like(base, requires_grad=True)
     planning_cost = PlanningCost(cost, torch.as_tensor(goals, dtype=torch.float64), obstacles, candidates)
 
@@ -96,7 +96,7 @@ def pace_cost(x: torch.Tensor, pace: torch.Tensor) -> torch.Tensor:
     return (torch.relu(torch.sqrt((step * step).sum(-1) + 1e-12) - pace) ** 2).sum()
 
 
-def _energy_cholesky(m: int, pin_goal: bool) -> torch.Tensor:
+def energy_cholesky(m: int, pin_goal: bool) -> torch.Tensor:
     """Upper Cholesky factor R of the (m × m) Hessian ½∇² Σ‖Δx‖² over the free waypoints: tridiagonal
     (−1, 2, −1); the last diagonal entry is 1 when the goal waypoint is free (one neighbour)."""
     h = 2.0 * torch.eye(m, dtype=torch.float64)

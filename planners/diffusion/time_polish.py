@@ -31,7 +31,7 @@ import numpy as np
 import torch
 from scipy.optimize import minimize
 
-from planners.diffusion.refine import _energy_cholesky
+from planners.diffusion.refine import energy_cholesky
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
 from simplan.plan import Plan
 from simplan.timing import time_plan
@@ -166,7 +166,7 @@ class _Solve:
         m = x.shape[1]
         # the refine's change of variables x_free = base + R⁻¹ z (RᵀR the path energy's Hessian): the
         # energy is isotropic in z, so L-BFGS need not learn the path Laplacian's spread of curvatures
-        r_inv = torch.linalg.inv(_energy_cholesky(m - 2, True)).numpy()
+        r_inv = torch.linalg.inv(energy_cholesky(m - 2, True)).numpy()
         base = x[:, 1:-1]
 
         def full(zz: np.ndarray) -> np.ndarray:
