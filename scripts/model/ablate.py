@@ -34,6 +34,28 @@ ARMS = {
     "ema999": {"ema_decay": 0.999},
     "lowk": {"low_k_fraction": 0.3, "low_k_max": 100},
     "lowk+decay": {"low_k_fraction": 0.3, "low_k_max": 100, "lr_decay_steps": -1, "lr_min": 2e-5},
+    # on top of the best recipe (lowk+decay): EMA decay, batch size (equal examples: steps × 128 / batch)
+    "lowk+decay+ema999": {
+        "low_k_fraction": 0.3,
+        "low_k_max": 100,
+        "lr_decay_steps": -1,
+        "lr_min": 2e-5,
+        "ema_decay": 0.999,
+    },
+    "lowk+decay+b64": {
+        "low_k_fraction": 0.3,
+        "low_k_max": 100,
+        "lr_decay_steps": -1,
+        "lr_min": 2e-5,
+        "batch": 64,
+    },
+    "lowk+decay+b256": {
+        "low_k_fraction": 0.3,
+        "low_k_max": 100,
+        "lr_decay_steps": -1,
+        "lr_min": 2e-5,
+        "batch": 256,
+    },
 }
 
 
@@ -48,19 +70,28 @@ def base_config(init: str, steps: int) -> TrainConfig:
 
 def run_arm(name: str, args, x0: torch.Tensor) -> dict:
     over = dict(ARMS[name])
+    base = base_config(args.init, args.steps)
+    # an arm with its own batch gets the same number of training examples: steps × base batch / batch
+    scale = base.batch / over.get("batch", base.batch)
+    steps, every = round(args.steps * scale), round(args.every * scale)
     if over.get("lr_decay_steps") == -1:
-        over["lr_decay_steps"] = args.steps
-    cfg = replace(base_config(args.init, args.steps), checkpoint_every=args.every, **over)
+        over["lr_decay_steps"] = steps
+    cfg = replace(base, steps=steps, checkpoint_every=every, **over)
     out = Path(args.out) / name
     curve = []
     t0 = time.perf_counter()
     cpu0 = time.process_time()
+    measure_cpu = 0.0  # CPU of the held-out checks, left out of train_cpu_s
 
     def measure_checkpoint(step, _loss):
-        if step % args.every == 0:
+        nonlocal measure_cpu
+        if step % every == 0:
+            c0 = time.process_time()
             model, meta = load_weights(out / "weights")
             sched = DiffusionSchedule(ScheduleConfig.from_dict(meta["schedule"]))
-            curve.append({"step": step, "wall_s": time.perf_counter() - t0, **eps_loss(model, sched, x0)})
+            point = {"step": step, "examples": step * cfg.batch, "wall_s": time.perf_counter() - t0}
+            curve.append({**point, **eps_loss(model, sched, x0)})
+            measure_cpu += time.process_time() - c0
             print(name, json.dumps(curve[-1]), flush=True)
 
     train(
@@ -76,7 +107,9 @@ def run_arm(name: str, args, x0: torch.Tensor) -> dict:
         "arm": name,
         "options": over,
         "train_wall_s": time.perf_counter() - t0,
-        "train_cpu_s": time.process_time() - cpu0,
+        "steps": steps,
+        "batch": cfg.batch,
+        "train_cpu_s": time.process_time() - cpu0 - measure_cpu,
         **measure(model, meta, x0),
     }
     (out / "curve.json").write_text(json.dumps({"curve": curve, "final": row}, indent=1))
@@ -91,12 +124,12 @@ def plot(out: Path, names: list[str], start: dict) -> None:
     for name in names:
         c = json.loads((out / name / "curve.json").read_text())["curve"]
         ax.plot(
-            [0] + [p["step"] for p in c],
+            [0] + [p.get("examples", p["step"] * 128) / 128 for p in c],
             [start["eps_loss"]] + [p["eps_loss"] for p in c],
             marker=".",
             label=name,
         )
-    ax.set_xlabel("fine-tuning step")
+    ax.set_xlabel("fine-tuning examples / 128 (= steps at batch 128)")
     ax.set_ylabel("held-out ε-MSE (fixed draws)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)

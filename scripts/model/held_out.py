@@ -1,6 +1,11 @@
 """Held-out measures of diffusion weights, one JSON row per weights file.
 
     python scripts/model/held_out.py --data data/val.npz planners/diffusion/weights/default [runs/x/weights ...]
+    python scripts/model/held_out.py runs/v3/ckpt/step-*.json --rows runs/v3/held_out.jsonl --plot docs/training/v3_curve.png
+
+With --rows the rows are appended to a JSONL file and weights already in it are skipped (a run's
+checkpoints can be measured as they arrive); --plot draws every row of --rows against its steps_trained
+(or --at-step: the run's init at 0).
 
 ε-loss on held-out trajectories at a fixed set of (k, ε) draws (seed 0: every weights file sees the same
 noise), overall and in three noise bands; then unconditional DDIM samples against the held-out data:
@@ -80,7 +85,37 @@ def measure(model, meta: dict, x0: torch.Tensor, n_samples: int = 256, ddim_step
     return row
 
 
+def plot_rows(rows: list[dict], png: str, label: str) -> None:
+    """ε-loss, length W1 and roughness against steps_trained (the layout of docs/training/v2_curve.png)."""
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    rows = sorted(rows, key=lambda r: r.get("x_step", r["steps_trained"]))
+    x = [r.get("x_step", r["steps_trained"]) for r in rows]
+    fig = Figure(figsize=(9.6, 3.4))
+    panels = (
+        ("eps_loss", "held-out ε-MSE", None),
+        ("length_w1_m", "length W1 (m)", 0.5),
+        ("second_diff_m", "mean ‖second diff‖ (m)", 2 * rows[0]["data_second_diff_m"]),
+    )
+    for i, (key, title, target) in enumerate(panels):
+        ax = fig.add_subplot(1, 3, i + 1)
+        ax.plot(x, [r[key] for r in rows], marker="o")
+        if target is not None:
+            ax.axhline(target, color="tab:red", ls="--", lw=1, label="target")
+            ax.legend(fontsize=8)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel(label)
+        ax.xaxis.set_major_locator(MaxNLocator(4))
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=80)
+
+
 def main() -> None:
+    from pathlib import Path
+
     from simplan.startup import start
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -89,13 +124,32 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=1000, help="held-out trajectories for the ε-loss")
     ap.add_argument("--samples", type=int, default=256)
     ap.add_argument("--ddim-steps", type=int, default=100)
+    ap.add_argument("--rows", help="JSONL file: append each row, skip weights already in it")
+    ap.add_argument("--plot", help="PNG: the curve of every row in --rows against steps_trained")
+    ap.add_argument("--xlabel", default="fine-tuning step")
+    ap.add_argument("--at-step", type=int, help="plot these weights at this step (e.g. 0: a run's init)")
     args = ap.parse_args()
     start()
+    rows_path = Path(args.rows) if args.rows else None
+    done = []
+    if rows_path is not None and rows_path.is_file():
+        done = [json.loads(line) for line in rows_path.read_text().splitlines() if line.strip()]
+    seen = {r["weights"] for r in done}
     x0 = load_held_out(args.data, args.n)
     for w in args.weights:
+        if w in seen:
+            continue
         model, meta = load_weights(w)
         row = {"weights": w, **measure(model, meta, x0, args.samples, args.ddim_steps)}
-        print(json.dumps(row))
+        if args.at_step is not None:
+            row["x_step"] = args.at_step
+        print(json.dumps(row), flush=True)
+        done.append(row)
+        if rows_path is not None:
+            with rows_path.open("a") as f:
+                f.write(json.dumps(row) + "\n")
+    if args.plot:
+        plot_rows(done, args.plot, args.xlabel)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from held_out import load_held_out, measure  # this folder's helper
 
-from planners.diffusion.weights import DEFAULT_DIR, load_weights
+from planners.diffusion.weights import DEFAULT_DIR, load_weights, read_meta
 from simplan.startup import start
 
 
@@ -31,6 +31,14 @@ def paper_table1(name: str) -> str:
     reports = [json.loads(c.read_text()) for c in cells]
     seeds = sorted({r["seed"] for r in reports})
     return f"{sum(bool(r['success']) for r in reports)}/{len(reports)} (seeds {seeds[0]}-{seeds[-1]}, `{folder}`)"
+
+
+def total_steps(meta: dict, depth: int = 0) -> int:
+    """Steps trained in all: a fine-tune's own steps plus its init's (followed through the records)."""
+    init = meta.get("train_config", {}).get("init_from")
+    if not init or depth > 10:
+        return int(meta.get("steps_trained") or 0)
+    return int(meta.get("steps_trained") or 0) + total_steps(read_meta(init), depth + 1)
 
 
 def main() -> None:
@@ -48,7 +56,8 @@ def main() -> None:
     for w in names:
         model, meta = load_weights(w)
         init = meta.get("train_config", {}).get("init_from")
-        init = f" after `{Path(init).name}`" if init else ""  # a fine-tune: steps on top of its init's
+        # a fine-tune: steps on top of its init's
+        init = f" after `{Path(init).name}` ({total_steps(meta):,} in all)" if init else ""
         rows.append({"weights": w, "init": init, **measure(model, meta, x0, args.n, args.steps)})
         print(json.dumps(rows[-1]))
     if not args.out:
@@ -77,7 +86,10 @@ def main() -> None:
         f"| held-out data | – | – | 0 | {h['data_length_mean_m']:.3f} | {h['data_second_diff_m']:.4f} "
         f"| {h['data_step_cv']:.3f} | – |"
     )
-    lines += ["", "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_"]
+    lines += [
+        "",
+        "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_",
+    ]
     Path(args.out).write_text("\n".join(lines) + "\n")
 
 
