@@ -89,3 +89,16 @@ def test_chosen_feasible_reads_the_check_of_the_pick():
     checks = {"refined": [bad, ok], "repaired": [ok], "prior": [bad]}
     assert _chosen_feasible("refined 1", checks) and not _chosen_feasible("refined 0", checks)
     assert _chosen_feasible("repaired 0", checks) and not _chosen_feasible("prior", checks)
+
+
+def test_keep_clearance_holds_the_plans_own_minimum_distance():
+    from simplan.timing.proof import swept_min_distance
+
+    plan = Plan(APART, dt=0.25)  # the pair passes 2 m apart; the comfort distance is 2r + 0.5 = 1.1 m
+    loose = replace(PolishConfig(), comfort_weight=0.0)  # only the check's distance holds them apart
+    free, _ = polish_plan(plan, S, loose)
+    kept, info = polish_plan(plan, S, replace(loose, keep_clearance=True))
+    assert info["accepted"] and check_plan(kept.positions, S, kept.dt)["feasible"]
+    assert swept_min_distance(kept.positions) >= 1.1 - 0.05
+    # without the switch the polish buys time with clearance
+    assert swept_min_distance(free.positions) < 1.1 - 0.05

@@ -27,7 +27,7 @@ from planners.diffusion.guided import SamplerConfig, guided_sample
 from planners.diffusion.priors import Prior, make_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.refine import refine
-from planners.diffusion.time_polish import polish_plan
+from planners.diffusion.time_polish import PolishConfig, polish_plan
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
@@ -129,6 +129,7 @@ class DiffusionPlanner:
         cost: CostConfig | None = None,
         candidates=None,
         polish=None,
+        keep_clearance=None,
         **options,
     ):
         reject_options(self.name, options)
@@ -154,6 +155,12 @@ class DiffusionPlanner:
         # the time polish (time_polish.py): on by default for `default` only (0.4-0.8 CPU s on swap-10 would
         # triple `fast`'s 0.25 s; `paper` is the paper's method)
         self.polish = bool(number_option(self.name, "polish", polish, int(preset == "default"), 0, 1, integer=True))
+        # keep_clearance=1: the polish keeps the unpolished plan's minimum distance (~1.07 m on the swaps);
+        # off by default, measured: worst executed makespan / bound 1.34-1.42 on swap-6/8/10 with it,
+        # 1.20-1.25 without (robots then pass 0.65-0.8 m apart, the exact check asks 0.65)
+        self.polish_config = PolishConfig(
+            keep_clearance=bool(number_option(self.name, "keep_clearance", keep_clearance, 0, 0, 1, integer=True))
+        )
         self.device = torch.device(device)
         self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)
         self.model.eval()
@@ -295,7 +302,7 @@ class DiffusionPlanner:
         plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
         # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
         if self.polish and not given_prior and _chosen_feasible(chosen, checks):
-            plan, info["time_polish"] = polish_plan(plan, scenario)
+            plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config)
         return plan
 
 

@@ -57,7 +57,7 @@ class PolishConfig:
     max_robots: int = 24  # larger teams are handed on unpolished (bounded CPU time)
     # the stiff robot–robot hinge rests at the unpolished plan's own minimum distance (− KEEP_SLACK_M, at
     # most the comfort distance) instead of the check's: the polish may not buy time with clearance
-    keep_clearance: bool = False  # measured: True times 0.04–0.09 × the bound slower on swap-6/8/10
+    keep_clearance: bool = False  # the plan may pass as close as the exact check allows (see planner.py)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -65,6 +65,7 @@ class PolishConfig:
 
 HARD_SLACK_M = 0.03  # the stiff hinges rest this far beyond the check's distances (as in the refine)
 KEEP_SLACK_M = 0.02
+KEEP_ACCEPT_M = 0.05  # a polished plan keeps the unpolished minimum distance to within this
 AGAIN_ITERS = 3  # × iters for the one continued solve after a failed stage
 
 
@@ -198,7 +199,11 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     if not np.isfinite(before) or bound <= 0:
         info["reason"] = "skipped: the unpolished plan has no proven team timing"
         return plan, info
-    solve = _Solve(scenario, config, swept_min_distance(plan.positions))
+    plan_min = swept_min_distance(plan.positions)
+    solve = _Solve(scenario, config, plan_min)
+    # keep_clearance: the hinge alone does not hold it (it trades against the dynamics hinges: swap-8
+    # 1.08 -> 0.78 m measured), so a polished plan must also show it to count
+    keep = min(plan_min, solve.robot_d[0]) - KEEP_ACCEPT_M if config.keep_clearance else 0.0
     c = min(config.start, before / bound - config.step)
     retry = 0.5 * (c + before / bound)
     # Search over the clock: from the first feasible one down in steps, bisecting once a failed clock
@@ -209,7 +214,7 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     while c >= config.floor - 1e-9 and len(info["tried"]) < stages:
         dt = c * bound / (plan.horizon - 1)
         x, worst = solve(x if again else x_hi, dt, config.iters * (AGAIN_ITERS if again else 1))
-        feasible = bool(check_plan(x, scenario, dt)["feasible"])
+        feasible = bool(check_plan(x, scenario, dt)["feasible"]) and swept_min_distance(x) >= keep
         makespan = _team_makespan(Plan(x, dt), lim) if feasible else None
         info["tried"].append(
             {"clock_over_bound": round(c, 4), "feasible": feasible, "makespan_s": makespan,

@@ -61,7 +61,9 @@ def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:
     from simplan.timing import time_plan
 
     scenario = load_scenario(scenario_name)
-    plan, _ = pipeline.make_plan(scenario, planner, seed=seed)
+    name, _, opts = planner.partition("@")  # e.g. diffusion@keep_clearance=1+polish=0
+    options = {k: float(v) for k, v in (o.split("=", 1) for o in opts.split("+") if o)}
+    plan, _ = pipeline.make_plan(scenario, name, seed=seed, **options)
     rows = []
     for timing in TIMINGS:
         ref, _, cpu = measure(lambda timing=timing: time_plan(plan, scenario.limits, timing=timing))
