@@ -130,36 +130,6 @@ def closed_loop_finish(planner_name: str, seed: int, timing: str, slowed: bool) 
     return done, ex["robot_robot_contacts"] + ex["robot_obstacle_contacts"]
 
 
-def timing_speed(repeats: int = 3) -> list[dict]:
-    """CPU seconds of the timing itself (best of `repeats`; 100 robots: once): team phase alone,
-    time_plan(team) with its proof and bound, time_plan(robots); straight swaps (10, 100 robots) and a
-    diffusion swap-10 plan."""
-    from planners.straight import StraightPlanner
-    from simplan import pipeline
-    from simplan.loaders import load_scenario
-    from simplan.timing import time_plan, time_team
-
-    cases = []
-    for name in ("swap-10", "swap-100"):
-        sc = load_scenario(name)
-        cases.append((f"{name} straight", sc, StraightPlanner().plan(sc)))
-    sc = load_scenario("swap-10")
-    cases.append(("swap-10 diffusion seed 0", sc, pipeline.make_plan(sc, "diffusion", seed=0)[0]))
-    out = []
-    for label, sc, plan in cases:
-        row = {"case": label}
-        for key, fn in (  # (CPU seconds, side by side in one run)
-            ("team phase", lambda plan=plan, sc=sc: time_team(plan, sc.limits)),
-            ("time_plan team", lambda plan=plan, sc=sc: time_plan(plan, sc.limits, timing="team")),
-            ("time_plan robots", lambda plan=plan, sc=sc: time_plan(plan, sc.limits, timing="robots")),
-        ):
-            row[key] = min(measure(fn)[2] for _ in range(repeats if plan.n_robots <= 10 else 1))
-        row["robots / team"] = row["time_plan robots"] / row["time_plan team"]
-        out.append(row)
-        print(label, {k: round(v, 3) for k, v in row.items() if k != "case"}, flush=True)
-    return out
-
-
 def parse_seeds(text: str) -> list[int]:
     if "-" in text:
         a, b = text.split("-")
@@ -168,7 +138,7 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def write_markdown(
-    rows: list[dict], loop_rows: list[dict], speed: list[dict], out: Path, command: str
+    rows: list[dict], loop_rows: list[dict], out: Path, command: str
 ) -> None:
     lines = [
         "# Makespan: per-robot vs team timing (issue #15)",
@@ -220,15 +190,10 @@ def write_markdown(
                 f"| {r['planner']} | {r['seed']} | {r['timing']} | {r['far_base']:.2f} | {r['far_slow']:.2f} "
                 f"| {r['far_slow'] / r['far_base']:.2f} | {r['slow_robot']:.2f} | {r['contacts']} |"
             )
-    if speed:
-        keys = [k for k in speed[0] if k != "case"]
-        lines += ["", SPEED_HEADING, ""]
-        lines += ["| plan | " + " | ".join(keys) + " |", "|---" * (len(keys) + 1) + "|"]
-        lines += ["| " + r["case"] + " | " + " | ".join(f"{r[k]:.3f}" for k in keys) + " |" for r in speed]
     notes = ""
     if out.exists() and NOTES_MARK in out.read_text():  # hand-written findings below the tables survive
         head, notes = out.read_text().split(NOTES_MARK, 1)
-        if not speed and SPEED_HEADING in head:  # and so does the last --speed table when not rerun
+        if SPEED_HEADING in head:  # and so does the timing-cost section (scripts/bench/timing_speed.py)
             lines += ["", SPEED_HEADING + head.split(SPEED_HEADING, 1)[1].rstrip()]
     out.write_text("\n".join(lines) + "\n\n" + NOTES_MARK + notes)
 
@@ -247,7 +212,6 @@ def main(argv=None) -> int:
         "--loop-planners", default="orca-bias", help="planners of the closed-loop part, commas ('' skips it)"
     )
     ap.add_argument("--out", default="docs/makespan.md")
-    ap.add_argument("--speed", action="store_true", help="also time the timing itself (10 and 100 robots)")
     args = ap.parse_args(argv)
     seeds = parse_seeds(args.seeds)
     rows = []
@@ -286,8 +250,7 @@ def main(argv=None) -> int:
     Path(args.out).with_suffix(".json").write_text(
         json.dumps({"cells": rows, "closed_loop": loop_rows}, indent=1)
     )
-    speed = timing_speed() if args.speed else []
-    write_markdown(rows, loop_rows, speed, Path(args.out), command.strip())
+    write_markdown(rows, loop_rows, Path(args.out), command.strip())
     print(f"wrote {args.out}")
     return 0
 
