@@ -56,14 +56,14 @@ def finish_times(times: np.ndarray, positions: np.ndarray, goals: np.ndarray, to
 
 def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:
     from simplan import pipeline
+    from simplan.bench import Variant
     from simplan.loaders import load_scenario
     from simplan.sim import execute
     from simplan.timing import time_plan
 
     scenario = load_scenario(scenario_name)
-    name, _, opts = planner.partition("@")  # e.g. diffusion@keep_clearance=1+polish=0
-    options = {k: float(v) for k, v in (o.split("=", 1) for o in opts.split("+") if o)}
-    plan, _ = pipeline.make_plan(scenario, name, seed=seed, **options)
+    variant = Variant.parse(planner)  # `simplan bench`'s syntax, e.g. diffusion:keep_clearance=1
+    plan, _ = pipeline.make_plan(scenario, variant.planner, seed=seed, **variant.options)
     rows = []
     for timing in TIMINGS:
         ref, _, cpu = measure(lambda timing=timing: time_plan(plan, scenario.limits, timing=timing))
