@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 
 import numpy as np
 import torch
@@ -167,7 +168,7 @@ class _Solve:
         m = x.shape[1]
         # the refine's change of variables x_free = base + R⁻¹ z (RᵀR the path energy's Hessian): the
         # energy is isotropic in z, so L-BFGS need not learn the path Laplacian's spread of curvatures
-        r_inv = torch.linalg.inv(energy_cholesky(m - 2, True)).numpy()
+        r_inv = _energy_inverse(m - 2)
         base = x[:, 1:-1]
 
         def full(zz: np.ndarray) -> np.ndarray:
@@ -249,3 +250,12 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
 def _team_makespan(plan: Plan, limits) -> float:
     ref = time_plan(plan, limits, timing="team")
     return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
+
+
+@lru_cache(maxsize=8)
+def _energy_inverse(m: int) -> np.ndarray:
+    """R⁻¹ of the refine's energy Cholesky factor (m free waypoints, goal pinned): the same for every
+    solve of a plan (up to 6 per plan), so built once per horizon. Read-only."""
+    r_inv = torch.linalg.inv(energy_cholesky(m, True)).numpy()
+    r_inv.flags.writeable = False
+    return r_inv

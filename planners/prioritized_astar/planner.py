@@ -93,15 +93,7 @@ class PrioritizedAStarPlanner:
         optimal_budget=None,
         **options,
     ):
-        accepted = (
-            "order",
-            "resolution",
-            "margin",
-            "inflate_margin",
-            "max_steps",
-            "max_expansions",
-            "smooth",
-        )
+        accepted = ("order", "resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth")
         accepted += ("time_limit", "restarts", "weight", "optimal_budget")
         reject_options(self.name, options, accepted)
         self.order = "distance" if order is None else str(order).strip().lower()
