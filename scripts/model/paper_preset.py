@@ -26,7 +26,7 @@ import numpy as np
 from planners.diffusion.planner import DiffusionPlanner
 from simplan.bench import parse_seeds
 from simplan.feasibility import check_plan
-from simplan.plan import closest_approach
+from simplan.plan import min_pairwise_distance
 from simplan.scenario import builtin
 from simplan.startup import start
 
@@ -74,15 +74,6 @@ ARMS = {
 }
 
 
-def swept_min_distance(p: np.ndarray) -> float:
-    n = len(p)
-    best = np.inf
-    for i in range(n - 1):
-        d = p[i] - p[i + 1 :]
-        best = min(best, float(closest_approach(d[:, :-1], d[:, 1:])[0].min()))
-    return best
-
-
 def goal_restored(goal_cost: np.ndarray, snaps: dict, goals: np.ndarray, last: int = 100) -> float:
     """Over the last `last` reverse steps: the network's next x̂0 restores this share of the goal error that
     the guidance step removed (median; 0: it keeps the step, 1: it undoes it). From the goal term at x̂0 before
@@ -109,7 +100,7 @@ def measure(pos: np.ndarray, snaps: dict, scenario, dt: float, goal_cost=None) -
         "goal_err_max": float(goal_err.max()),
         "goals_reached": int((goal_err <= GOAL_TOL_M).sum()),
         "robots": len(pos),
-        "min_dist": swept_min_distance(pos),
+        "min_dist": min_pairwise_distance(pos)[0],
         "check_ok": bool(check["feasible"]),
         "plan_ok": bool(check["feasible"] and (goal_err <= GOAL_TOL_M).all()),
         "len_mean": float(seg.sum(1).mean()),
