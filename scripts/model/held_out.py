@@ -23,9 +23,9 @@ import torch
 from scipy.stats import wasserstein_distance
 
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
+from planners.diffusion.training import SCALE_M
 from planners.diffusion.weights import load_weights
 
-SCALE = 10.0
 BANDS = ((0, 100), (100, 500), (500, 1000))  # low / mid / high noise (cosine K = 1000)
 
 
@@ -71,8 +71,8 @@ def measure(model, meta: dict, x0: torch.Tensor, n_samples: int = 256, ddim_step
     row = {"steps_trained": meta.get("steps_trained"), "wall_time_s": meta.get("wall_time_s")}
     row.update(eps_loss(model, schedule, x0))
     g = torch.Generator().manual_seed(0)
-    xs = sample_ddim(model, schedule, (n_samples, 60, 2), ddim_steps, g, clip_x0=3.0).numpy() * SCALE
-    s, h = sample_stats(xs), sample_stats(x0[:n_samples].numpy().astype(np.float64) * SCALE)
+    xs = sample_ddim(model, schedule, (n_samples, 60, 2), ddim_steps, g, clip_x0=3.0).numpy() * SCALE_M
+    s, h = sample_stats(xs), sample_stats(x0[:n_samples].numpy().astype(np.float64) * SCALE_M)
     row.update(
         length_w1_m=float(wasserstein_distance(s["length"], h["length"])),
         length_mean_m=float(s["length"].mean()),
