@@ -19,20 +19,7 @@ from simplan.scenario import Scenario, validate_layout
 def dump(out: Path, name, starts, goals, obs, r=0.3):
     s = Scenario(name, np.array(starts), np.array(goals), obstacles=tuple(obs), robot_radius=r)
     validate_layout(s)
-
-    def shape(o):
-        if isinstance(o, Box):
-            return {
-                "type": "box",
-                "center": list(map(float, o.center)),
-                "size": list(map(float, o.size)),
-                "yaw": 0.0,
-            }
-        return {"type": "circle", "center": list(map(float, o.center)), "radius": float(o.radius)}
-
-    robots = [{"start": [float(x) for x in a], "goal": [float(x) for x in b]} for a, b in zip(starts, goals)]
-    data = {"name": name, "robot_radius": r, "robots": robots, "obstacles": [shape(o) for o in obs]}
-    (out / f"{name}.yaml").write_text(yaml.safe_dump(data))
+    (out / f"{name}.yaml").write_text(yaml.safe_dump(s.to_dict()))
 
 
 def main(out: Path) -> None:
@@ -68,7 +55,7 @@ def main(out: Path) -> None:
     obs = [Box((0.0, 5.0), (0.4, 7.0)), Box((0.0, -5.0), (0.4, 7.0))]
     dump(out, "h-gap-32", st, [np.array([-p[0], p[1]]) for p in st], obs)
     # 30 robots, random starts and goals in a field of 12 circles
-    obs = [Circle(tuple(rng.uniform(-7, 7, 2)), float(rng.uniform(0.4, 1.0))) for _ in range(12)]
+    obs = [Circle(tuple(map(float, rng.uniform(-7, 7, 2))), float(rng.uniform(0.4, 1.0))) for _ in range(12)]
     field = ObstacleField(tuple(obs))
     pts = []
     while len(pts) < 60:
