@@ -37,9 +37,8 @@ from simplan.plan import Plan
 from simplan.scenario import Scenario
 
 DT = 0.1  # s, ORCA step and plan waypoint spacing
-MARGIN = (
-    MARGINS.orca
-)  # m added to the agent radius: the plan is tracked by a PD controller, not followed exactly
+# m added to the agent radius: the plan is tracked by a PD controller, not followed exactly
+MARGIN = MARGINS.orca
 GOAL_TOL = 0.05  # m, a robot within this of its goal has arrived
 CIRCLE_SIDES = 16  # sides of the polygon standing in for a circle
 NEIGHBOR_DIST = 5.0  # m, agents farther than this are ignored
