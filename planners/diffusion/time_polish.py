@@ -215,7 +215,7 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     while c >= config.floor - 1e-9 and len(info["tried"]) < stages:
         dt = c * bound / (plan.horizon - 1)
         x, worst = solve(x if again else x_hi, dt, config.iters * (AGAIN_ITERS if again else 1))
-        feasible = bool(check_plan(x, scenario, dt)["feasible"]) and swept_min_distance(x) >= keep
+        feasible = bool(check_plan(x, scenario, dt)["feasible"]) and (not config.keep_clearance or swept_min_distance(x) >= keep)
         makespan = _team_makespan(Plan(x, dt), lim) if feasible else None
         info["tried"].append(
             {"clock_over_bound": round(c, 4), "feasible": feasible, "makespan_s": makespan,
