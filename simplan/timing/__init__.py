@@ -122,7 +122,7 @@ def time_plan(
         if timing == "release":
             return best_clock(None if released() else "release timing not proven faster: team timing")
         if timing == "groups":
-            groups = interaction_groups(grid_positions, distance)
+            groups = interaction_groups(grid_positions, distance, pairs())
             if len(groups) == 1:
                 return team_result("all robots interact: one group (team timing)")
             ref = time_groups(plan, limits, v_max, groups, control_dt, v0, waypoint_tolerance, segments)

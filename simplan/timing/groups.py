@@ -15,19 +15,20 @@ from dataclasses import replace
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from simplan.plan import Plan
-from simplan.timing.reference import Reference
+from simplan.timing.reference import Reference, held_at_rest
+from simplan.timing.robots import close_pairs
 from simplan.timing.team import time_team
 
 
-def interaction_groups(grid_positions: np.ndarray, distance: float) -> list[list[int]]:
-    """Robots (N, G, 2 path samples) joined when any two of their samples are closer than distance."""
+def interaction_groups(grid_positions: np.ndarray, distance: float, pairs=None) -> list[list[int]]:
+    """Robots (N, G, 2 path samples) joined when any two of their samples are closer than distance;
+    pairs: the samples' robots.close_pairs if known."""
     n, g, _ = grid_positions.shape
     if n < 2:
         return [list(range(n))]
-    pairs = cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+    pairs = close_pairs(grid_positions, distance) if pairs is None else pairs
     ri, rj = pairs[:, 0] // g, pairs[:, 1] // g
     cross = ri != rj
     graph = coo_matrix((np.ones(int(cross.sum())), (ri[cross], rj[cross])), shape=(n, n))
@@ -53,9 +54,7 @@ def time_groups(plan: Plan, limits, v_max, groups, control_dt, v0, waypoint_tole
     n = plan.n_robots
     pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
     for rows, ref in parts:
-        k = len(ref.t)
-        pos[rows, :k], vel[rows, :k], acc[rows, :k] = ref.positions, ref.velocities, ref.accelerations
-        pos[rows, k:] = ref.positions[:, -1:]
+        pos[rows], vel[rows], acc[rows] = held_at_rest(ref.positions, ref.velocities, ref.accelerations, steps)
     t = np.arange(steps) * control_dt
     return Reference(
         t=t,

@@ -66,3 +66,10 @@ class Reference:
             "max_path_deviation_m": self.max_path_deviation_m,
             **self.info,
         }
+
+
+def held_at_rest(positions, velocities, accelerations, steps: int):
+    """(…, S, 2) position, velocity and acceleration samples extended to `steps` samples: at the last
+    position, at rest (how a finished robot waits for the others on one clock)."""
+    pad = [(0, 0)] * (positions.ndim - 2) + [(0, steps - positions.shape[-2]), (0, 0)]
+    return np.pad(positions, pad, mode="edge"), np.pad(velocities, pad), np.pad(accelerations, pad)

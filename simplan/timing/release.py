@@ -24,7 +24,7 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 from simplan.timing.phase import PhaseTable, edge_rates, norm2d, phase_limits, worst_ratio
-from simplan.timing.reference import Reference
+from simplan.timing.reference import Reference, held_at_rest
 from simplan.timing.robots import close_pairs
 from simplan.timing.team import TeamPhase
 
@@ -77,16 +77,9 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
     sampled = {i: tail.timed((v_max[i], *lim), dt) for i, tail in tails.items()}
     steps = max([len(ref.t)] + [s0 + len(p) for s0, p, _, _ in sampled.values()])
     t = np.arange(steps) * dt
-    pos, vel, acc = (
-        np.repeat(x[:, -1:], steps, axis=1) for x in (ref.positions, ref.velocities, ref.accelerations)
-    )
-    for x, y in ((pos, ref.positions), (vel, ref.velocities), (acc, ref.accelerations)):
-        x[:, : len(ref.t)] = y
-    vel[:, len(ref.t) :], acc[:, len(ref.t) :] = 0.0, 0.0
+    pos, vel, acc = held_at_rest(ref.positions, ref.velocities, ref.accelerations, steps)
     for i, (s0, p, v, a) in sampled.items():  # the tail's samples, then at rest at its goal
-        m = s0 + len(p)
-        pos[i, s0:m], vel[i, s0:m], acc[i, s0:m] = p, v, a
-        pos[i, m:], vel[i, m:], acc[i, m:] = p[-1], 0.0, 0.0
+        pos[i, s0:], vel[i, s0:], acc[i, s0:] = held_at_rest(p, v, a, steps - s0)
     return Reference(
         t=t,
         positions=pos,
