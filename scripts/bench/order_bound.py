@@ -22,16 +22,15 @@ import numpy as np
 
 def order_bound(plan, limits) -> tuple[float, float]:
     """(longest-path bound on the makespan, slowest robot alone on its path), seconds."""
+    from simplan.timing import interaction_grid
     from simplan.timing import robots as R
-    from simplan.timing.proof import INTERACTION_M, swept_min_distance
+    from simplan.timing.proof import swept_min_distance
     from simplan.timing.team import team_spline
 
     n = plan.n_robots
-    _, tau, spline = team_spline(plan)
-    grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
-    gp = spline(grid).reshape(len(grid), n, 2).transpose(1, 0, 2)
-    step = float(np.linalg.norm(np.diff(gp, axis=1), axis=-1).max())
-    distance = min(swept_min_distance(plan.positions), INTERACTION_M) + 0.05 + step  # as time_plan
+    fitted = team_spline(plan)
+    spline = fitted[2]
+    grid, gp, distance = interaction_grid(fitted, swept_min_distance(plan.positions))  # as time_plan
     paths = R.robot_paths(spline, grid, np.full(n, limits.v_max), limits.a_max, limits.j_max)
     free = [R.free_profile(p) if p.q is not None else None for p in paths]
     cons = [c for c in R.precedence(paths, gp, distance) if paths[c[0]].q is not None]

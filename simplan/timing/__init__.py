@@ -81,15 +81,8 @@ def time_plan(
 
     if timing == "team":
         return team_result()
-    positions, tau, spline = fitted
-    grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)  # every half knot step
-    grid_positions = spline(grid).reshape(len(grid), n, 2).transpose(1, 0, 2)
-    step = float(norm2d(np.diff(grid_positions, axis=1)).max()) if len(grid) > 1 else 0.0
-    # Conflicts / interactions: closer than the plan minimum (capped) + a pad + one grid step (what a
-    # robot moves between grid samples). Measured: with the proof's −5 cm instead, pairs slip below it.
-    distance = (
-        (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else INTERACTION_M) + CONFLICT_PAD_M + step
-    )
+    spline = fitted[2]
+    grid, grid_positions, distance = interaction_grid(fitted, plan_min)
 
     @functools.cache
     def pairs():  # plan samples closer than the interaction distance: release and precedence share them
@@ -152,6 +145,22 @@ def time_plan(
     if not proof["ok"]:
         return best_clock(f"{timing} timing failed its proof")
     return _with_info(ref, proof, bound, timing, None)
+
+
+def interaction_grid(fitted, plan_min: float):
+    """(grid, grid_positions (N, G, 2), distance): the fitted team spline (team_spline's triple) sampled
+    every half knot step, and the distance under which two of those samples interact."""
+    positions, tau, spline = fitted
+    n = positions.shape[0]
+    grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
+    grid_positions = spline(grid).reshape(len(grid), n, 2).transpose(1, 0, 2)
+    step = float(norm2d(np.diff(grid_positions, axis=1)).max()) if len(grid) > 1 else 0.0
+    # Conflicts / interactions: closer than the plan minimum (capped) + a pad + one grid step (what a
+    # robot moves between grid samples). Measured: with the proof's −5 cm instead, pairs slip below it.
+    distance = (
+        (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else INTERACTION_M) + CONFLICT_PAD_M + step
+    )
+    return grid, grid_positions, distance
 
 
 def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallback) -> Reference:
