@@ -21,7 +21,8 @@ import numpy as np
 
 
 def order_bound(plan, limits) -> tuple[float, float]:
-    """(longest-path bound on the makespan, slowest robot alone on its path), seconds."""
+    """(longest-path estimate of the makespan, slowest robot alone on its path), seconds. Not a lower
+    bound: measured above an achieved makespan on 4 of 9 plans (swap-4 diffusion seed 0: 8.20 vs 8.11 s)."""
     from simplan.timing import interaction_grid
     from simplan.timing import robots as R
     from simplan.timing.proof import swept_min_distance
