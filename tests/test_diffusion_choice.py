@@ -24,30 +24,31 @@ def prior_with(positions):
 
 def test_a_feasible_refined_candidate_wins_over_everything():
     teams = np.stack([LINE, APART])
-    label, positions, dt, checks = _choose(teams, COLLIDING, prior_with(APART), S, 0.1)
-    assert label == "refined 1" and np.array_equal(positions, APART) and "raw" not in checks
+    c = _choose(teams, COLLIDING, prior_with(APART), S, 0.1)
+    assert c.label == "refined 1" and np.array_equal(c.positions, APART) and "raw" not in c.checks
+    assert c.feasible and c.checks["refined"][1]["feasible"]
 
 
 def test_a_feasible_raw_sample_is_returned_when_no_refined_one_passes():
-    label, positions, _, checks = _choose(COLLIDING, np.stack([LINE, APART]), None, S, 0.1)
-    assert label == "raw 1" and np.array_equal(positions, APART)
-    assert [c["feasible"] for c in checks["raw"]] == [False, True]
+    c = _choose(COLLIDING, np.stack([LINE, APART]), None, S, 0.1)
+    assert c.label == "raw 1" and np.array_equal(c.positions, APART) and c.feasible
+    assert [k["feasible"] for k in c.checks["raw"]] == [False, True]
 
 
 def test_the_prior_plan_is_returned_only_when_every_sample_fails_and_it_passes():
-    label, positions, dt, checks = _choose(COLLIDING, COLLIDING, prior_with(APART), S, 0.2)
-    assert label == "prior" and np.array_equal(positions, APART) and dt == 0.1
+    c = _choose(COLLIDING, COLLIDING, prior_with(APART), S, 0.2)
+    assert c.label == "prior" and np.array_equal(c.positions, APART) and c.dt == 0.1 and c.feasible
     # a repair that cannot help is tried first and reported
-    label, *_, checks = _choose(COLLIDING, COLLIDING, prior_with(APART), S, 0.2, repair=lambda team: team)
-    assert label == "prior" and not checks["repaired"][0]["feasible"]
+    c = _choose(COLLIDING, COLLIDING, prior_with(APART), S, 0.2, repair=lambda team: team)
+    assert c.label == "prior" and not c.checks["repaired"][0]["feasible"] and c.feasible
     # a prior that fails too: the least-bad candidate, labelled as what it is, never a feasible-looking one
-    label, positions, _, checks = _choose(COLLIDING, COLLIDING, prior_with(LINE), S, 0.1)
-    assert label.startswith("refined") and not checks["prior"][0]["feasible"]
+    c = _choose(COLLIDING, COLLIDING, prior_with(LINE), S, 0.1)
+    assert c.label.startswith("refined") and not c.checks["prior"][0]["feasible"] and not c.feasible
 
 
 def test_a_repair_that_passes_is_taken():
-    label, positions, *_ = _choose(COLLIDING, COLLIDING, None, S, 0.1, repair=lambda team: APART)
-    assert label == "repaired 0" and np.array_equal(positions, APART)
+    c = _choose(COLLIDING, COLLIDING, None, S, 0.1, repair=lambda team: APART)
+    assert c.label == "repaired 0" and np.array_equal(c.positions, APART) and c.feasible
 
 
 def test_default_candidates_keep_the_batch_bounded():

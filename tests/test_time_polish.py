@@ -7,7 +7,6 @@ import numpy as np
 import torch
 
 from planners.diffusion.costs import collision_costs, energy_cost, sdf_costs
-from planners.diffusion.planner import _chosen_feasible
 from planners.diffusion.time_polish import PolishConfig, _Solve, dynamics_excess, polish_plan
 from simplan.feasibility import check_plan
 from simplan.geometry import Box
@@ -82,13 +81,6 @@ def test_the_plan_is_kept_when_no_clock_beats_it():
     assert same is plan and not info["accepted"] and info["reason"].startswith("no polished plan")
     same, info = polish_plan(plan, S, replace(PolishConfig(), max_robots=1))
     assert same is plan and info["reason"].startswith("skipped")
-
-
-def test_chosen_feasible_reads_the_check_of_the_pick():
-    ok, bad = {"feasible": True}, {"feasible": False}
-    checks = {"refined": [bad, ok], "repaired": [ok], "prior": [bad]}
-    assert _chosen_feasible("refined 1", checks) and not _chosen_feasible("refined 0", checks)
-    assert _chosen_feasible("repaired 0", checks) and not _chosen_feasible("prior", checks)
 
 
 def test_keep_clearance_holds_the_plans_own_minimum_distance():

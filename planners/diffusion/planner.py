@@ -17,6 +17,7 @@ clock (time_polish.py; on for `default`, `polish=0|1` switches it) and kept when
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -266,9 +267,8 @@ class DiffusionPlanner:
             cost = config.refine_cost or config.cost
             return refine(team, scenario.goals, scenario.obstacle_field, cost, config.refine_iters, config.pin_goal)
 
-        chosen, plan_positions, plan_dt, checks = _choose(
-            teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None
-        )
+        choice = _choose(teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None)
+        chosen, plan_positions, plan_dt, checks = choice.label, choice.positions, choice.dt, choice.checks
         info = {
             "planner": self.name,
             "seed": seed,
@@ -301,9 +301,19 @@ class DiffusionPlanner:
             arrays[f"x0_step{i}"] = snap
         plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
         # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
-        if self.polish and not given_prior and _chosen_feasible(chosen, checks):
+        if self.polish and not given_prior and choice.feasible:
             plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config)
         return plan
+
+
+class Choice(NamedTuple):
+    """_choose's pick; `feasible` says whether it passed the exact check (only then is it polished)."""
+
+    label: str  # 'refined k', 'raw k', 'repaired k', 'prior' (→ info['chosen_candidate'])
+    positions: np.ndarray
+    dt: float
+    checks: dict  # the exact checks made, by kind
+    feasible: bool
 
 
 def _choose(teams, raws, prior, scenario, dt, repair=None):
@@ -314,24 +324,24 @@ def _choose(teams, raws, prior, scenario, dt, repair=None):
     solve stops at its iteration limit, a crowd of 100 a few mm inside the hard hinges); else the
     prior's own plan if it passes (diffusion then adds nothing, and `chosen_candidate` says 'prior');
     else the candidate with the fewest violations.
-    Returns (label, positions, dt, checks by kind)."""
+    Returns a Choice: its label, positions, dt, the checks by kind and whether the pick passed."""
     checks = {"refined": [check_plan(team, scenario, dt) for team in teams]}
     lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
     order = sorted(range(len(teams)), key=lambda k: (lengths[k].max(), lengths[k].mean()))
     for k in order:
         if checks["refined"][k]["feasible"]:
-            return f"refined {k}", teams[k], dt, checks
+            return Choice(f"refined {k}", teams[k], dt, checks, True)
     if raws is not None:
         checks["raw"] = [check_plan(raw, scenario, dt) for raw in raws]
         for k in order:
             if checks["raw"][k]["feasible"]:
-                return f"raw {k}", raws[k], dt, checks
+                return Choice(f"raw {k}", raws[k], dt, checks, True)
     best = min(order, key=lambda k: _badness(checks["refined"][k]))
     if repair is not None:
         repaired = repair(teams[best])
         checks["repaired"] = [check_plan(repaired, scenario, dt)]
         if checks["repaired"][0]["feasible"]:
-            return f"repaired {best}", repaired, dt, checks
+            return Choice(f"repaired {best}", repaired, dt, checks, True)
         if _badness(checks["repaired"][0]) < _badness(checks["refined"][best]):
             teams = teams.copy()
             teams[best] = repaired
@@ -340,15 +350,8 @@ def _choose(teams, raws, prior, scenario, dt, repair=None):
     if at_goals and source.positions.shape[0] == scenario.n_robots:
         checks["prior"] = [check_plan(source.positions, scenario, source.dt)]
         if checks["prior"][0]["feasible"]:
-            return "prior", np.asarray(source.positions, float), float(source.dt), checks
-    return f"refined {best}", teams[best], dt, checks
-
-
-def _chosen_feasible(label: str, checks: dict) -> bool:
-    """Whether _choose's pick passed the exact check ('refined 2' → checks['refined'][2], 'repaired 1' →
-    the one repaired team, 'prior' → the prior's plan)."""
-    kind, _, k = label.partition(" ")
-    return bool(checks[kind][0 if kind in ("repaired", "prior") else int(k)]["feasible"])
+            return Choice("prior", np.asarray(source.positions, float), float(source.dt), checks, True)
+    return Choice(f"refined {best}", teams[best], dt, checks, False)
 
 
 def _badness(check: dict) -> tuple:
