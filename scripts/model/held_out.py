@@ -70,10 +70,17 @@ def measure(model, meta: dict, x0: torch.Tensor, n_samples: int = 256, ddim_step
     schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))
     row = {"steps_trained": meta.get("steps_trained"), "wall_time_s": meta.get("wall_time_s")}
     row.update(eps_loss(model, schedule, x0))
+    row.update(sample_measures(model, schedule, x0, n_samples, ddim_steps))
+    return row
+
+
+@torch.no_grad()
+def sample_measures(model, schedule: DiffusionSchedule, x0: torch.Tensor, n_samples: int, ddim_steps: int) -> dict:
+    """`n_samples` unconditional DDIM samples (seed 0, x̂0 clipped at ±3) against the first n held-out."""
     g = torch.Generator().manual_seed(0)
     xs = sample_ddim(model, schedule, (n_samples, 60, 2), ddim_steps, g, clip_x0=3.0).numpy() * SCALE_M
     s, h = sample_stats(xs), sample_stats(x0[:n_samples].numpy().astype(np.float64) * SCALE_M)
-    row.update(
+    return dict(
         length_w1_m=float(wasserstein_distance(s["length"], h["length"])),
         length_mean_m=float(s["length"].mean()),
         second_diff_m=s["second_diff_m"],
@@ -82,7 +89,19 @@ def measure(model, meta: dict, x0: torch.Tensor, n_samples: int = 256, ddim_step
         data_second_diff_m=h["second_diff_m"],
         data_step_cv=h["step_cv"],
     )
-    return row
+
+
+def length_w1_floor(x0: torch.Tensor, pool_path: str, n: int, draws: int = 20, seed: int = 0) -> dict:
+    """The length W1 that the data generator itself scores against the first n held-out trajectories:
+    W1 of `draws` random n-subsets of a second sample of the same generator (the training set, another
+    seed) against them. A model's W1 at the same n is only meaningful against this floor (measured: at
+    n = 256 the data scores about 0.65 m, above the issue's 0.5 m target)."""
+    with np.load(pool_path) as f:
+        pool = sample_stats(f["trajectories"].astype(np.float64) * SCALE_M)["length"]
+    held = sample_stats(x0[:n].numpy().astype(np.float64) * SCALE_M)["length"]
+    rng = np.random.default_rng(seed)
+    w = [wasserstein_distance(pool[rng.choice(len(pool), n, replace=False)], held) for _ in range(draws)]
+    return {"mean": float(np.mean(w)), "p95": float(np.percentile(w, 95)), "n": n, "draws": draws}
 
 
 def plot_rows(rows: list[dict], png: str, label: str) -> None:

@@ -15,8 +15,9 @@ import argparse
 import json
 from pathlib import Path
 
-from held_out import load_held_out, measure  # this folder's helper
+from held_out import eps_loss, length_w1_floor, load_held_out, sample_measures  # this folder's helper
 
+from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.weights import DEFAULT_DIR, load_weights, read_meta
 from simplan.startup import start
 
@@ -45,52 +46,73 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("weights", nargs="*", help="weights paths (default: every shipped model)")
     ap.add_argument("--data", default="data/val.npz")
-    ap.add_argument("--n", type=int, default=256, help="unconditional samples (and held-out trajectories)")
-    ap.add_argument("--steps", type=int, default=100, help="DDIM steps")
+    ap.add_argument("--floor-data", default="data/train.npz", help="a second sample of the data generator: "
+                    "the W1 the data itself scores at the same n")
+    ap.add_argument("--n", type=int, default=1000, help="unconditional samples (and held-out trajectories)")
+    ap.add_argument("--steps", default="100,300", help="DDIM step counts, comma-separated (the first is the headline)")
     ap.add_argument("--out", default=None, help="write the markdown page here")
     args = ap.parse_args()
     start()
+    steps = [int(k) for k in args.steps.split(",")]
     names = args.weights or [str(p.with_suffix("")) for p in sorted(DEFAULT_DIR.glob("*.json"))]
     x0 = load_held_out(args.data, 1000)
+    floor = length_w1_floor(x0, args.floor_data, args.n)
+    floor["at_256"] = length_w1_floor(x0, args.floor_data, 256)  # the sample count this page used to use
+    print(json.dumps({"length_w1_floor": floor}))
     rows = []
     for w in names:
         model, meta = load_weights(w)
+        schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))
         init = meta.get("train_config", {}).get("init_from")
         # a fine-tune: steps on top of its init's
         init = f" after `{Path(init).name}` ({total_steps(meta):,} in all)" if init else ""
-        rows.append({"weights": w, "init": init, **measure(model, meta, x0, args.n, args.steps)})
+        row = {"weights": w, "init": init, "steps_trained": meta.get("steps_trained"), **eps_loss(model, schedule, x0)}
+        row["samples"] = {k: sample_measures(model, schedule, x0, args.n, k) for k in steps}
+        rows.append(row)
         print(json.dumps(rows[-1]))
-    if not args.out:
-        return
-    h = rows[0]
+    if args.out:
+        Path(args.out).write_text(page(rows, floor, args, steps))
+
+
+def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
+    h = rows[0]["samples"][steps[0]]
     lines = [
         "# Sample quality of the shipped models",
         "",
         f"Held-out set `{args.data}` (`simplan dataset --n 1000 --seed 1`). ε-loss: mean ε-MSE of 1000 held-out",
         "trajectories × 2 seeded (k, ε) draws, the same draws for every model (bands: k < 100, 100–499, ≥ 500).",
-        f"Samples: {args.n} unconditional DDIM-{args.steps} samples (seed 0, x̂0 clipped at ±3) against the first",
-        f"{args.n} held-out trajectories. Targets (issue #13): length W1 ≤ 0.5 m, second difference ≤ 2× the data's.",
+        f"Samples: {args.n} unconditional DDIM samples (seed 0, x̂0 clipped at ±3) against the first {args.n}",
+        "held-out trajectories. Targets (issue #13): length W1 ≤ 0.5 m, second difference ≤ 2× the data's.",
         "",
-        "| weights | steps trained | held-out ε-loss (k<100 / 100–499 / ≥500) | length W1 (m) | mean length (m) "
-        "| mean ‖second diff‖ (m) | step-length CV | `--preset paper` Table I: contact-free, goals reached |",
-        "|---|---|---|---|---|---|---|---|",
+        f"**The W1 floor.** The data generator itself, {args.n} of its trajectories drawn from `{args.floor_data}`",
+        f"(another seed) against the same {args.n} held-out ones, scores length W1 **{floor['mean']:.3f} m** on",
+        f"average (95th percentile {floor['p95']:.3f} m, {floor['draws']} draws): a model's W1 at this n means",
+        f"something only against that floor. (At 256 samples, the size this page used before, the floor is "
+        f"{floor['at_256']['mean']:.3f} m,",
+        f"95th percentile {floor['at_256']['p95']:.3f} m: W1 figures at that size are mostly sampling noise.)",
+        "",
+        "| weights | steps trained | held-out ε-loss (k<100 / 100–499 / ≥500) | "
+        + " | ".join(f"DDIM-{k}: length W1 (m) / mean length (m) / ‖second diff‖ (m) / step CV" for k in steps)
+        + " | `--preset paper` Table I: contact-free, goals reached |",
+        "|---|---|---|" + "---|" * len(steps) + "---|",
     ]
     for r in rows:
+        cells = [
+            f"**{m['length_w1_m']:.3f}** / {m['length_mean_m']:.3f} / **{m['second_diff_m']:.4f}** / {m['step_cv']:.3f}"
+            for m in (r["samples"][k] for k in steps)
+        ]
         lines.append(
             f"| `{Path(r['weights']).name}` | {r['steps_trained']}{r['init']} | {r['eps_loss']:.5f} ({r['eps_loss_k0_100']:.4f} / "
-            f"{r['eps_loss_k100_500']:.4f} / {r['eps_loss_k500_1000']:.4f}) | **{r['length_w1_m']:.3f}** "
-            f"| {r['length_mean_m']:.3f} | **{r['second_diff_m']:.4f}** | {r['step_cv']:.3f} "
-            f"| {paper_table1(Path(r['weights']).name)} |"
+            f"{r['eps_loss_k100_500']:.4f} / {r['eps_loss_k500_1000']:.4f}) | " + " | ".join(cells)
+            + f" | {paper_table1(Path(r['weights']).name)} |"
         )
-    lines.append(
-        f"| held-out data | – | – | 0 | {h['data_length_mean_m']:.3f} | {h['data_second_diff_m']:.4f} "
-        f"| {h['data_step_cv']:.3f} | – |"
-    )
+    data = f"{floor['mean']:.3f} (floor) / {h['data_length_mean_m']:.3f} / {h['data_second_diff_m']:.4f} / {h['data_step_cv']:.3f}"
+    lines.append("| held-out data | – | – | " + " | ".join([data] * len(steps)) + " | – |")
     lines += [
         "",
         "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_",
     ]
-    Path(args.out).write_text("\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":
