@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from ruckig import InputParameter, Ruckig, Trajectory
+from scipy.spatial import cKDTree
 
 from simplan.plan import segment_distances
 from simplan.timing.phase import norm2d
@@ -38,9 +39,13 @@ def swept_min_distance(positions: np.ndarray) -> float:
     """Smallest centre distance of any two robots over time, between samples too (linear motion), exact.
 
     Branch and bound, so 100 robots are not N² × samples: the same-time distances D on every k-th sample
-    (k such that no robot moves more than r ≤ 0.1 m in k samples) bound the minimum from above; within a
-    window of k samples two robots are at least max(D_c, D_c+1) − 2r apart, so only the windows whose
-    bound falls below the best D are checked exactly (segment distances on each sample interval).
+    (k such that no robot moves more than 0.1 m in k samples) bound the minimum from above. Within the
+    window of samples between two such marks robot i stays within R_i of where it is at either mark
+    (its path length in the window), so
+    two robots are at least max(D_c, D_c+1) − R_i − R_j apart there. Windows are checked
+    exactly (segment distances on each sample interval) in order of that bound, until the bound reaches
+    the best distance found: the result is the exact minimum either way, the same value as checking all.
+    Large teams find the close pairs at the marks with a k-d tree instead of all N² distances.
     """
     n, s, _ = positions.shape
     if n < 2:
@@ -48,29 +53,83 @@ def swept_min_distance(positions: np.ndarray) -> float:
     if s == 1:  # one sample: the same-time distances are all there is
         i, j = np.triu_indices(n, 1)
         return float(np.linalg.norm(positions[i, 0] - positions[j, 0], axis=-1).min())
-    step = float(np.linalg.norm(np.diff(positions, axis=1), axis=-1).max())
+    steps = np.linalg.norm(np.diff(positions, axis=1), axis=-1)
+    step = float(steps.max())
     every = int(max(1, min(s - 1, 0.1 / max(step, 1e-9))))
     marks = np.unique(np.r_[np.arange(0, s, every), s - 1])  # coarse samples, the last one included
     coarse = positions[:, marks]  # (N, C, 2)
-    reach = every * step
+    reach = _window_reach(steps, marks)  # (N, C-1)
+    pairs_at = _near_pairs if n * (n - 1) // 2 * len(marks) > TREE_ABOVE else _all_pairs
+    best, a, b, w, low = pairs_at(coarse, reach)
+    if best <= 0.0 or len(a) == 0:  # distances are never below 0
+        return best
+    order = np.argsort(low, kind="stable")
+    a, b, w, low = a[order], b[order], w[order], low[order]
+    offs = np.arange(every)
+    k, batch = 0, 256
+    while k < len(a) and low[k] < best and best > 0.0:  # else every window left is at least best apart
+        p, q, win = a[k : k + batch, None], b[k : k + batch, None], w[k : k + batch]
+        t = np.minimum(marks[win][:, None] + offs[None], marks[win + 1][:, None] - 1)  # (W, every) intervals
+        dd = segment_distances(positions[p, t], positions[p, t + 1], positions[q, t], positions[q, t + 1])
+        best = min(best, float(dd.min()))
+        k, batch = k + batch, min(4 * batch, max(1, 1_000_000 // every))  # bounded memory
+    return best
+
+
+TREE_ABOVE = 200_000  # pair-marks: more than this, find the close pairs with a k-d tree
+_HAIR = 1e-9  # m taken off every window bound: float noise must not prune the window holding the minimum
+
+
+def _all_pairs(coarse, reach):
+    """(best same-time distance at the marks, and the windows (a, b, w, bound) whose bound is below it)
+    from all N² distances."""
+    n, c, _ = coarse.shape
     i, j = np.triu_indices(n, 1)
-    chunk = max(1, 4_000_000 // (2 * len(marks)))  # pairs per batch: bounded memory
-    d = np.empty((len(i), len(marks)))
+    chunk = max(1, 4_000_000 // (2 * c))  # pairs per batch: bounded memory
+    d = np.empty((len(i), c))
     for k in range(0, len(i), chunk):
         d[k : k + chunk] = np.linalg.norm(coarse[i[k : k + chunk]] - coarse[j[k : k + chunk]], axis=-1)
     best = float(d.min())
-    low = np.maximum(d[:, :-1], d[:, 1:]) - 2 * reach  # (P, C-1) lower bound per window
+    low = np.maximum(d[:, :-1], d[:, 1:]) - reach[i] - reach[j] - _HAIR
     pair, win = np.nonzero(low < best)
-    if len(pair) == 0:
-        return best
-    offs = np.arange(every)
-    for k in range(0, len(pair), max(1, 1_000_000 // every)):
-        p, w = pair[k : k + 1_000_000 // every], win[k : k + 1_000_000 // every]
-        t = np.minimum(marks[w][:, None] + offs[None], marks[w + 1][:, None] - 1)  # (W, every) intervals
-        a, b = i[p][:, None], j[p][:, None]
-        dd = segment_distances(positions[a, t], positions[a, t + 1], positions[b, t], positions[b, t + 1])
-        best = min(best, float(dd.min()))
-    return best
+    return best, i[pair], j[pair], win, low[pair, win]
+
+
+def _near_pairs(coarse, reach):
+    """_all_pairs from the pairs a k-d tree finds closer than (best + 2 × the largest reach) at each
+    mark: a window whose bound is below best has its pair that close at its left mark, and best itself
+    is among them. One tree holds every mark, the marks set far apart along a third axis."""
+    n, c, _ = coarse.shape
+    pts = coarse.transpose(1, 0, 2).reshape(-1, 2)  # mark-major: flat index = mark · N + robot
+    diagonal = float(np.hypot(*np.ptp(pts, axis=0)))  # no two robots are farther apart at a mark
+    both = 2.0 * float(reach.max())  # the most two robots' reaches take off a window's bound
+    far = 2.0 * (diagonal + both) + 10.0  # more than any radius below
+    tree = cKDTree(np.c_[pts, np.repeat(np.arange(c) * far, n)])
+    radius = min(0.5, diagonal) + both + 1e-9
+    while True:
+        found = tree.query_pairs(radius, output_type="ndarray")
+        mark, a = np.divmod(found[:, 0], n)
+        b = found[:, 1] % n
+        if len(found):
+            d0 = np.linalg.norm(coarse[a, mark] - coarse[b, mark], axis=-1)
+            best = float(d0.min())
+            if best + both + 1e-9 <= radius:
+                break
+            radius = best + both + 2e-9
+        else:  # none that close: this radius finds every pair
+            radius = diagonal + both + 2e-9
+    win = mark < c - 1
+    a, b, w, d0 = a[win], b[win], mark[win], d0[win]
+    d1 = np.linalg.norm(coarse[a, w + 1] - coarse[b, w + 1], axis=-1)
+    low = np.maximum(d0, d1) - reach[a, w] - reach[b, w] - _HAIR
+    keep = low < best
+    return best, a[keep], b[keep], w[keep], low[keep]
+
+
+def _window_reach(steps: np.ndarray, marks: np.ndarray) -> np.ndarray:
+    """(N, C-1): each robot's path length within each window between consecutive marks (steps: (N, S-1)
+    sample-to-sample distances), which bounds how far it gets from where it is at either mark."""
+    return np.add.reduceat(steps, marks[:-1], axis=1)
 
 
 def prove(ref, plan_positions: np.ndarray, v_max, a_max, j_max, plan_min: float | None = None) -> dict:
