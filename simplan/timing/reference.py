@@ -27,27 +27,37 @@ class Reference:
         """Number of robots N."""
         return self.positions.shape[0]
 
-    def __post_init__(self):
-        # p, v, a stacked per sample so sample() is one interpolation (it runs at the control rate).
-        pva = np.stack((self.positions, self.velocities, self.accelerations), axis=0)
-        object.__setattr__(self, "_pva", pva.transpose(2, 0, 1, 3).copy())
-
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(p, v, a), each (N, 2), at time t: linear between samples, held at the ends."""
+        pva = self.__dict__.get("_pva")
+        if pva is None:  # p, v, a stacked per sample, made on first use (most references are never
+            # sampled: the timing builds candidates and keeps one), so this is one interpolation
+            pva = np.stack((self.positions, self.velocities, self.accelerations), axis=0)
+            pva = pva.transpose(2, 0, 1, 3).copy()
+            object.__setattr__(self, "_pva", pva)
         x = float(t) / self.control_dt
         last = len(self.t) - 1
         if x <= 0:
-            out = self._pva[0]
+            out = pva[0]
         elif x >= last:
-            out = self._pva[last]
+            out = pva[last]
         else:
             i = int(x)
             f = x - i
-            out = self._pva[i] + f * (self._pva[i + 1] - self._pva[i])
+            out = pva[i] + f * (pva[i + 1] - pva[i])
         return out[0], out[1], out[2]
 
     def finish_times(self, tol_m: float = 1e-6) -> np.ndarray:
-        """(N,) per robot: the first sample time after which it stays at its final position, at rest."""
+        """(N,) per robot: the first sample time after which it stays at its final position, at rest
+        (kept once computed for the default tolerance: the timing asks several times)."""
+        if tol_m == 1e-6 and "_finish" in self.__dict__:
+            return self.__dict__["_finish"].copy()
+        out = self._finish_times(tol_m)
+        if tol_m == 1e-6:
+            object.__setattr__(self, "_finish", out.copy())
+        return out
+
+    def _finish_times(self, tol_m: float) -> np.ndarray:
         moved = np.linalg.norm(self.positions - self.positions[:, -1:], axis=-1) > tol_m
         moving = moved | (np.linalg.norm(self.velocities, axis=-1) > 1e-9)
         last = np.where(moving.any(axis=1), moving.shape[1] - 1 - np.argmax(moving[:, ::-1], axis=1), -1)

@@ -44,10 +44,14 @@ def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float
     ri, gi = np.divmod(pairs[:, 0], g)
     rj, gj = np.divmod(pairs[:, 1], g)
     cross = ri != rj
-    earlier = grid[np.minimum(gi, gj)[cross]]
-    np.maximum.at(out, ri[cross], earlier)
-    np.maximum.at(out, rj[cross], earlier)
-    return out
+    earlier = np.minimum(gi, gj)[cross]
+    # The latest grid index per robot (grid times increase): flags and a reverse argmax, which is
+    # what np.maximum.at over the times gives, without its per-element cost.
+    met = np.zeros((n, g), bool)
+    met[ri[cross], earlier] = True
+    met[rj[cross], earlier] = True
+    last = g - 1 - np.argmax(met[:, ::-1], axis=1)
+    return np.where(met.any(axis=1), np.maximum(out, grid[last]), out)
 
 
 def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_max: float, dt: float):

@@ -56,6 +56,7 @@ class RobotPath:
     s_grid: np.ndarray  # arc length reached at each plan-time grid point
     rate0: float  # phase rate at t = 0 (hand-over)
     fit_error: float = 0.0  # largest distance of q from the smoothed plan path at the dense samples
+    ders: list | None = None  # q', q'', q''' as BSplines (made once, for the limits and the sampling)
 
 
 def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None) -> list[RobotPath]:
@@ -65,12 +66,10 @@ def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None)
     pts = spline(dense_tau).reshape(len(dense_tau), n, 2)
     cum = np.concatenate([np.zeros((1, n)), np.cumsum(norm2d(np.diff(pts, axis=0)), 0)])
     grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
-    out = []
+    moving = {}  # robot: (q, its first three derivatives, length, keep, bounds per stretch)
     for i in range(n):
         length = float(cum[-1, i])
-        s_grid = cum[grid_idx, i]
         if length < 1e-4:
-            out.append(RobotPath(None, 0.0, pts[-1, i], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
             continue
         m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
         s_knots = np.linspace(0.0, length, m)
@@ -78,44 +77,79 @@ def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None)
         xy = np.stack([np.interp(s_knots, cum[keep, i], pts[keep, i, d]) for d in (0, 1)], axis=-1)
         zero = np.zeros(2)
         q = make_interp_spline(s_knots, xy, k=5, bc_type=([(2, zero), (3, zero)], [(2, zero), (3, zero)]))
-        edges, lims = _stretches(q, length, limits_v[i], a_max, j_max)
+        ders = [q.derivative(o) for o in (1, 2, 3)]
+        moving[i] = (q, ders, length, keep, _stretch_bounds(ders, length))
+    stretches = _stretches_many({i: (v[2], v[4]) for i, v in moving.items()}, limits_v, a_max, j_max)
+    out = []
+    for i in range(n):
+        s_grid = cum[grid_idx, i]
+        if i not in moving:
+            out.append(RobotPath(None, 0.0, pts[-1, i], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
+            continue
+        q, ders, length, keep, _ = moving[i]
+        edges, lims = stretches[i]
         rate0 = 0.0
         if initial_velocity is not None:
-            d1 = q.derivative(1)(0.0)
+            d1 = ders[0](0.0)
             rate0 = float(
                 np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
             )
         err = float(norm2d(q(cum[keep, i]) - pts[keep, i]).max())
-        out.append(RobotPath(q, length, pts[-1, i], edges, lims, s_grid, rate0, err))
+        out.append(RobotPath(q, length, pts[-1, i], edges, lims, s_grid, rate0, err, ders))
     return out
+
+
+def _stretch_bounds(ders, length):
+    """Largest |q'|, |q''|, |q'''| (ders: those BSplines) over each STRETCH_M stretch of one path (10
+    samples per stretch, both ends included)."""
+    k = max(1, int(math.ceil(length / STRETCH_M)))
+    fine = np.linspace(0.0, length, 10 * k + 1)
+    norms = [norm2d(d(fine)) for d in ders]
+    bounds = [np.maximum.reduceat(nm[:-1], np.arange(0, 10 * k, 10)) for nm in norms]
+    for b, nm in zip(bounds, norms):  # include each stretch's right end
+        b[:] = np.maximum(b, nm[10::10])
+    return bounds
 
 
 def _stretches(q, length, v_max, a_max, j_max):
     """Stretch edges and per-stretch phase limits along one path, merged where the rates are alike."""
-    k = max(1, int(math.ceil(length / STRETCH_M)))
-    fine = np.linspace(0.0, length, 10 * k + 1)
-    norms = [norm2d(q.derivative(o)(fine)) for o in (1, 2, 3)]
-    bounds = [np.maximum.reduceat(nm[:-1], np.arange(0, 10 * k, 10)) for nm in norms]
-    for b, nm in zip(bounds, norms):  # include each stretch's right end
-        b[:] = np.maximum(b, nm[10::10])
-    lims = list(zip(*(x.tolist() for x in phase_limits_many(*bounds, v_max, a_max, j_max))))
-    edges = np.linspace(0.0, length, k + 1).tolist()
-    merged_edges, merged = [0.0], [lims[0]]
-    r0, a0, j0 = lims[0]
-    for e, (r, a, j) in zip(edges[1:-1], lims[1:]):
-        if (
-            min(r0, r) >= MERGE_RATIO * max(r0, r)
-            and min(a0, a) >= MERGE_RATIO * max(a0, a)
-            and min(j0, j) >= MERGE_RATIO * max(j0, j)
-        ):
-            r0, a0, j0 = min(r0, r), min(a0, a), min(j0, j)
-            merged[-1] = (r0, a0, j0)
-        else:
-            merged_edges.append(e)
-            merged.append((r, a, j))
-            r0, a0, j0 = r, a, j
-    merged_edges.append(length)
-    return np.array(merged_edges), merged
+    bounds = _stretch_bounds([q.derivative(o) for o in (1, 2, 3)], length)
+    return _stretches_many({0: (length, bounds)}, np.array([v_max]), a_max, j_max)[0]
+
+
+def _stretches_many(paths: dict, limits_v, a_max, j_max) -> dict:
+    """{robot: (stretch edges, per-stretch (rate, acc, jerk))} for {robot: (length, stretch bounds)}:
+    neighbouring stretches merge while rate, acceleration and jerk are each within MERGE_RATIO of the
+    merged ones (their minima). The merge scans along each path, all robots in step: one array
+    operation per stretch index, not one Python step per robot and stretch."""
+    if not paths:
+        return {}
+    robots = list(paths)
+    lims = {i: phase_limits_many(*paths[i][1], limits_v[i], a_max, j_max) for i in robots}
+    size = max(len(lims[i][0]) for i in robots)
+    x = np.full((3, len(robots), size), np.nan)  # past a path's last stretch: NaN, never merges
+    for r, i in enumerate(robots):
+        x[:, r, : len(lims[i][0])] = lims[i]
+    cur = x[:, :, 0].copy()  # the merged limits of each robot's current group
+    starts = np.zeros((len(robots), size), bool)
+    starts[:, 0] = True
+    value = np.empty_like(x)  # the current group's limits after each stretch
+    value[:, :, 0] = cur
+    for k in range(1, size):
+        xk = x[:, :, k]
+        low, high = np.minimum(cur, xk), np.maximum(cur, xk)
+        same = (low >= MERGE_RATIO * high).all(axis=0)
+        cur = np.where(same, low, xk)
+        starts[:, k] = ~same
+        value[:, :, k] = cur
+    out = {}
+    for r, i in enumerate(robots):
+        length, count = paths[i][0], len(lims[i][0])
+        begin = np.flatnonzero(starts[r, :count])
+        last = np.r_[begin[1:] - 1, count - 1]
+        edges = np.linspace(0.0, length, count + 1)
+        out[i] = (np.r_[edges[begin], length], [tuple(v) for v in value[:, r, last].T.tolist()])
+    return out
 
 
 # ---------------------------------------------------------------- one robot's profile
@@ -303,8 +337,14 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
     fol_r, fol_g = np.where(early, rj, ri), np.where(early, gj, gi)
     if len(lead_r) == 0:
         return []
-    order = np.lexsort((lead_g, fol_g, lead_r, fol_r))
-    fol_r, lead_r, fol_g, lead_g = fol_r[order], lead_r[order], fol_g[order], lead_g[order]
+    if float(n) * n * g * g < 2.0**62:  # one int64 key sorts like the four (pairs are unique): faster
+        code = np.sort(((fol_r.astype(np.int64) * n + lead_r) * g + fol_g) * g + lead_g)
+        code, lead_g = np.divmod(code, g)
+        code, fol_g = np.divmod(code, g)
+        fol_r, lead_r = np.divmod(code, n)
+    else:
+        order = np.lexsort((lead_g, fol_g, lead_r, fol_r))
+        fol_r, lead_r, fol_g, lead_g = fol_r[order], lead_r[order], fol_g[order], lead_g[order]
     # Records per (follower, leader) pair, in (follower time, leader time) order: the leader must be
     # further along than for any earlier threshold. Offsetting each pair's leader times by its key
     # (pairs sorted by key) lets one running maximum serve every pair at once.
@@ -402,7 +442,7 @@ def sample_robots(paths: list[RobotPath], profiles, dt: float):
             continue
         s = prof.table.sample(t, path.length)
         u = np.clip(s[:, 0], 0.0, path.length)
-        d0, d1, d2 = path.q(u), path.q.derivative(1)(u), path.q.derivative(2)(u)
+        d0, d1, d2 = path.q(u), path.ders[0](u), path.ders[1](u)
         pos[i], vel[i] = d0, d1 * s[:, 1:2]
         acc[i] = d2 * s[:, 1:2] ** 2 + d1 * s[:, 2:3]
         vel[i, -1], acc[i, -1] = 0.0, 0.0

@@ -168,10 +168,13 @@ class DerivativeNorms:
         grid = np.linspace(tau[0], tau[-1], 40 * (len(tau) - 1) + 1)
         self.grid = np.unique(np.r_[grid, np.clip(edges, tau[0], tau[-1])])
         n = spline.c.shape[1] // 2
+        chunk = max(64, 131_072 // n)  # grid points per evaluation: arrays that stay in cache
         self.norms = []
         for order in (1, 2, 3):
-            d = spline.derivative(order)(self.grid).reshape(len(self.grid), n, 2)
-            self.norms.append(norm2d(d).max(1))
+            der, out = spline.derivative(order), np.empty(len(self.grid))
+            for k in range(0, len(self.grid), chunk):
+                out[k : k + chunk] = norm2d(der(self.grid[k : k + chunk]).reshape(-1, n, 2)).max(1)
+            self.norms.append(out)
 
     def bounds(self, a: float, b: float) -> tuple[float, float, float]:
         lo, hi = np.searchsorted(self.grid, [a - 1e-9, b + 1e-9])
@@ -248,16 +251,22 @@ def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int
         return 0.0
     tau = np.linspace(0.0, spline.t[-1], per_segment * (horizon - 1) + 1)
     pts = spline(tau).reshape(len(tau), n, 2)  # (G, N, 2)
-    seg_of = np.minimum((np.arange(len(tau)) // per_segment), horizon - 2)
+    # Samples grouped by the plan segment they fall in (per_segment each; the last sample, the goal,
+    # goes with the last segment), so each window offset is one (T-1, N) array of segments broadcast
+    # over its samples instead of a gather per sample.
+    seg = np.concatenate([pts[:-1].reshape(horizon - 1, per_segment, n, 2), np.zeros((1, per_segment, n, 2))])
+    seg[-1, 0], tail = pts[-1], 1  # the goal sample, and how many samples the extra row holds
     plan_t = plan_positions.transpose(1, 0, 2)  # (T, N, 2)
-    d = np.full(pts.shape[:2], np.inf)
-    for offset in range(-2, 3):  # one window offset at a time: (G, N) arrays, not (G, 5, N, 2)
-        k = np.clip(seg_of + offset, 0, horizon - 2)
-        a = plan_t[k]
-        ab = plan_t[k + 1] - a
-        rel = pts - a
-        ll = (ab * ab).sum(-1)
-        u = np.clip((rel * ab).sum(-1) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+    index = np.minimum(np.arange(horizon), horizon - 2)  # each row's segment (the extra row: the last)
+    d = np.full(seg.shape[:3], np.inf)
+    for offset in range(-2, 3):  # one window offset at a time
+        k = np.clip(index + offset, 0, horizon - 2)
+        a = plan_t[k][:, None]  # (T, 1, N, 2)
+        ab = plan_t[k + 1][:, None] - a
+        rel = seg - a
+        ll = ab[..., 0] * ab[..., 0] + ab[..., 1] * ab[..., 1]
+        dot = rel[..., 0] * ab[..., 0] + rel[..., 1] * ab[..., 1]
+        u = np.clip(dot / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
         off = rel - u[..., None] * ab
         np.minimum(d, norm2d(off), out=d)
-    return float(d.max())
+    return float(max(d[:-1].max(), d[-1, :tail].max()))
