@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 from scipy.interpolate import BSpline, make_interp_spline
-from scipy.linalg import solveh_banded
+from scipy.linalg import LinAlgError
+from scipy.linalg.lapack import dpbsv
 
 
 def densify(positions: np.ndarray, sub: int) -> np.ndarray:
@@ -66,7 +67,7 @@ def _smooth(positions, tau, tolerance, iterations=16) -> BSpline:
         for g, value in enumerate(values):
             lam, cols = scale * 10.0**value, np.repeat(group == g, 2)
             rhs = rhs_data[:, cols] - lam * rhs_ends[:, cols]
-            coef[1:-1, cols] = solveh_banded(bands_b + lam * bands_g, rhs)
+            coef[1:-1, cols] = _solve_banded_spd(bands_b + lam * bands_g, rhs)
         err = np.linalg.norm((basis @ coef - y).reshape(horizon, n, 2), axis=-1).max(axis=0)
         return coef, err
 
@@ -80,6 +81,15 @@ def _smooth(positions, tau, tolerance, iterations=16) -> BSpline:
         best[:, cols] = coef[:, cols]
         lo_x, hi_x = np.where(ok, mid, lo_x), np.where(ok, hi_x, mid)
     return BSpline(knots, best, k)
+
+
+def _solve_banded_spd(ab: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """scipy.linalg.solveh_banded(ab, b) for float64 upper bands (the same LAPACK pbsv call, without
+    the wrapper's checks: the bisection calls it a few hundred times per plan)."""
+    _, x, info = dpbsv(ab, b, lower=0)
+    if info:
+        raise LinAlgError(f"banded solve failed (pbsv info {info})")
+    return x
 
 
 def _jerk_gram(knots, k, tau):

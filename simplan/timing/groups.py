@@ -25,13 +25,11 @@ from simplan.timing.team import time_team
 def interaction_groups(grid_positions: np.ndarray, distance: float, pairs=None) -> list[list[int]]:
     """Robots (N, G, 2 path samples) joined when any two of their samples are closer than distance;
     pairs: the samples' robots.close_pairs if known."""
-    n, g, _ = grid_positions.shape
+    n = grid_positions.shape[0]
     if n < 2:
         return [list(range(n))]
-    pairs = close_pairs(grid_positions, distance) if pairs is None else pairs
-    ri, rj = pairs[:, 0] // g, pairs[:, 1] // g
-    cross = ri != rj
-    graph = coo_matrix((np.ones(int(cross.sum())), (ri[cross], rj[cross])), shape=(n, n))
+    ri, _, rj, _ = close_pairs(grid_positions, distance) if pairs is None else pairs
+    graph = coo_matrix((np.ones(len(ri)), (ri, rj)), shape=(n, n))
     k, label = connected_components(graph, directed=False)
     return [np.flatnonzero(label == c).tolist() for c in range(k)]
 

@@ -40,16 +40,13 @@ def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float
     out = np.zeros(n)
     if n < 2:
         return out
-    pairs = close_pairs(grid_positions, distance) if pairs is None else pairs
-    ri, gi = np.divmod(pairs[:, 0], g)
-    rj, gj = np.divmod(pairs[:, 1], g)
-    cross = ri != rj
-    earlier = np.minimum(gi, gj)[cross]
+    ri, gi, rj, gj = close_pairs(grid_positions, distance) if pairs is None else pairs
+    earlier = np.minimum(gi, gj)
     # The latest grid index per robot (grid times increase): flags and a reverse argmax, which is
     # what np.maximum.at over the times gives, without its per-element cost.
     met = np.zeros((n, g), bool)
-    met[ri[cross], earlier] = True
-    met[rj[cross], earlier] = True
+    met[ri, earlier] = True
+    met[rj, earlier] = True
     last = g - 1 - np.argmax(met[:, ::-1], axis=1)
     return np.where(met.any(axis=1), np.maximum(out, grid[last]), out)
 
@@ -63,7 +60,7 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
     v_max = np.broadcast_to(np.asarray(v_max, float), (n,))
     end = float(team.edges[-1])
     finish = ref.finish_times()
-    tails = {}
+    tails, ders = {}, None
     for i in range(n):
         k = int(np.searchsorted(team.edges, release[i] - 1e-9))
         if k < len(team.edges) - 1:  # else it interacts until the end: stays on the team clock
@@ -71,7 +68,9 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
             rate_k = (
                 float(team.table.sample(np.array([t_k]), end)[0, 1]) if t_k < team.table.duration else 0.0
             )
-            own = _robot_spline(spline, i)
+            if ders is None:  # the team spline's derivatives, once: each robot's are their columns
+                ders = [spline.derivative(o) for o in (1, 2, 3)]
+            own = [_robot_spline(x, i) for x in [spline, *ders]]
             tails[i] = _Tail(team.table.head(rows, t_k), own, float(team.edges[k]), end, rate_k)
     # Unshrunk tails are the fastest they can get: when even those do not beat the team, stop here.
     lim = (a_max, j_max)
@@ -97,7 +96,7 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
     )
 
 
-def _robot_spline(spline: BSpline, i: int) -> BSpline:
+def _robot_spline(spline: BSpline, i: int) -> BSpline:  # (of a derivative too: splder works by column)
     return BSpline(spline.t, spline.c[:, 2 * i : 2 * i + 2], spline.k, extrapolate=False)
 
 
@@ -105,11 +104,12 @@ class _Tail:
     """One released robot: the team phase up to plan time `start` (head), then its own pieces to `end`
     from rate0 (τ̈ = 0 at the hand-over), at rest."""
 
-    def __init__(self, head: PhaseTable, own: BSpline, start: float, end: float, rate0: float):
+    def __init__(self, head: PhaseTable, own: list, start: float, end: float, rate0: float):
+        # own: the robot's spline and its first three derivatives
         self.head, self.own, self.end, self.rate0 = head, own, end, rate0
         k = max(1, int(np.ceil((end - start) / TAIL_STRETCH_S - 1e-9)))
         fine = np.linspace(start, end, 40 * k + 1)
-        norms = [norm2d(own.derivative(o)(fine)) for o in (1, 2, 3)]
+        norms = [norm2d(d(fine)) for d in own[1:]]
         self.bounds = [
             np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 40 * k, 40)), x[40::40]) for x in norms
         ]
@@ -158,11 +158,11 @@ def _merge(edges, local):
     return np.array(out_e), out_l
 
 
-def _sample_robot(own: BSpline, table: PhaseTable, end: float, t: np.ndarray):
+def _sample_robot(own: list, table: PhaseTable, end: float, t: np.ndarray):
     s = table.sample(t, end)
-    tau = np.clip(s[:, 0], own.t[0], own.t[-1])
+    tau = np.clip(s[:, 0], own[0].t[0], own[0].t[-1])
     rate, acc = s[:, 1:2], s[:, 2:3]
-    d1 = own.derivative(1)(tau)
-    pos, vel, accel = own(tau), d1 * rate, own.derivative(2)(tau) * rate**2 + d1 * acc
+    d1 = own[1](tau)
+    pos, vel, accel = own[0](tau), d1 * rate, own[2](tau) * rate**2 + d1 * acc
     vel[-1], accel[-1] = 0.0, 0.0
     return pos, vel, accel

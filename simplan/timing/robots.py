@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
@@ -315,9 +316,25 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
 # ---------------------------------------------------------------- coupling
 
 
-def close_pairs(grid_positions: np.ndarray, distance: float) -> np.ndarray:
-    """(P, 2) pairs of flat indices (robot · G + grid index) of plan samples closer than `distance`."""
-    return cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+class Meetings(NamedTuple):
+    """Pairs of plan samples of two different robots closer than the interaction distance: robot ri
+    at grid index gi and robot rj at grid index gj (each pair once)."""
+
+    ri: np.ndarray
+    gi: np.ndarray
+    rj: np.ndarray
+    gj: np.ndarray
+
+
+def close_pairs(grid_positions: np.ndarray, distance: float) -> Meetings:
+    """The Meetings of plan samples (N, G, 2) closer than `distance` (one k-d tree over all samples;
+    pairs of one robot's own samples are dropped here, once, for every user)."""
+    g = grid_positions.shape[1]
+    flat = cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+    ri, gi = np.divmod(flat[:, 0], g)
+    rj, gj = np.divmod(flat[:, 1], g)
+    cross = ri != rj
+    return Meetings(ri[cross], gi[cross], rj[cross], gj[cross])
 
 
 def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
@@ -327,10 +344,8 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
     n, g, _ = grid_positions.shape
     if n < 2 or distance <= 0:
         return []
-    pairs = close_pairs(grid_positions, distance) if pairs is None else pairs
-    ri, gi = np.divmod(pairs[:, 0], g)
-    rj, gj = np.divmod(pairs[:, 1], g)
-    keep = (ri != rj) & (gi != gj)
+    ri, gi, rj, gj = close_pairs(grid_positions, distance) if pairs is None else pairs
+    keep = gi != gj
     ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
     early = gi < gj  # orient: leader = earlier plan time
     lead_r, lead_g = np.where(early, ri, rj), np.where(early, gi, gj)
