@@ -48,8 +48,8 @@ class Reference:
         return out[0], out[1], out[2]
 
     def finish_times(self, tol_m: float = 1e-6) -> np.ndarray:
-        """(N,) per robot: the first sample time after which it stays at its final position, at rest
-        (kept once computed for the default tolerance: the timing asks several times)."""
+        """(N,) per robot: the first sample time after which it stays at its final position, at rest."""
+        # Kept once computed for the default tolerance: the timing asks several times.
         if tol_m == 1e-6 and "_finish" in self.__dict__:
             return self.__dict__["_finish"].copy()
         out = self._finish_times(tol_m)
