@@ -116,12 +116,13 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 def _add_timing_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--timing",
-        choices=("robots", "release", "groups", "team"),
+        choices=("robots", "release", "groups", "team", "planned"),
         default="robots",
         help="robots (default): each robot at its own pace, coupled where the plan has robots meet (falls "
-        "back to release/team when unproven or slower); release: the team clock until a robot's last "
-        "interaction, its own pace after; groups: one clock per group of robots that ever meet; "
-        "team: one clock for the whole team",
+        "back to the shortest proven of planned/release/team when unproven or slower); release: the team "
+        "clock until a robot's last interaction, its own pace after; groups: one clock per group of robots "
+        "that ever meet; team: one clock for the whole team; planned: the plan on its own clock, rest to "
+        "rest, where that meets the limits (else release/team)",
     )
 
 

@@ -23,25 +23,27 @@ def densify(positions: np.ndarray, sub: int) -> np.ndarray:
     return np.concatenate([pts.reshape(positions.shape[0], -1, 2), positions[:, -1:]], axis=1)
 
 
-def fit_spline(positions, tau, tolerance, start_derivative=None) -> BSpline:
-    """One vector-valued quintic for all robots (values (N·2,) per τ), knots at the waypoints."""
+def fit_spline(positions, tau, tolerance, start_derivative=None, rest_ends=False) -> BSpline:
+    """One vector-valued quintic for all robots (values (N·2,) per τ), knots at the waypoints.
+    rest_ends: p' = p'' = 0 at both ends (a plan executed on its own clock starts and stops at rest)."""
     n, horizon, _ = positions.shape
     if tolerance > 0 and start_derivative is None and horizon >= 4:  # fewer: nothing to smooth
-        return _smooth(positions, tau, tolerance)
+        return _smooth(positions, tau, tolerance, fixed=3 if rest_ends else 1)
     y = positions.transpose(1, 0, 2).reshape(horizon, 2 * n)
     zero = np.zeros(2 * n)
-    end = [(2, zero), (3, zero)]
+    end = [(1, zero), (2, zero)] if rest_ends else [(2, zero), (3, zero)]
     start = end if start_derivative is None else [(1, start_derivative.reshape(-1)), (2, zero)]
     return make_interp_spline(tau, y, k=5, bc_type=(start, end))
 
 
-def _smooth(positions, tau, tolerance, iterations=16) -> BSpline:
+def _smooth(positions, tau, tolerance, iterations=16, fixed=1) -> BSpline:
     """Jerk-penalised quintic per robot: min Σ|p(τ_k) − y_k|² + λ∫|p'''|², start and goal exact.
 
     λ is bisected (log scale, per robot) to the largest value that keeps every waypoint within
     `tolerance`: jitter (which blows up p''' and thus the stretch) goes, real shape stays. Straight
     lines and constant-acceleration arcs have p''' = 0, so they come out unchanged. Everything is
     sparse or banded (bandwidth k = 5), so the cost is linear in the number of waypoints.
+    fixed = 3: the first and last three coefficients are the start and the goal, so p' = p'' = 0 there.
     """
     n, horizon, _ = positions.shape
     k = 5
@@ -54,20 +56,26 @@ def _smooth(positions, tau, tolerance, iterations=16) -> BSpline:
     # Start and goal coefficients are fixed: a clamped spline's end values ARE its end coefficients.
     y = positions.transpose(1, 0, 2).reshape(horizon, 2 * n)
     y0, ye = y[0], y[-1]
-    inner = slice(1, m - 1)
-    resid = y - basis[:, [0]].toarray() * y0 - basis[:, [m - 1]].toarray() * ye
-    rhs_data = basis[:, inner].T @ resid  # (M-2, 2N)
-    rhs_ends = gram[inner, [0]].toarray() * y0 + gram[inner, [m - 1]].toarray() * ye
+    inner = slice(fixed, m - fixed)
+    head, tail = list(range(fixed)), list(range(m - fixed, m))
+
+    def ends(matrix):  # the fixed columns' share: (rows, 1) for the start's and for the goal's
+        return tuple(matrix[:, cols].toarray().sum(1, keepdims=True) for cols in (head, tail))
+
+    (b0, be), (g0, ge) = ends(basis), ends(gram[inner])
+    resid = y - b0 * y0 - be * ye
+    rhs_data = basis[:, inner].T @ resid  # (M-2·fixed, 2N)
+    rhs_ends = g0 * y0 + ge * ye
     bands_b, bands_g = _upper_bands(btb[inner, inner], k), _upper_bands(gram[inner, inner], k)
 
     def solve(log_lam):  # per robot, each with its own λ; robots that share a λ share one solve
         coef = np.empty((m, 2 * n))
-        coef[0], coef[-1] = y0, ye
+        coef[:fixed], coef[m - fixed :] = y0, ye
         values, group = np.unique(log_lam, return_inverse=True)
         for g, value in enumerate(values):
             lam, cols = scale * 10.0**value, np.repeat(group == g, 2)
             rhs = rhs_data[:, cols] - lam * rhs_ends[:, cols]
-            coef[1:-1, cols] = _solve_banded_spd(bands_b + lam * bands_g, rhs)
+            coef[fixed : m - fixed, cols] = _solve_banded_spd(bands_b + lam * bands_g, rhs)
         err = np.linalg.norm((basis @ coef - y).reshape(horizon, n, 2), axis=-1).max(axis=0)
         return coef, err
 

@@ -4,8 +4,10 @@
 (team.py). `timing="release"`: that team clock while a robot still interacts, its own pace after its
 last interaction (release.py). `timing="robots"` (the command line's default): each robot at its own
 time-optimal pace along its own path, coupled only where the plan has robots interact (robots.py); it
-must beat the best proven clock (release, else team), which is the automatic fallback whenever the
-per-robot result fails its proof or is slower (measured in docs/makespan.md: on the dense swaps it is).
+must beat the best proven clock, which is the automatic fallback whenever the per-robot result fails
+its proof or is slower (measured in docs/makespan.md: on the dense swaps it is). `timing="planned"`: the
+plan on its own clock, rest to rest (planned.py), where that meets the limits and the proof. The best
+clock (also `release`'s result) is the shortest proven one of {planned, release, team}.
 Every Reference returned carries the proof (proof.py: 2D-norm limits on the samples, swept pairwise
 distance ≥ the plan's minimum − 5 cm), the makespan, per-robot finish times and the lower bound in `info`.
 """
@@ -22,6 +24,7 @@ from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
 from simplan.timing.phase import norm2d
+from simplan.timing.planned import time_planned
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
 from simplan.timing.release import release_points, time_release
@@ -35,7 +38,7 @@ from simplan.timing.robots import (
 )
 from simplan.timing.team import path_deviation, team_phase, team_spline, time_team
 
-TIMINGS = ("team", "groups", "release", "robots")
+TIMINGS = ("team", "groups", "release", "robots", "planned")
 CONFLICT_PAD_M = 0.05
 HETEROGENEOUS_SLACK = 1.25
 
@@ -101,10 +104,29 @@ def time_plan(
         proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
         return (ref, proof) if proof["ok"] else None
 
-    def best_clock(why=None):  # release where it is proven and faster, else team
-        if released() is None:
-            return team_result(why)
-        return _with_info(*released(), bound, timing, why)
+    @functools.cache
+    def planned():  # the plan on its own clock, rest to rest (planned.py); None if unproven or in motion
+        if v0 is not None and np.any(v0):
+            return None
+        ref = time_planned(plan, fitted, v_max, limits.a_max, limits.j_max, control_dt, waypoint_tolerance)
+        proof = None if ref is None else prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        return (ref, proof) if proof and proof["ok"] else None
+
+    def makespan(ref):
+        return float(ref.finish_times().max())
+
+    @functools.cache
+    def clock():  # the shortest proven single clock of {planned, release, team} (team also unproven)
+        best = released() or (team().ref, None)
+        if planned() and (
+            makespan(planned()[0]) < makespan(best[0]) or (best[1] is None and not team_proof()["ok"])
+        ):
+            return planned()
+        return best
+
+    def best_clock(why=None):
+        ref, proof = clock()
+        return team_result(why) if proof is None else _with_info(ref, proof, bound, timing, why)
 
     def robots(beat):
         return _time_robots(
@@ -113,7 +135,11 @@ def time_plan(
 
     try:
         if timing == "release":
-            return best_clock(None if released() else "release timing not proven faster: team timing")
+            return best_clock(None if clock()[1] else "release timing not proven faster: team timing")
+        if timing == "planned":
+            if planned():
+                return _with_info(*planned(), bound, timing, None)
+            return best_clock("the plan's own clock breaks the limits or the proof")
         if timing == "groups":
             groups = interaction_groups(grid_positions, distance, pairs())
             if len(groups) == 1:
@@ -127,14 +153,13 @@ def time_plan(
             # to 0.3 m/s needed 9.97 s alone on its re-fitted path against the team's 9.78 s, and the
             # fallback then dragged the far robots to 0.3 m/s).
             slack = HETEROGENEOUS_SLACK if np.ptp(v_max) > 0 else 1.0
-            clock = released()[0] if released() else team().ref
-            clock_makespan = float(clock.finish_times().max())
+            clock_makespan = makespan(clock()[0])
             try:  # (+ one control step: the clock's makespan is on the samples, a profile's is not)
                 ref = robots(slack * clock_makespan + control_dt)
             except Unresolved:
                 # An unproven clock is no fallback: then search without that limit. (Proven lazily,
                 # only here: when the search wins the team proof is never needed.)
-                if released() or team_proof()["ok"]:
+                if clock()[1] or team_proof()["ok"]:
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
