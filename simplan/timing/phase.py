@@ -13,6 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
+from scipy.interpolate import BSpline
 
 _TOL = 1e-6  # relative slack on the limits checked on the samples (float noise)
 
@@ -20,6 +21,21 @@ _TOL = 1e-6  # relative slack on the limits checked on the samples (float noise)
 def norm2d(x: np.ndarray) -> np.ndarray:
     """2D norm over the last axis (hypot: no (…, 2) square-and-sum temporaries, as accurate)."""
     return np.hypot(x[..., 0], x[..., 1])
+
+
+def derivatives(spline: BSpline, orders: int = 3) -> list[BSpline]:
+    """[p', p'', …] up to `orders`: what spline.derivative(o) gives, the same arithmetic (scipy's
+    splder, one order from the last), without its per-call overhead (the timing asks for hundreds)."""
+    t, c, k = spline.t, spline.c, spline.k
+    if len(t) > len(c):  # FITPACK convention: coefficients padded to the knots' length
+        c = np.concatenate([c, np.zeros((len(t) - len(c),) + c.shape[1:])])
+    out = []
+    for _ in range(orders):
+        dt = (t[k + 1 : -1] - t[1 : -k - 1]).reshape((-1,) + (1,) * (c.ndim - 1))
+        c = np.concatenate([(c[1 : -1 - k] - c[: -2 - k]) * k / dt, np.zeros((k,) + c.shape[1:])])
+        t, k = t[1:-1], k - 1
+        out.append(BSpline.construct_fast(t, c, k, extrapolate=spline.extrapolate, axis=spline.axis))
+    return out
 
 
 def phase_limits(bounds, v_max: float, a_max: float, j_max: float, rate_cap: float = math.inf):

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import BSpline
 
-from simplan.timing.phase import PhaseTable, edge_rates, norm2d, phase_limits, worst_ratio
+from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits, worst_ratio
 from simplan.timing.reference import Reference, held_at_rest
 from simplan.timing.robots import close_pairs
 from simplan.timing.team import TeamPhase
@@ -69,7 +69,7 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
                 float(team.table.sample(np.array([t_k]), end)[0, 1]) if t_k < team.table.duration else 0.0
             )
             if ders is None:  # the team spline's derivatives, once: each robot's are their columns
-                ders = [spline.derivative(o) for o in (1, 2, 3)]
+                ders = derivatives(spline)
             own = [_robot_spline(x, i) for x in [spline, *ders]]
             tails[i] = _Tail(team.table.head(rows, t_k), own, float(team.edges[k]), end, rate_k)
     # Unshrunk tails are the fastest they can get: when even those do not beat the team, stop here.

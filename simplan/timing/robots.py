@@ -32,7 +32,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 from scipy.spatial import cKDTree
 
-from simplan.timing.phase import PhaseTable, edge_rates, norm2d, phase_limits_many
+from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits_many
 
 ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
 STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
@@ -78,7 +78,7 @@ def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None)
         xy = np.stack([np.interp(s_knots, cum[keep, i], pts[keep, i, d]) for d in (0, 1)], axis=-1)
         zero = np.zeros(2)
         q = make_interp_spline(s_knots, xy, k=5, bc_type=([(2, zero), (3, zero)], [(2, zero), (3, zero)]))
-        ders = [q.derivative(o) for o in (1, 2, 3)]
+        ders = derivatives(q)
         moving[i] = (q, ders, length, keep, _stretch_bounds(ders, length))
     stretches = _stretches_many({i: (v[2], v[4]) for i, v in moving.items()}, limits_v, a_max, j_max)
     out = []
@@ -114,7 +114,7 @@ def _stretch_bounds(ders, length):
 
 def _stretches(q, length, v_max, a_max, j_max):
     """Stretch edges and per-stretch phase limits along one path, merged where the rates are alike."""
-    bounds = _stretch_bounds([q.derivative(o) for o in (1, 2, 3)], length)
+    bounds = _stretch_bounds(derivatives(q), length)
     return _stretches_many({0: (length, bounds)}, np.array([v_max]), a_max, j_max)[0]
 
 

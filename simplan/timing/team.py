@@ -41,7 +41,7 @@ from scipy.interpolate import BSpline
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.smoothing import densify, fit_spline
-from simplan.timing.phase import PhaseTable, edge_rates, norm2d, phase_limits, worst_ratio
+from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits, worst_ratio
 from simplan.timing.reference import Reference
 
 _MAX_KNOT_DT = 0.1  # s of plan time between spline knots at most (plans are 0.1 s by default)
@@ -170,8 +170,8 @@ class DerivativeNorms:
         n = spline.c.shape[1] // 2
         chunk = max(64, 131_072 // n)  # grid points per evaluation: arrays that stay in cache
         self.norms = []
-        for order in (1, 2, 3):
-            der, out = spline.derivative(order), np.empty(len(self.grid))
+        for der in derivatives(spline):
+            out = np.empty(len(self.grid))
             for k in range(0, len(self.grid), chunk):
                 out[k : k + chunk] = norm2d(der(self.grid[k : k + chunk]).reshape(-1, n, 2)).max(1)
             self.norms.append(out)
@@ -229,7 +229,8 @@ def sample_phase(spline: BSpline, table: PhaseTable, end: float, dt: float):
     n2 = spline.c.shape[1]
     # Past the end of its domain (a fast hand-over that overshoots) the spline extrapolates smoothly.
     tau, rate, acc = s[:, 0], s[:, 1:2], s[:, 2:3]
-    d0, d1, d2 = (spline.derivative(o)(tau) if o else spline(tau) for o in (0, 1, 2))
+    d1, d2 = derivatives(spline, 2)
+    d0, d1, d2 = spline(tau), d1(tau), d2(tau)
     pos, vel, accel = d0, d1 * rate, d2 * rate**2 + d1 * acc
     # The last sample is the goal at rest exactly (ruckig lands there up to float noise).
     vel[-1], accel[-1] = 0.0, 0.0
