@@ -108,6 +108,7 @@ def change_distance(v1: float, v2: float, acc: float, jerk: float) -> float:
     return 0.5 * (v1 + v2) * t
 
 
+@lru_cache(maxsize=65536)  # pure; a profile search re-solves the same stretches many times
 def _reachable(v1: float, length: float, acc: float, jerk: float, cap: float) -> float:
     """The largest rate ≤ cap reachable from v1 within `length` (change_distance solved for v2)."""
     if length <= 0:
@@ -158,8 +159,10 @@ def _solved_rows(a, b, v_a, v_b, rate, acc, jerk):
 
 
 def clear_piece_cache() -> None:
-    """Forget the memoised ruckig pieces (benchmarks: a warm cache would flatter repeated calls)."""
+    """Forget the memoised ruckig pieces and edge rates (benchmarks: a warm cache would flatter
+    repeated calls)."""
     _solved_rows.cache_clear()
+    _reachable.cache_clear()
 
 
 class PhaseTable:
