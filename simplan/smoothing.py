@@ -68,14 +68,24 @@ def _smooth(positions, tau, tolerance, iterations=16, fixed=1) -> BSpline:
     rhs_ends = g0 * y0 + ge * ye
     bands_b, bands_g = _upper_bands(btb[inner, inner], k), _upper_bands(gram[inner, inner], k)
 
-    def solve(log_lam):  # per robot, each with its own λ; robots that share a λ share one solve
+    def solve(log_lam):  # per robot, each with its own λ; robots that share a λ share one system
         coef = np.empty((m, 2 * n))
         coef[:fixed], coef[m - fixed :] = y0, ye
         values, group = np.unique(log_lam, return_inverse=True)
+        # All λ at once: one block-diagonal banded system (block g: λ_g's matrix, its robots' columns
+        # first, zeros after). Banded Cholesky never mixes blocks (the entries between them are 0),
+        # so each block's solution is the float its own solve gives, in one LAPACK call.
+        size = m - 2 * fixed
+        cols = [np.flatnonzero(np.repeat(group == g, 2)) for g in range(len(values))]
+        bands = np.empty((k + 1, size * len(values)))
+        rhs = np.zeros((size * len(values), max(len(c) for c in cols)))
         for g, value in enumerate(values):
-            lam, cols = scale * 10.0**value, np.repeat(group == g, 2)
-            rhs = rhs_data[:, cols] - lam * rhs_ends[:, cols]
-            coef[fixed : m - fixed, cols] = _solve_banded_spd(bands_b + lam * bands_g, rhs)
+            lam, rows = scale * 10.0**value, slice(g * size, (g + 1) * size)
+            bands[:, rows] = bands_b + lam * bands_g
+            rhs[rows, : len(cols[g])] = rhs_data[:, cols[g]] - lam * rhs_ends[:, cols[g]]
+        x = _solve_banded_spd(bands, rhs)
+        for g in range(len(values)):
+            coef[fixed : m - fixed, cols[g]] = x[g * size : (g + 1) * size, : len(cols[g])]
         err = np.linalg.norm((basis @ coef - y).reshape(horizon, n, 2), axis=-1).max(axis=0)
         return coef, err
 

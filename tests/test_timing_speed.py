@@ -37,3 +37,90 @@ def test_swept_min_distance_k_d_tree_path_equals_all_pairs_and_brute_force(monke
         assert tree == dense
         assert dense == pytest.approx(_brute(pos), abs=1e-12)
     assert proof.swept_min_distance(cases[-1]) == 0.0
+
+
+def _real_plan():
+    """A real diffusion plan (two separate swaps, 4 robots; tests/data/slowed_handover.npz) and a
+    curvy 3-robot one (half circle, line, a robot that does not move)."""
+    from pathlib import Path
+
+    from simplan.plan import Plan
+
+    f = np.load(Path(__file__).parent / "data" / "slowed_handover.npz")
+    t = np.linspace(0.0, 1.0, 61)[:, None]
+    arc = np.c_[3 * np.cos(np.pi * t), 3 * np.sin(np.pi * t)]
+    curvy = np.stack([arc, np.c_[6 * t, -6 + 0 * t], np.zeros((61, 2)) + [5.0, 5.0]])
+    return [Plan(f["positions"], float(f["dt"])), Plan(curvy, 0.1)]
+
+
+def test_team_smoothing_gives_each_robot_the_floats_it_gets_alone():
+    """The smoothing spline solves every λ of the bisection in one block-diagonal banded system:
+    each robot's coefficients are bitwise those of fitting that robot alone (its own solves)."""
+    from simplan.smoothing import fit_spline
+
+    for plan in _real_plan():
+        pos = plan.positions + np.random.default_rng(0).normal(0, 0.004, plan.positions.shape)
+        tau = np.arange(pos.shape[1]) * plan.dt
+        team = fit_spline(pos, tau, 0.015)
+        for i in range(pos.shape[0]):
+            alone = fit_spline(pos[i : i + 1], tau, 0.015)
+            assert np.array_equal(team.c[:, 2 * i : 2 * i + 2], alone.c)
+
+
+def test_path_builder_and_derivatives_equal_the_plain_loops_on_real_plans():
+    """robot_paths merges the stretches of all robots in one scan and makes q', q'', q''' with
+    phase.derivatives: the same edges and limits as merging each robot on its own (the plain loop,
+    written out here) and the same coefficients as BSpline.derivative."""
+    from simplan.timing.phase import derivatives, phase_limits_many
+    from simplan.timing.robots import MERGE_RATIO, STRETCH_M, robot_paths
+    from simplan.timing.team import team_spline
+
+    def plain(q, length, v, a, j):
+        k = max(1, int(np.ceil(length / STRETCH_M)))
+        fine = np.linspace(0.0, length, 10 * k + 1)
+        nm = [np.hypot(*q.derivative(o)(fine).T) for o in (1, 2, 3)]
+        b = [np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 10 * k, 10)), x[10::10]) for x in nm]
+        lims = list(zip(*(x.tolist() for x in phase_limits_many(*b, v, a, j))))
+        edges, out_e, out = np.linspace(0.0, length, k + 1).tolist(), [0.0], [lims[0]]
+        for e, lim in zip(edges[1:-1], lims[1:]):
+            if all(min(x, y) >= MERGE_RATIO * max(x, y) for x, y in zip(out[-1], lim)):
+                out[-1] = tuple(min(x, y) for x, y in zip(out[-1], lim))
+            else:
+                out_e.append(e)
+                out.append(lim)
+        return np.array(out_e + [length]), out
+
+    merged = []
+    for plan in _real_plan():
+        _, tau, spline = team_spline(plan)
+        for d, o in zip(derivatives(spline), (1, 2, 3)):
+            assert np.array_equal(d.c, spline.derivative(o).c) and np.array_equal(d.t, spline.derivative(o).t)
+        grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
+        v = np.array([1.0, 0.3, 0.8, 1.0][: plan.n_robots])
+        paths = robot_paths(spline, grid, v, 2.0, 10.0)
+        assert sum(p.q is None for p in paths) == (1 if plan.n_robots == 3 else 0)
+        for i, p in enumerate(paths):
+            if p.q is not None:
+                edges, lims = plain(p.q, p.length, v[i], 2.0, 10.0)
+                assert np.array_equal(p.edges, edges) and p.lims == lims
+                merged.append(len(lims) / int(np.ceil(p.length / STRETCH_M)))
+    assert min(merged) < 0.1 < max(merged)  # not vacuous: runs merged, and curves that stay apart
+
+
+def test_release_points_equal_the_maximum_over_meetings():
+    """release_points reads the latest meeting per robot off flags; the plain np.maximum.at over the
+    same meetings gives the same floats."""
+    from simplan.timing import interaction_grid
+    from simplan.timing.release import release_points
+    from simplan.timing.robots import close_pairs
+    from simplan.timing.team import team_spline
+
+    for plan in _real_plan():
+        fitted = team_spline(plan)
+        grid, gp, distance = interaction_grid(fitted, proof.swept_min_distance(plan.positions))
+        for d in (distance, 3 * distance):
+            m = close_pairs(gp, d)
+            want = np.zeros(plan.n_robots)
+            np.maximum.at(want, m.ri, grid[np.minimum(m.gi, m.gj)])
+            np.maximum.at(want, m.rj, grid[np.minimum(m.gi, m.gj)])
+            assert np.array_equal(release_points(gp, grid, d, m), want)
