@@ -27,6 +27,16 @@ def limit_ratios(ref, v_max, a_max, j_max) -> dict:
     """Largest measured/limit ratio of speed, acceleration and jerk over all robots and samples."""
     n = ref.n_robots
     v_max, a_max, j_max = (np.broadcast_to(np.asarray(x, float), (n,)) for x in (v_max, a_max, j_max))
+    # Kept on the reference per set of limits: the per-robot timing checks its result, then proves it.
+    memo = ref.__dict__.setdefault("_limit_ratios", {})
+    key = (v_max.tobytes(), a_max.tobytes(), j_max.tobytes())
+    if key not in memo:
+        memo[key] = _limit_ratios(ref, v_max, a_max, j_max)
+    return dict(memo[key])
+
+
+def _limit_ratios(ref, v_max, a_max, j_max) -> dict:
+    n = ref.n_robots
     v = norm2d(ref.velocities).max(axis=1) / v_max
     a = norm2d(ref.accelerations).max(axis=1) / a_max
     j = np.zeros(n)
