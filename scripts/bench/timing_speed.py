@@ -10,12 +10,13 @@ folder and run in its own process; the two versions alternate round by round (`-
 round timing every plan once, so a load change on the shared machine hits both alike. Cost: CPU
 seconds (time.process_time) of `time_plan`, best over the rounds, ruckig's piece cache cleared before
 every call (a warm cache would flatter repeated calls). Also compared: makespan, which timing was used,
-and whether the proof held.
+whether the proof held, the fallback and the samples themselves (sha1 of t, p, v, a).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import subprocess
@@ -89,9 +90,17 @@ def worker(plans_path: str, timings: list[str], only: str = "") -> list[dict]:
                     "ratio": ref.info["makespan_over_lower_bound"],
                     "proof_ok": proof["ok"],
                     "min_distance_m": proof["min_distance_m"],
+                    "fallback": ref.info["fallback"],
+                    "samples_sha1": _sha1(ref.t, ref.positions, ref.velocities, ref.accelerations),
                 }
             )
     return rows
+
+
+def _sha1(*arrays) -> str:
+    import numpy as np
+
+    return hashlib.sha1(b"".join(np.ascontiguousarray(x).tobytes() for x in arrays)).hexdigest()
 
 
 def run_version(src: Path, plans: Path, timings: list[str], only: str) -> list[dict]:
@@ -102,6 +111,9 @@ def run_version(src: Path, plans: Path, timings: list[str], only: str) -> list[d
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["src"].startswith(str(src)), f"{got['src']} is not the version under test ({src})"
     return got["rows"]
+
+
+RESULT_KEYS = ("used", "makespan_s", "ratio", "proof_ok", "min_distance_m", "fallback", "samples_sha1")
 
 
 def summarise(base: list[list[dict]], new: list[list[dict]]) -> list[dict]:
@@ -115,8 +127,8 @@ def summarise(base: list[list[dict]], new: list[list[dict]]) -> list[dict]:
                 **{k: b0[k] for k in ("plan", "robots", "timing")},
                 "base_cpu": min(r[i]["cpu_s"] for r in base),
                 "new_cpu": min(r[i]["cpu_s"] for r in new),
-                "base": {k: b0[k] for k in ("used", "makespan_s", "ratio", "proof_ok", "min_distance_m")},
-                "new": {k: n0[k] for k in ("used", "makespan_s", "ratio", "proof_ok", "min_distance_m")},
+                "base": {k: b0.get(k) for k in RESULT_KEYS},
+                "new": {k: n0.get(k) for k in RESULT_KEYS},
             }
         )
     return table
@@ -128,6 +140,7 @@ def markdown(table: list[dict], baseline: str) -> str:
         "| used | proof |",
         "|---|---|---|---|---|---|---|---|",
     ]
+    same = sum(r["base"] == r["new"] for r in table)
     for r in table:
         b, n = r["base"], r["new"]
         used = b["used"] if b["used"] == n["used"] else f"{b['used']} → {n['used']}"
@@ -137,6 +150,10 @@ def markdown(table: list[dict], baseline: str) -> str:
             f"| {r['new_cpu'] / r['base_cpu']:.2f} | {b['makespan_s']:.2f} → {n['makespan_s']:.2f} "
             f"| {used} | {proof} |"
         )
+    lines.append(
+        f"\nSame result (timing used, makespan, proof, minimum distance, fallback, sha1 of t/p/v/a) "
+        f"on {same} of {len(table)} rows."
+    )
     return "\n".join(lines)
 
 
