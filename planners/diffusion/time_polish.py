@@ -19,7 +19,10 @@ Why the limits are ½ a_max and ½ j_max on the plan clock, and the ends are NOT
 docs/makespan.md): the team timing bounds each 2D norm by the triangle inequality and cruises at rate 1
 only while |p''| ≤ ½ a_max and |p'''| ≤ ½ j_max; it always ramps its own phase up from rest and down to
 rest, so a plan that already starts and stops at rest is timed ~0.1 × the bound slower than one that
-does not, and a plan at the full limits is stretched by √2.
+does not, and a plan at the full limits is stretched by √2. Retargeting the polish at the planned timing
+(simplan/timing/planned.py: rest-to-rest ends, near-full limits, the plan's own clock) was measured worse
+on swap-8/10 (docs/makespan.md, fourth session): most of those ~0.1 × the bound are the ramps, which the
+bound contains too.
 """
 
 from __future__ import annotations
