@@ -97,7 +97,9 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
 
 
 def _robot_spline(spline: BSpline, i: int) -> BSpline:  # (of a derivative too: splder works by column)
-    return BSpline(spline.t, spline.c[:, 2 * i : 2 * i + 2], spline.k, extrapolate=False)
+    # construct_fast: the team spline is already valid (BSpline() re-checks it, ~0.1 ms a call)
+    c = np.ascontiguousarray(spline.c[:, 2 * i : 2 * i + 2])
+    return BSpline.construct_fast(spline.t, c, spline.k, extrapolate=False)
 
 
 class _Tail:
