@@ -3,8 +3,9 @@
 The phase runs at rate exactly 1 (t = τ, the plan's dt), through a quintic fitted to the team's
 (densified) waypoints with p' = p'' = 0 at both ends, jerk-penalised within the same waypoint
 tolerance as the team spline. No ramps, no triangle-inequality margins: a plan that already meets the
-2D-norm limits on its own clock (the time polish makes such plans) is executed in exactly its planned
-time, where the team timing adds ~0.1 × the makespan bound of its own ramps and halves a and j.
+2D-norm limits on its own clock is executed in exactly its planned time, where the team timing adds
+its own ramps and halves a and j. (No planner here makes such plans yet — 0 of 38 cached plans pass,
+docs/makespan.md: they leave their first waypoint at speed — but a plan loaded with `execute` can.)
 
 It is only a candidate: `time_plan` proves it like every reference (proof.prove) and uses it where it
 is the shortest proven clock; a plan too fast for its own clock (or handed over in motion) gets None
