@@ -210,17 +210,7 @@ def _time_robots(
             paths, functools.partial(precedence, paths, grid_positions, distance, pairs()), give_up
         )
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
-        ref = Reference(
-            t=t,
-            positions=pos,
-            velocities=vel,
-            accelerations=acc,
-            control_dt=float(control_dt),
-            stretch=1.0,
-            duration_s=float(t[-1]),
-            max_path_deviation_m=deviation + max(p.fit_error for p in paths),
-            method="robots",
-        )
+        ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))
         worst = max(limit_ratios(ref, v_max, limits.a_max, limits.j_max).values())
         if worst <= 1.0 + 1e-6:  # float noise of ruckig's own profiles at the limits
             break

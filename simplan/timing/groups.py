@@ -54,14 +54,5 @@ def time_groups(plan: Plan, limits, v_max, groups, control_dt, v0, waypoint_tole
     for rows, ref in parts:
         pos[rows], vel[rows], acc[rows] = held_at_rest(ref.positions, ref.velocities, ref.accelerations, steps)
     t = np.arange(steps) * control_dt
-    return Reference(
-        t=t,
-        positions=pos,
-        velocities=vel,
-        accelerations=acc,
-        control_dt=float(control_dt),
-        stretch=max(ref.stretch for _, ref in parts),
-        duration_s=float(t[-1]),
-        max_path_deviation_m=max(ref.max_path_deviation_m for _, ref in parts),
-        method="groups",
-    )
+    deviation = max(ref.max_path_deviation_m for _, ref in parts)
+    return Reference.sampled(t, pos, vel, acc, control_dt, "groups", deviation, max(ref.stretch for _, ref in parts))

@@ -48,17 +48,7 @@ def time_planned(plan: Plan, fitted, v_max, a_max: float, j_max: float, control_
     vel = shape(spline.derivative(1)(s) * moving[:, None])
     acc = shape(spline.derivative(2)(s) * moving[:, None])
     pos[:, ~moving] = positions[:, -1:]
-    ref = Reference(
-        t=t,
-        positions=pos,
-        velocities=vel,
-        accelerations=acc,
-        control_dt=float(control_dt),
-        stretch=1.0,
-        duration_s=float(t[-1]),
-        max_path_deviation_m=float("nan"),
-        method="planned",
-    )
+    ref = Reference.sampled(t, pos, vel, acc, control_dt, "planned", float("nan"))
     # the cheap part of the proof first: most plans straight from a sampler are too fast for their clock
     if max(limit_ratios(ref, v_max, a_max, j_max).values()) > 1.0 + LIMIT_TOLERANCE:
         return None

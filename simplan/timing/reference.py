@@ -22,6 +22,13 @@ class Reference:
     method: str = "team"  # which timing made it (team | robots | ...)
     info: dict = field(default_factory=dict)  # the proof, lower bound, fallback reason (report.json)
 
+    @classmethod
+    def sampled(cls, t, positions, velocities, accelerations, control_dt, method: str, deviation_m: float,
+                stretch: float = 1.0) -> Reference:  # fmt: skip
+        """A Reference from its samples (every timing builds one this way): the duration is t's last."""
+        return cls(t, positions, velocities, accelerations, float(control_dt), float(stretch), float(t[-1]),
+                   float(deviation_m), method)  # fmt: skip
+
     @property
     def n_robots(self) -> int:
         """Number of robots N."""

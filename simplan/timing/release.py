@@ -83,17 +83,7 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
     pos, vel, acc = held_at_rest(ref.positions, ref.velocities, ref.accelerations, steps)
     for i, (s0, p, v, a) in sampled.items():  # the tail's samples, then at rest at its goal
         pos[i, s0:], vel[i, s0:], acc[i, s0:] = held_at_rest(p, v, a, steps - s0)
-    return Reference(
-        t=t,
-        positions=pos,
-        velocities=vel,
-        accelerations=acc,
-        control_dt=float(dt),
-        stretch=ref.stretch,
-        duration_s=float(t[-1]),
-        max_path_deviation_m=ref.max_path_deviation_m,
-        method="release",
-    )
+    return Reference.sampled(t, pos, vel, acc, dt, "release", ref.max_path_deviation_m, ref.stretch)
 
 
 def _robot_spline(spline: BSpline, i: int) -> BSpline:  # (of a derivative too: splder works by column)

@@ -143,19 +143,8 @@ def team_phase(
         if varied is not None and varied[0][-1] < best[0][-1]:
             best, best_edges = varied, edges  # never slower than the one-rate phase
     ref_t, pos, vel, accel, stretch, table, marks = best
-    ref = Reference(
-        t=ref_t,
-        positions=pos,
-        velocities=vel,
-        accelerations=accel,
-        control_dt=float(control_dt),
-        stretch=float(stretch),
-        duration_s=float(ref_t[-1]),
-        max_path_deviation_m=(
-            deviation() if deviation and spline is fitted_spline else path_deviation(spline, plan.positions)
-        ),
-        method="team",
-    )
+    dev = deviation() if deviation and spline is fitted_spline else path_deviation(spline, plan.positions)
+    ref = Reference.sampled(ref_t, pos, vel, accel, control_dt, "team", dev, stretch)
     return TeamPhase(ref, spline, table, best_edges, marks)
 
 
