@@ -39,7 +39,9 @@ def total_steps(meta: dict, depth: int = 0) -> int:
     init = meta.get("train_config", {}).get("init_from")
     if not init or depth > 10:
         return int(meta.get("steps_trained") or 0)
-    return int(meta.get("steps_trained") or 0) + total_steps(read_meta(init), depth + 1)
+    # an unshipped intermediate stage is kept as its record only (tests/test_weights_lineage.py)
+    parent = json.loads(Path(meta["init_record"]).read_text()) if meta.get("init_record") else read_meta(init)
+    return int(meta.get("steps_trained") or 0) + total_steps(parent, depth + 1)
 
 
 def main() -> None:
@@ -65,7 +67,8 @@ def main() -> None:
         schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))
         init = meta.get("train_config", {}).get("init_from")
         # a fine-tune: steps on top of its init's
-        init = f" after `{Path(init).name}` ({total_steps(meta):,} in all)" if init else ""
+        name = Path(meta.get("init_record") or "").stem or Path(init or "").name
+        init = f" after `{name}` ({total_steps(meta):,} in all)" if init else ""
         row = {"weights": w, "init": init, "steps_trained": meta.get("steps_trained"), **eps_loss(model, schedule, x0)}
         row["samples"] = {k: sample_measures(model, schedule, x0, args.n, k) for k in steps}
         rows.append(row)
