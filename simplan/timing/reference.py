@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
+
+FINISH_TOL_M = 1e-6  # finish_times' default: at its final position within this, at rest
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,12 +39,7 @@ class Reference:
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(p, v, a), each (N, 2), at time t: linear between samples, held at the ends."""
-        pva = self.__dict__.get("_pva")
-        if pva is None:  # p, v, a stacked per sample, made on first use (most references are never
-            # sampled: the timing builds candidates and keeps one), so this is one interpolation
-            pva = np.stack((self.positions, self.velocities, self.accelerations), axis=0)
-            pva = pva.transpose(2, 0, 1, 3).copy()
-            object.__setattr__(self, "_pva", pva)
+        pva = self._pva
         x = float(t) / self.control_dt
         last = len(self.t) - 1
         if x <= 0:
@@ -54,15 +52,20 @@ class Reference:
             out = pva[i] + f * (pva[i + 1] - pva[i])
         return out[0], out[1], out[2]
 
-    def finish_times(self, tol_m: float = 1e-6) -> np.ndarray:
+    @cached_property
+    def _pva(self) -> np.ndarray:
+        """(S, 3, N, 2): p, v, a stacked per sample, so sample() is one interpolation. Made on first use:
+        most references are never sampled (the timing builds candidates and keeps one)."""
+        return np.stack((self.positions, self.velocities, self.accelerations), axis=0).transpose(2, 0, 1, 3).copy()
+
+    def finish_times(self, tol_m: float = FINISH_TOL_M) -> np.ndarray:
         """(N,) per robot: the first sample time after which it stays at its final position, at rest."""
-        # Kept once computed for the default tolerance: the timing asks several times.
-        if tol_m == 1e-6 and "_finish" in self.__dict__:
-            return self.__dict__["_finish"].copy()
-        out = self._finish_times(tol_m)
-        if tol_m == 1e-6:
-            object.__setattr__(self, "_finish", out.copy())
-        return out
+        # the default tolerance's answer is kept: the timing asks several times
+        return self._default_finish.copy() if tol_m == FINISH_TOL_M else self._finish_times(tol_m)
+
+    @cached_property
+    def _default_finish(self) -> np.ndarray:
+        return self._finish_times(FINISH_TOL_M)
 
     def _finish_times(self, tol_m: float) -> np.ndarray:
         moved = np.linalg.norm(self.positions - self.positions[:, -1:], axis=-1) > tol_m
