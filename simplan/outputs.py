@@ -9,6 +9,7 @@ that appeared meanwhile is left alone (the results go to a fresh sibling instead
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -182,3 +183,13 @@ def check_new_file(path: str, what: str, suffixes: tuple[str, ...]) -> Path:
         raise UserError(f"{what} {short(out)}: folder {short(out.parent)} does not exist")
     check_writable(out, what)
     return out
+
+
+def emit_row(row: dict, jsonl: str | Path | None = None) -> None:
+    """Print one result row as a JSON line and, given `jsonl`, append the same line to that file (how
+    the measurement scripts keep rows of a run that may be interrupted)."""
+    line = json.dumps(row)
+    print(line, flush=True)
+    if jsonl is not None:
+        with open(jsonl, "a") as out:
+            out.write(line + "\n")

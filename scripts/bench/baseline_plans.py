@@ -11,7 +11,6 @@ against the goals. One line per (file, variant); the same process runs every var
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +18,7 @@ from stopwatch import measure  # this folder's helper
 
 from simplan.feasibility import check_plan
 from simplan.loaders import load_scenario
+from simplan.outputs import emit_row
 from simplan.registry import make_planner
 
 INFO_KEYS = ("attempts", "failed_per_attempt", "failed_robots", "stop", "expanded_total", "robots_at_goal")
@@ -55,10 +55,7 @@ def main() -> None:
                 "goals_missed": miss,
                 "makespan_s": round(plan.seconds, 1),
             } | {k: plan.info[k] for k in INFO_KEYS if k in plan.info}
-            print(json.dumps(row), flush=True)
-            if args.jsonl:
-                with open(args.jsonl, "a") as out:
-                    out.write(json.dumps(row) + "\n")
+            emit_row(row, args.jsonl)
 
 
 if __name__ == "__main__":

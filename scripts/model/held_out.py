@@ -25,6 +25,7 @@ from scipy.stats import wasserstein_distance
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig, sample_ddim
 from planners.diffusion.training import SCALE_M
 from planners.diffusion.weights import load_weights
+from simplan.outputs import emit_row
 
 BANDS = ((0, 100), (100, 500), (500, 1000))  # low / mid / high noise (cosine K = 1000)
 
@@ -162,11 +163,8 @@ def main() -> None:
         row = {"weights": w, **measure(model, meta, x0, args.samples, args.ddim_steps)}
         if args.at_step is not None:
             row["x_step"] = args.at_step
-        print(json.dumps(row), flush=True)
+        emit_row(row, rows_path)
         done.append(row)
-        if rows_path is not None:
-            with rows_path.open("a") as f:
-                f.write(json.dumps(row) + "\n")
     if args.plot:
         plot_rows(done, args.plot, args.xlabel)
 

@@ -15,7 +15,6 @@ would fail the check there and better-trained weights would not change that.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -24,6 +23,7 @@ import numpy as np
 from simplan.bench import parse_seeds
 from simplan.feasibility import check_plan
 from simplan.loaders import load_scenario
+from simplan.outputs import emit_row
 from simplan.registry import make_planner
 from simplan.startup import start
 
@@ -84,10 +84,7 @@ def main() -> None:
                     "chosen": plan.info["chosen_candidate"],
                     "cpu_s": round(cpu, 2),
                 }
-                print(json.dumps(row), flush=True)
-                if args.jsonl:
-                    with open(args.jsonl, "a") as out:
-                        out.write(json.dumps(row) + "\n")
+                emit_row(row, args.jsonl)
 
 
 if __name__ == "__main__":
