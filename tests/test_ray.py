@@ -6,11 +6,12 @@ import hashlib
 import json
 import os
 import signal
-import threading
+import subprocess
+import sys
 import time
+import uuid
 
 import numpy as np
-import pytest
 
 from planners.data.dataset import _prepare_chunks, build_dataset, generate_chunk, write_chunk
 from simplan.bench import Variant, cell_key, load_cell, run_bench, run_cell, without_wall_times
@@ -18,7 +19,7 @@ from simplan.cli import main
 from simplan.executors import RayExecutor
 from simplan.loaders import load_scenario
 from tests.test_dataset import tiny
-from tests.worker_killer import WorkerKiller, processes, ray_task
+from tests.worker_killer import WorkerKiller, processes_with_env, ray_task
 
 
 def test_bench_on_ray_resumes_a_local_run_survives_a_killed_worker_and_matches(ray_local, tmp_path):
@@ -56,24 +57,29 @@ def test_dataset_on_ray_is_byte_identical_to_the_local_pool(ray_local, tmp_path)
 
 
 def test_ctrl_c_on_a_ray_bench_cancels_its_tasks_and_a_rerun_finishes(ray_local, tmp_path):
-    args = (["swap-2", "swap-3"], Variant.parse_grid("orca-bias:bias=0.2|0.4") + [Variant("straight")], [0])
-    cells, running = tmp_path / "cells", ray_task("run_cell")
-
-    def interrupt_after_first_cell():
-        while not list(cells.glob("*.json")):
-            time.sleep(0.01)
-        os.kill(os.getpid(), signal.SIGINT)
-
-    threading.Thread(target=interrupt_after_first_cell, daemon=True).start()
-    with pytest.raises(KeyboardInterrupt), RayExecutor() as ex:
-        run_bench(*args, tmp_path, progress=False, executor=ex)
+    """Ctrl-C on `simplan bench --executor ray`, as a user gives it: SIGINT to a CLI process of its own
+    (never to this test process, whose session-wide Ray instance and pytest itself must not see it)."""
+    grid = "orca-bias:bias=0.2|0.4;straight"  # 6 cells
+    argv = ["bench", "--scenarios", "swap-2,swap-3", "--planners", grid, "--seeds", "0", "--out", str(tmp_path),
+            "--executor", "ray", "--workers", "2"]  # fmt: skip
+    tag = uuid.uuid4().hex  # every process of the CLI's own Ray instance inherits it
+    env = dict(os.environ, SIMPLAN_TEST_TAG=tag)
+    cli = subprocess.Popen([sys.executable, "-m", "simplan.cli", *argv], env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)  # fmt: skip
+    cells = tmp_path / "cells"
+    deadline = time.monotonic() + 120
+    while not list(cells.glob("*.json")) and cli.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    cli.send_signal(signal.SIGINT)
+    _, err = cli.communicate(timeout=120)
+    assert cli.returncode == 130 and "simplan: interrupted" in err.decode(), err.decode()[-500:]
     kept = {p.name: p.stat().st_mtime_ns for p in cells.glob("*.json")}
     assert 0 < len(kept) < 6 and all(load_cell(cells / n) is not None for n in kept)
-    deadline = time.monotonic() + 30  # a cold worker in a fresh CI venv can take >10 s to be reaped (seen once)
-    while [p for p in processes() if running(*p)] and time.monotonic() < deadline:
+    deadline = time.monotonic() + 30
+    while processes_with_env("SIMPLAN_TEST_TAG", tag) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert not [p for p in processes() if running(*p)]  # cancelled, not left running
-    with RayExecutor() as ex:
-        rows = run_bench(*args, tmp_path, progress=False, executor=ex)
+    assert not processes_with_env("SIMPLAN_TEST_TAG", tag)  # tasks cancelled, the instance gone
+    assert main(argv) == 0  # on this session's instance: the missing cells only
+    rows = run_bench(["swap-2", "swap-3"], [v for g in grid.split(";") for v in Variant.parse_grid(g)], [0], tmp_path)
     assert len(rows) == 6 and not any(r["error"] for r in rows)
     assert all((cells / n).stat().st_mtime_ns == t for n, t in kept.items())

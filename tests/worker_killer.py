@@ -38,6 +38,21 @@ def _descends_from_us(pid: int) -> bool:
     return False
 
 
+def processes_with_env(key: str, value: str) -> list[int]:
+    """Pids of the processes (of this user) whose environment has key=value: a child process tree
+    tagged at its start, found even after its parent died and it was re-parented."""
+    entry = f"{key}={value}".encode()
+    found = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if entry in (d / "environ").read_bytes().split(b"\0"):
+                    found.append(int(d.name))
+            except OSError:
+                continue
+    return found
+
+
 def pool_worker(pid: int, ppid: int, cmdline: bytes) -> bool:
     """A spawned process-pool worker of this test process."""
     return ppid == os.getpid() and b"spawn_main" in cmdline
