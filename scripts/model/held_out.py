@@ -72,6 +72,7 @@ def measure(model, meta: dict, x0: torch.Tensor, n_samples: int = 256, ddim_step
     row = {"steps_trained": meta.get("steps_trained"), "wall_time_s": meta.get("wall_time_s")}
     row.update(eps_loss(model, schedule, x0))
     row.update(sample_measures(model, schedule, x0, n_samples, ddim_steps))
+    row.update(one_step_roughness(model, schedule, x0[:500]))
     return row
 
 
@@ -90,6 +91,26 @@ def sample_measures(model, schedule: DiffusionSchedule, x0: torch.Tensor, n_samp
         data_second_diff_m=h["second_diff_m"],
         data_step_cv=h["step_cv"],
     )
+
+
+@torch.no_grad()
+def one_step_roughness(model, schedule: DiffusionSchedule, x0: torch.Tensor, ks=(0, 2, 5, 10, 50), seed: int = 0) -> dict:
+    """Where sample roughness comes from: held-out trajectories noised to level k (seeded ε), denoised in
+    ONE step, x̂0 = (X_k − √(1−ᾱ_k) ε̂) / √ᾱ_k. Its mean ‖second difference‖ (m) is what the network leaves
+    of the noise at that level; at k = 0 it bounds what a sampler's last step can deliver (every sampler
+    ends with this step). Also the ε-MSE at each k."""
+    out = {}
+    for k in ks:
+        g = torch.Generator().manual_seed(seed + k)
+        eps = torch.randn(x0.shape, generator=g)
+        eps[:, 0] = 0.0
+        kk = torch.full((len(x0),), k, dtype=torch.long)
+        xk = schedule.q_sample(x0, kk, eps)
+        e = torch.cat([model(xb, kb) for xb, kb in zip(xk.split(500), kk.split(500), strict=True)])
+        x0_hat = schedule.predict_x0(xk, kk, e).numpy().astype(np.float64) * SCALE_M
+        out[f"one_step_second_diff_m_k{k}"] = sample_stats(x0_hat)["second_diff_m"]
+        out[f"eps_mse_k{k}"] = float(((e - eps)[:, 1:] ** 2).mean())
+    return out
 
 
 def length_w1_floor(x0: torch.Tensor, pool_path: str, n: int, draws: int = 20, seed: int = 0) -> dict:

@@ -15,7 +15,13 @@ import argparse
 import json
 from pathlib import Path
 
-from held_out import eps_loss, length_w1_floor, load_held_out, sample_measures  # this folder's helper
+from held_out import (  # this folder's helper
+    eps_loss,
+    length_w1_floor,
+    load_held_out,
+    one_step_roughness,
+    sample_measures,
+)
 
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.weights import DEFAULT_DIR, load_weights, read_meta
@@ -71,6 +77,7 @@ def main() -> None:
         init = f" after `{name}` ({total_steps(meta):,} in all)" if init else ""
         row = {"weights": w, "init": init, "steps_trained": meta.get("steps_trained"), **eps_loss(model, schedule, x0)}
         row["samples"] = {k: sample_measures(model, schedule, x0, args.n, k) for k in steps}
+        row["one_step"] = one_step_roughness(model, schedule, x0[:500], ks=(0,))
         rows.append(row)
         print(json.dumps(rows[-1]))
     if args.out:
@@ -96,8 +103,8 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         "",
         "| weights | steps trained | held-out ε-loss (k<100 / 100–499 / ≥500) | "
         + " | ".join(f"DDIM-{k}: length W1 (m) / mean length (m) / ‖second diff‖ (m) / step CV" for k in steps)
-        + " | `--preset paper` Table I: contact-free, goals reached |",
-        "|---|---|---|" + "---|" * len(steps) + "---|",
+        + " | one-step x̂0 from k = 0: ‖second diff‖ (m) / ε-MSE | `--preset paper` Table I: contact-free, goals reached |",
+        "|---|---|---|" + "---|" * len(steps) + "---|---|",
     ]
     for r in rows:
         cells = [
@@ -107,12 +114,18 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         lines.append(
             f"| `{Path(r['weights']).name}` | {r['steps_trained']}{r['init']} | {r['eps_loss']:.5f} ({r['eps_loss_k0_100']:.4f} / "
             f"{r['eps_loss_k100_500']:.4f} / {r['eps_loss_k500_1000']:.4f}) | " + " | ".join(cells)
+            + f" | {r['one_step']['one_step_second_diff_m_k0']:.4f} / {r['one_step']['eps_mse_k0']:.4f}"
             + f" | {paper_table1(Path(r['weights']).name)} |"
         )
     data = f"{floor['mean']:.3f} (floor) / {h['data_length_mean_m']:.3f} / {h['data_second_diff_m']:.4f} / {h['data_step_cv']:.3f}"
-    lines.append("| held-out data | – | – | " + " | ".join([data] * len(steps)) + " | – |")
+    lines.append("| held-out data | – | – | " + " | ".join([data] * len(steps)) + f" | {h['data_second_diff_m']:.4f} / 0 | – |")
     lines += [
         "",
+        "**Where the roughness comes from.** The one-step column noises the first 500 held-out trajectories to",
+        "the lowest noise level (k = 0, σ = 0.064 m) and denoises them in one network call: what is left above",
+        "the data's own roughness is the network's error at the step every sampler ends with. It is most of",
+        "the samples' roughness (compare the DDIM columns), so roughness is set by the network's accuracy at",
+        "the smallest noise levels, not by the sampler's step count.",
         "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_",
     ]
     return "\n".join(lines) + "\n"
