@@ -70,9 +70,10 @@ def test_team_smoothing_gives_each_robot_the_floats_it_gets_alone():
 def test_path_builder_and_derivatives_equal_the_plain_loops_on_real_plans():
     """robot_paths merges the stretches of all robots in one scan and makes q', q'', q''' with
     phase.derivatives: the same edges and limits as merging each robot on its own (the plain loop,
-    written out here) and the same coefficients as BSpline.derivative."""
+    written out here) and the same coefficients as BSpline.derivative. (Each robot fitted alone here:
+    the batched fit of robots with equal knot counts is bounded against it in the next test.)"""
+    from simplan.timing.paths import MERGE_RATIO, STRETCH_M, robot_paths
     from simplan.timing.phase import derivatives, phase_limits_many
-    from simplan.timing.robots import MERGE_RATIO, STRETCH_M, robot_paths
     from simplan.timing.team import team_spline
 
     def plain(q, length, v, a, j):
@@ -97,7 +98,7 @@ def test_path_builder_and_derivatives_equal_the_plain_loops_on_real_plans():
             assert np.array_equal(d.c, spline.derivative(o).c) and np.array_equal(d.t, spline.derivative(o).t)
         grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
         v = np.array([1.0, 0.3, 0.8, 1.0][: plan.n_robots])
-        paths = robot_paths(spline, grid, v, 2.0, 10.0)
+        paths = robot_paths(spline, grid, v, 2.0, 10.0, batched=False)
         assert sum(p.q is None for p in paths) == (1 if plan.n_robots == 3 else 0)
         for i, p in enumerate(paths):
             if p.q is not None:
@@ -105,6 +106,43 @@ def test_path_builder_and_derivatives_equal_the_plain_loops_on_real_plans():
                 assert np.array_equal(p.edges, edges) and p.lims == lims
                 merged.append(len(lims) / int(np.ceil(p.length / STRETCH_M)))
     assert min(merged) < 0.1 < max(merged)  # not vacuous: runs merged, and curves that stay apart
+
+
+def test_batched_path_fit_is_within_rounding_of_each_robot_alone():
+    """Robots with the same knot and stretch counts share one interpolant on the knots 0..m-1 and one
+    derivative evaluation (paths.py). Not bitwise the per-robot fit: the knots are the same, the
+    coefficients within 1e-13 of the largest, the phase limits within 1e-9 relative, the stretch
+    edges and fit errors equal up to rounding, on swap-10's straight plan (one group of ten) and the
+    real plans, with per-robot speed limits."""
+    from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
+    from simplan.timing.paths import robot_paths
+    from simplan.timing.team import team_spline
+
+    plans = [StraightPlanner().plan(load_scenario("swap-10")), *_real_plan()]
+    grouped = 0
+    for plan in plans:
+        _, tau, spline = team_spline(plan)
+        grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
+        v = np.linspace(0.4, 1.0, plan.n_robots)
+        batched = robot_paths(spline, grid, v, 2.0, 10.0)
+        alone = robot_paths(spline, grid, v, 2.0, 10.0, batched=False)
+        counts = [len(p.q.t) for p in alone if p.q is not None]
+        grouped += len(counts) - len(set(counts))
+        for p, q in zip(batched, alone):
+            assert (p.q is None) == (q.q is None)
+            if q.q is None:
+                continue
+            assert np.array_equal(p.q.t, q.q.t) and p.length == q.length
+            assert np.abs(p.q.c - q.q.c).max() <= 1e-13 * np.abs(q.q.c).max()
+            h = p.length / (len(p.q.t) - 11)  # knot spacing: each derivative multiplies by at most 10/h
+            for o, (dp, dq) in enumerate(zip(p.ders, q.ders), 1):
+                assert np.abs(dp.c - dq.c).max() <= 1e-13 * np.abs(q.q.c).max() * (10 / h) ** o
+            assert np.allclose(p.edges, q.edges, rtol=0, atol=1e-12) and len(p.lims) == len(q.lims)
+            assert np.allclose(np.array(p.lims), np.array(q.lims), rtol=1e-9, atol=0)
+            assert abs(p.fit_error - q.fit_error) <= 1e-12
+            assert np.array_equal(p.s_grid, q.s_grid)
+    assert grouped >= 9  # not vacuous: swap-10's straight robots (at least) were fitted together
 
 
 def test_release_points_equal_the_maximum_over_meetings():
@@ -124,3 +162,66 @@ def test_release_points_equal_the_maximum_over_meetings():
             np.maximum.at(want, m.ri, grid[np.minimum(m.gi, m.gj)])
             np.maximum.at(want, m.rj, grid[np.minimum(m.gi, m.gj)])
             assert np.array_equal(release_points(gp, grid, d, m), want)
+
+
+def test_finish_times_from_the_end_equal_testing_every_sample():
+    """Reference.finish_times looks for each robot's last moving sample from the end in growing
+    windows; the plain test of every sample gives the same times: robots that never move, stop at
+    the start, early, mid-way, at the last sample, pass their goal and leave again, or creep (moves
+    below and above the tolerance), over several lengths."""
+    from simplan.timing.reference import Reference
+
+    def plain(ref, tol):
+        moved = np.linalg.norm(ref.positions - ref.positions[:, -1:], axis=-1) > tol
+        moving = moved | (np.linalg.norm(ref.velocities, axis=-1) > 1e-9)
+        last = np.where(moving.any(axis=1), moving.shape[1] - 1 - np.argmax(moving[:, ::-1], axis=1), -1)
+        return ref.t[np.minimum(last + 1, len(ref.t) - 1)] * (last >= 0)
+
+    rng = np.random.default_rng(3)
+    for steps in (1, 2, 31, 33, 200, 3001):
+        t = np.arange(steps) * 0.01
+        stop = np.r_[0, 1, steps // 3, steps // 2, steps - 1, steps, rng.integers(0, steps + 1, 10)]
+        n = len(stop)
+        pos = np.cumsum(rng.normal(0, 0.01, (n, steps, 2)), axis=1)
+        vel = rng.normal(0, 0.1, (n, steps, 2))
+        for i, k in enumerate(stop):  # still from sample k on
+            pos[i, k:], vel[i, k:] = pos[i, max(k - 1, 0)], 0.0
+        pos[-1, steps // 2] = pos[-1, -1]  # passes its goal mid-way (and leaves again)
+        pos[-2, : steps // 2] += 5e-7  # creeps below the tolerance until mid-way
+        ref = Reference.sampled(t, pos, vel, np.zeros_like(vel), 0.01, "test", 0.0)
+        for tol in (1e-6, 1e-3):
+            assert np.array_equal(ref.finish_times(tol), plain(ref, tol))
+
+
+def _norm_cases():
+    """(…, 2) arrays built to trip a shortcut: near-ties of the largest norm, equal norms in different
+    directions, zeros, tiny values whose squares underflow, huge ones whose squares overflow, NaN."""
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(301, 40, 2))
+    ties = x.copy()
+    ties[:, 1] = ties[:, 0] * (1 + 1e-16)  # near-ties (a few ulps) in every row
+    ties[:, 2] = ties[:, 0, ::-1]  # the same norm, swapped coordinates
+    zeros = np.zeros((41, 5, 2))
+    tiny = x[:41, :5] * 1e-160
+    mixed = x[:41, :5].copy()
+    mixed[:, 0] *= 1e-160
+    huge = x[:41, :5] * 1e200
+    nan = x[:41, :5].copy()
+    nan[3, 2, 0] = np.nan
+    return [x, ties, zeros, tiny, mixed, huge, nan]
+
+
+def test_max_norm2d_and_stretch_max_equal_taking_every_hypot():
+    """phase.max_norm2d and stretch_max_norm2d take hypot only near the top of each reduction; they
+    give the very floats of norm2d(x).max(axis) and of the per-stretch maxima of every norm2d."""
+    from simplan.timing.phase import max_norm2d, norm2d, stretch_max_norm2d
+
+    for x in _norm_cases():
+        for axis in (0, 1, None):
+            assert np.array_equal(max_norm2d(x, axis), norm2d(x).max(axis=axis), equal_nan=True)
+        for per in (1, 4, 10):
+            y = x[: (len(x) - 1) // per * per + 1]
+            nm = norm2d(y)
+            want = np.maximum(np.maximum.reduceat(nm[:-1], np.arange(0, len(nm) - 1, per), axis=0), nm[per::per])
+            assert np.array_equal(stretch_max_norm2d(y, per), want, equal_nan=True)
+            assert np.array_equal(stretch_max_norm2d(y[:, 0], per), want[:, 0], equal_nan=True)

@@ -23,6 +23,7 @@ from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
+from simplan.timing.paths import robot_paths
 from simplan.timing.phase import norm2d
 from simplan.timing.planned import time_planned
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
@@ -32,7 +33,6 @@ from simplan.timing.robots import (
     Unresolved,
     close_pairs,
     precedence,
-    robot_paths,
     sample_robots,
     time_robots,
 )

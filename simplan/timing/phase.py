@@ -23,6 +23,55 @@ def norm2d(x: np.ndarray) -> np.ndarray:
     return np.hypot(x[..., 0], x[..., 1])
 
 
+# sqrt(x² + y²) is within 3 ulps of hypot (the one rounding of each square and the sum; glibc's hypot
+# within 1 ulp): a value whose squares' sum is below (1 − this) × the largest cannot be the largest norm.
+_NEAR_TOP = 4e-12
+
+
+def max_norm2d(x: np.ndarray, axis=None) -> np.ndarray:
+    """norm2d(x).max(axis), the same floats, with hypot (≈ 18 ns a value) only for the values whose
+    x² + y² comes near the largest of their reduction (about one each); the rest is cheap arithmetic."""
+    a, b = x[..., 0], x[..., 1]
+    with np.errstate(over="ignore", invalid="ignore"):  # (overflow: the plain way below)
+        sq = a * a + b * b
+    top = sq.max(axis=axis, keepdims=True)
+    if not np.isfinite(top).all():  # NaN or overflow: the plain way
+        return norm2d(x).max(axis=axis)
+    idx = np.nonzero(sq >= _threshold(top))
+    out = np.full(top.shape, -np.inf)
+    reduced = range(sq.ndim) if axis is None else [axis % sq.ndim]
+    at = tuple(np.zeros_like(k) if d in reduced else k for d, k in enumerate(idx))
+    np.maximum.at(out, at, np.hypot(a[idx], b[idx]))
+    return out.reshape(()) if axis is None else out.squeeze(axis)
+
+
+def stretch_max_norm2d(x: np.ndarray, per: int) -> np.ndarray:
+    """(K, …): the largest norm2d of (K·per + 1, …, 2) samples over each stretch of per + 1 of them along
+    the first axis (both ends included: neighbours share one), the same floats as from every norm2d."""
+    a, b = x[..., 0], x[..., 1]
+    with np.errstate(over="ignore", invalid="ignore"):  # (overflow: the plain way below)
+        sq = a * a + b * b
+    k = (len(sq) - 1) // per
+    starts = np.arange(0, k * per, per)
+    top = np.maximum(np.maximum.reduceat(sq[:-1], starts, axis=0), sq[per::per])
+    if np.isfinite(top).all():
+        thr = _threshold(top)
+        near = sq >= thr[np.minimum(np.arange(len(sq)) // per, k - 1)]
+        ends = np.arange(per, k * per, per)  # also the end of the stretch before
+        near[ends] |= sq[ends] >= thr[ends // per - 1]
+        norms = np.full(sq.shape, -np.inf)
+        norms[near] = np.hypot(a[near], b[near])
+    else:  # NaN or overflow: the plain way
+        norms = norm2d(x)
+    return np.maximum(np.maximum.reduceat(norms[:-1], starts, axis=0), norms[per::per])
+
+
+def _threshold(top_sq: np.ndarray) -> np.ndarray:
+    """Squares' sums below this cannot hold the largest norm (tiny ones: every value is a candidate,
+    their squares lose relative precision)."""
+    return np.where(top_sq < 1e-290, -np.inf, top_sq * (1.0 - _NEAR_TOP))
+
+
 def derivatives(spline: BSpline, orders: int = 3) -> list[BSpline]:
     """[p', p'', …] up to `orders`: what spline.derivative(o) gives, the same arithmetic (scipy's
     splder, one order from the last), without its per-call overhead (the timing asks for hundreds)."""
@@ -199,33 +248,38 @@ class PhaseTable:
             self._rows.append((seconds, s, 0.0, 0.0, 0.0))
             self.duration += seconds
 
-    def sample(self, t: np.ndarray, end: float) -> np.ndarray:
-        """(len(t), 3): s, ṡ, s̈ at times t; held at `end` with zero rates past the last interval."""
-        out = np.zeros((len(t), 3))
-        out[:, 0] = end
+    def sample(self, t: np.ndarray, end: float, rates: bool = True) -> np.ndarray:
+        """(len(t), 3): s, ṡ, s̈ at times t; held at `end` with zero rates past the last interval.
+        rates=False: (len(t),) s only (what reading off arrival times needs)."""
+        out = np.zeros((len(t), 3) if rates else len(t))
+        s_out = out[:, 0] if rates else out
+        s_out[:] = end
         if not self._rows:
             return out
-        rows = np.array(self._rows)
-        starts = np.r_[0.0, np.cumsum(rows[:, 0])[:-1]]
+        duration, s, v, a, j = np.array(self._rows).T  # one gather per column below, not per row
+        starts = np.r_[0.0, np.cumsum(duration)[:-1]]
         inside = t < self.duration
-        i = np.clip(np.searchsorted(starts, t[inside], side="right") - 1, 0, len(rows) - 1)
+        i = np.clip(np.searchsorted(starts, t[inside], side="right") - 1, 0, len(starts) - 1)
         dt = t[inside] - starts[i]
-        _, s, v, a, j = rows[i].T
-        out[inside, 0] = s + v * dt + a * dt**2 / 2 + j * dt**3 / 6
-        out[inside, 1] = v + a * dt + j * dt**2 / 2
-        out[inside, 2] = a + j * dt
+        s, v, a, j = s[i], v[i], a[i], j[i]
+        s_out[inside] = s + v * dt + a * dt**2 / 2 + j * dt**3 / 6
+        if rates:
+            out[inside, 1] = v + a * dt + j * dt**2 / 2
+            out[inside, 2] = a + j * dt
         return out
 
 
-def worst_ratio(vel: np.ndarray, accel: np.ndarray, dt: float, v_max, a_max, j_max) -> float:
+def worst_ratio(
+    vel: np.ndarray, accel: np.ndarray, dt: float, v_max, a_max, j_max, time_axis: int = 1
+) -> float:
     """Largest (measured / limit) of speed, acceleration and finite-difference jerk, 2D norms, over
-    (N, S, 2) samples; the limits may be per robot ((N,) arrays)."""
-    v_max, a_max, j_max = (
-        np.broadcast_to(np.asarray(x, float), (vel.shape[0],)) for x in (v_max, a_max, j_max)
-    )
-    v = (norm2d(vel).max(axis=1) / v_max).max()
-    a = (norm2d(accel).max(axis=1) / a_max).max()
+    (N, S, 2) samples ((S, N, 2) with time_axis=0: the same floats); the limits may be per robot
+    ((N,) arrays)."""
+    n = vel.shape[1 - time_axis]
+    v_max, a_max, j_max = (np.broadcast_to(np.asarray(x, float), (n,)) for x in (v_max, a_max, j_max))
+    v = (max_norm2d(vel, time_axis) / v_max).max()
+    a = (max_norm2d(accel, time_axis) / a_max).max()
     j = 0.0
-    if accel.shape[1] > 1:
-        j = (norm2d(np.diff(accel, axis=1)).max(axis=1) / dt / j_max).max()
+    if accel.shape[time_axis] > 1:
+        j = (max_norm2d(np.diff(accel, axis=time_axis), time_axis) / dt / j_max).max()
     return float(max(v, a, j) / (1 + _TOL))

@@ -16,7 +16,7 @@ from ruckig import InputParameter, Ruckig, Trajectory
 from scipy.spatial import cKDTree
 
 from simplan.plan import segment_distances
-from simplan.timing.phase import norm2d
+from simplan.timing.phase import max_norm2d
 
 DISTANCE_TOLERANCE_M = 0.05
 INTERACTION_M = 1.5  # robots farther apart than this never interact: a plan minimum above it counts as it
@@ -37,11 +37,11 @@ def limit_ratios(ref, v_max, a_max, j_max) -> dict:
 
 def _limit_ratios(ref, v_max, a_max, j_max) -> dict:
     n = ref.n_robots
-    v = norm2d(ref.velocities).max(axis=1) / v_max
-    a = norm2d(ref.accelerations).max(axis=1) / a_max
+    v = max_norm2d(ref.velocities, 1) / v_max
+    a = max_norm2d(ref.accelerations, 1) / a_max
     j = np.zeros(n)
     if ref.positions.shape[1] > 1:
-        j = norm2d(np.diff(ref.accelerations, axis=1)).max(axis=1) / ref.control_dt / j_max
+        j = max_norm2d(np.diff(ref.accelerations, axis=1), 1) / ref.control_dt / j_max
     return {"speed": float(v.max()), "acceleration": float(a.max()), "jerk": float(j.max())}
 
 

@@ -68,10 +68,20 @@ class Reference:
         return self._finish_times(FINISH_TOL_M)
 
     def _finish_times(self, tol_m: float) -> np.ndarray:
-        moved = np.linalg.norm(self.positions - self.positions[:, -1:], axis=-1) > tol_m
-        moving = moved | (np.linalg.norm(self.velocities, axis=-1) > 1e-9)
-        last = np.where(moving.any(axis=1), moving.shape[1] - 1 - np.argmax(moving[:, ::-1], axis=1), -1)
-        return self.t[np.minimum(last + 1, len(self.t) - 1)] * (last >= 0)
+        # The last sample where each robot moves, looked for from the end in growing windows: most
+        # robots move until close to the end, so most samples are never looked at (the same answer
+        # as testing them all).
+        n, steps = self.positions.shape[:2]
+        last, todo, hi, width = np.full(n, -1), np.arange(n), steps, 32
+        while len(todo) and hi > 0:
+            lo = max(0, hi - width)
+            goal = self.positions[todo, -1:]
+            moved = np.linalg.norm(self.positions[todo, lo:hi] - goal, axis=-1) > tol_m
+            moving = moved | (np.linalg.norm(self.velocities[todo, lo:hi], axis=-1) > 1e-9)
+            hit = moving.any(axis=1)
+            last[todo[hit]] = hi - 1 - np.argmax(moving[hit, ::-1], axis=1)
+            todo, hi, width = todo[~hit], lo, 4 * width
+        return self.t[np.minimum(last + 1, steps - 1)] * (last >= 0)
 
     def to_dict(self) -> dict:
         """The `timing` section of report.json."""

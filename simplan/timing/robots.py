@@ -6,7 +6,7 @@ its own path, coupled to the others only where the plan has them interact.
    a chain of ruckig 1D pieces (rest-free joints, s̈ = 0 there) with per-stretch limits from the local
    derivative bounds (phase.phase_limits): on straight stretches exactly v, a, j; in curves the speed
    the curvature allows. Stretches are merged while their limits differ by < 20 % (every joint costs a
-   jerk ramp).
+   jerk ramp). Built in paths.py.
 2. Coordination kept as precedence (a continuous-time action-dependency graph): on a plan-time grid
    g (0.05 s), robot i at g_a and robot j at g_b with a < b CONFLICT when |p_i(g_a) − p_j(g_b)| < D (the
    plan's own minimum distance minus the tolerance). Then j may not reach arc length S_j(g_b) before i has
@@ -25,18 +25,14 @@ its own path, coupled to the others only where the plan has them interact.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
 from scipy.spatial import cKDTree
 
-from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits_many
+from simplan.timing.paths import RobotPath
+from simplan.timing.phase import PhaseTable, edge_rates
 
-ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
-STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
-MERGE_RATIO = 0.8  # neighbouring stretches merge while their cruise rates are within this ratio
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
 # plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
 # (field-8-s3 prioritized-astar: 234 for 8 robots); those that fail burn whatever they are given.
@@ -45,112 +41,6 @@ PROFILES_PER_ROBOT = 50
 
 class Unresolved(RuntimeError):
     """The precedence iteration did not settle (the caller falls back to the team timing)."""
-
-
-@dataclass
-class RobotPath:
-    q: object | None  # BSpline in arc length, (2,) values; None: the robot does not move
-    length: float
-    hold: np.ndarray  # (2,) where a static robot stays
-    edges: np.ndarray  # stretch edges in arc length
-    lims: list  # (rate, acc, jerk) per stretch
-    s_grid: np.ndarray  # arc length reached at each plan-time grid point
-    rate0: float  # phase rate at t = 0 (hand-over)
-    fit_error: float = 0.0  # largest distance of q from the smoothed plan path at the dense samples
-    ders: list | None = None  # q', q'', q''' as BSplines (made once, for the limits and the sampling)
-
-
-def robot_paths(spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None) -> list[RobotPath]:
-    """One arc-length path per robot from the team spline (values (N·2,) on the plan clock)."""
-    n = spline.c.shape[1] // 2
-    dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
-    pts = spline(dense_tau).reshape(len(dense_tau), n, 2)
-    cum = np.concatenate([np.zeros((1, n)), np.cumsum(norm2d(np.diff(pts, axis=0)), 0)])
-    grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
-    moving = {}  # robot: (q, its first three derivatives, length, keep, bounds per stretch)
-    for i in range(n):
-        length = float(cum[-1, i])
-        if length < 1e-4:
-            continue
-        m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
-        s_knots = np.linspace(0.0, length, m)
-        keep = np.r_[True, np.diff(cum[:, i]) > 1e-12]
-        xy = np.stack([np.interp(s_knots, cum[keep, i], pts[keep, i, d]) for d in (0, 1)], axis=-1)
-        zero = np.zeros(2)
-        q = make_interp_spline(s_knots, xy, k=5, bc_type=([(2, zero), (3, zero)], [(2, zero), (3, zero)]))
-        ders = derivatives(q)
-        moving[i] = (q, ders, length, keep, _stretch_bounds(ders, length))
-    stretches = _stretches_many({i: (v[2], v[4]) for i, v in moving.items()}, limits_v, a_max, j_max)
-    out = []
-    for i in range(n):
-        s_grid = cum[grid_idx, i]
-        if i not in moving:
-            out.append(RobotPath(None, 0.0, pts[-1, i], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
-            continue
-        q, ders, length, keep, _ = moving[i]
-        edges, lims = stretches[i]
-        rate0 = 0.0
-        if initial_velocity is not None:
-            d1 = ders[0](0.0)
-            rate0 = float(
-                np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
-            )
-        err = float(norm2d(q(cum[keep, i]) - pts[keep, i]).max())
-        out.append(RobotPath(q, length, pts[-1, i], edges, lims, s_grid, rate0, err, ders))
-    return out
-
-
-def _stretch_bounds(ders, length):
-    """Largest |q'|, |q''|, |q'''| (ders: those BSplines) over each STRETCH_M stretch of one path (10
-    samples per stretch, both ends included)."""
-    k = max(1, int(math.ceil(length / STRETCH_M)))
-    fine = np.linspace(0.0, length, 10 * k + 1)
-    norms = [norm2d(d(fine)) for d in ders]
-    bounds = [np.maximum.reduceat(nm[:-1], np.arange(0, 10 * k, 10)) for nm in norms]
-    for b, nm in zip(bounds, norms):  # include each stretch's right end
-        b[:] = np.maximum(b, nm[10::10])
-    return bounds
-
-
-def _stretches(q, length, v_max, a_max, j_max):
-    """Stretch edges and per-stretch phase limits along one path, merged where the rates are alike."""
-    bounds = _stretch_bounds(derivatives(q), length)
-    return _stretches_many({0: (length, bounds)}, np.array([v_max]), a_max, j_max)[0]
-
-
-def _stretches_many(paths: dict, limits_v, a_max, j_max) -> dict:
-    """{robot: (stretch edges, per-stretch (rate, acc, jerk))} for {robot: (length, stretch bounds)}:
-    neighbouring stretches merge while rate, acceleration and jerk are each within MERGE_RATIO of the
-    merged ones (their minima). The merge scans along each path, all robots in step: one array
-    operation per stretch index, not one Python step per robot and stretch."""
-    if not paths:
-        return {}
-    robots = list(paths)
-    lims = {i: phase_limits_many(*paths[i][1], limits_v[i], a_max, j_max) for i in robots}
-    size = max(len(lims[i][0]) for i in robots)
-    x = np.full((3, len(robots), size), np.nan)  # past a path's last stretch: NaN, never merges
-    for r, i in enumerate(robots):
-        x[:, r, : len(lims[i][0])] = lims[i]
-    cur = x[:, :, 0].copy()  # the merged limits of each robot's current group
-    starts = np.zeros((len(robots), size), bool)
-    starts[:, 0] = True
-    value = np.empty_like(x)  # the current group's limits after each stretch
-    value[:, :, 0] = cur
-    for k in range(1, size):
-        xk = x[:, :, k]
-        low, high = np.minimum(cur, xk), np.maximum(cur, xk)
-        same = (low >= MERGE_RATIO * high).all(axis=0)
-        cur = np.where(same, low, xk)
-        starts[:, k] = ~same
-        value[:, :, k] = cur
-    out = {}
-    for r, i in enumerate(robots):
-        length, count = paths[i][0], len(lims[i][0])
-        begin = np.flatnonzero(starts[r, :count])
-        last = np.r_[begin[1:] - 1, count - 1]
-        edges = np.linspace(0.0, length, count + 1)
-        out[i] = (np.r_[edges[begin], length], [tuple(v) for v in value[:, r, last].T.tolist()])
-    return out
 
 
 # ---------------------------------------------------------------- one robot's profile
@@ -174,7 +64,7 @@ class Profile:
         """First time the phase reaches each arc length in s (linear between 5 ms samples)."""
         if self._reach is None:
             t = np.arange(0.0, self.table.duration + _REACH_DT, _REACH_DT)
-            self._reach = (t, np.maximum.accumulate(self.table.sample(t, self.edges[-1])[:, 0]))
+            self._reach = (t, np.maximum.accumulate(self.table.sample(t, self.edges[-1], rates=False)))
         t, st = self._reach
         s = np.asarray(s, float)
         k = np.clip(np.searchsorted(st, s - 1e-9, side="left"), 0, len(t) - 1)

@@ -41,7 +41,15 @@ from scipy.interpolate import BSpline
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.smoothing import densify, fit_spline
-from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits, worst_ratio
+from simplan.timing.phase import (
+    PhaseTable,
+    derivatives,
+    edge_rates,
+    max_norm2d,
+    norm2d,
+    phase_limits,
+    worst_ratio,
+)
 from simplan.timing.reference import Reference
 
 _MAX_KNOT_DT = 0.1  # s of plan time between spline knots at most (plans are 0.1 s by default)
@@ -142,9 +150,9 @@ def team_phase(
             raise RuntimeError("ruckig failed to time the team phase")
         if varied is not None and varied[0][-1] < best[0][-1]:
             best, best_edges = varied, edges  # never slower than the one-rate phase
-    ref_t, pos, vel, accel, stretch, table, marks = best
+    _, samples, stretch, table, marks = best
     dev = deviation() if deviation and spline is fitted_spline else path_deviation(spline, plan.positions)
-    ref = Reference.sampled(ref_t, pos, vel, accel, control_dt, "team", dev, stretch)
+    ref = Reference.sampled(*samples.reference_arrays(), control_dt, "team", dev, stretch)
     return TeamPhase(ref, spline, table, best_edges, marks)
 
 
@@ -162,7 +170,7 @@ class DerivativeNorms:
         for der in derivatives(spline):
             out = np.empty(len(self.grid))
             for k in range(0, len(self.grid), chunk):
-                out[k : k + chunk] = norm2d(der(self.grid[k : k + chunk]).reshape(-1, n, 2)).max(1)
+                out[k : k + chunk] = max_norm2d(der(self.grid[k : k + chunk]).reshape(-1, n, 2), 1)
             self.norms.append(out)
 
     def bounds(self, a: float, b: float) -> tuple[float, float, float]:
@@ -198,36 +206,48 @@ def _time_pieces(spline, edges, local, rate0, dt, limits: Limits, sample: bool =
         except RuntimeError:
             return None
         if not sample:
-            return int(np.ceil(table.duration / dt - 1e-9)) * dt  # = sample_phase's t[-1]
-        ref_t, pos, vel, accel = sample_phase(spline, table, float(edges[-1]), dt)
-        worst = worst_ratio(vel, accel, dt, limits.v_max, limits.a_max, limits.j_max)
+            return int(np.ceil(table.duration / dt - 1e-9)) * dt  # = PhaseSamples' t[-1]
+        samples = PhaseSamples(spline, table, float(edges[-1]), dt)
+        worst = samples.worst_ratio(limits)
         if worst <= 1.0:
             slowest = min(r for r, _, _ in lims)
-            return ref_t, pos, vel, accel, 1.0 / slowest if slowest < 1.0 - 1e-9 else 1.0, table, marks
+            return samples.t, samples, 1.0 / slowest if slowest < 1.0 - 1e-9 else 1.0, table, marks
         # Shrink everything; the kinematic terms scale like τ̇, τ̇², τ̇³ so a cube root suffices.
         scale *= worst ** (-1.0 / 3.0) * 0.98
     return None
 
 
-def sample_phase(spline: BSpline, table: PhaseTable, end: float, dt: float):
-    """Sample a phase at `dt` and map (τ, τ̇, τ̈) through the spline: positions, velocities and
-    accelerations of every robot (chain rule)."""
-    steps = int(np.ceil(table.duration / dt - 1e-9)) + 1
-    t = np.arange(steps) * dt
-    s = table.sample(t, end)
-    n2 = spline.c.shape[1]
-    # Past the end of its domain (a fast hand-over that overshoots) the spline extrapolates smoothly.
-    tau, rate, acc = s[:, 0], s[:, 1:2], s[:, 2:3]
-    d1, d2 = derivatives(spline, 2)
-    d0, d1, d2 = spline(tau), d1(tau), d2(tau)
-    pos, vel, accel = d0, d1 * rate, d2 * rate**2 + d1 * acc
-    # The last sample is the goal at rest exactly (ruckig lands there up to float noise).
-    vel[-1], accel[-1] = 0.0, 0.0
+class PhaseSamples:
+    """A phase sampled at `dt`: velocities and accelerations of every robot time-major ((S, N, 2), as
+    the spline gives them), enough to check the limits; positions and the robot-major (N, S, 2) arrays
+    of a Reference only for the phase that is kept (reference_arrays)."""
 
-    def shape(x):
-        return x.reshape(steps, n2 // 2, 2).transpose(1, 0, 2).copy()
+    def __init__(self, spline: BSpline, table: PhaseTable, end: float, dt: float):
+        steps = int(np.ceil(table.duration / dt - 1e-9)) + 1
+        self.t, self.dt = np.arange(steps) * dt, dt
+        s = table.sample(self.t, end)
+        self.spline, self.n = spline, spline.c.shape[1] // 2
+        # Past the end of its domain (a fast hand-over that overshoots) the spline extrapolates smoothly.
+        self.tau, rate, acc = s[:, 0], s[:, 1:2], s[:, 2:3]
+        d1, d2 = derivatives(spline, 2)
+        d1, d2 = d1(self.tau), d2(self.tau)
+        vel, accel = d1 * rate, d2 * rate**2 + d1 * acc
+        # The last sample is the goal at rest exactly (ruckig lands there up to float noise).
+        vel[-1], accel[-1] = 0.0, 0.0
+        self.vel, self.accel = (x.reshape(steps, self.n, 2) for x in (vel, accel))
 
-    return t, shape(pos), shape(vel), shape(accel)
+    def worst_ratio(self, limits: Limits) -> float:
+        return worst_ratio(
+            self.vel, self.accel, self.dt, limits.v_max, limits.a_max, limits.j_max, time_axis=0
+        )
+
+    def reference_arrays(self):
+        """(t, positions, velocities, accelerations), the last three (N, S, 2)."""
+
+        def shape(x):
+            return x.reshape(len(self.t), self.n, 2).transpose(1, 0, 2).copy()
+
+        return self.t, shape(self.spline(self.tau)), shape(self.vel), shape(self.accel)
 
 
 def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int = 8) -> float:

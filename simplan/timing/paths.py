@@ -1,0 +1,161 @@
+"""Each robot's own path for the per-robot timing (robots.py, step 1): arc length, limits per stretch.
+
+Each robot's smoothed plan path (the team spline, within 1.5 cm of every waypoint) is resampled by arc
+length (knots every ARC_STEP_M) and re-fitted as a quintic q_i(s), |q_i'| ≈ 1; its phase limits come
+from the largest |q'|, |q''|, |q'''| over each STRETCH_M stretch, merged while alike.
+
+Robots whose paths have the same number of knots and stretches (swaps on a circle: all of them) are
+fitted as ONE vector-valued interpolant on the knots 0, 1, …, m−1 and their derivative bounds read off
+one evaluation: with h = length/(m−1), q(s) = Q(s/h) has the same B-spline coefficients as Q and
+q⁽ᵒ⁾ = Q⁽ᵒ⁾/hᵒ. Exact in real numbers; in floats within rounding of the one-robot fit
+(tests/test_timing_speed.py bounds it). A robot alone in its group gets that one-robot fit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import BSpline, make_interp_spline
+
+from simplan.timing.phase import derivatives, max_norm2d, norm2d, phase_limits_many, stretch_max_norm2d
+
+ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
+STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
+MERGE_RATIO = 0.8  # neighbouring stretches merge while their cruise rates are within this ratio
+_SAMPLES = 10  # derivative samples per stretch (both ends included)
+
+
+@dataclass
+class RobotPath:
+    q: object | None  # BSpline in arc length, (2,) values; None: the robot does not move
+    length: float
+    hold: np.ndarray  # (2,) where a static robot stays
+    edges: np.ndarray  # stretch edges in arc length
+    lims: list  # (rate, acc, jerk) per stretch
+    s_grid: np.ndarray  # arc length reached at each plan-time grid point
+    rate0: float  # phase rate at t = 0 (hand-over)
+    fit_error: float = 0.0  # largest distance of q from the smoothed plan path at the dense samples
+    ders: list | None = None  # q', q'', q''' as BSplines (made once, for the limits and the sampling)
+
+
+def robot_paths(
+    spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None, batched=True
+) -> list[RobotPath]:
+    """One arc-length path per robot from the team spline (values (N·2,) on the plan clock).
+    batched=False: every robot fitted on its own (the plain loop the batched fit is tested against)."""
+    n = spline.c.shape[1] // 2
+    dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
+    # robot-major (N, D, 2): each robot's samples contiguous (the per-robot reads below are not strided)
+    pts = spline(dense_tau).reshape(len(dense_tau), n, 2).transpose(1, 0, 2).copy()
+    cum = np.concatenate([np.zeros((n, 1)), np.cumsum(norm2d(np.diff(pts, axis=1)), 1)], axis=1)
+    grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
+    groups: dict = {}  # (knots, stretches): robots, with their arc-length knots and knot positions
+    for i in range(n):
+        length = float(cum[i, -1])
+        if length < 1e-4:
+            continue
+        m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
+        s_knots = np.linspace(0.0, length, m)
+        keep = np.r_[True, np.diff(cum[i]) > 1e-12]
+        xy = np.stack([np.interp(s_knots, cum[i, keep], pts[i, keep, d]) for d in (0, 1)], axis=-1)
+        key = (m, max(1, int(math.ceil(length / STRETCH_M)))) if batched else (i,)
+        groups.setdefault(key, []).append((i, length, s_knots, keep, xy))
+    moving = {}  # robot: (q, its first three derivatives, length, keep, bounds per stretch)
+    for members in groups.values():
+        fits = _fit_group(members) if len(members) > 1 else [_fit_one(*members[0][1:3], members[0][4])]
+        for (i, length, _, keep, _), (q, ders, bounds) in zip(members, fits):
+            moving[i] = (q, ders, length, keep, bounds)
+    stretches = _stretches_many({i: (v[2], v[4]) for i, v in moving.items()}, limits_v, a_max, j_max)
+    out = []
+    for i in range(n):
+        s_grid = cum[i, grid_idx]
+        if i not in moving:
+            out.append(RobotPath(None, 0.0, pts[i, -1], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
+            continue
+        q, ders, length, keep, _ = moving[i]
+        edges, lims = stretches[i]
+        rate0 = 0.0
+        if initial_velocity is not None:
+            d1 = ders[0](0.0)
+            rate0 = float(
+                np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
+            )
+        err = float(max_norm2d(q(cum[i, keep]) - pts[i, keep]))
+        out.append(RobotPath(q, length, pts[i, -1], edges, lims, s_grid, rate0, err, ders))
+    return out
+
+
+def _end_conditions(columns: int):
+    """q'' = q''' = 0 at both ends (for `columns` values)."""
+    side = [(2, np.zeros(columns)), (3, np.zeros(columns))]
+    return side, side
+
+
+def _fit_one(length, s_knots, xy):
+    """(q, q'/q''/q''', stretch bounds) of one robot: its quintic interpolant on its arc-length knots."""
+    q = make_interp_spline(s_knots, xy, k=5, bc_type=_end_conditions(2))
+    ders = derivatives(q)
+    k = max(1, int(math.ceil(length / STRETCH_M)))
+    fine = np.linspace(0.0, length, _SAMPLES * k + 1)
+    return q, ders, [stretch_max_norm2d(d(fine), _SAMPLES) for d in ders]
+
+
+def _fit_group(members):
+    """_fit_one for robots with the same knot and stretch counts, in one solve and one evaluation per
+    derivative: the interpolant Q on the knots 0..m−1 (module docstring), then per robot q(s) = Q(s/h)."""
+    m = len(members[0][2])
+    k = max(1, int(math.ceil(members[0][1] / STRETCH_M)))
+    g = len(members)
+    unit = np.arange(m, dtype=float)
+    big = make_interp_spline(unit, np.concatenate([xy for *_, xy in members], axis=1), k=5,
+                             bc_type=_end_conditions(2 * g))  # fmt: skip
+    fine = np.linspace(0.0, m - 1.0, _SAMPLES * k + 1)
+    h = np.array([length / (m - 1) for _, length, *_ in members])
+    # (K, g) per derivative: the largest |Q⁽ᵒ⁾| per stretch, over hᵒ (dividing by h > 0 keeps the order)
+    bounds = [
+        stretch_max_norm2d(d(fine).reshape(len(fine), g, 2), _SAMPLES) / h**o
+        for o, d in enumerate(derivatives(big), 1)
+    ]
+    out = []
+    for r, (_, length, s_knots, _, _) in enumerate(members):
+        t = np.r_[[0.0] * 5, s_knots, [length] * 5]  # what make_interp_spline puts around s_knots
+        q = BSpline.construct_fast(t, np.ascontiguousarray(big.c[:, 2 * r : 2 * r + 2]), 5)
+        out.append((q, derivatives(q), [np.ascontiguousarray(x[:, r]) for x in bounds]))
+    return out
+
+
+def _stretches_many(paths: dict, limits_v, a_max, j_max) -> dict:
+    """{robot: (stretch edges, per-stretch (rate, acc, jerk))} for {robot: (length, stretch bounds)}:
+    neighbouring stretches merge while rate, acceleration and jerk are each within MERGE_RATIO of the
+    merged ones (their minima). The merge scans along each path, all robots in step: one array
+    operation per stretch index, not one Python step per robot and stretch."""
+    if not paths:
+        return {}
+    robots = list(paths)
+    lims = {i: phase_limits_many(*paths[i][1], limits_v[i], a_max, j_max) for i in robots}
+    size = max(len(lims[i][0]) for i in robots)
+    x = np.full((3, len(robots), size), np.nan)  # past a path's last stretch: NaN, never merges
+    for r, i in enumerate(robots):
+        x[:, r, : len(lims[i][0])] = lims[i]
+    cur = x[:, :, 0].copy()  # the merged limits of each robot's current group
+    starts = np.zeros((len(robots), size), bool)
+    starts[:, 0] = True
+    value = np.empty_like(x)  # the current group's limits after each stretch
+    value[:, :, 0] = cur
+    for k in range(1, size):
+        xk = x[:, :, k]
+        low, high = np.minimum(cur, xk), np.maximum(cur, xk)
+        same = (low >= MERGE_RATIO * high).all(axis=0)
+        cur = np.where(same, low, xk)
+        starts[:, k] = ~same
+        value[:, :, k] = cur
+    out = {}
+    for r, i in enumerate(robots):
+        length, count = paths[i][0], len(lims[i][0])
+        begin = np.flatnonzero(starts[r, :count])
+        last = np.r_[begin[1:] - 1, count - 1]
+        edges = np.linspace(0.0, length, count + 1)
+        out[i] = (np.r_[edges[begin], length], [tuple(v) for v in value[:, r, last].T.tolist()])
+    return out
