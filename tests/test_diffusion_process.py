@@ -9,6 +9,7 @@ import torch
 from planners.diffusion.process import (
     DiffusionSchedule,
     ScheduleConfig,
+    averaged_last_step,
     sample_ddim,
     sample_ddpm,
 )
@@ -158,6 +159,21 @@ def test_sample_ddim_oracle_recovers_x0(sched):
     out = sample_ddim(Oracle(sched, x0), sched, (5, 60, 2), 20, torch.Generator().manual_seed(0))
     assert out.shape == (5, 60, 2) and out.dtype == torch.float32
     torch.testing.assert_close(out, x0.expand(5, 60, 2), rtol=0, atol=1e-5)
+
+
+def test_averaged_last_step_keeps_an_exactly_denoised_sample_and_is_seeded(sched):
+    x0 = _target()
+    out = sample_ddim(Oracle(sched, x0), sched, (5, 60, 2), 20, torch.Generator().manual_seed(0), final_average=4)
+    torch.testing.assert_close(out, x0.expand(5, 60, 2), rtol=0, atol=1e-5)
+    zero = Oracle(sched, x0)
+    zero.forward = lambda x, k: torch.zeros_like(x)  # leaves all the noise: the mean of m draws
+    x = x0.expand(200, 60, 2).contiguous()
+    one = averaged_last_step(zero, sched, x, 1, torch.Generator().manual_seed(3)) - x
+    many = averaged_last_step(zero, sched, x, 16, torch.Generator().manual_seed(3)) - x
+    assert 3.0 < float(one[:, 1:].std() / many[:, 1:].std()) < 5.0  # ≈ √16
+    assert torch.all(many[:, 0] == 0)
+    again = averaged_last_step(zero, sched, x, 16, torch.Generator().manual_seed(3)) - x
+    assert torch.equal(many, again)
 
 
 def test_sample_ddpm_oracle_and_reproducible():

@@ -211,9 +211,17 @@ def sample_ddpm(model, schedule: DiffusionSchedule, shape, generator: torch.Gene
 
 @torch.no_grad()
 def sample_ddim(
-    model, schedule: DiffusionSchedule, shape, n_steps: int, generator: torch.Generator, eta=0.0, clip_x0=1.0
+    model,
+    schedule: DiffusionSchedule,
+    shape,
+    n_steps: int,
+    generator: torch.Generator,
+    eta=0.0,
+    clip_x0=1.0,
+    final_average: int = 0,
 ):
-    """DDIM sampling; ε is recomputed from the clipped, pinned x̂0 (as the guided sampler does)."""
+    """DDIM sampling; ε is recomputed from the clipped, pinned x̂0 (as the guided sampler does).
+    final_average = M > 0 ends with averaged_last_step (M more network calls)."""
     dev = next(model.parameters()).device
     gdev = generator.device
     ts = schedule.ddim_timesteps(n_steps)
@@ -224,4 +232,21 @@ def sample_ddim(
         eps = schedule.eps_from_x0(x, k, x0)
         z = torch.randn(shape, generator=generator, device=gdev).to(dev) if eta > 0 else None
         x = pin_start(schedule.ddim_step(x, k, k_prev, x0, eps, eta=eta, noise=z))
+    if final_average > 0:
+        x = averaged_last_step(model, schedule, x, final_average, generator, clip_x0)
     return x
+
+
+@torch.no_grad()
+def averaged_last_step(model, schedule: DiffusionSchedule, x0, m: int, generator: torch.Generator, clip_x0=1.0):
+    """The mean of m one-step denoisings of x0 re-noised to the lowest level (k = 0, fresh ε each).
+    Every sampler ends with one such step, and what the network leaves of that step's noise is most of a
+    sample's roughness (scripts/model/held_out.py one_step_roughness); averaging m of them shrinks the
+    part of it that changes with ε, like a corrector step at the last noise level. Uses nothing but the
+    network (no smoothing of its own); an exact denoiser returns x0 unchanged."""
+    gdev = generator.device
+    acc = torch.zeros_like(x0)
+    for _ in range(m):
+        noise = pin_start(torch.randn(x0.shape, generator=generator, device=gdev).to(x0.device))
+        acc += _model_x0(model, schedule, schedule.q_sample(x0, 0, noise), 0, clip_x0)
+    return pin_start(acc / m)

@@ -12,6 +12,7 @@ difference‖ (smoothness, metres) and mean step-length spread (CV). Measures: s
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 from pathlib import Path
 
@@ -54,11 +55,29 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("weights", nargs="*", help="weights paths (default: every shipped model)")
     ap.add_argument("--data", default="data/val.npz")
-    ap.add_argument("--floor-data", default="data/train.npz", help="a second sample of the data generator: "
-                    "the W1 the data itself scores at the same n")
+    ap.add_argument(
+        "--floor-data",
+        default="data/train.npz",
+        help="a second sample of the data generator: the W1 the data itself scores at the same n",
+    )
     ap.add_argument("--n", type=int, default=1000, help="unconditional samples (and held-out trajectories)")
-    ap.add_argument("--steps", default="100,300", help="DDIM step counts, comma-separated (the first is the headline)")
+    ap.add_argument(
+        "--steps", default="100,300", help="DDIM step counts, comma-separated (the first is the headline)"
+    )
+    ap.add_argument(
+        "--final-average",
+        type=int,
+        default=16,
+        help="one more column: the headline DDIM sampler with "
+        "its last step averaged over M re-noisings (process.averaged_last_step; 0: none)",
+    )
     ap.add_argument("--out", default=None, help="write the markdown page here")
+    ap.add_argument(
+        "--rows",
+        default=None,
+        help="JSONL cache: a model whose weights (sha256) and settings were "
+        "measured before is not measured again (add one model to the page without redoing all)",
+    )
     args = ap.parse_args()
     start()
     steps = [int(k) for k in args.steps.split(",")]
@@ -67,19 +86,42 @@ def main() -> None:
     floor = length_w1_floor(x0, args.floor_data, args.n)
     floor["at_256"] = length_w1_floor(x0, args.floor_data, 256)  # the sample count this page used to use
     print(json.dumps({"length_w1_floor": floor}))
+    cache_path = Path(args.rows) if args.rows else None
+    cached = (
+        [json.loads(line) for line in cache_path.read_text().splitlines()]
+        if cache_path and cache_path.is_file()
+        else []
+    )
+    settings = {"data": args.data, "n": args.n, "steps": steps, "final_average": args.final_average}
     rows = []
     for w in names:
+        digest = hashlib.sha256(Path(w).with_suffix(".safetensors").read_bytes()).hexdigest()
+        hit = [r for r in cached if r.get("sha256") == digest and r.get("settings") == settings]
+        if hit:
+            rows.append(hit[-1] | {"weights": w, "samples": {int(k): m for k, m in hit[-1]["samples"].items()}})
+            continue
         model, meta = load_weights(w)
         schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))
         init = meta.get("train_config", {}).get("init_from")
         # a fine-tune: steps on top of its init's
         name = Path(meta.get("init_record") or "").stem or Path(init or "").name
         init = f" after `{name}` ({total_steps(meta):,} in all)" if init else ""
-        row = {"weights": w, "init": init, "steps_trained": meta.get("steps_trained"), **eps_loss(model, schedule, x0)}
+        row = {
+            "weights": w,
+            "init": init,
+            "steps_trained": meta.get("steps_trained"),
+            **eps_loss(model, schedule, x0),
+        }
         row["samples"] = {k: sample_measures(model, schedule, x0, args.n, k) for k in steps}
+        if args.final_average:
+            row["averaged"] = sample_measures(model, schedule, x0, args.n, steps[0], args.final_average)
         row["one_step"] = one_step_roughness(model, schedule, x0[:500], ks=(0,))
+        row |= {"sha256": digest, "settings": settings}
         rows.append(row)
         print(json.dumps(rows[-1]))
+        if cache_path:
+            with cache_path.open("a") as f:
+                f.write(json.dumps(row) + "\n")
     if args.out:
         Path(args.out).write_text(page(rows, floor, args, steps))
 
@@ -102,9 +144,16 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         f"95th percentile {floor['at_256']['p95']:.3f} m: W1 figures at that size are mostly sampling noise.)",
         "",
         "| weights | steps trained | held-out ε-loss (k<100 / 100–499 / ≥500) | "
-        + " | ".join(f"DDIM-{k}: length W1 (m) / mean length (m) / ‖second diff‖ (m) / step CV" for k in steps)
+        + " | ".join(
+            f"DDIM-{k}: length W1 (m) / mean length (m) / ‖second diff‖ (m) / step CV" for k in steps
+        )
+        + (
+            f" | DDIM-{steps[0]}, last step averaged ×{args.final_average}: length W1 / ‖second diff‖ (m)"
+            if args.final_average
+            else ""
+        )
         + " | one-step x̂0 from k = 0: ‖second diff‖ (m) / ε-MSE | `--preset paper` Table I: contact-free, goals reached |",
-        "|---|---|---|" + "---|" * len(steps) + "---|---|",
+        "|---|---|---|" + "---|" * (len(steps) + bool(args.final_average)) + "---|---|",
     ]
     for r in rows:
         cells = [
@@ -113,12 +162,23 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         ]
         lines.append(
             f"| `{Path(r['weights']).name}` | {r['steps_trained']}{r['init']} | {r['eps_loss']:.5f} ({r['eps_loss_k0_100']:.4f} / "
-            f"{r['eps_loss_k100_500']:.4f} / {r['eps_loss_k500_1000']:.4f}) | " + " | ".join(cells)
+            f"{r['eps_loss_k100_500']:.4f} / {r['eps_loss_k500_1000']:.4f}) | "
+            + " | ".join(cells)
+            + (
+                f" | {r['averaged']['length_w1_m']:.3f} / **{r['averaged']['second_diff_m']:.4f}**"
+                if args.final_average
+                else ""
+            )
             + f" | {r['one_step']['one_step_second_diff_m_k0']:.4f} / {r['one_step']['eps_mse_k0']:.4f}"
             + f" | {paper_table1(Path(r['weights']).name)} |"
         )
     data = f"{floor['mean']:.3f} (floor) / {h['data_length_mean_m']:.3f} / {h['data_second_diff_m']:.4f} / {h['data_step_cv']:.3f}"
-    lines.append("| held-out data | – | – | " + " | ".join([data] * len(steps)) + f" | {h['data_second_diff_m']:.4f} / 0 | – |")
+    averaged = [f"{floor['mean']:.3f} (floor) / {h['data_second_diff_m']:.4f}"] if args.final_average else []
+    lines.append(
+        "| held-out data | – | – | "
+        + " | ".join([data] * len(steps) + averaged)
+        + f" | {h['data_second_diff_m']:.4f} / 0 | – |"
+    )
     lines += [
         "",
         "**Where the roughness comes from.** The one-step column noises the first 500 held-out trajectories to",
@@ -126,6 +186,13 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         "the data's own roughness is the network's error at the step every sampler ends with. It is most of",
         "the samples' roughness (compare the DDIM columns), so roughness is set by the network's accuracy at",
         "the smallest noise levels, not by the sampler's step count.",
+        "",
+        "**The averaged last step** (`sample_ddim(..., final_average=M)`, `process.averaged_last_step`): the",
+        "finished sample re-noised to k = 0 M times with fresh ε, each denoised in one network call, and the M",
+        "results averaged. It uses nothing but the network (an exact denoiser returns the sample unchanged)",
+        "and shrinks the part of the last step's error that changes with ε; M more network calls per sample",
+        "(16 on top of 100: +16 %). Reported beside the plain sampler, not instead of it; the planner's guided",
+        "sampler does not use it.",
         "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_",
     ]
     return "\n".join(lines) + "\n"
