@@ -76,17 +76,24 @@ def _smooth(positions, tau, tolerance, iterations=16, fixed=1) -> BSpline:
         # first, zeros after). Banded Cholesky never mixes blocks (the entries between them are 0),
         # so each block's solution is the float its own solve gives, in one LAPACK call.
         size = m - 2 * fixed
-        cols = [np.flatnonzero(np.repeat(group == g, 2)) for g in range(len(values))]
-        bands = np.empty((k + 1, size * len(values)))
-        rhs = np.zeros((size * len(values), max(len(c) for c in cols)))
-        for g, value in enumerate(values):
-            lam, rows = scale * 10.0**value, slice(g * size, (g + 1) * size)
-            bands[:, rows] = bands_b + lam * bands_g
-            rhs[rows, : len(cols[g])] = rhs_data[:, cols[g]] - lam * rhs_ends[:, cols[g]]
-        x = _solve_banded_spd(bands, rhs)
-        for g in range(len(values)):
-            coef[fixed : m - fixed, cols[g]] = x[g * size : (g + 1) * size, : len(cols[g])]
-        err = np.linalg.norm((basis @ coef - y).reshape(horizon, n, 2), axis=-1).max(axis=0)
+        if len(values) == 1:  # one λ for everyone (alike robots): the same system, without the gathers
+            lam = scale * 10.0 ** values[0]
+            coef[fixed : m - fixed] = _solve_banded_spd(bands_b + lam * bands_g, rhs_data - lam * rhs_ends)
+        else:
+            cols = [np.flatnonzero(np.repeat(group == g, 2)) for g in range(len(values))]
+            bands = np.empty((k + 1, size * len(values)))
+            rhs = np.zeros((size * len(values), max(len(c) for c in cols)))
+            for g, value in enumerate(values):
+                lam, rows = scale * 10.0**value, slice(g * size, (g + 1) * size)
+                bands[:, rows] = bands_b + lam * bands_g
+                rhs[rows, : len(cols[g])] = rhs_data[:, cols[g]] - lam * rhs_ends[:, cols[g]]
+            x = _solve_banded_spd(bands, rhs)
+            for g in range(len(values)):
+                coef[fixed : m - fixed, cols[g]] = x[g * size : (g + 1) * size, : len(cols[g])]
+        # The largest waypoint error per robot: np.linalg.norm's sqrt(x² + y²), the root taken of the
+        # largest sum only (sqrt is monotone: the same float)
+        e = (basis @ coef - y).reshape(horizon, n, 2)
+        err = np.sqrt((e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1]).max(axis=0))
         return coef, err
 
     lo_x, hi_x = np.full(n, -12.0), np.full(n, 6.0)

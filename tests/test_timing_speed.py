@@ -225,3 +225,53 @@ def test_max_norm2d_and_stretch_max_equal_taking_every_hypot():
             want = np.maximum(np.maximum.reduceat(nm[:-1], np.arange(0, len(nm) - 1, per), axis=0), nm[per::per])
             assert np.array_equal(stretch_max_norm2d(y, per), want, equal_nan=True)
             assert np.array_equal(stretch_max_norm2d(y[:, 0], per), want[:, 0], equal_nan=True)
+
+
+def _plain_path_deviation(spline, plan_positions, per_segment=8):
+    """team.path_deviation before its shortcut: every hypot distance, window offset by offset."""
+    from simplan.timing.phase import norm2d
+
+    n, horizon, _ = plan_positions.shape
+    tau = np.linspace(0.0, spline.t[-1], per_segment * (horizon - 1) + 1)
+    pts = spline(tau).reshape(len(tau), n, 2)
+    seg = np.concatenate([pts[:-1].reshape(horizon - 1, per_segment, n, 2), np.zeros((1, per_segment, n, 2))])
+    seg[-1, 0] = pts[-1]
+    plan_t = plan_positions.transpose(1, 0, 2)
+    index = np.minimum(np.arange(horizon), horizon - 2)
+    d = np.full(seg.shape[:3], np.inf)
+    for offset in range(-2, 3):
+        k = np.clip(index + offset, 0, horizon - 2)
+        a = plan_t[k][:, None]
+        ab = plan_t[k + 1][:, None] - a
+        rel = seg - a
+        ll = ab[..., 0] * ab[..., 0] + ab[..., 1] * ab[..., 1]
+        dot = rel[..., 0] * ab[..., 0] + rel[..., 1] * ab[..., 1]
+        u = np.clip(dot / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+        np.minimum(d, norm2d(rel - u[..., None] * ab), out=d)
+    return float(max(d[:-1].max(), d[-1, :1].max()))
+
+
+def test_path_deviation_and_waypoint_errors_equal_the_plain_computations():
+    """path_deviation takes hypot only where the sum of squares comes near the largest deviation, and
+    the smoothing's waypoint error takes one root per robot: the same floats as the plain ways, on
+    real, noisy, straight and coarse plans (and a plan with a NaN: the plain way's NaN)."""
+    from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
+    from simplan.plan import Plan
+    from simplan.timing.team import path_deviation, team_spline
+
+    straight = StraightPlanner().plan(load_scenario("swap-10"))
+    plans = [straight, *_real_plan()]
+    rng = np.random.default_rng(5)
+    plans += [Plan(p.positions + rng.normal(0, 0.01, p.positions.shape), p.dt) for p in plans]
+    plans.append(Plan(straight.positions[:, ::8], 0.8))  # densified before the fit
+    for plan in plans:
+        spline = team_spline(plan)[2]
+        assert path_deviation(spline, plan.positions) == _plain_path_deviation(spline, plan.positions)
+    broken = plans[1].positions.copy()
+    broken[1, 3, 0] = np.nan
+    spline = team_spline(plans[1])[2]
+    assert np.isnan(path_deviation(spline, broken)) and np.isnan(_plain_path_deviation(spline, broken))
+    e = rng.normal(size=(50, 7, 2)) * np.array([1e-3, 1.0, 1e5, 1e-150, 0, 3, 1])[None, :, None]
+    want = np.linalg.norm(e, axis=-1).max(axis=0)
+    assert np.array_equal(np.sqrt((e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1]).max(axis=0)), want)

@@ -10,7 +10,8 @@ folder and run in its own process; the two versions alternate round by round (`-
 round timing every plan once, so a load change on the shared machine hits both alike. Cost: CPU
 seconds (time.process_time) of `time_plan`, best over the rounds, ruckig's piece cache cleared before
 every call (a warm cache would flatter repeated calls). Also compared: makespan, which timing was used,
-whether the proof held, the fallback and the samples themselves (sha1 of t, p, v, a).
+whether the proof held, the fallback and the samples themselves (sha1 of t, p, v, a; where those
+differ, the largest difference of positions, velocities and accelerations).
 """
 
 from __future__ import annotations
@@ -55,8 +56,9 @@ def make_plans(path: Path, seeds: range) -> None:
     np.savez(path, **out)
 
 
-def worker(plans_path: str, timings: list[str], only: str = "") -> list[dict]:
-    """Time every cached plan once with each timing (run inside the version under test)."""
+def worker(plans_path: str, timings: list[str], only: str = "", dump: str = "") -> list[dict]:
+    """Time every cached plan once with each timing (run inside the version under test); dump: a
+    folder for each result's samples (row index .npz), to compare samples that are not bitwise equal."""
     import numpy as np
 
     from simplan.loaders import load_scenario
@@ -79,6 +81,9 @@ def worker(plans_path: str, timings: list[str], only: str = "") -> list[dict]:
             ref = time_plan(plan, limits, timing=timing)
             cpu = time.process_time() - c
             proof = ref.info["proof"]
+            if dump:
+                np.savez(Path(dump) / f"{len(rows)}.npz", t=ref.t, p=ref.positions, v=ref.velocities,
+                         a=ref.accelerations)  # fmt: skip
             rows.append(
                 {
                     "plan": f"{sc} {pl} {seed}",
@@ -103,10 +108,10 @@ def _sha1(*arrays) -> str:
     return hashlib.sha1(b"".join(np.ascontiguousarray(x).tobytes() for x in arrays)).hexdigest()
 
 
-def run_version(src: Path, plans: Path, timings: list[str], only: str) -> list[dict]:
+def run_version(src: Path, plans: Path, timings: list[str], only: str, dump: str = "") -> list[dict]:
     env = dict(os.environ, PYTHONPATH=f"{src}{os.pathsep}{ROOT}")
     cmd = [sys.executable, __file__, "--worker", "--plans", str(plans), "--timings", ",".join(timings)]
-    cmd += ["--only", only]
+    cmd += ["--only", only, "--dump", dump]
     out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True, cwd=ROOT)
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["src"].startswith(str(src)), f"{got['src']} is not the version under test ({src})"
@@ -134,6 +139,19 @@ def summarise(base: list[list[dict]], new: list[list[dict]]) -> list[dict]:
     return table
 
 
+def sample_differences(table: list[dict], base_dir: Path, new_dir: Path) -> None:
+    """Largest |difference| of positions, velocities, accelerations (m, m/s, m/s²) where the two
+    versions' samples are not bitwise equal (row["samples_max_diff"]; None: different lengths)."""
+    import numpy as np
+
+    for i, row in enumerate(table):
+        if row["base"]["samples_sha1"] == row["new"]["samples_sha1"]:
+            continue
+        b, n = np.load(base_dir / f"{i}.npz"), np.load(new_dir / f"{i}.npz")
+        same_shape = all(b[k].shape == n[k].shape for k in "tpva")
+        row["samples_max_diff"] = [float(np.abs(b[k] - n[k]).max()) for k in "pva"] if same_shape else None
+
+
 def markdown(table: list[dict], baseline: str) -> str:
     lines = [
         f"| plan | timing | CPU s {baseline} | CPU s now | now / {baseline} | makespan s {baseline} → now "
@@ -154,6 +172,11 @@ def markdown(table: list[dict], baseline: str) -> str:
         f"\nSame result (timing used, makespan, proof, minimum distance, fallback, sha1 of t/p/v/a) "
         f"on {same} of {len(table)} rows."
     )
+    for r in table:
+        if "samples_max_diff" in r:
+            d = r["samples_max_diff"]
+            what = "different lengths" if d is None else "at most {:.1e} m, {:.1e} m/s, {:.1e} m/s²".format(*d)
+            lines.append(f"- {r['plan']} {r['timing']}: samples not bitwise equal, {what}")
     return "\n".join(lines)
 
 
@@ -167,12 +190,14 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="runs/timing_speed/result.json")
     ap.add_argument("--only", default="", help="only plans whose key contains one of these (commas)")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--dump", default="", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     timings = args.timings.split(",")
     if args.worker:
         import simplan
 
-        print(json.dumps({"src": simplan.__file__, "rows": worker(args.plans, timings, args.only)}))
+        rows = worker(args.plans, timings, args.only, args.dump)
+        print(json.dumps({"src": simplan.__file__, "rows": rows}))
         return 0
     plans = Path(args.plans)
     if not plans.exists():
@@ -180,15 +205,20 @@ def main(argv=None) -> int:
         make_plans(plans, range(a, b + 1))
     base, new = [], []
     with tempfile.TemporaryDirectory() as tmp:
+        src, dumps = Path(tmp) / "src", (Path(tmp) / "base", Path(tmp) / "new")
+        for d in (src, *dumps):
+            d.mkdir()
         archive = subprocess.run(
             ["git", "archive", args.baseline, "simplan"], cwd=ROOT, capture_output=True, check=True
         ).stdout
-        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        subprocess.run(["tar", "-x", "-C", src], input=archive, check=True)
         for k in range(args.rounds):  # alternate: both versions see the same machine load
-            base.append(run_version(Path(tmp), plans, timings, args.only))
-            new.append(run_version(ROOT, plans, timings, args.only))
+            first = k == 0  # (the first round also keeps the samples, after timing each call)
+            base.append(run_version(src, plans, timings, args.only, str(dumps[0]) if first else ""))
+            new.append(run_version(ROOT, plans, timings, args.only, str(dumps[1]) if first else ""))
             print(f"round {k + 1}/{args.rounds} done", flush=True)
-    table = summarise(base, new)
+        table = summarise(base, new)
+        sample_differences(table, *dumps)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(table, indent=1))
     print(markdown(table, args.baseline))

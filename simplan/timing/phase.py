@@ -37,12 +37,14 @@ def max_norm2d(x: np.ndarray, axis=None) -> np.ndarray:
     top = sq.max(axis=axis, keepdims=True)
     if not np.isfinite(top).all():  # NaN or overflow: the plain way
         return norm2d(x).max(axis=axis)
-    idx = np.nonzero(sq >= _threshold(top))
+    if axis is None:
+        near = sq >= top_threshold(top)
+        return np.hypot(a[near], b[near]).max()
+    idx = np.nonzero(sq >= top_threshold(top))
     out = np.full(top.shape, -np.inf)
-    reduced = range(sq.ndim) if axis is None else [axis % sq.ndim]
-    at = tuple(np.zeros_like(k) if d in reduced else k for d, k in enumerate(idx))
+    at = tuple(np.zeros_like(k) if d == axis % sq.ndim else k for d, k in enumerate(idx))
     np.maximum.at(out, at, np.hypot(a[idx], b[idx]))
-    return out.reshape(()) if axis is None else out.squeeze(axis)
+    return out.squeeze(axis)
 
 
 def stretch_max_norm2d(x: np.ndarray, per: int) -> np.ndarray:
@@ -55,7 +57,7 @@ def stretch_max_norm2d(x: np.ndarray, per: int) -> np.ndarray:
     starts = np.arange(0, k * per, per)
     top = np.maximum(np.maximum.reduceat(sq[:-1], starts, axis=0), sq[per::per])
     if np.isfinite(top).all():
-        thr = _threshold(top)
+        thr = top_threshold(top)
         near = sq >= thr[np.minimum(np.arange(len(sq)) // per, k - 1)]
         ends = np.arange(per, k * per, per)  # also the end of the stretch before
         near[ends] |= sq[ends] >= thr[ends // per - 1]
@@ -66,7 +68,7 @@ def stretch_max_norm2d(x: np.ndarray, per: int) -> np.ndarray:
     return np.maximum(np.maximum.reduceat(norms[:-1], starts, axis=0), norms[per::per])
 
 
-def _threshold(top_sq: np.ndarray) -> np.ndarray:
+def top_threshold(top_sq: np.ndarray) -> np.ndarray:
     """Squares' sums below this cannot hold the largest norm (tiny ones: every value is a candidate,
     their squares lose relative precision)."""
     return np.where(top_sq < 1e-290, -np.inf, top_sq * (1.0 - _NEAR_TOP))

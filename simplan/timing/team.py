@@ -48,6 +48,7 @@ from simplan.timing.phase import (
     max_norm2d,
     norm2d,
     phase_limits,
+    top_threshold,
     worst_ratio,
 )
 from simplan.timing.reference import Reference
@@ -268,15 +269,31 @@ def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int
     seg[-1, 0], tail = pts[-1], 1  # the goal sample, and how many samples the extra row holds
     plan_t = plan_positions.transpose(1, 0, 2)  # (T, N, 2)
     index = np.minimum(np.arange(horizon), horizon - 2)  # each row's segment (the extra row: the last)
-    d = np.full(seg.shape[:3], np.inf)
+    valid = np.ones(seg.shape[:3], bool)
+    valid[-1, tail:] = False  # the extra row's padding
+    # The largest over samples of the smallest distance over the window: first as sums of squares
+    # (cheap), then the hypot distances of the samples whose sum comes near the largest (about one),
+    # the same float as taking every hypot (see phase.max_norm2d).
+    sq = np.full(seg.shape[:3], np.inf)
     for offset in range(-2, 3):  # one window offset at a time
         k = np.clip(index + offset, 0, horizon - 2)
-        a = plan_t[k][:, None]  # (T, 1, N, 2)
-        ab = plan_t[k + 1][:, None] - a
-        rel = seg - a
-        ll = ab[..., 0] * ab[..., 0] + ab[..., 1] * ab[..., 1]
-        dot = rel[..., 0] * ab[..., 0] + rel[..., 1] * ab[..., 1]
-        u = np.clip(dot / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
-        off = rel - u[..., None] * ab
+        off = _segment_offset(seg, plan_t[k][:, None], (plan_t[k + 1] - plan_t[k])[:, None])
+        np.minimum(sq, off[..., 0] * off[..., 0] + off[..., 1] * off[..., 1], out=sq)
+    top = sq[valid].max()
+    near = valid & (sq >= top_threshold(np.array(top))) if np.isfinite(top) else valid  # (NaN: every one)
+    row, sample, robot = np.nonzero(near)
+    d = np.full(len(row), np.inf)
+    for offset in range(-2, 3):
+        k = np.clip(index[row] + offset, 0, horizon - 2)
+        off = _segment_offset(seg[row, sample, robot], plan_t[k, robot], plan_t[k + 1, robot] - plan_t[k, robot])
         np.minimum(d, norm2d(off), out=d)
-    return float(max(d[:-1].max(), d[-1, :tail].max()))
+    return float(d.max())
+
+
+def _segment_offset(points, a, ab):
+    """Vectors from the closest points of the segments a → a + ab to the points (broadcast)."""
+    rel = points - a
+    ll = ab[..., 0] * ab[..., 0] + ab[..., 1] * ab[..., 1]
+    dot = rel[..., 0] * ab[..., 0] + rel[..., 1] * ab[..., 1]
+    u = np.clip(dot / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+    return rel - u[..., None] * ab
