@@ -113,11 +113,16 @@ def _fit_group(members):
                              bc_type=_end_conditions(2 * g))  # fmt: skip
     fine = np.linspace(0.0, m - 1.0, _SAMPLES * k + 1)
     h = np.array([length / (m - 1) for _, length, *_ in members])
-    # (K, g) per derivative: the largest |Q⁽ᵒ⁾| per stretch, over hᵒ (dividing by h > 0 keeps the order)
-    bounds = [
-        stretch_max_norm2d(d(fine).reshape(len(fine), g, 2), _SAMPLES) / h**o
-        for o, d in enumerate(derivatives(big), 1)
-    ]
+    # (K, g) per derivative: the largest |Q⁽ᵒ⁾| per stretch, over hᵒ (dividing by h > 0 keeps the order),
+    # evaluated a few stretches at a time (arrays that stay in cache; chunks share their end sample)
+    per_chunk = max(1, 8192 // (g * _SAMPLES))
+    bounds = []
+    for o, d in enumerate(derivatives(big), 1):
+        chunks = []
+        for a in range(0, k, per_chunk):
+            x = fine[a * _SAMPLES : min(k, a + per_chunk) * _SAMPLES + 1]
+            chunks.append(stretch_max_norm2d(d(x).reshape(len(x), g, 2), _SAMPLES))
+        bounds.append(np.concatenate(chunks) / h**o)
     out = []
     for r, (_, length, s_knots, _, _) in enumerate(members):
         t = np.r_[[0.0] * 5, s_knots, [length] * 5]  # what make_interp_spline puts around s_knots
