@@ -94,3 +94,61 @@ def test_keep_clearance_holds_the_plans_own_minimum_distance():
     assert swept_min_distance(kept.positions) >= 1.1 - 0.05
     # without the switch the polish buys time with clearance
     assert swept_min_distance(free.positions) < 1.1 - 0.05
+
+
+def test_the_clock_search_bisects_between_the_lowest_feasible_and_the_highest_failed_clock():
+    from planners.diffusion.planner import DiffusionPlanner
+    from simplan.loaders import load_scenario
+
+    swap = load_scenario("swap-4")
+    plan = DiffusionPlanner(polish=0, candidates=1).plan(swap, seed=0)  # mixed passing sides: 1.31 x bound
+    config = replace(PolishConfig(), start=1.05, max_stages=8)  # start near where its clocks begin to fail
+    polished, info = polish_plan(plan, swap, config)
+    tried = info["tried"]
+    assert info["accepted"] and any(not t["feasible"] for t in tried)
+    hi, lo = None, None
+    for t in tried:  # every clock after a failure lies between the lowest feasible and the highest failed
+        c = t["clock_over_bound"]
+        if hi is not None and lo is not None:
+            assert lo <= c < hi
+        if t["feasible"]:
+            hi = c if hi is None else min(hi, c)
+        else:
+            lo = c if lo is None else max(lo, c)
+    # it stops on the resolution or on the stage budget, and keeps the lowest feasible clock's plan
+    assert hi - lo <= config.resolution + 1e-6 or len(tried) == config.max_stages
+    assert any(round(t["clock_over_bound"] / config.step, 6) % 1 for t in tried)  # a midpoint, off the steps
+    assert info["clock_over_bound"] == hi and check_plan(polished.positions, swap, polished.dt)["feasible"]
+
+
+def test_with_the_polish_the_fastest_team_timed_candidate_is_chosen_not_the_shortest():
+    from planners.diffusion.planner import _choose
+    from planners.diffusion.time_polish import team_makespan_s
+
+    # the same pair, passing 2 m apart on a smoothstep pace (slow ends, 1.5x in the middle), and passing
+    # 2.2 m apart (longer paths) at an even pace: the second times faster
+    even = np.linspace(0, 1, T)
+    wider = even[None, :, None] * (S.goals - S.starts)[:, None] + S.starts[:, None]
+    wider[..., 1] += 1.1 * np.sin(np.pi * even)[None, :] * np.array([[1.0], [-1.0]])
+    teams = np.stack([APART, wider])
+    fast = [team_makespan_s(Plan(team, 0.2), S.limits) for team in teams]
+    assert fast[1] < fast[0] - 0.2  # 8.65 s against 8.99 s
+    assert _choose(teams, None, None, S, 0.2).label == "refined 0"  # shortest longest path
+    ranked = _choose(teams, None, None, S, 0.2, rank=lambda team: team_makespan_s(Plan(team, 0.2), S.limits))
+    assert ranked.label == "refined 1" and ranked.feasible
+
+
+def test_the_default_planner_samples_candidates_in_free_space_and_its_plan_executes_contact_free():
+    from planners.diffusion.planner import POLISH_CANDIDATES, DiffusionPlanner
+    from simplan.loaders import load_scenario
+    from simplan.sim import execute
+
+    swap = load_scenario("swap-6")
+    plan = DiffusionPlanner().plan(swap, seed=0)
+    assert plan.info["candidates"] == POLISH_CANDIDATES and plan.info["time_polish"]["accepted"]
+    assert DiffusionPlanner(candidates=1).plan(swap, seed=0).info["candidates"] == 1  # the old cost, on request
+    assert DiffusionPlanner(polish=0).plan(swap, seed=0).info["candidates"] == 1
+    ref = time_plan(plan, swap.limits, timing="robots")
+    result = execute(swap, ref).to_dict()
+    assert result["robot_robot_contacts"] == 0 and result["robot_obstacle_contacts"] == 0
+    assert all(result["reached"]) and len(result["reached"]) == swap.n_robots

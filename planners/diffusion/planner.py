@@ -28,7 +28,7 @@ from planners.diffusion.guided import SamplerConfig, guided_sample
 from planners.diffusion.priors import Prior, make_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.refine import refine
-from planners.diffusion.time_polish import PolishConfig, polish_plan
+from planners.diffusion.time_polish import PolishConfig, polish_plan, team_makespan_s
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
@@ -81,16 +81,20 @@ def default_prior(scenario: Scenario) -> str:
     return f"first-feasible:{astar}|orca-bias"
 
 
-def default_candidates(scenario: Scenario) -> int:
+def default_candidates(scenario: Scenario, polish: bool = False) -> int:
     """Joint candidates per plan (docs/maps.md measured 1, 2, 4): one in free space (Table I is met by
     one and its plan-time targets leave no room), DEFAULT_CANDIDATES among obstacles while the batch
     stays within MAX_BATCH_ROBOTS rows (sampling and refine cost grow with B·N·T)."""
-    if not scenario.obstacles:
-        return 1
+    if not scenario.obstacles:  # with the time polish: POLISH_CANDIDATES, the fastest timed one polished
+        return max(1, min(POLISH_CANDIDATES, MAX_BATCH_ROBOTS // scenario.n_robots)) if polish else 1
     return max(1, min(DEFAULT_CANDIDATES, MAX_BATCH_ROBOTS // scenario.n_robots))
 
 
 DEFAULT_CANDIDATES = 2
+# in free space with the time polish (docs/makespan.md, seventh session): the sampled passing sides set how
+# far the polish can lower the clock (swap-10: 1.15-1.26 x the bound over the candidates of one seed), and
+# the unpolished team timing ranks them well for 15 ms each
+POLISH_CANDIDATES = 4
 MAX_BATCH_ROBOTS = 64  # B·N rows per batch at most (B ≥ 1): a crowd of 36 or more samples one candidate
 PRIOR_FLOOR = 0.5  # w_t ≥ this for plan priors (_follow_plan_prior)
 PLAN_PRIOR_START = 0.8  # warm start at this fraction of the DDIM steps for plan priors
@@ -258,7 +262,8 @@ class DiffusionPlanner:
         config = self._config_for(scenario, prior is not None, dt)
         if prior is not None and prior.spec.startswith(("planner:", "file:", "first-feasible:")):
             config = _follow_plan_prior(config)
-        b = self.candidates or default_candidates(scenario)
+        polishing = self.polish and not given_prior
+        b = self.candidates or default_candidates(scenario, polishing)
         result = self._sample(scenario, prior, config, seed, b)
         n = scenario.n_robots
         teams = result.positions.reshape(b, n, *result.positions.shape[1:])
@@ -267,7 +272,9 @@ class DiffusionPlanner:
             cost = config.refine_cost or config.cost
             return refine(team, scenario.goals, scenario.obstacle_field, cost, config.refine_iters, config.pin_goal)
 
-        choice = _choose(teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None)
+        # what the polish is for (the shortest timing) picks among the candidates that pass, when it runs
+        rank = (lambda team: team_makespan_s(Plan(team, dt), scenario.limits)) if polishing else None
+        choice = _choose(teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None, rank)
         chosen, plan_positions, plan_dt, checks = choice.label, choice.positions, choice.dt, choice.checks
         info = {
             "planner": self.name,
@@ -301,7 +308,7 @@ class DiffusionPlanner:
             arrays[f"x0_step{i}"] = snap
         plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
         # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
-        if self.polish and not given_prior and choice.feasible:
+        if polishing and choice.feasible:
             plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config)
         return plan
 
@@ -316,9 +323,9 @@ class Choice(NamedTuple):
     feasible: bool
 
 
-def _choose(teams, raws, prior, scenario, dt, repair=None):
+def _choose(teams, raws, prior, scenario, dt, repair=None, rank=None):
     """The plan to hand on: the best refined candidate that passes the exact check (shortest longest
-    path, then mean length); else the best raw sample that passes (the refine is a local solve that can
+    path, then mean length; or the smallest rank(team), e.g. the team-timed makespan, when given); else the best raw sample that passes (the refine is a local solve that can
     trade one hinge against another: on 3-lane highways raw samples passed and refined ones sat 4–13 cm
     in a divider's margin); else the least-bad refined candidate refined once more (`repair`: the first
     solve stops at its iteration limit, a crowd of 100 a few mm inside the hard hinges); else the
@@ -328,9 +335,10 @@ def _choose(teams, raws, prior, scenario, dt, repair=None):
     checks = {"refined": [check_plan(team, scenario, dt) for team in teams]}
     lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
     order = sorted(range(len(teams)), key=lambda k: (lengths[k].max(), lengths[k].mean()))
-    for k in order:
-        if checks["refined"][k]["feasible"]:
-            return Choice(f"refined {k}", teams[k], dt, checks, True)
+    passed = [k for k in order if checks["refined"][k]["feasible"]]
+    if passed:
+        k = min(passed, key=lambda k: rank(teams[k])) if rank is not None and len(passed) > 1 else passed[0]
+        return Choice(f"refined {k}", teams[k], dt, checks, True)
     if raws is not None:
         checks["raw"] = [check_plan(raw, scenario, dt) for raw in raws]
         for k in order:

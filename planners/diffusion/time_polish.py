@@ -51,9 +51,14 @@ class PolishConfig:
     # when the first clock fails (a cold solve settles in a local minimum, or a map's detours need more
     # time than the straight-line bound says), tried once more halfway to the unpolished makespan
     step: float = 0.05  # the clock is lowered by this × the bound per stage
-    floor: float = 1.05  # never below this × the bound
+    floor: float = 0.9  # never below this × the bound (free ends: a plan clock may be under the bound)
+    # in free space a failed cold solve is continued once too before the clock is raised (swap-6/8: 1.39 ->
+    # 1.33 / 1.28 x the bound where 1.25 failed cold); among obstacles a map's detours make 1.25 simply too
+    # short (a-field-dense-8, b-door-2.0-6-r06 fail it continued too), so the stage goes to the retry
+    continue_cold: bool = True
+    resolution: float = 0.02  # the bisection stops once the failed and the feasible clock are this close
     iters: int = 60  # L-BFGS iterations per stage
-    max_stages: int = 4  # solves per plan at most (bounded, deterministic CPU time)
+    max_stages: int = 8  # solves per plan at most (bounded, deterministic CPU time)
     max_stages_obstacles: int = 6  # among obstacles (measured: c-rooms-2x2-8 1.56 → 1.45 with 6)
     dynamics_weight: float = 1e4  # on the normalised speed / acceleration / jerk hinges
     hard_weight: float = 1e4  # on the hinges at the check's distances + HARD_SLACK_M
@@ -198,7 +203,7 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
         info["reason"] = f"skipped: {plan.n_robots} robots (polish only up to {config.max_robots})"
         return plan, info
     bound = lower_bound_s(scenario.starts, scenario.goals, lim.v_max, lim.a_max, lim.j_max)
-    before = _team_makespan(plan, lim)
+    before = team_makespan_s(plan, lim)
     info.update(lower_bound_s=bound, makespan_before_s=before if np.isfinite(before) else None)
     if not np.isfinite(before) or bound <= 0:
         info["reason"] = "skipped: the unpolished plan has no proven team timing"
@@ -210,16 +215,17 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     keep = min(plan_min, solve.robot_d[0]) - KEEP_ACCEPT_M if config.keep_clearance else 0.0
     c = min(config.start, before / bound - config.step)
     retry = 0.5 * (c + before / bound)
-    # Search over the clock: from the first feasible one down in steps, bisecting once a failed clock
-    # below it is known; each solve warm-starts from the lowest feasible clock's plan (the unpolished
-    # plan until one is found), and a failed warm solve is continued once before the clock counts as failed.
-    best, x, x_hi, hi, lo, again = None, plan.positions, plan.positions, None, None, False
+    # Search over the clock: from the first feasible one down in steps, then bisecting between the lowest
+    # feasible and the highest failed clock down to `resolution`; each solve warm-starts from the lowest
+    # feasible clock's plan (the unpolished plan until one is found), and a failed warm solve is continued
+    # once before the clock counts as failed.
+    best, x, x_hi, hi, lo, again, retried = None, plan.positions, plan.positions, None, None, False, False
     stages = config.max_stages_obstacles if len(scenario.obstacles) else config.max_stages
     while c >= config.floor - 1e-9 and len(info["tried"]) < stages:
         dt = c * bound / (plan.horizon - 1)
         x, worst = solve(x if again else x_hi, dt, config.iters * (AGAIN_ITERS if again else 1))
         feasible = bool(check_plan(x, scenario, dt)["feasible"]) and (not config.keep_clearance or swept_min_distance(x) >= keep)
-        makespan = _team_makespan(Plan(x, dt), lim) if feasible else None
+        makespan = team_makespan_s(Plan(x, dt), lim) if feasible else None
         info["tried"].append(
             {"clock_over_bound": round(c, 4), "feasible": feasible, "makespan_s": makespan,
              "worst_ratios": [round(w, 3) for w in worst]}
@@ -228,19 +234,22 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
             hi, x_hi, again = c, x, False
             if makespan < (best[2] if best else before):
                 best = (x.copy(), dt, makespan, c)
-        elif hi is not None and not again:
-            again = True  # measured: a warm solve that stops a few mm inside a hinge passes when continued
+        elif not again and (hi is not None or (config.continue_cold and not len(scenario.obstacles))):
+            again = True  # measured: a solve that stops a few mm inside a hinge passes when continued
             continue
         else:
             lo, again = c, False
             if hi is None:  # a cold solve this low settled in a local minimum: start higher, once
-                if len(info["tried"]) > 1 or retry - c < config.step:
+                if retried or retry - c < config.step:
                     break
-                c = retry
+                c, retried = retry, True
                 continue
-        c = hi - config.step if lo is None else min(hi - config.step, 0.5 * (lo + hi))
-        if lo is not None and c <= lo + 1e-9:
+        if lo is None:
+            c = hi - config.step
+        elif hi is None or hi - lo <= config.resolution + 1e-9:
             break
+        else:
+            c = 0.5 * (lo + hi)
     info["cpu_s"] = time.process_time() - cpu0
     if best is None:
         info["reason"] = "no polished plan passed the check with a shorter team timing"
@@ -250,7 +259,8 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
     return Plan(positions=x, dt=dt, info=plan.info, arrays=plan.arrays), info
 
 
-def _team_makespan(plan: Plan, limits) -> float:
+def team_makespan_s(plan: Plan, limits) -> float:
+    """The plan's team-timed makespan, inf when that timing is not proven (what the polish minimises)."""
     ref = time_plan(plan, limits, timing="team")
     return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
 
