@@ -8,8 +8,8 @@ Without --prior the planner picks Uniform-Sparse 30 of the straight line in free
 and, among obstacles, a whole space-time plan (`default_prior`: prioritized-astar's, else orca-bias's),
 followed waypoint by waypoint over as many waypoints as the task needs (docs/maps.md; Uniform-Sparse 6 of
 per-robot A* paths, the earlier choice, cut walls' corners and lost the waiting order on real maps).
-Geometry comes from the scenario's robot_radius (simplan.feasibility.MARGINS). Among obstacles it samples
-B joint candidates in one network batch, refines them together and returns the best that passes the exact
+Geometry comes from the scenario's robot_radius (simplan.feasibility.MARGINS). Among obstacles (and in
+free space when the time polish runs) it samples B joint candidates in one network batch, refines them together and returns the best that passes the exact
 plan check (simplan.feasibility), reporting how many passed. A feasible plan is then re-solved on a shorter
 clock (time_polish.py; on for `default`, `polish=0|1` switches it) and kept when it times faster.
 """
@@ -82,9 +82,10 @@ def default_prior(scenario: Scenario) -> str:
 
 
 def default_candidates(scenario: Scenario, polish: bool = False) -> int:
-    """Joint candidates per plan (docs/maps.md measured 1, 2, 4): one in free space (Table I is met by
-    one and its plan-time targets leave no room), DEFAULT_CANDIDATES among obstacles while the batch
-    stays within MAX_BATCH_ROBOTS rows (sampling and refine cost grow with B·N·T)."""
+    """Joint candidates per plan (docs/maps.md measured 1, 2, 4): in free space one, or POLISH_CANDIDATES
+    when the time polish runs (Table I is met by one; the polish's makespan gains most from the choice,
+    docs/makespan.md, seventh session); DEFAULT_CANDIDATES among obstacles; the batch within
+    MAX_BATCH_ROBOTS rows (sampling and refine cost grow with B·N·T)."""
     if not scenario.obstacles:  # with the time polish: POLISH_CANDIDATES, the fastest timed one polished
         return max(1, min(POLISH_CANDIDATES, MAX_BATCH_ROBOTS // scenario.n_robots)) if polish else 1
     return max(1, min(DEFAULT_CANDIDATES, MAX_BATCH_ROBOTS // scenario.n_robots))
@@ -325,8 +326,8 @@ class Choice(NamedTuple):
 
 def _choose(teams, raws, prior, scenario, dt, repair=None, rank=None):
     """The plan to hand on: the best refined candidate that passes the exact check (shortest longest
-    path, then mean length; or the smallest rank(team), e.g. the team-timed makespan, when given); else the best raw sample that passes (the refine is a local solve that can
-    trade one hinge against another: on 3-lane highways raw samples passed and refined ones sat 4–13 cm
+    path, then mean length; the smallest rank(team) when given, e.g. the team-timed makespan); else the
+    best raw sample that passes (the refine is a local solve that can trade one hinge against another: on 3-lane highways raw samples passed and refined ones sat 4–13 cm
     in a divider's margin); else the least-bad refined candidate refined once more (`repair`: the first
     solve stops at its iteration limit, a crowd of 100 a few mm inside the hard hinges); else the
     prior's own plan if it passes (diffusion then adds nothing, and `chosen_candidate` says 'prior');

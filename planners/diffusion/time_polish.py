@@ -7,10 +7,11 @@ re-solved on a FIXED plan clock T = c × (lower bound): the waypoints of the tim
 optimised (L-BFGS, float64, start and goal fixed) against hinges on the finite-difference speed,
 acceleration and jerk in the 2D norm, the refine's robot–robot and robot–obstacle hinges (comfort and
 the stiff ones at the exact check's distances) and the path energy. c starts at 1.25 and is lowered in
-steps of 0.05, bisected once a failed clock below a feasible one is known, each solve warm-started from
-the lowest feasible one (a cold solve at a small c settles in a local minimum with robots in contact);
-at most 4 solves (6 among obstacles, where the prior already costs seconds). The plan with the shortest team-timed makespan that passes the exact check is kept if
-it beats the unpolished plan's; otherwise the plan is handed on unchanged. What was tried is recorded.
+steps of 0.05 down to 0.9, then bisected between the lowest feasible and the highest failed clock, each
+solve warm-started from the lowest feasible one (a cold solve at a small c settles in a local minimum with
+robots in contact); at most 8 solves (6 among obstacles, where the prior already costs seconds). The plan
+with the shortest team-timed makespan that passes the exact check is kept if it beats the unpolished
+plan's; otherwise the plan is handed on unchanged. What was tried is recorded.
 Cost and gradient in numpy (the refine's terms, planners.diffusion.costs, checked against them in
 tests/test_time_polish.py) and scipy's L-BFGS-B: on these small problems autograd and torch's L-BFGS
 were most of the time (swap-10: 1.4 → 0.5 CPU s per plan, same plans to the reported digits).
