@@ -86,9 +86,13 @@ def default_candidates(scenario: Scenario, polish: bool = False) -> int:
     when the time polish runs (Table I is met by one; the polish's makespan gains most from the choice,
     docs/makespan.md, seventh session); DEFAULT_CANDIDATES among obstacles; the batch within
     MAX_BATCH_ROBOTS rows (sampling and refine cost grow with B·N·T)."""
-    if not scenario.obstacles:  # with the time polish: POLISH_CANDIDATES, the fastest timed one polished
-        return max(1, min(POLISH_CANDIDATES, MAX_BATCH_ROBOTS // scenario.n_robots)) if polish else 1
-    return max(1, min(DEFAULT_CANDIDATES, MAX_BATCH_ROBOTS // scenario.n_robots))
+    if scenario.obstacles:
+        wanted = DEFAULT_CANDIDATES
+    elif polish:
+        wanted = POLISH_CANDIDATES
+    else:
+        return 1
+    return max(1, min(wanted, MAX_BATCH_ROBOTS // scenario.n_robots))
 
 
 DEFAULT_CANDIDATES = 2
@@ -310,7 +314,7 @@ class DiffusionPlanner:
         plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
         # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
         if polishing and choice.feasible:
-            plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config)
+            plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config, choice.rank)
         return plan
 
 
@@ -322,6 +326,7 @@ class Choice(NamedTuple):
     dt: float
     checks: dict  # the exact checks made, by kind
     feasible: bool
+    rank: float | None = None  # rank(positions) when _choose computed it (the polish reuses it)
 
 
 def _choose(teams, raws, prior, scenario, dt, repair=None, rank=None):
@@ -337,9 +342,12 @@ def _choose(teams, raws, prior, scenario, dt, repair=None, rank=None):
     lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
     order = sorted(range(len(teams)), key=lambda k: (lengths[k].max(), lengths[k].mean()))
     passed = [k for k in order if checks["refined"][k]["feasible"]]
+    if passed and rank is not None and len(passed) > 1:
+        ranks = {k: rank(teams[k]) for k in passed}
+        k = min(passed, key=ranks.__getitem__)
+        return Choice(f"refined {k}", teams[k], dt, checks, True, ranks[k])
     if passed:
-        k = min(passed, key=lambda k: rank(teams[k])) if rank is not None and len(passed) > 1 else passed[0]
-        return Choice(f"refined {k}", teams[k], dt, checks, True)
+        return Choice(f"refined {passed[0]}", teams[passed[0]], dt, checks, True)
     if raws is not None:
         checks["raw"] = [check_plan(raw, scenario, dt) for raw in raws]
         for k in order:

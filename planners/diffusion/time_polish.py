@@ -193,9 +193,12 @@ class _Solve:
         return out, dynamics_excess(out, dt, self.caps)[2]
 
 
-def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tuple[Plan, dict]:
+def polish_plan(
+    plan: Plan, scenario, config: PolishConfig | None = None, makespan_before_s: float | None = None
+) -> tuple[Plan, dict]:
     """The polished plan if it passes the exact check and its team-timed makespan beats `plan`'s, else
-    `plan` itself; and the record of what was tried (lands in the plan's info under `time_polish`)."""
+    `plan` itself; and the record of what was tried (lands in the plan's info under `time_polish`).
+    makespan_before_s: `plan`'s team_makespan_s when the caller has it already (the planner's ranking)."""
     config = config or PolishConfig()
     cpu0 = time.process_time()
     lim = scenario.limits
@@ -204,7 +207,7 @@ def polish_plan(plan: Plan, scenario, config: PolishConfig | None = None) -> tup
         info["reason"] = f"skipped: {plan.n_robots} robots (polish only up to {config.max_robots})"
         return plan, info
     bound = lower_bound_s(scenario.starts, scenario.goals, lim.v_max, lim.a_max, lim.j_max)
-    before = team_makespan_s(plan, lim)
+    before = team_makespan_s(plan, lim) if makespan_before_s is None else makespan_before_s
     info.update(lower_bound_s=bound, makespan_before_s=before if np.isfinite(before) else None)
     if not np.isfinite(before) or bound <= 0:
         info["reason"] = "skipped: the unpolished plan has no proven team timing"
