@@ -35,20 +35,26 @@ def load_held_out(path: str, n: int) -> torch.Tensor:
         return torch.from_numpy(f["trajectories"][:n].astype(np.float32))
 
 
+def _noise(shape, g: torch.Generator) -> torch.Tensor:
+    """Seeded ε with waypoint 0 (never noised: the start is pinned) zero."""
+    eps = torch.randn(shape, generator=g)
+    eps[:, 0] = 0.0
+    return eps
+
+
+def _predict_eps(model, xk: torch.Tensor, k: torch.Tensor, chunk: int = 500) -> torch.Tensor:
+    """The network's ε for each noisy trajectory at its level, `chunk` trajectories per call."""
+    return torch.cat([model(xb, kb) for xb, kb in zip(xk.split(chunk), k.split(chunk), strict=True)])
+
+
 @torch.no_grad()
 def eps_loss(model, schedule: DiffusionSchedule, x0: torch.Tensor, draws: int = 2, seed: int = 0) -> dict:
     """Mean ε-MSE over waypoints 1… (waypoint 0 is never noised) at fixed seeded k and ε."""
     g = torch.Generator().manual_seed(seed)
     x = x0.repeat(draws, 1, 1)
     k = torch.randint(0, schedule.K, (len(x),), generator=g)
-    eps = torch.randn(x.shape, generator=g)
-    eps[:, 0] = 0.0
-    err = torch.cat(
-        [
-            ((model(schedule.q_sample(xb, kb, eb), kb) - eb)[:, 1:] ** 2).mean(dim=(1, 2))
-            for xb, kb, eb in zip(x.split(500), k.split(500), eps.split(500), strict=True)
-        ]
-    )
+    eps = _noise(x.shape, g)
+    err = ((_predict_eps(model, schedule.q_sample(x, k, eps), k) - eps)[:, 1:] ** 2).mean(dim=(1, 2))
     out = {"eps_loss": float(err.mean())}
     for lo, hi in BANDS:
         m = (k >= lo) & (k < hi)
@@ -105,12 +111,10 @@ def one_step_roughness(model, schedule: DiffusionSchedule, x0: torch.Tensor, ks=
     ends with this step). Also the ε-MSE at each k."""
     out = {}
     for k in ks:
-        g = torch.Generator().manual_seed(seed + k)
-        eps = torch.randn(x0.shape, generator=g)
-        eps[:, 0] = 0.0
+        eps = _noise(x0.shape, torch.Generator().manual_seed(seed + k))
         kk = torch.full((len(x0),), k, dtype=torch.long)
         xk = schedule.q_sample(x0, kk, eps)
-        e = torch.cat([model(xb, kb) for xb, kb in zip(xk.split(500), kk.split(500), strict=True)])
+        e = _predict_eps(model, xk, kk)
         x0_hat = schedule.predict_x0(xk, kk, e).numpy().astype(np.float64) * SCALE_M
         out[f"one_step_second_diff_m_k{k}"] = sample_stats(x0_hat)["second_diff_m"]
         out[f"eps_mse_k{k}"] = float(((e - eps)[:, 1:] ** 2).mean())

@@ -26,6 +26,7 @@ from held_out import (  # this folder's helper
 
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.weights import DEFAULT_DIR, load_weights, read_meta
+from simplan.outputs import emit_row
 from simplan.startup import start
 
 
@@ -118,10 +119,7 @@ def main() -> None:
         row["one_step"] = one_step_roughness(model, schedule, x0[:500], ks=(0,))
         row |= {"sha256": digest, "settings": settings}
         rows.append(row)
-        print(json.dumps(rows[-1]))
-        if cache_path:
-            with cache_path.open("a") as f:
-                f.write(json.dumps(row) + "\n")
+        emit_row(row, cache_path)
     if args.out:
         Path(args.out).write_text(page(rows, floor, args, steps))
 
@@ -193,7 +191,9 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         "and shrinks the part of the last step's error that changes with ε; M more network calls per sample",
         "(16 on top of 100: +16 %). Reported beside the plain sampler, not instead of it; the planner's guided",
         "sampler does not use it.",
-        "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md`_",
+        "",
+        "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md"
+        " --rows docs/sample_quality.jsonl`_",
     ]
     return "\n".join(lines) + "\n"
 
