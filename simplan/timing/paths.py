@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
@@ -40,6 +41,16 @@ class RobotPath:
     ders: list | None = None  # q', q'', q''' as BSplines (made once, for the limits and the sampling)
 
 
+class _Knots(NamedTuple):
+    """One moving robot's arc-length knots: what its fit needs."""
+
+    robot: int
+    length: float
+    s_knots: np.ndarray  # arc length of each knot
+    keep: np.ndarray  # the dense samples that advance (strictly growing arc length)
+    xy: np.ndarray  # (m, 2) positions at the knots
+
+
 def robot_paths(
     spline, tau_grid, limits_v, a_max, j_max, initial_velocity=None, batched=True
 ) -> list[RobotPath]:
@@ -51,7 +62,7 @@ def robot_paths(
     pts = spline(dense_tau).reshape(len(dense_tau), n, 2).transpose(1, 0, 2).copy()
     cum = np.concatenate([np.zeros((n, 1)), np.cumsum(norm2d(np.diff(pts, axis=1)), 1)], axis=1)
     grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
-    groups: dict = {}  # (knots, stretches): robots, with their arc-length knots and knot positions
+    groups: dict = {}  # (knots, stretches): the _Knots of its robots
     for i in range(n):
         length = float(cum[i, -1])
         if length < 1e-4:
@@ -61,20 +72,22 @@ def robot_paths(
         keep = np.r_[True, np.diff(cum[i]) > 1e-12]
         xy = np.stack([np.interp(s_knots, cum[i, keep], pts[i, keep, d]) for d in (0, 1)], axis=-1)
         key = (m, max(1, int(math.ceil(length / STRETCH_M)))) if batched else (i,)
-        groups.setdefault(key, []).append((i, length, s_knots, keep, xy))
-    moving = {}  # robot: (q, its first three derivatives, length, keep, bounds per stretch)
+        groups.setdefault(key, []).append(_Knots(i, length, s_knots, keep, xy))
+    moving = {}  # robot: (its _Knots, (q, its first three derivatives, bounds per stretch))
     for members in groups.values():
-        fits = _fit_group(members) if len(members) > 1 else [_fit_one(*members[0][1:3], members[0][4])]
-        for (i, length, _, keep, _), (q, ders, bounds) in zip(members, fits):
-            moving[i] = (q, ders, length, keep, bounds)
-    stretches = _stretches_many({i: (v[2], v[4]) for i, v in moving.items()}, limits_v, a_max, j_max)
+        fits = _fit_group(members) if len(members) > 1 else [_fit_one(members[0])]
+        moving.update({kn.robot: (kn, fit) for kn, fit in zip(members, fits)})
+    stretches = _stretches_many(
+        {i: (knots.length, fit[2]) for i, (knots, fit) in moving.items()}, limits_v, a_max, j_max
+    )
     out = []
     for i in range(n):
         s_grid = cum[i, grid_idx]
         if i not in moving:
             out.append(RobotPath(None, 0.0, pts[i, -1], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
             continue
-        q, ders, length, keep, _ = moving[i]
+        knots, (q, ders, _) = moving[i]
+        length, keep = knots.length, knots.keep
         edges, lims = stretches[i]
         rate0 = 0.0
         if initial_velocity is not None:
@@ -93,26 +106,26 @@ def _end_conditions(columns: int):
     return side, side
 
 
-def _fit_one(length, s_knots, xy):
+def _fit_one(knots: _Knots):
     """(q, q'/q''/q''', stretch bounds) of one robot: its quintic interpolant on its arc-length knots."""
-    q = make_interp_spline(s_knots, xy, k=5, bc_type=_end_conditions(2))
+    q = make_interp_spline(knots.s_knots, knots.xy, k=5, bc_type=_end_conditions(2))
     ders = derivatives(q)
-    k = max(1, int(math.ceil(length / STRETCH_M)))
-    fine = np.linspace(0.0, length, _SAMPLES * k + 1)
+    k = max(1, int(math.ceil(knots.length / STRETCH_M)))
+    fine = np.linspace(0.0, knots.length, _SAMPLES * k + 1)
     return q, ders, [stretch_max_norm2d(d(fine), _SAMPLES) for d in ders]
 
 
 def _fit_group(members):
     """_fit_one for robots with the same knot and stretch counts, in one solve and one evaluation per
     derivative: the interpolant Q on the knots 0..m−1 (module docstring), then per robot q(s) = Q(s/h)."""
-    m = len(members[0][2])
-    k = max(1, int(math.ceil(members[0][1] / STRETCH_M)))
+    m = len(members[0].s_knots)
+    k = max(1, int(math.ceil(members[0].length / STRETCH_M)))
     g = len(members)
     unit = np.arange(m, dtype=float)
-    big = make_interp_spline(unit, np.concatenate([xy for *_, xy in members], axis=1), k=5,
+    big = make_interp_spline(unit, np.concatenate([knots.xy for knots in members], axis=1), k=5,
                              bc_type=_end_conditions(2 * g))  # fmt: skip
     fine = np.linspace(0.0, m - 1.0, _SAMPLES * k + 1)
-    h = np.array([length / (m - 1) for _, length, *_ in members])
+    h = np.array([knots.length / (m - 1) for knots in members])
     # (K, g) per derivative: the largest |Q⁽ᵒ⁾| per stretch, over hᵒ (dividing by h > 0 keeps the order),
     # evaluated a few stretches at a time (arrays that stay in cache; chunks share their end sample)
     per_chunk = max(1, 8192 // (g * _SAMPLES))
@@ -124,8 +137,8 @@ def _fit_group(members):
             chunks.append(stretch_max_norm2d(d(x).reshape(len(x), g, 2), _SAMPLES))
         bounds.append(np.concatenate(chunks) / h**o)
     out = []
-    for r, (_, length, s_knots, _, _) in enumerate(members):
-        t = np.r_[[0.0] * 5, s_knots, [length] * 5]  # what make_interp_spline puts around s_knots
+    for r, knots in enumerate(members):
+        t = np.r_[[0.0] * 5, knots.s_knots, [knots.length] * 5]  # what make_interp_spline puts around s_knots
         q = BSpline.construct_fast(t, np.ascontiguousarray(big.c[:, 2 * r : 2 * r + 2]), 5)
         out.append((q, derivatives(q), [np.ascontiguousarray(x[:, r]) for x in bounds]))
     return out
