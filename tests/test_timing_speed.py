@@ -35,6 +35,8 @@ def test_swept_min_distance_k_d_tree_path_equals_all_pairs_and_brute_force(monke
         monkeypatch.setattr(proof, "TREE_ABOVE", 0)
         tree = proof.swept_min_distance(pos)
         assert tree == dense
+        for guess in (0.0, -1.0, dense, 10.0, 1e6, float("nan"), float("inf")):  # only the first radius
+            assert proof.swept_min_distance(pos, guess) == dense
         assert dense == pytest.approx(_brute(pos), abs=1e-12)
     assert proof.swept_min_distance(cases[-1]) == 0.0
 
@@ -202,13 +204,15 @@ def _norm_cases():
     ties[:, 1] = ties[:, 0] * (1 + 1e-16)  # near-ties (a few ulps) in every row
     ties[:, 2] = ties[:, 0, ::-1]  # the same norm, swapped coordinates
     zeros = np.zeros((41, 5, 2))
+    angle = rng.uniform(0, 2 * np.pi, 40)  # every robot at one speed, each its own way (a cruise)
+    cruise = 0.9997 * np.stack([np.cos(angle), np.sin(angle)], -1)[None] * np.ones((301, 1, 1))
     tiny = x[:41, :5] * 1e-160
     mixed = x[:41, :5].copy()
     mixed[:, 0] *= 1e-160
     huge = x[:41, :5] * 1e200
     nan = x[:41, :5].copy()
     nan[3, 2, 0] = np.nan
-    return [x, ties, zeros, tiny, mixed, huge, nan]
+    return [x, ties, zeros, tiny, mixed, huge, nan, cruise]
 
 
 def test_max_norm2d_and_stretch_max_equal_taking_every_hypot():
@@ -265,6 +269,11 @@ def test_path_deviation_and_waypoint_errors_equal_the_plain_computations():
     rng = np.random.default_rng(5)
     plans += [Plan(p.positions + rng.normal(0, 0.01, p.positions.shape), p.dt) for p in plans]
     plans.append(Plan(straight.positions[:, ::8], 0.8))  # densified before the fit
+    plans.append(Plan(straight.positions[:1, [0, -1]], 8.7))  # fewer samples than the first pick
+    zigzag = np.zeros((2, 30, 2))
+    zigzag[:, :, 0] = np.arange(30) * 0.1
+    zigzag[0, 1::2, 1], zigzag[1, ::3, 1] = 0.3, -0.2  # corners: the nearest segment is a neighbour
+    plans.append(Plan(zigzag, 0.1))
     for plan in plans:
         spline = team_spline(plan)[2]
         assert path_deviation(spline, plan.positions) == _plain_path_deviation(spline, plan.positions)
@@ -275,3 +284,47 @@ def test_path_deviation_and_waypoint_errors_equal_the_plain_computations():
     e = rng.normal(size=(50, 7, 2)) * np.array([1e-3, 1.0, 1e5, 1e-150, 0, 3, 1])[None, :, None]
     want = np.linalg.norm(e, axis=-1).max(axis=0)
     assert np.array_equal(np.sqrt((e[..., 0] * e[..., 0] + e[..., 1] * e[..., 1]).max(axis=0)), want)
+
+
+def test_team_phase_samples_the_varied_phase_only_where_it_can_be_faster(monkeypatch):
+    """team._faster_phase skips sampling the varied phase (from rest) when its unshrunk duration is
+    no earlier than the one-rate phase's samples end: the same phase, edges and samples as the plain
+    rule (sample both, the varied one where it ends strictly earlier), on a straight plan (the two tie)
+    and real plans; and it was skipped there (not vacuous)."""
+    from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
+    from simplan.timing import team
+
+    def plain(spline, edges, local, one, rate0, dt, limits):
+        one_edges = np.array([0.0, float(edges[-1])])
+        best = team._time_pieces(spline, one_edges, [one], rate0, dt, limits)
+        varied = None if local is None else team._time_pieces(spline, edges, local, rate0, dt, limits)
+        if varied is not None and varied[0][-1] < best[0][-1]:
+            return varied, edges
+        return best, one_edges
+
+    sampled = []
+    real = team._time_pieces
+
+    def counting(*args, sample=True, **kw):
+        sampled.append(sample and len(args[1]) > 2)
+        return real(*args, sample=sample, **kw)
+
+    limits = load_scenario("swap-10").limits
+    skipped = 0
+    for plan in [StraightPlanner().plan(load_scenario("swap-10")), *_real_plan()]:
+        got = {}
+        for name, rule in (("plain", plain), ("fast", team._faster_phase)):
+            monkeypatch.setattr(team, "_faster_phase", rule)
+            monkeypatch.setattr(team, "_time_pieces", counting)
+            sampled.clear()
+            phase = team.team_phase(plan, limits)
+            monkeypatch.undo()
+            got[name] = (phase, any(sampled))
+        (a, _), (b, varied_sampled) = got["plain"], got["fast"]
+        assert np.array_equal(a.edges, b.edges) and np.array_equal(a.ref.t, b.ref.t)
+        for x, y in zip((a.ref.positions, a.ref.velocities, a.ref.accelerations),
+                        (b.ref.positions, b.ref.velocities, b.ref.accelerations)):  # fmt: skip
+            assert np.array_equal(x, y)
+        skipped += not varied_sampled
+    assert skipped >= 1

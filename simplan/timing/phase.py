@@ -40,7 +40,13 @@ def max_norm2d(x: np.ndarray, axis=None) -> np.ndarray:
     if axis is None:
         near = sq >= top_threshold(top)
         return np.hypot(a[near], b[near]).max()
-    idx = np.nonzero(sq >= top_threshold(top))
+    near = sq >= top_threshold(top)
+    if np.count_nonzero(near) > sq.size // 8:  # many near the top (ties: robots at one speed): a
+        # masked reduction, cheaper than scattering each near value on its own (np.maximum.at)
+        norms = np.full(sq.shape, -np.inf)
+        norms[near] = np.hypot(a[near], b[near])
+        return norms.max(axis=axis)
+    idx = np.nonzero(near)
     out = np.full(top.shape, -np.inf)
     at = tuple(np.zeros_like(k) if d == axis % sq.ndim else k for d, k in enumerate(idx))
     np.maximum.at(out, at, np.hypot(a[idx], b[idx]))
@@ -279,9 +285,20 @@ def worst_ratio(
     ((N,) arrays)."""
     n = vel.shape[1 - time_axis]
     v_max, a_max, j_max = (np.broadcast_to(np.asarray(x, float), (n,)) for x in (v_max, a_max, j_max))
-    v = (max_norm2d(vel, time_axis) / v_max).max()
-    a = (max_norm2d(accel, time_axis) / a_max).max()
+    v = max_norm_ratio(vel, time_axis, v_max)
+    a = max_norm_ratio(accel, time_axis, a_max)
     j = 0.0
     if accel.shape[time_axis] > 1:
-        j = (max_norm2d(np.diff(accel, axis=time_axis), time_axis) / dt / j_max).max()
+        j = max_norm_ratio(np.diff(accel, axis=time_axis), time_axis, j_max, dt)
     return float(max(v, a, j) / (1 + _TOL))
+
+
+def max_norm_ratio(x: np.ndarray, time_axis: int, limit: np.ndarray, per: float = 1.0) -> float:
+    """(max_norm2d(x, time_axis) / per / limit).max() for one (N,) limit per robot, the same float.
+    Where every robot has the same limit, one reduction over all of x: dividing by the same positive
+    numbers keeps the order of the per-robot largest norms (rounding is monotone), so the largest
+    ratio is the largest norm's; and one reduction has no per-robot scatter (np.maximum.at), which
+    costs most where many samples tie near the top (robots cruising at one speed)."""
+    if len(limit) and np.all(limit == limit[0]) and limit[0] > 0:
+        return float(max_norm2d(x) / per / limit[0])
+    return float((max_norm2d(x, time_axis) / per / limit).max())

@@ -16,7 +16,7 @@ from ruckig import InputParameter, Ruckig, Trajectory
 from scipy.spatial import cKDTree
 
 from simplan.plan import segment_distances
-from simplan.timing.phase import max_norm2d
+from simplan.timing.phase import max_norm_ratio
 
 DISTANCE_TOLERANCE_M = 0.05
 INTERACTION_M = 1.5  # robots farther apart than this never interact: a plan minimum above it counts as it
@@ -36,16 +36,15 @@ def limit_ratios(ref, v_max, a_max, j_max) -> dict:
 
 
 def _limit_ratios(ref, v_max, a_max, j_max) -> dict:
-    n = ref.n_robots
-    v = max_norm2d(ref.velocities, 1) / v_max
-    a = max_norm2d(ref.accelerations, 1) / a_max
-    j = np.zeros(n)
+    v = max_norm_ratio(ref.velocities, 1, v_max)
+    a = max_norm_ratio(ref.accelerations, 1, a_max)
+    j = 0.0
     if ref.positions.shape[1] > 1:
-        j = max_norm2d(np.diff(ref.accelerations, axis=1), 1) / ref.control_dt / j_max
-    return {"speed": float(v.max()), "acceleration": float(a.max()), "jerk": float(j.max())}
+        j = max_norm_ratio(np.diff(ref.accelerations, axis=1), 1, j_max, ref.control_dt)
+    return {"speed": v, "acceleration": a, "jerk": j}
 
 
-def swept_min_distance(positions: np.ndarray) -> float:
+def swept_min_distance(positions: np.ndarray, guess: float | None = None) -> float:
     """Smallest centre distance of any two robots over time, between samples too (linear motion), exact.
 
     Branch and bound, so 100 robots are not N² × samples: the same-time distances D on every k-th sample
@@ -55,7 +54,9 @@ def swept_min_distance(positions: np.ndarray) -> float:
     two robots are at least max(D_c, D_c+1) − R_i − R_j apart there. Windows are checked
     exactly (segment distances on each sample interval) in order of that bound, until the bound reaches
     the best distance found: the result is the exact minimum either way, the same value as checking all.
-    Large teams find the close pairs at the marks with a k-d tree instead of all N² distances.
+    Large teams find the close pairs at the marks with a k-d tree instead of all N² distances; `guess`
+    (a distance the minimum is likely near, e.g. the plan's for its timed reference) only sets the
+    tree's first search radius, never the result.
     """
     n, s, _ = positions.shape
     if n < 2:
@@ -63,14 +64,14 @@ def swept_min_distance(positions: np.ndarray) -> float:
     if s == 1:  # one sample: the same-time distances are all there is
         i, j = np.triu_indices(n, 1)
         return float(np.linalg.norm(positions[i, 0] - positions[j, 0], axis=-1).min())
-    steps = np.linalg.norm(np.diff(positions, axis=1), axis=-1)
+    steps = _norm(np.diff(positions, axis=1))
     step = float(steps.max())
     every = int(max(1, min(s - 1, 0.1 / max(step, 1e-9))))
     marks = np.unique(np.r_[np.arange(0, s, every), s - 1])  # coarse samples, the last one included
     coarse = positions[:, marks]  # (N, C, 2)
     reach = _window_reach(steps, marks)  # (N, C-1)
     pairs_at = _near_pairs if n * (n - 1) // 2 * len(marks) > TREE_ABOVE else _all_pairs
-    best, a, b, w, low = pairs_at(coarse, reach)
+    best, a, b, w, low = pairs_at(coarse, reach, guess)
     if best <= 0.0 or len(a) == 0:  # distances are never below 0
         return best
     order = np.argsort(low, kind="stable")
@@ -90,7 +91,7 @@ TREE_ABOVE = 200_000  # pair-marks: more than this, find the close pairs with a 
 _HAIR = 1e-9  # m taken off every window bound: float noise must not prune the window holding the minimum
 
 
-def _all_pairs(coarse, reach):
+def _all_pairs(coarse, reach, guess=None):
     """(best same-time distance at the marks, and the windows (a, b, w, bound) whose bound is below it)
     from all N² distances."""
     n, c, _ = coarse.shape
@@ -98,14 +99,14 @@ def _all_pairs(coarse, reach):
     chunk = max(1, 4_000_000 // (2 * c))  # pairs per batch: bounded memory
     d = np.empty((len(i), c))
     for k in range(0, len(i), chunk):
-        d[k : k + chunk] = np.linalg.norm(coarse[i[k : k + chunk]] - coarse[j[k : k + chunk]], axis=-1)
+        d[k : k + chunk] = _norm(coarse[i[k : k + chunk]] - coarse[j[k : k + chunk]])
     best = float(d.min())
     low = np.maximum(d[:, :-1], d[:, 1:]) - reach[i] - reach[j] - _HAIR
     pair, win = np.nonzero(low < best)
     return best, i[pair], j[pair], win, low[pair, win]
 
 
-def _near_pairs(coarse, reach):
+def _near_pairs(coarse, reach, guess=None):
     """_all_pairs from the pairs a k-d tree finds closer than (best + 2 × the largest reach) at each
     mark: a window whose bound is below best has its pair that close at its left mark, and best itself
     is among them. One tree holds every mark, the marks set far apart along a third axis."""
@@ -115,25 +116,35 @@ def _near_pairs(coarse, reach):
     both = 2.0 * float(reach.max())  # the most two robots' reaches take off a window's bound
     far = 2.0 * (diagonal + both) + 10.0  # more than any radius below
     tree = cKDTree(np.c_[pts, np.repeat(np.arange(c) * far, n)])
-    radius = min(0.5, diagonal) + both + 1e-9
+    first = 0.5 if guess is None or not np.isfinite(guess) else max(0.0, guess) + 0.05
+    radius = min(0.5, first, diagonal) + both + 1e-9
     while True:
         found = tree.query_pairs(radius, output_type="ndarray")
-        mark, a = np.divmod(found[:, 0], n)
-        b = found[:, 1] % n
         if len(found):
-            d0 = np.linalg.norm(coarse[a, mark] - coarse[b, mark], axis=-1)
+            d0 = _norm(pts[found[:, 0]] - pts[found[:, 1]])  # (= coarse[a, mark] − coarse[b, mark])
             best = float(d0.min())
             if best + both + 1e-9 <= radius:
                 break
             radius = best + both + 2e-9
-        else:  # none that close: this radius finds every pair
-            radius = diagonal + both + 2e-9
+        else:  # none that close: look farther (at diagonal + both every pair is found)
+            radius = min(4.0 * radius, diagonal + both + 2e-9)
+    if best <= 0.0:  # distances are never below 0: no window to look at
+        return best, found[:0, 0], found[:0, 0], found[:0, 0], d0[:0]
+    mark, a = np.divmod(found[:, 0], n)
+    b = found[:, 1] % n
     win = mark < c - 1
     a, b, w, d0 = a[win], b[win], mark[win], d0[win]
-    d1 = np.linalg.norm(coarse[a, w + 1] - coarse[b, w + 1], axis=-1)
+    d1 = _norm(pts[(w + 1) * n + a] - pts[(w + 1) * n + b])  # (= coarse[a, w + 1] − coarse[b, w + 1])
     low = np.maximum(d0, d1) - reach[a, w] - reach[b, w] - _HAIR
     keep = low < best
     return best, a[keep], b[keep], w[keep], low[keep]
+
+
+def _norm(x: np.ndarray) -> np.ndarray:
+    """np.linalg.norm(x, axis=-1) of (…, 2) arrays, the same floats (its sum of the two squares), without
+    its (…, 2) temporary and reduction over an axis of two."""
+    a, b = x[..., 0], x[..., 1]
+    return np.sqrt(a * a + b * b)
 
 
 def _window_reach(steps: np.ndarray, marks: np.ndarray) -> np.ndarray:
@@ -148,7 +159,7 @@ def prove(ref, plan_positions: np.ndarray, v_max, a_max, j_max, plan_min: float 
     if plan_min is None:
         plan_min = swept_min_distance(plan_positions)
     need = min(plan_min, INTERACTION_M) - DISTANCE_TOLERANCE_M
-    swept = swept_min_distance(ref.positions)
+    swept = swept_min_distance(ref.positions, plan_min)
     ok_limits = max(ratios.values()) <= 1.0 + LIMIT_TOLERANCE
     ok_distance = not np.isfinite(plan_min) or swept >= need
     return {

@@ -135,26 +135,50 @@ def team_phase(
                 spline, one, norms = clamped, limits_c, norms_c
                 rate0 = min(rate0, one[0])
 
-    one_edges = np.array([0.0, t_plan])
-    varied = None
+    local = None
     if segments > 1 and t_plan > 0:
         local = [_limits_on(norms, a, b, limits) for a, b in zip(edges[:-1], edges[1:])]
-        varied = _time_pieces(spline, edges, local, rate0, control_dt, limits)
-    # The one-rate phase is only sampled (the costly part) when it could be the faster one: shrinking
-    # its limits only lengthens it, so its unshrunk duration bounds what the samples can give.
-    one_at_best = _time_pieces(spline, one_edges, [one], rate0, control_dt, limits, sample=False)
-    if varied is not None and one_at_best is not None and varied[0][-1] < one_at_best:
-        best, best_edges = varied, edges
-    else:
-        best, best_edges = _time_pieces(spline, one_edges, [one], rate0, control_dt, limits), one_edges
-        if best is None:
-            raise RuntimeError("ruckig failed to time the team phase")
-        if varied is not None and varied[0][-1] < best[0][-1]:
-            best, best_edges = varied, edges  # never slower than the one-rate phase
+    best, best_edges = _faster_phase(spline, edges, local, one, rate0, control_dt, limits)
     _, samples, stretch, table, marks = best
     dev = deviation() if deviation and spline is fitted_spline else path_deviation(spline, plan.positions)
     ref = Reference.sampled(*samples.reference_arrays(), control_dt, "team", dev, stretch)
     return TeamPhase(ref, spline, table, best_edges, marks)
+
+
+def _faster_phase(spline, edges, local, one, rate0: float, dt: float, limits: Limits):
+    """(the sampled phase, its edges): the varied phase (`local` limits per stretch between `edges`;
+    None: none) where its samples end strictly before the one-rate phase's (limits `one`), else the
+    one-rate phase. Raises RuntimeError when the one-rate phase cannot be timed.
+
+    A phase is only sampled (the costly part) where it could be the faster one: shrinking its limits
+    only lengthens it, so its unshrunk duration bounds what its samples can give. For the one-rate
+    phase that holds as shrinking is a time dilation (rates × s, accelerations × s², jerks × s³) up to
+    the hand-over rate, which is not scaled; the varied phase is skipped on that bound only from rest
+    (rate0 = 0, an exact dilation), where the two often tie (straight plans)."""
+    one_edges = np.array([0.0, float(edges[-1])])
+    one_at_best = _time_pieces(spline, one_edges, [one], rate0, dt, limits, sample=False)
+    varied_at_best = None
+    if local is not None and rate0 == 0.0 and one_at_best is not None:
+        varied_at_best = _time_pieces(spline, edges, local, rate0, dt, limits, sample=False)
+        if varied_at_best is None or varied_at_best >= one_at_best:  # sample the one-rate phase first
+            best = _time_pieces(spline, one_edges, [one], rate0, dt, limits)
+            if best is None:
+                raise RuntimeError("ruckig failed to time the team phase")
+            if varied_at_best is None or best[0][-1] <= varied_at_best:
+                return best, one_edges  # the varied phase's samples cannot end strictly earlier
+            varied = _time_pieces(spline, edges, local, rate0, dt, limits)
+            if varied is not None and varied[0][-1] < best[0][-1]:
+                return varied, edges
+            return best, one_edges
+    varied = None if local is None else _time_pieces(spline, edges, local, rate0, dt, limits)
+    if varied is not None and one_at_best is not None and varied[0][-1] < one_at_best:
+        return varied, edges
+    best = _time_pieces(spline, one_edges, [one], rate0, dt, limits)
+    if best is None:
+        raise RuntimeError("ruckig failed to time the team phase")
+    if varied is not None and varied[0][-1] < best[0][-1]:
+        return varied, edges  # never slower than the one-rate phase
+    return best, one_edges
 
 
 class DerivativeNorms:
@@ -275,15 +299,40 @@ def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int
     valid[-1, tail:] = False  # the extra row's padding
     # The largest over samples of the smallest distance over the window: first as sums of squares
     # (cheap), then the hypot distances of the samples whose sum comes near the largest (about one),
-    # the same float as taking every hypot (see phase.max_norm2d).
-    sq = np.full(seg.shape[:3], np.inf)
-    for offset in range(-2, 3):  # one window offset at a time
-        k = np.clip(index + offset, 0, horizon - 2)
-        off = _segment_offset(seg, plan_t[k][:, None], (plan_t[k + 1] - plan_t[k])[:, None])
-        np.minimum(sq, off[..., 0] * off[..., 0] + off[..., 1] * off[..., 1], out=sq)
-    top = sq[valid].max()
-    near = valid & (sq >= top_threshold(np.array(top))) if np.isfinite(top) else valid  # (NaN: every one)
-    row, sample, robot = np.nonzero(near)
+    # the same float as taking every hypot (see phase.max_norm2d). The window's minimum is at most the
+    # distance to the sample's own segment (offset 0), so only samples whose own-segment sum comes near
+    # the largest window minimum of a few (those with the largest own-segment sums) can hold the top:
+    # the other window offsets are looked at for those alone.
+    own = _segment_offset(seg, plan_t[index][:, None], (plan_t[index + 1] - plan_t[index])[:, None])
+    sq0 = own[..., 0] * own[..., 0] + own[..., 1] * own[..., 1]
+
+    def window_sq(entries):  # the window minimum of the sums of squares at (row, sample, robot) entries
+        row, sample, robot = entries
+        out = np.full(len(row), np.inf)
+        for offset in range(-2, 3):
+            k = np.clip(index[row] + offset, 0, horizon - 2)
+            off = _segment_offset(seg[row, sample, robot], plan_t[k, robot], plan_t[k + 1, robot] - plan_t[k, robot])
+            np.minimum(out, off[..., 0] * off[..., 0] + off[..., 1] * off[..., 1], out=out)
+        return out
+
+    if np.isfinite(sq0[valid]).all():  # (NaN or inf: every sample, the plain way below)
+        flat = np.flatnonzero(valid)
+        few = flat[np.argpartition(sq0.ravel()[flat], -min(32, len(flat)))[-32:]]
+        low = window_sq(np.unravel_index(few, sq0.shape)).max()  # ≤ the top: a max over some samples
+        cand = np.nonzero(valid & (sq0 >= top_threshold(np.array(low))))
+        sq = window_sq(cand)
+        top = sq.max()
+        keep = sq >= top_threshold(np.array(top))
+        row, sample, robot = (x[keep] for x in cand)
+    else:
+        sq = np.full(seg.shape[:3], np.inf)
+        for offset in range(-2, 3):  # one window offset at a time
+            k = np.clip(index + offset, 0, horizon - 2)
+            off = _segment_offset(seg, plan_t[k][:, None], (plan_t[k + 1] - plan_t[k])[:, None])
+            np.minimum(sq, off[..., 0] * off[..., 0] + off[..., 1] * off[..., 1], out=sq)
+        top = sq[valid].max()
+        near = valid & (sq >= top_threshold(np.array(top))) if np.isfinite(top) else valid  # (NaN: every one)
+        row, sample, robot = np.nonzero(near)
     d = np.full(len(row), np.inf)
     for offset in range(-2, 3):
         k = np.clip(index[row] + offset, 0, horizon - 2)
