@@ -84,12 +84,21 @@ def measure(model, meta: dict, x0: torch.Tensor, n_samples: int = 256, ddim_step
 
 @torch.no_grad()
 def sample_measures(
-    model, schedule: DiffusionSchedule, x0: torch.Tensor, n_samples: int, ddim_steps: int, final_average: int = 0
+    model,
+    schedule: DiffusionSchedule,
+    x0: torch.Tensor,
+    n_samples: int,
+    ddim_steps: int,
+    final_average: int = 0,
+    eta: float = 0.0,
 ) -> dict:
     """`n_samples` unconditional DDIM samples (seed 0, x̂0 clipped at ±3) against the first n held-out;
-    final_average = M: the sampler's last step averaged over M re-noisings (process.averaged_last_step)."""
+    final_average = M: the sampler's last step averaged over M re-noisings (process.averaged_last_step);
+    eta > 0: stochastic DDIM (1: the DDPM posterior variance)."""
     g = torch.Generator().manual_seed(0)
-    xs = sample_ddim(model, schedule, (n_samples, 60, 2), ddim_steps, g, clip_x0=3.0, final_average=final_average)
+    xs = sample_ddim(
+        model, schedule, (n_samples, 60, 2), ddim_steps, g, eta=eta, clip_x0=3.0, final_average=final_average
+    )
     xs = xs.numpy() * SCALE_M
     s, h = sample_stats(xs), sample_stats(x0[:n_samples].numpy().astype(np.float64) * SCALE_M)
     return dict(

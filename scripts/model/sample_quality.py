@@ -72,6 +72,17 @@ def main() -> None:
         help="one more column: the headline DDIM sampler with "
         "its last step averaged over M re-noisings (process.averaged_last_step; 0: none)",
     )
+    ap.add_argument(
+        "--etas",
+        default="",
+        help="DDIM η values > 0 for a second table (the headline step count; η = 0 is the main table, "
+        "η = 1 is DDPM-like), comma-separated",
+    )
+    ap.add_argument(
+        "--eta-weights",
+        default="",
+        help="names (e.g. v5,v6) to measure the η table for (default: every model on the page)",
+    )
     ap.add_argument("--out", default=None, help="write the markdown page here")
     ap.add_argument(
         "--rows",
@@ -120,11 +131,63 @@ def main() -> None:
         row |= {"sha256": digest, "settings": settings}
         rows.append(row)
         emit_row(row, cache_path)
+    etas = [float(e) for e in args.etas.split(",") if e.strip()]
+    wanted = {n.strip() for n in args.eta_weights.split(",") if n.strip()}
+    eta_rows = []
+    for w in names:
+        if not etas or (wanted and Path(w).name not in wanted):
+            continue
+        digest = hashlib.sha256(Path(w).with_suffix(".safetensors").read_bytes()).hexdigest()
+        eta_settings = {"data": args.data, "n": args.n, "steps": steps[0], "etas": etas}
+        hit = [r for r in cached if r.get("sha256") == digest and r.get("settings") == eta_settings]
+        if hit:
+            eta_rows.append(hit[-1] | {"weights": w})
+            continue
+        model, meta = load_weights(w)
+        schedule = DiffusionSchedule(ScheduleConfig.from_dict(meta.get("schedule", {})))
+        row = {"weights": w, "eta": {str(e): sample_measures(model, schedule, x0, args.n, steps[0], eta=e) for e in etas}}
+        row |= {"sha256": digest, "settings": eta_settings}
+        eta_rows.append(row)
+        emit_row(row, cache_path)
     if args.out:
-        Path(args.out).write_text(page(rows, floor, args, steps))
+        Path(args.out).write_text(page(rows, floor, args, steps, eta_rows))
 
 
-def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
+def eta_table(rows: list[dict], eta_rows: list[dict], steps: list[int]) -> list[str]:
+    """The stochastic DDIM samplers (η > 0) beside the deterministic one (η = 0, the main table)."""
+    if not eta_rows:
+        return []
+    etas = list(eta_rows[0]["eta"])
+    main = {r["weights"]: r["samples"][steps[0]] for r in rows}
+    lines = [
+        "",
+        f"**Stochastic DDIM** (DDIM-{steps[0]} with noise η > 0 injected at every step; η = 1 is the DDPM",
+        "posterior variance, the plug-in posterior step of the paper's appendix). Length W1 (m) / mean length (m) /",
+        "‖second diff‖ (m) and its ratio to the data's; η = 0 is the main table's headline column:",
+        "",
+        "| weights | " + " | ".join(f"η = {e}" for e in ["0", *etas]) + " |",
+        "|---|" + "---|" * (len(etas) + 1),
+    ]
+    for r in eta_rows:
+        ms = [main.get(r["weights"]), *(r["eta"][e] for e in etas)]
+        cells = [
+            "–"
+            if m is None
+            else f"{m['length_w1_m']:.3f} / {m['length_mean_m']:.3f} / **{m['second_diff_m']:.4f}** "
+            f"({m['second_diff_m'] / m['data_second_diff_m']:.2f}×)"
+            for m in ms
+        ]
+        lines.append(f"| `{Path(r['weights']).name}` | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "The noise injected at every step smooths the samples and also shortens them (mean length falls with",
+        "η), so length W1 rises as roughness falls: the two targets pull in opposite directions along η, and",
+        "a model meets both where its row has both W1 ≤ 0.5 m and a ratio ≤ 2×.",
+    ]
+    return lines
+
+
+def page(rows: list[dict], floor: dict, args, steps: list[int], eta_rows: list[dict] = ()) -> str:
     h = rows[0]["samples"][steps[0]]
     lines = [
         "# Sample quality of the shipped models",
@@ -177,6 +240,7 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         + " | ".join([data] * len(steps) + averaged)
         + f" | {h['data_second_diff_m']:.4f} / 0 | – |"
     )
+    lines += eta_table(rows, list(eta_rows), steps)
     lines += [
         "",
         "**Where the roughness comes from.** The one-step column noises the first 500 held-out trajectories to",
@@ -193,7 +257,7 @@ def page(rows: list[dict], floor: dict, args, steps: list[int]) -> str:
         "sampler does not use it.",
         "",
         "_Reproduce: `python scripts/model/sample_quality.py --data data/val.npz --out docs/sample_quality.md"
-        " --rows docs/sample_quality.jsonl`_",
+        " --rows docs/sample_quality.jsonl --etas 0.25,0.5,0.75,1 --eta-weights v4,v5`_",
     ]
     return "\n".join(lines) + "\n"
 
