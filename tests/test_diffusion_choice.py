@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from planners.diffusion.planner import _choose, default_candidates
+from planners.diffusion.choose import choose as _choose
+from planners.diffusion.planner import default_candidates
 from simplan.geometry import Box
 from simplan.plan import Plan
 from simplan.prior import Prior

@@ -122,7 +122,7 @@ def test_the_clock_search_bisects_between_the_lowest_feasible_and_the_highest_fa
 
 
 def test_with_the_polish_the_fastest_team_timed_candidate_is_chosen_not_the_shortest():
-    from planners.diffusion.planner import _choose
+    from planners.diffusion.choose import choose as _choose
     from planners.diffusion.time_polish import team_makespan_s
 
     # the same pair, passing 2 m apart on a smoothstep pace (slow ends, 1.5x in the middle), and passing

@@ -11,27 +11,31 @@ per-robot A* paths, the earlier choice, cut walls' corners and lost the waiting 
 Geometry comes from the scenario's robot_radius (simplan.feasibility.MARGINS). Among obstacles (and in
 free space when the time polish runs) it samples B joint candidates in one network batch, refines them together and returns the best that passes the exact
 plan check (simplan.feasibility), reporting how many passed. A feasible plan is then re-solved on a shorter
-clock (time_polish.py; on for `default`, `polish=0|1` switches it) and kept when it times faster.
+clock (time_polish.py; on for `default`, `polish=0|1` switches it) and kept when it times faster. With the
+polish and no --prior, candidates are also drawn around a second prior, another planner's whole plan
+(orca-bias's in free space; orca's among obstacles when its route is ≥ 10 % shorter), and the fastest
+team-timed candidate of both draws is polished (docs/makespan.md, eighth session).
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
-from typing import NamedTuple
+from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 import torch
 
 from planners.base import number_option, reject_options
+from planners.diffusion.choose import Choice, choose, violation_summary
 from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
-from planners.diffusion.priors import Prior, make_prior
+from planners.diffusion.priors import Prior, make_prior, shorter_route_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.refine import refine
 from planners.diffusion.time_polish import PolishConfig, polish_plan, team_makespan_s
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
-from simplan.feasibility import MARGINS, check_plan, clearance, separation
+from simplan.feasibility import MARGINS, clearance, separation
 from simplan.plan import Plan
 from simplan.protocol import LoopHints
 from simplan.scenario import Scenario
@@ -101,6 +105,13 @@ DEFAULT_CANDIDATES = 2
 # the unpolished team timing ranks them well for 15 ms each
 POLISH_CANDIDATES = 4
 MAX_BATCH_ROBOTS = 64  # B·N rows per batch at most (B ≥ 1): a crowd of 36 or more samples one candidate
+# With the polish and the planner's own prior: candidates are also drawn around this planner's plan (free
+# space: always; among obstacles: when its longest path is at most OTHER_ROUTE x the default prior's, 3 of
+# the 41 map files up to 16 robots, none of the suite's obstacle scenarios), priors.shorter_route_prior;
+# docs/makespan.md, eighth session
+OTHER_PRIOR_FREE = "planner:orca-bias"
+OTHER_PRIOR_OBSTACLES = "planner:orca"
+OTHER_ROUTE = 0.9
 PRIOR_FLOOR = 0.5  # w_t ≥ this for plan priors (_follow_plan_prior)
 PLAN_PRIOR_START = 0.8  # warm start at this fraction of the DDIM steps for plan priors
 SWEEP = 2  # points between waypoints that the refine's hinges also hold clear among obstacles
@@ -110,7 +121,6 @@ PRIOR_EXPANSIONS = 20_000  # per robot, for the prioritized-astar prior (bounds 
 PAIR_LIST_FROM = 24  # robots: from here the collision term sums only blocks of robots that meet
 HARD_WEIGHT = 1e4  # the refine's stiff hinges at the check's distances + HARD_SLACK_M (costs.CostConfig)
 HARD_SLACK_M = 0.03
-GOAL_TOL_M = 0.05  # a prior plan handed on as it is must end this close to every goal
 PAIR_WINDOW = 16  # time steps per block of that neighbour list (costs.active_blocks)
 
 
@@ -255,31 +265,25 @@ class DiffusionPlanner:
         given_prior = prior is not None
         if given_prior:
             prior = _as_prior(prior, scenario.n_robots, self.horizon)
-            dt = self.dt
         else:
             spec = self.prior_spec or default_prior(scenario)
             prior = make_prior(spec, scenario, self.horizon, seed=seed, long_horizon=True)
-            dt = (
-                prior.seconds / (prior.trajectory.shape[1] - 1)
-                if prior is not None and prior.seconds
-                else self.dt
-            )
-        config = self._config_for(scenario, prior is not None, dt)
-        if prior is not None and prior.spec.startswith(("planner:", "file:", "first-feasible:")):
-            config = _follow_plan_prior(config)
         polishing = self.polish and not given_prior
         b = self.candidates or default_candidates(scenario, polishing)
-        result = self._sample(scenario, prior, config, seed, b)
-        n = scenario.n_robots
-        teams = result.positions.reshape(b, n, *result.positions.shape[1:])
-        raws = None if result.raw_positions is None else result.raw_positions.reshape(teams.shape)
-        def repair(team):  # one more refine from where the first stopped (L-BFGS restarts fresh)
-            cost = config.refine_cost or config.cost
-            return refine(team, scenario.goals, scenario.obstacle_field, cost, config.refine_iters, config.pin_goal)
-
-        # what the polish is for (the shortest timing) picks among the candidates that pass, when it runs
-        rank = (lambda team: team_makespan_s(Plan(team, dt), scenario.limits)) if polishing else None
-        choice = _choose(teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None, rank)
+        draws = [self._draw(scenario, prior, seed, b, polishing)]
+        other, other_record = None, None
+        # A second prior, another planner's whole plan, when the planner picks its prior and polishes: in free
+        # space orca-bias's (its one-sided passing is a roundabout; the straight line's candidates pick their
+        # passing sides by chance: swap-10 1.08-1.16 x the bound executed, with orca-bias's plan 0.99), among
+        # obstacles orca's when its route is much shorter (a-field-dense-8: 9.7 m against prioritized-astar's
+        # 14.4 m). Candidates are drawn around both, and the polish's ranking (team timing) picks among all.
+        if polishing and self.prior_spec is None and scenario.n_robots <= self.polish_config.max_robots:
+            spec = OTHER_PRIOR_OBSTACLES if scenario.obstacles else OTHER_PRIOR_FREE
+            other, other_record = shorter_route_prior(spec, scenario, self.horizon, seed, prior, OTHER_ROUTE)
+            if other is not None:
+                draws.append(self._draw(scenario, other, seed, b, polishing))
+        draw = min(draws, key=lambda d: (not d.choice.feasible, d.makespan_s))
+        prior, config, result, choice = draw.prior, draw.config, draw.result, draw.choice
         chosen, plan_positions, plan_dt, checks = choice.label, choice.positions, choice.dt, choice.checks
         info = {
             "planner": self.name,
@@ -291,10 +295,10 @@ class DiffusionPlanner:
             "sampler": {k: v for k, v in config.to_dict().items() if k != "record_steps"},
             "method": config.method,
             "pin_goal": config.pin_goal,
-            "sampling_wall_seconds": result.wall_seconds,
-            "network_seconds": result.network_seconds,
+            "sampling_wall_seconds": sum(d.result.wall_seconds for d in draws),
+            "network_seconds": sum(d.result.network_seconds for d in draws),
             "final_cost": {k: float(v[-1]) for k, v in result.cost_history.items()},
-            "horizon": int(teams.shape[2]),
+            "horizon": int(draw.teams.shape[2]),
             "candidates": b,
             "candidates_feasible": int(sum(c["feasible"] for c in checks["refined"])),
             # checked only when no refined candidate passed (None: not checked)
@@ -302,85 +306,65 @@ class DiffusionPlanner:
             if "raw" not in checks
             else int(sum(c["feasible"] for c in checks["raw"])),
             "candidate_violations": {
-                kind: [_violation_summary(c) for c in cs] for kind, cs in checks.items()
+                kind: [violation_summary(c) for c in cs] for kind, cs in checks.items()
             },
             "chosen_candidate": chosen,
             "cost_geometry": {"d_robot_m": config.cost.d_robot, "d_safe_m": config.cost.d_safe},
             "weights": {k: self.meta.get(k) for k in ("steps_trained", "final_loss", "dataset_sha256")},
         }
+        if other_record is not None:
+            info["other_prior"] = dict(other_record, sampled=other is not None, chosen=draw is not draws[0])
+            if other is not None:
+                info["other_prior"]["makespans_s"] = [d.makespan_s for d in draws]
         arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
         plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
         # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
         if polishing and choice.feasible:
-            plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config, choice.rank)
+            plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config, draw.makespan_s)
         return plan
 
+    def _draw(self, scenario: Scenario, prior: Prior | None, seed: int, b: int, polishing: bool) -> Draw:
+        """B joint candidates sampled around `prior` and the one choose() picks among them."""
+        dt = prior.seconds / (prior.trajectory.shape[1] - 1) if prior is not None and prior.seconds else self.dt
+        config = self._config_for(scenario, prior is not None, dt)
+        if prior is not None and prior.spec.startswith(("planner:", "file:", "first-feasible:")):
+            config = _follow_plan_prior(config)
+        result = self._sample(scenario, prior, config, seed, b)
+        teams = result.positions.reshape(b, scenario.n_robots, *result.positions.shape[1:])
+        raws = None if result.raw_positions is None else result.raw_positions.reshape(teams.shape)
 
-class Choice(NamedTuple):
-    """_choose's pick; `feasible` says whether it passed the exact check (only then is it polished)."""
+        def repair(team):  # one more refine from where the first stopped (L-BFGS restarts fresh)
+            cost = config.refine_cost or config.cost
+            return refine(team, scenario.goals, scenario.obstacle_field, cost, config.refine_iters, config.pin_goal)
 
-    label: str  # 'refined k', 'raw k', 'repaired k', 'prior' (→ info['chosen_candidate'])
-    positions: np.ndarray
-    dt: float
-    checks: dict  # the exact checks made, by kind
-    feasible: bool
-    rank: float | None = None  # rank(positions) when _choose computed it (the polish reuses it)
-
-
-def _choose(teams, raws, prior, scenario, dt, repair=None, rank=None):
-    """The plan to hand on: the best refined candidate that passes the exact check (shortest longest
-    path, then mean length; the smallest rank(team) when given, e.g. the team-timed makespan); else the
-    best raw sample that passes (the refine is a local solve that can trade one hinge against another: on 3-lane highways raw samples passed and refined ones sat 4–13 cm
-    in a divider's margin); else the least-bad refined candidate refined once more (`repair`: the first
-    solve stops at its iteration limit, a crowd of 100 a few mm inside the hard hinges); else the
-    prior's own plan if it passes (diffusion then adds nothing, and `chosen_candidate` says 'prior');
-    else the candidate with the fewest violations.
-    Returns a Choice: its label, positions, dt, the checks by kind and whether the pick passed."""
-    checks = {"refined": [check_plan(team, scenario, dt) for team in teams]}
-    lengths = [np.linalg.norm(np.diff(team, axis=1), axis=-1).sum(1) for team in teams]
-    order = sorted(range(len(teams)), key=lambda k: (lengths[k].max(), lengths[k].mean()))
-    passed = [k for k in order if checks["refined"][k]["feasible"]]
-    if passed and rank is not None and len(passed) > 1:
-        ranks = {k: rank(teams[k]) for k in passed}
-        k = min(passed, key=ranks.__getitem__)
-        return Choice(f"refined {k}", teams[k], dt, checks, True, ranks[k])
-    if passed:
-        return Choice(f"refined {passed[0]}", teams[passed[0]], dt, checks, True)
-    if raws is not None:
-        checks["raw"] = [check_plan(raw, scenario, dt) for raw in raws]
-        for k in order:
-            if checks["raw"][k]["feasible"]:
-                return Choice(f"raw {k}", raws[k], dt, checks, True)
-    best = min(order, key=lambda k: _badness(checks["refined"][k]))
-    if repair is not None:
-        repaired = repair(teams[best])
-        checks["repaired"] = [check_plan(repaired, scenario, dt)]
-        if checks["repaired"][0]["feasible"]:
-            return Choice(f"repaired {best}", repaired, dt, checks, True)
-        if _badness(checks["repaired"][0]) < _badness(checks["refined"][best]):
-            teams = teams.copy()
-            teams[best] = repaired
-    source = getattr(prior, "plan", None)
-    at_goals = source is not None and np.allclose(source.positions[:, -1], scenario.goals, atol=GOAL_TOL_M)
-    if at_goals and source.positions.shape[0] == scenario.n_robots:
-        checks["prior"] = [check_plan(source.positions, scenario, source.dt)]
-        if checks["prior"][0]["feasible"]:
-            return Choice("prior", np.asarray(source.positions, float), float(source.dt), checks, True)
-    return Choice(f"refined {best}", teams[best], dt, checks, False)
+        # what the polish is for (the shortest timing) picks among the candidates that pass, when it runs
+        rank = (lambda team: team_makespan_s(Plan(team, dt), scenario.limits)) if polishing else None
+        choice = choose(teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None, rank)
+        return Draw(prior, config, result, teams, choice, scenario.limits, polishing)
 
 
-def _badness(check: dict) -> tuple:
-    return check["violation_count"], check["worst_robot_depth_m"] + check["worst_obstacle_depth_m"]
+@dataclass(frozen=True)
+class Draw:
+    """One prior's sampled candidates (planner._draw) and choose()'s pick among them."""
 
+    prior: Prior | None
+    config: SamplerConfig
+    result: object  # guided.SampleResult
+    teams: np.ndarray  # (B, N, T, 2)
+    choice: Choice
+    limits: object
+    polishing: bool
 
-def _violation_summary(check: dict) -> dict:
-    return {
-        "violations": check["violation_count"],
-        "worst_robot_depth_m": round(check["worst_robot_depth_m"], 4),
-        "worst_obstacle_depth_m": round(check["worst_obstacle_depth_m"], 4),
-    }
+    @cached_property
+    def makespan_s(self) -> float:
+        """The pick's team-timed makespan (what the polish minimises) when the polish runs, else 0."""
+        if not self.polishing:
+            return 0.0
+        if self.choice.rank is not None:
+            return self.choice.rank
+        return team_makespan_s(Plan(self.choice.positions, self.choice.dt), self.limits)
 
 
 def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:
