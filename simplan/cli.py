@@ -116,13 +116,14 @@ def _add_safety_arg(p: argparse.ArgumentParser) -> None:
 def _add_timing_arg(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--timing",
-        choices=("robots", "release", "groups", "team", "planned"),
+        choices=("robots", "release", "groups", "team", "planned", "online"),
         default="robots",
         help="robots (default): each robot at its own pace, coupled where the plan has robots meet (falls "
         "back to the shortest proven of planned/release/team when unproven or slower); release: the team "
         "clock until a robot's last interaction, its own pace after; groups: one clock per group of robots "
         "that ever meet; team: one clock for the whole team; planned: the plan on its own clock, rest to "
-        "rest, where that meets the limits (else release/team)",
+        "rest, where that meets the limits (else release/team); online: every robot at its own pace in the "
+        "plan's order of passage, simulated forward (the default's choice where its search gives up: crowds)",
     )
 
 
