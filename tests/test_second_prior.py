@@ -29,6 +29,9 @@ def test_another_plan_is_taken_only_when_its_route_is_shorter_by_the_ratio_and_i
     other, record = shorter_route_prior("planner:straight", S, 60, 0, prior_with(detour), 0.9)
     assert other is not None and other.spec == "planner:straight" and other.plan is not None
     assert np.isclose(record["other_longest_m"], 6.0) and record["prior_longest_m"] > 7.0
+    # nor when it has more waypoints than the cap (its sampling cost)
+    capped, record = shorter_route_prior("planner:straight", S, 60, 0, prior_with(detour), 0.9, 59)
+    assert capped is None and record["waypoints"] == 60
     # the same route as the default prior's is not 10 % shorter
     same, record = shorter_route_prior("planner:straight", S, 60, 0, prior_with(S_LINE), 0.9)
     assert same is None and np.isclose(record["prior_longest_m"], 6.0)

@@ -107,11 +107,12 @@ POLISH_CANDIDATES = 4
 MAX_BATCH_ROBOTS = 64  # B·N rows per batch at most (B ≥ 1): a crowd of 36 or more samples one candidate
 # With the polish and the planner's own prior: candidates are also drawn around this planner's plan (free
 # space: always; among obstacles: when its longest path is at most OTHER_ROUTE x the default prior's, 3 of
-# the 41 map files up to 16 robots, none of the suite's obstacle scenarios), priors.shorter_route_prior;
-# docs/makespan.md, eighth session
+# the 41 map files up to 16 robots, none of the suite's obstacle scenarios) if it has at most
+# OTHER_WAYPOINTS x the first draw's waypoints; priors.shorter_route_prior, docs/makespan.md, eighth session
 OTHER_PRIOR_FREE = "planner:orca-bias"
 OTHER_PRIOR_OBSTACLES = "planner:orca"
 OTHER_ROUTE = 0.9
+OTHER_WAYPOINTS = 2  # x the first draw's waypoints at most (the second draw's cost grows with them)
 PRIOR_FLOOR = 0.5  # w_t ≥ this for plan priors (_follow_plan_prior)
 PLAN_PRIOR_START = 0.8  # warm start at this fraction of the DDIM steps for plan priors
 SWEEP = 2  # points between waypoints that the refine's hinges also hold clear among obstacles
@@ -279,7 +280,8 @@ class DiffusionPlanner:
         # 14.4 m). Candidates are drawn around both, and the polish's ranking (team timing) picks among all.
         if polishing and self.prior_spec is None and scenario.n_robots <= self.polish_config.max_robots:
             spec = OTHER_PRIOR_OBSTACLES if scenario.obstacles else OTHER_PRIOR_FREE
-            other, other_record = shorter_route_prior(spec, scenario, self.horizon, seed, prior, OTHER_ROUTE)
+            cap = OTHER_WAYPOINTS * draws[0].teams.shape[2]
+            other, other_record = shorter_route_prior(spec, scenario, self.horizon, seed, prior, OTHER_ROUTE, cap)
             if other is not None:
                 draws.append(self._draw(scenario, other, seed, b, polishing))
         draw = min(draws, key=lambda d: (not d.choice.feasible, d.makespan_s))

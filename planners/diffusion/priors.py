@@ -99,14 +99,17 @@ def first_feasible_plan(names: list[str], scenario: Scenario, seed: int):
     return best[2], best[1]
 
 
-def shorter_route_prior(spec: str, scenario: Scenario, horizon: int, seed: int, than: Prior, ratio: float):
+def shorter_route_prior(
+    spec: str, scenario: Scenario, horizon: int, seed: int, than: Prior, ratio: float, max_waypoints: int | None = None
+):
     """The prior `spec` (a planner's whole plan, long horizon) when its plan ends at every goal, misses the
     exact check by at most REPAIRABLE_DEPTH_M and its longest robot path is at most `ratio` × that of
     `than`'s plan (any route, when `than` has no plan: the straight line in free space); else None. Also a record of the comparison (lands in the plan's info). The route, not
     the plan's own timing, is compared: the sampler keeps a plan prior's route but re-paces it
     (a-field-dense-8: orca's 9.7 m route times slower than prioritized-astar's 14.4 m one as planned, and
     faster once sampled and polished, docs/makespan.md, eighth session). A planner that refuses the scene
-    gives None."""
+    gives None, and so does a plan longer than max_waypoints (its sampling cost grows with them: a plan
+    that waits long has a short route and a long horizon, e.g. orca-bias on swap-24, 352 waypoints)."""
     from simplan.feasibility import check_plan
 
     try:
@@ -119,8 +122,10 @@ def shorter_route_prior(spec: str, scenario: Scenario, horizon: int, seed: int, 
     depth = max(check["worst_robot_depth_m"], check["worst_obstacle_depth_m"])
     mine = longest_path_m(than.plan.positions) if than is not None and than.plan is not None else np.inf
     theirs = longest_path_m(plan.positions) if reached and depth <= REPAIRABLE_DEPTH_M else np.inf
-    record = {"spec": spec, "prior_longest_m": _finite(mine), "other_longest_m": _finite(theirs)}
-    return (other if np.isfinite(theirs) and theirs <= ratio * mine else None), record
+    waypoints = other.trajectory.shape[1]
+    record = {"spec": spec, "prior_longest_m": _finite(mine), "other_longest_m": _finite(theirs), "waypoints": waypoints}
+    short = max_waypoints is None or waypoints <= max_waypoints
+    return (other if short and np.isfinite(theirs) and theirs <= ratio * mine else None), record
 
 
 def longest_path_m(positions: np.ndarray) -> float:
