@@ -328,3 +328,43 @@ def test_team_phase_samples_the_varied_phase_only_where_it_can_be_faster(monkeyp
             assert np.array_equal(x, y)
         skipped += not varied_sampled
     assert skipped >= 1
+
+
+def test_power_series_paths_are_within_rounding_of_bsplines():
+    """pieces.Pieces evaluates every robot's re-fitted path, q' and q'' from per-interval power series
+    in one pass: within 1e-12 (relative to the largest value) of BSpline's de Boor evaluation, on
+    real plans batched and alone, swap-10 straight, at random arc lengths and both ends; and the fit
+    error robot_paths reports is the plain one (q against the dense samples that advance) within
+    1e-12 m."""
+    from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
+    from simplan.timing.paths import pieces_of, robot_paths
+    from simplan.timing.phase import max_norm2d, norm2d
+    from simplan.timing.team import team_spline
+
+    rng = np.random.default_rng(3)
+    plans = [StraightPlanner().plan(load_scenario("swap-10")), *_real_plan()]
+    checked = 0
+    for plan, batched in [(p, b) for p in plans for b in (True, False)]:
+        _, tau, spline = team_spline(plan)
+        grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
+        paths = robot_paths(spline, grid, np.full(plan.n_robots, 1.0), 2.0, 10.0, batched=batched)
+        rows, pieces = pieces_of(paths)
+        lengths = np.array([paths[i].length for i in rows])
+        s = np.sort(rng.uniform(0, 1, (len(rows), 500)), axis=1) * lengths[:, None]
+        s[:, 0], s[:, -1] = 0.0, lengths
+        got = pieces(np.arange(len(rows)), s, 3)
+        for k, i in enumerate(rows):
+            want = [paths[i].q(s[k]), paths[i].ders[0](s[k]), paths[i].ders[1](s[k])]
+            for g, w in zip(got, want):
+                assert np.abs(g[k] - w).max() <= 1e-12 * max(1.0, np.abs(w).max())
+            checked += 1
+        n = plan.n_robots
+        dense = np.linspace(grid[0], grid[-1], 10 * (len(grid) - 1) + 1)
+        pts = spline(dense).reshape(len(dense), n, 2).transpose(1, 0, 2)
+        cum = np.concatenate([np.zeros((n, 1)), np.cumsum(norm2d(np.diff(pts, axis=1)), 1)], axis=1)
+        for i in rows:
+            keep = np.r_[True, np.diff(cum[i]) > 1e-12]
+            plain = float(max_norm2d(paths[i].q(cum[i, keep]) - pts[i, keep]))
+            assert abs(paths[i].fit_error - plain) <= 1e-12
+    assert checked >= 20

@@ -35,7 +35,7 @@ from simplan.timing.release import release_points, time_release
 from simplan.timing.robots import (
     Unresolved,
     close_pairs,
-    precedence,
+    precedence_arrays,
     sample_robots,
     time_robots,
 )
@@ -229,7 +229,7 @@ def _time_robots(
     for _attempt in range(4):
         paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
         profiles = time_robots(
-            paths, functools.partial(precedence, paths, grid_positions, distance, pairs()), give_up
+            paths, functools.partial(precedence_arrays, paths, grid_positions, distance, pairs()), give_up
         )
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))

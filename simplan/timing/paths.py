@@ -21,6 +21,7 @@ import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
 
 from simplan.timing.phase import derivatives, max_norm2d, norm2d, phase_limits_many, stretch_max_norm2d
+from simplan.timing.pieces import Pieces, power_series
 
 ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
 STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
@@ -38,7 +39,9 @@ class RobotPath:
     s_grid: np.ndarray  # arc length reached at each plan-time grid point
     rate0: float  # phase rate at t = 0 (hand-over)
     fit_error: float = 0.0  # largest distance of q from the smoothed plan path at the dense samples
-    ders: list | None = None  # q', q'', q''' as BSplines (made once, for the limits and the sampling)
+    ders: list | None = None  # q', q'', q''' as BSplines (made once, for the limits)
+    series: np.ndarray | None = None  # (6, M, 2): q as power series on its M knot intervals (pieces.py)
+    h: float = 1.0  # knot spacing (m) of those intervals
 
 
 class _Knots(NamedTuple):
@@ -73,21 +76,22 @@ def robot_paths(
         xy = np.stack([np.interp(s_knots, cum[i, keep], pts[i, keep, d]) for d in (0, 1)], axis=-1)
         key = (m, max(1, int(math.ceil(length / STRETCH_M)))) if batched else (i,)
         groups.setdefault(key, []).append(_Knots(i, length, s_knots, keep, xy))
-    moving = {}  # robot: (its _Knots, (q, its first three derivatives, bounds per stretch))
+    moving = {}  # robot: (its _Knots, (q, its first three derivatives, bounds per stretch, series))
     for members in groups.values():
         fits = _fit_group(members) if len(members) > 1 else [_fit_one(members[0])]
         moving.update({kn.robot: (kn, fit) for kn, fit in zip(members, fits)})
     stretches = _stretches_many(
         {i: (knots.length, fit[2]) for i, (knots, fit) in moving.items()}, limits_v, a_max, j_max
     )
+    errors = _fit_errors(moving, cum, pts)
     out = []
     for i in range(n):
         s_grid = cum[i, grid_idx]
         if i not in moving:
             out.append(RobotPath(None, 0.0, pts[i, -1], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
             continue
-        knots, (q, ders, _) = moving[i]
-        length, keep = knots.length, knots.keep
+        knots, (q, ders, _, series) = moving[i]
+        length = knots.length
         edges, lims = stretches[i]
         rate0 = 0.0
         if initial_velocity is not None:
@@ -95,9 +99,32 @@ def robot_paths(
             rate0 = float(
                 np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
             )
-        err = float(max_norm2d(q(cum[i, keep]) - pts[i, keep]))
-        out.append(RobotPath(q, length, pts[i, -1], edges, lims, s_grid, rate0, err, ders))
+        out.append(RobotPath(q, length, pts[i, -1], edges, lims, s_grid, rate0, errors[i], ders, series,
+                             _spacing(knots)))  # fmt: skip
     return out
+
+
+def _spacing(knots: _Knots) -> float:
+    return knots.length / (len(knots.s_knots) - 1)
+
+
+def pieces_of(paths: list[RobotPath]) -> tuple[np.ndarray, Pieces]:
+    """(the moving robots' indices, their paths as one Pieces)."""
+    rows = np.array([i for i, p in enumerate(paths) if p.q is not None], int)
+    return rows, Pieces([paths[i].series for i in rows], [paths[i].h for i in rows])
+
+
+def _fit_errors(moving: dict, cum: np.ndarray, pts: np.ndarray) -> dict:
+    """{robot: the largest distance of its q from its dense samples that advance}, all robots in one
+    evaluation (pieces.py)."""
+    rows = np.array(sorted(moving), int)
+    if not len(rows):
+        return {}
+    pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
+    off = pieces(np.arange(len(rows)), cum[rows])[0] - pts[rows]
+    keep = np.stack([moving[i][0].keep for i in rows])
+    off[~keep] = 0.0  # only the samples that advance count (a norm 0 never raises the largest)
+    return dict(zip(rows.tolist(), max_norm2d(off, 1).tolist()))
 
 
 def _end_conditions(columns: int):
@@ -112,7 +139,8 @@ def _fit_one(knots: _Knots):
     ders = derivatives(q)
     k = max(1, int(math.ceil(knots.length / STRETCH_M)))
     fine = np.linspace(0.0, knots.length, _SAMPLES * k + 1)
-    return q, ders, [stretch_max_norm2d(d(fine), _SAMPLES) for d in ders]
+    series = power_series(q, knots.s_knots, _spacing(knots))
+    return q, ders, [stretch_max_norm2d(d(fine), _SAMPLES) for d in ders], series
 
 
 def _fit_group(members):
@@ -136,11 +164,13 @@ def _fit_group(members):
             x = fine[a * _SAMPLES : min(k, a + per_chunk) * _SAMPLES + 1]
             chunks.append(stretch_max_norm2d(d(x).reshape(len(x), g, 2), _SAMPLES))
         bounds.append(np.concatenate(chunks) / h**o)
+    series = power_series(big, unit)  # Q's, in x = s/h − i: the same for q(s) = Q(s/h)
     out = []
     for r, knots in enumerate(members):
         t = np.r_[[0.0] * 5, knots.s_knots, [knots.length] * 5]  # what make_interp_spline puts around s_knots
         q = BSpline.construct_fast(t, np.ascontiguousarray(big.c[:, 2 * r : 2 * r + 2]), 5)
-        out.append((q, derivatives(q), [np.ascontiguousarray(x[:, r]) for x in bounds]))
+        own = series[:, :, 2 * r : 2 * r + 2]
+        out.append((q, derivatives(q), [np.ascontiguousarray(x[:, r]) for x in bounds], own))
     return out
 
 

@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from simplan.timing.paths import RobotPath
+from simplan.timing.paths import RobotPath, pieces_of
 from simplan.timing.phase import PhaseTable, edge_rates
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
@@ -227,13 +227,30 @@ def close_pairs(grid_positions: np.ndarray, distance: float) -> Meetings:
     return Meetings(ri[cross], gi[cross], rj[cross], gj[cross])
 
 
+class Constraints(NamedTuple):
+    """Precedence constraints as arrays, one entry each: follower j may not reach arc length thr before
+    leader i has reached lead_s; sorted by follower (then leader, then the follower's plan time)."""
+
+    fol: np.ndarray
+    thr: np.ndarray
+    lead: np.ndarray
+    lead_s: np.ndarray
+
+
 def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
     """Constraints (follower j, threshold S_j, leader i, lead S_i) from the plan (module docstring,
-    step 2). grid_positions: (N, G, 2) smoothed plan positions on the plan-time grid; pairs: their
-    close_pairs if known."""
+    step 2), as a list of tuples; precedence_arrays gives them as arrays (what time_robots takes)."""
+    c = precedence_arrays(paths, grid_positions, distance, pairs)
+    return list(zip(c.fol.tolist(), c.thr.tolist(), c.lead.tolist(), c.lead_s.tolist()))
+
+
+def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
+    """precedence's Constraints as arrays. grid_positions: (N, G, 2) smoothed plan positions on the
+    plan-time grid; pairs: their close_pairs if known."""
     n, g, _ = grid_positions.shape
+    none = Constraints(np.zeros(0, int), np.zeros(0), np.zeros(0, int), np.zeros(0))
     if n < 2 or distance <= 0:
-        return []
+        return none
     ri, gi, rj, gj = close_pairs(grid_positions, distance) if pairs is None else pairs
     keep = gi != gj
     ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
@@ -241,7 +258,7 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
     lead_r, lead_g = np.where(early, ri, rj), np.where(early, gi, gj)
     fol_r, fol_g = np.where(early, rj, ri), np.where(early, gj, gi)
     if len(lead_r) == 0:
-        return []
+        return none
     if float(n) * n * g * g < 2.0**62:  # one int64 key sorts like the four (pairs are unique): faster
         code = np.sort(((fol_r.astype(np.int64) * n + lead_r) * g + fol_g) * g + lead_g)
         code, lead_g = np.divmod(code, g)
@@ -258,14 +275,8 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
     before = np.r_[-1, np.maximum.accumulate(value)[:-1]]
     rec = value > before
     s_grid = np.stack([p.s_grid for p in paths])  # (N, G)
-    return list(
-        zip(
-            fol_r[rec].tolist(),
-            s_grid[fol_r[rec], fol_g[rec]].tolist(),
-            lead_r[rec].tolist(),
-            s_grid[lead_r[rec], lead_g[rec]].tolist(),
-        )
-    )
+    fol_r, fol_g, lead_r, lead_g = fol_r[rec], fol_g[rec], lead_r[rec], lead_g[rec]
+    return Constraints(fol_r, s_grid[fol_r, fol_g], lead_r, s_grid[lead_r, lead_g])
 
 
 def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60) -> list:
@@ -277,17 +288,19 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     if slowest > give_up_s:
         raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
     constraints = constraints() if callable(constraints) else constraints
-    rows = [c for c in constraints if paths[c[0]].q is not None]
-    fol = np.array([c[0] for c in rows], int)
-    thr = np.array([c[1] for c in rows], float)
-    lead = np.array([c[2] for c in rows], int)
-    lead_s = np.array([c[3] for c in rows], float)
-    due = np.zeros(len(rows))
+    if not isinstance(constraints, Constraints):  # a list of (follower, threshold, leader, lead) tuples
+        rows = list(constraints)
+        constraints = Constraints(*(np.array([c[k] for c in rows], t) for k, t in enumerate((int, float) * 2)))
+    moving = np.array([p.q is not None for p in paths], bool)
+    keep = moving[constraints.fol] if len(constraints.fol) else np.zeros(0, bool)
+    fol, thr, lead, lead_s = (np.asarray(x)[keep] for x in constraints)
+    fol, lead, thr, lead_s = fol.astype(int), lead.astype(int), thr.astype(float), lead_s.astype(float)
+    due = np.zeros(len(fol))
     budget = Budget(PROFILES_PER_ROBOT * n)
-    mine = [np.flatnonzero(fol == j) for j in range(n)]
-    leads = [lead_s[lead == j] for j in range(n)]
-    led = [np.flatnonzero(lead == i) for i in range(n)]
-    lead_time = np.zeros(len(rows))  # when each constraint's leader reaches its point, on its current profile
+    mine = _indices_by(fol, n)  # (np.flatnonzero(fol == j) for every j, in one sort)
+    led = _indices_by(lead, n)
+    leads = [lead_s[k] for k in led]
+    lead_time = np.zeros(len(fol))  # when each constraint's leader reaches its point, on its current profile
 
     def update_leader(i):
         if profiles[i] is not None and len(led[i]):
@@ -298,7 +311,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     # A robot that may not reach thr before due finishes no earlier than due − slack + the rest of its
     # path at its stretches' cruise rates (no profile of the search runs faster): once that passes
     # give_up_s for any robot the search cannot succeed (dues only grow), so stop before building.
-    rest = np.zeros(len(rows))
+    rest = np.zeros(len(fol))
     for j in range(n):
         if len(mine[j]):
             rest[mine[j]] = cruise_time_to_go(paths[j], thr[mine[j]])
@@ -325,6 +338,12 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     raise Unresolved("precedence constraints did not settle")
 
 
+def _indices_by(values: np.ndarray, n: int) -> list[np.ndarray]:
+    """[np.flatnonzero(values == j) for j in range(n)] (ascending indices) from one stable sort."""
+    order = np.argsort(values, kind="stable")
+    return np.split(order, np.searchsorted(values[order], np.arange(1, n)))
+
+
 def cruise_time_to_go(path: RobotPath, s):
     """Seconds from arc length(s) s to the path's end at each stretch's cruise rate: a lower bound for
     every profile of the search (their rates stay at or below these)."""
@@ -335,20 +354,24 @@ def cruise_time_to_go(path: RobotPath, s):
 
 
 def sample_robots(paths: list[RobotPath], profiles, dt: float):
-    """(t, positions, velocities, accelerations) of all robots on one clock at `dt`."""
+    """(t, positions, velocities, accelerations) of all robots on one clock at `dt` (every moving
+    robot's path evaluated in one pass: pieces.py)."""
     end = max([p.finish for p in profiles if p is not None] + [0.0])
     steps = int(np.ceil(end / dt - 1e-9)) + 1
     t = np.arange(steps) * dt
     n = len(paths)
     pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
-    for i, (path, prof) in enumerate(zip(paths, profiles)):
+    rows, pieces = pieces_of(paths)
+    for i, path in enumerate(paths):
         if path.q is None:
             pos[i] = path.hold
-            continue
-        s = prof.table.sample(t, path.length)
-        u = np.clip(s[:, 0], 0.0, path.length)
-        d0, d1, d2 = path.q(u), path.ders[0](u), path.ders[1](u)
-        pos[i], vel[i] = d0, d1 * s[:, 1:2]
-        acc[i] = d2 * s[:, 1:2] ** 2 + d1 * s[:, 2:3]
-        vel[i, -1], acc[i, -1] = 0.0, 0.0
+    if not len(rows):
+        return t, pos, vel, acc
+    phase = np.stack([profiles[i].table.sample(t, paths[i].length) for i in rows])  # (R, S, 3)
+    u = np.clip(phase[..., 0], 0.0, np.array([paths[i].length for i in rows])[:, None])
+    d0, d1, d2 = pieces(np.arange(len(rows)), u, 3)
+    rate, rate_dot = phase[..., 1:2], phase[..., 2:3]
+    pos[rows], vel[rows] = d0, d1 * rate
+    acc[rows] = d2 * rate**2 + d1 * rate_dot
+    vel[rows, -1], acc[rows, -1] = 0.0, 0.0
     return t, pos, vel, acc
