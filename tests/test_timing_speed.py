@@ -368,3 +368,32 @@ def test_power_series_paths_are_within_rounding_of_bsplines():
             plain = float(max_norm2d(paths[i].q(cum[i, keep]) - pts[i, keep]))
             assert abs(paths[i].fit_error - plain) <= 1e-12
     assert checked >= 20
+
+
+def test_derivative_bounds_equal_every_hypot_on_the_grid():
+    """team.DerivativeNorms keeps each grid point's largest x² + y² and takes hypot only at the grid
+    points near a stretch's top: the very floats of the plain bound (every hypot at every grid point
+    and robot, the largest over the stretch), per stretch and over the whole plan, on straight (every
+    robot at one speed), real and noisy plans, and NaN where a value is NaN."""
+    from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
+    from simplan.plan import Plan
+    from simplan.timing.phase import derivatives, norm2d
+    from simplan.timing.team import DerivativeNorms, team_spline
+
+    plans = [StraightPlanner().plan(load_scenario("swap-10")), *_real_plan()]
+    rng = np.random.default_rng(11)
+    plans += [Plan(p.positions + rng.normal(0, 0.01, p.positions.shape), p.dt) for p in plans]
+    for plan in plans:
+        _, tau, spline = team_spline(plan)
+        edges = np.linspace(0.0, float(tau[-1]), 13)
+        norms = DerivativeNorms(spline, tau, edges)
+        n = plan.n_robots
+        plain = [norm2d(d(norms.grid).reshape(len(norms.grid), n, 2)).max(axis=1) for d in derivatives(spline)]
+        for a, b in [*zip(edges[:-1], edges[1:]), (tau[0], tau[-1])]:
+            lo, hi = np.searchsorted(norms.grid, [a - 1e-9, b + 1e-9])
+            assert norms.bounds(a, b) == tuple(float(x[lo:hi].max()) for x in plain)
+    broken = DerivativeNorms(spline, tau, edges)
+    broken.sq[1][5] = np.nan  # as if a value were NaN: the plain way, which gives NaN
+    broken.ders[1] = type(spline).construct_fast(spline.t, spline.c * np.nan, spline.k)
+    assert np.isnan(broken.bounds(tau[0], tau[-1])[1])

@@ -183,26 +183,47 @@ def _faster_phase(spline, edges, local, one, rate0: float, dt: float, limits: Li
 
 class DerivativeNorms:
     """The largest 2D norm over all robots of the spline's first three derivatives, on a dense τ grid
-    (40 points per knot interval, plus the stretch edges) evaluated once: bounds over any stretch are
-    then a max over its grid points."""
+    (40 points per knot interval, plus the stretch edges): bounds over any stretch are then a max over
+    its grid points.
+
+    Evaluated once, kept as each grid point's largest x² + y² over the robots; a stretch's bound is
+    the largest hypot of the values whose x² + y² comes near the stretch's largest (phase.max_norm2d's
+    rule), re-evaluated at those few grid points: the very float of the largest hypot over every
+    robot and grid point of the stretch, without a hypot per value (robots at one speed tie at every
+    grid point, hardly ever over a stretch)."""
 
     def __init__(self, spline: BSpline, tau: np.ndarray, edges: np.ndarray = ()):
         grid = np.linspace(tau[0], tau[-1], 40 * (len(tau) - 1) + 1)
         self.grid = np.unique(np.r_[grid, np.clip(edges, tau[0], tau[-1])])
-        n = spline.c.shape[1] // 2
+        self.n = spline.c.shape[1] // 2
+        self.ders = derivatives(spline)
         # grid points per evaluation: arrays that stay in cache (measured on the shared machine, 100
         # robots: 0.25 MB chunks 18 % faster than 2 MB)
-        chunk = max(64, 16_384 // n)
-        self.norms = []
-        for der in derivatives(spline):
+        chunk = max(64, 16_384 // self.n)
+        self.sq = []  # per derivative: (G,) the largest x² + y² over the robots at each grid point
+        for der in self.ders:
             out = np.empty(len(self.grid))
             for k in range(0, len(self.grid), chunk):
-                out[k : k + chunk] = max_norm2d(der(self.grid[k : k + chunk]).reshape(-1, n, 2), 1)
-            self.norms.append(out)
+                v = der(self.grid[k : k + chunk])
+                with np.errstate(over="ignore", invalid="ignore"):  # (overflow: the plain way, below)
+                    out[k : k + chunk] = (v[:, 0::2] * v[:, 0::2] + v[:, 1::2] * v[:, 1::2]).max(axis=1)
+            self.sq.append(out)
+        self._memo: dict = {}
 
     def bounds(self, a: float, b: float) -> tuple[float, float, float]:
-        lo, hi = np.searchsorted(self.grid, [a - 1e-9, b + 1e-9])
-        return tuple(float(x[lo:hi].max()) for x in self.norms)
+        lo, hi = (int(x) for x in np.searchsorted(self.grid, [a - 1e-9, b + 1e-9]))
+        if (lo, hi) not in self._memo:
+            self._memo[lo, hi] = tuple(self._largest(o, lo, hi) for o in range(3))
+        return self._memo[lo, hi]
+
+    def _largest(self, order: int, lo: int, hi: int) -> float:
+        sq = self.sq[order][lo:hi]
+        top = sq.max()
+        if not np.isfinite(top):  # NaN or overflow: every value of the stretch, the plain way
+            at = self.grid[lo:hi]
+        else:
+            at = self.grid[lo:hi][sq >= top_threshold(top)]
+        return float(max_norm2d(self.ders[order](at).reshape(len(at), self.n, 2)))
 
 
 def _limits_on(norms: DerivativeNorms, a: float, b: float, limits: Limits):
