@@ -66,13 +66,14 @@ def robot_paths(
     cum = np.concatenate([np.zeros((n, 1)), np.cumsum(norm2d(np.diff(pts, axis=1)), 1)], axis=1)
     grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
     groups: dict = {}  # (knots, stretches): the _Knots of its robots
+    advances = np.concatenate([np.ones((n, 1), bool), np.diff(cum, axis=1) > 1e-12], axis=1)
     for i in range(n):
         length = float(cum[i, -1])
         if length < 1e-4:
             continue
         m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
         s_knots = np.linspace(0.0, length, m)
-        keep = np.r_[True, np.diff(cum[i]) > 1e-12]
+        keep = advances[i]
         xy = np.stack([np.interp(s_knots, cum[i, keep], pts[i, keep, d]) for d in (0, 1)], axis=-1)
         key = (m, max(1, int(math.ceil(length / STRETCH_M)))) if batched else (i,)
         groups.setdefault(key, []).append(_Knots(i, length, s_knots, keep, xy))

@@ -51,9 +51,11 @@ class Pieces:
         for a in range(0, r, step):
             rows = robots[a : a + step]
             z = s[a : a + step] / self.h[rows, None]
-            idx = np.clip(np.floor(z), 0, self.count[rows, None] - 1).astype(np.int64)
+            idx = z.astype(np.int64)  # (floor: arc lengths are ≥ 0)
+            np.clip(idx, 0, self.count[rows, None] - 1, out=idx)
             x = (z - idx).ravel()
-            flat = (idx + self.start[rows, None]).ravel()
+            idx += self.start[rows, None]
+            flat = idx.ravel()
             for d in range(2):
                 c = [np.take(self.coef[o, d], flat) for o in range(_DEGREE + 1)]
                 for o in range(orders):
