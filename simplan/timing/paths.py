@@ -27,6 +27,7 @@ ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
 STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
 MERGE_RATIO = 0.8  # neighbouring stretches merge while their cruise rates are within this ratio
 _SAMPLES = 10  # derivative samples per stretch (both ends included)
+ROBOTS_PER_PASS = 32  # × 4096 samples: how much one array pass of pieces.py evaluates at most
 
 
 @dataclass
@@ -42,6 +43,7 @@ class RobotPath:
     ders: list | None = None  # q', q'', q''' as BSplines (made once, for the limits)
     series: np.ndarray | None = None  # (6, M, 2): q as power series on its M knot intervals (pieces.py)
     h: float = 1.0  # knot spacing (m) of those intervals
+    pieces: tuple | None = None  # (the Pieces of every moving robot of its robot_paths call, its row)
 
 
 class _Knots(NamedTuple):
@@ -84,7 +86,10 @@ def robot_paths(
     stretches = _stretches_many(
         {i: (knots.length, fit[2]) for i, (knots, fit) in moving.items()}, limits_v, a_max, j_max
     )
-    errors = _fit_errors(moving, cum, pts)
+    rows = sorted(moving)
+    pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
+    errors = _fit_errors(moving, pieces, cum, pts)
+    row_of = {i: r for r, i in enumerate(rows)}
     out = []
     for i in range(n):
         s_grid = cum[i, grid_idx]
@@ -101,7 +106,7 @@ def robot_paths(
                 np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
             )
         out.append(RobotPath(q, length, pts[i, -1], edges, lims, s_grid, rate0, errors[i], ders, series,
-                             _spacing(knots)))  # fmt: skip
+                             _spacing(knots), (pieces, row_of[i])))  # fmt: skip
     return out
 
 
@@ -112,20 +117,27 @@ def _spacing(knots: _Knots) -> float:
 def pieces_of(paths: list[RobotPath]) -> tuple[np.ndarray, Pieces]:
     """(the moving robots' indices, their paths as one Pieces)."""
     rows = np.array([i for i, p in enumerate(paths) if p.q is not None], int)
+    made = {id(paths[i].pieces[0]) if paths[i].pieces else None for i in rows}
+    if len(rows) and len(made) == 1 and None not in made:  # robot_paths' own, if in its order
+        pieces = paths[rows[0]].pieces[0]
+        if [paths[i].pieces[1] for i in rows] == list(range(len(pieces.count))):
+            return rows, pieces
     return rows, Pieces([paths[i].series for i in rows], [paths[i].h for i in rows])
 
 
-def _fit_errors(moving: dict, cum: np.ndarray, pts: np.ndarray) -> dict:
-    """{robot: the largest distance of its q from its dense samples that advance}, all robots in one
-    evaluation (pieces.py)."""
+def _fit_errors(moving: dict, pieces: Pieces, cum: np.ndarray, pts: np.ndarray) -> dict:
+    """{robot: the largest distance of its q from its dense samples that advance}: the moving robots
+    (pieces: theirs, in robot order) evaluated a few at a time (pieces.py)."""
     rows = np.array(sorted(moving), int)
-    if not len(rows):
-        return {}
-    pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
-    off = pieces(np.arange(len(rows)), cum[rows])[0] - pts[rows]
-    keep = np.stack([moving[i][0].keep for i in rows])
-    off[~keep] = 0.0  # only the samples that advance count (a norm 0 never raises the largest)
-    return dict(zip(rows.tolist(), max_norm2d(off, 1).tolist()))
+    out = {}
+    step = max(1, ROBOTS_PER_PASS * 4096 // cum.shape[1])
+    for a in range(0, len(rows), step):  # a few robots at a time: temporaries that stay small
+        sel = rows[a : a + step]
+        off = pieces(np.arange(a, a + len(sel)), cum[sel])[0] - pts[sel]
+        keep = np.stack([moving[i][0].keep for i in sel])
+        off[~keep] = 0.0  # only the samples that advance count (a norm 0 never raises the largest)
+        out.update(zip(sel.tolist(), max_norm2d(off, 1).tolist()))
+    return out
 
 
 def _end_conditions(columns: int):

@@ -40,7 +40,7 @@ class Pieces:
         self.count = np.array([s.shape[1] for s in series], np.int64)
         self.start = np.r_[0, np.cumsum(self.count)[:-1]].astype(np.int64)
         # component-major (6, 2, ΣM): every gather below reads one contiguous row
-        self.coef = np.concatenate([s.transpose(0, 2, 1) for s in series], axis=2) if series else None
+        self.coef = np.concatenate(series, axis=1).transpose(0, 2, 1).copy() if series else None
 
     def __call__(self, robots: np.ndarray, s: np.ndarray, orders: int = 1) -> list[np.ndarray]:
         """[q, q', …][:orders] at arc lengths s (R, P) of the given robots (R,): each (R, P, 2)."""

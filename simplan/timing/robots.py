@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from simplan.timing.paths import RobotPath, pieces_of
+from simplan.timing.paths import ROBOTS_PER_PASS, RobotPath, pieces_of
 from simplan.timing.phase import PhaseTable, edge_rates
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
@@ -367,11 +367,14 @@ def sample_robots(paths: list[RobotPath], profiles, dt: float):
             pos[i] = path.hold
     if not len(rows):
         return t, pos, vel, acc
-    phase = np.stack([profiles[i].table.sample(t, paths[i].length) for i in rows])  # (R, S, 3)
-    u = np.clip(phase[..., 0], 0.0, np.array([paths[i].length for i in rows])[:, None])
-    d0, d1, d2 = pieces(np.arange(len(rows)), u, 3)
-    rate, rate_dot = phase[..., 1:2], phase[..., 2:3]
-    pos[rows], vel[rows] = d0, d1 * rate
-    acc[rows] = d2 * rate**2 + d1 * rate_dot
+    step = max(1, ROBOTS_PER_PASS * 4096 // steps)
+    for a in range(0, len(rows), step):  # a few robots at a time: temporaries that stay small
+        sel = rows[a : a + step]
+        phase = np.stack([profiles[i].table.sample(t, paths[i].length) for i in sel])  # (R, S, 3)
+        u = np.clip(phase[..., 0], 0.0, np.array([paths[i].length for i in sel])[:, None])
+        d0, d1, d2 = pieces(np.arange(a, a + len(sel)), u, 3)
+        rate, rate_dot = phase[..., 1:2], phase[..., 2:3]
+        pos[sel], vel[sel] = d0, d1 * rate
+        acc[sel] = d2 * rate**2 + d1 * rate_dot
     vel[rows, -1], acc[rows, -1] = 0.0, 0.0
     return t, pos, vel, acc
