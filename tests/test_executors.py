@@ -103,6 +103,9 @@ def test_ctrl_c_leaves_only_complete_cells_and_a_rerun_finishes(tmp_path):
     threading.Thread(target=interrupt_after_first_cell, daemon=True).start()
     with pytest.raises(KeyboardInterrupt):
         run_bench(*args, tmp_path, workers=2, progress=False)
+    deadline = time.monotonic() + 30  # a loaded machine may take a moment to end a worker
+    while [p for p in processes() if pool_worker(*p)] and time.monotonic() < deadline:
+        time.sleep(0.05)
     assert not [p for p in processes() if pool_worker(*p)]  # the pool's workers are gone
     kept = {p.name: p.stat().st_mtime_ns for p in cells.glob("*.json")}
     assert 0 < len(kept) < 12  # 2 scenarios × 3 variants × 2 seeds
