@@ -39,8 +39,10 @@ from simplan.timing.proof import limit_ratios
 from simplan.timing.reference import Reference
 from simplan.timing.robots import Unresolved
 
-STOP_MARGIN_M = 0.005  # a follower stays this far before a threshold its leader has not passed
-REACH_TOL_M = 0.01  # a leader within this of its point has passed it (> the margin: no standoff)
+STOP_MARGIN_M = 0.003  # a follower stays this far before a threshold its leader has not passed
+REACH_TOL_M = 0.03  # a leader within this of its point has passed it (> the margin: no standoff)
+# (measured, e-blocks-36 seed 0, the simulation alone: 0.01 → 0.03 with the margin 0.005 → 0.003 took
+# diffusion's plan 2.50 → 2.44 × the bound and prioritized-astar's 3.20 → 2.91; the proof still checks)
 SAMPLE_S = 0.02  # promises are sampled this often to read off when a leader is sure to be there
 HORIZON = 75  # samples looked ahead (1.5 s); later or never counts as "may stop first"
 TIME_PAD_S = 0.002  # added to that time (the samples are interpolated)
