@@ -224,8 +224,13 @@ def simulate(paths, order: Order, control_dt: float, a_max: float, j_max: float,
         v_sub = v[:, None] + a[:, None] * tau + jerk[:, None] * tau**2 / 2
         a_sub = a[:, None] + jerk[:, None] * tau
         if stuck.any():
+            # (at the acceleration allowed here; the jerk allowed here while it still speeds up, else
+            # the least of the stretches it stops in, so that it ends at s̈ = 0 wherever it stops)
             acc_now = np.minimum(acc_w[stuck, 0], acc_w[stuck, 1])
-            halt, under = brake.stop(v[stuck, None], a[stuck, None], acc_now[:, None], j_cmd[stuck, None])
+            jerk_stop = np.where(a[stuck] > 0, j_cmd[stuck], jerk_lo[stuck])
+            _, under = brake.stop(v[stuck], a[stuck], acc_now, jerk_stop)
+            jerk_stop = np.where(under, j_cmd[stuck], jerk_stop)
+            halt, _ = brake.stop(v[stuck, None], a[stuck, None], acc_now[:, None], jerk_stop[:, None])
             x, vs, as_ = brake.state_at(halt, tau)
             s_sub[stuck], v_sub[stuck], a_sub[stuck] = s[stuck, None] + x, np.maximum(vs, 0.0), as_
         s_sub[done], v_sub[done], a_sub[done] = st.length[done, None], 0.0, 0.0
