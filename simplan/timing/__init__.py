@@ -141,7 +141,7 @@ def time_plan(
         clock_makespan = makespan(clock()[0])
         try:
             ref = time_online(spline, grid, limits, v_max, control_dt, v0, pairs(), slack * clock_makespan
-                              + control_dt, deviation())  # fmt: skip
+                              + control_dt, deviation(), bounded=why is not None)  # fmt: skip
         except (Unresolved, RuntimeError) as e:
             return best_clock(f"{why}; online timing gave up: {e}" if why else f"online timing gave up: {e}")
         if slack == 1.0 and makespan(ref) > clock_makespan:

@@ -53,6 +53,10 @@ JERKS = np.array([1.0, 0.5, 0.15, 0.0, -0.15, -0.5, -1.0])  # levels, × the str
 RATE_MARGIN = 0.999  # the path's derivative bounds are sampled: a little under its stretch rates
 SUBSTEPS = 2  # control steps per decision
 COMPACT_EVERY = 10  # steps between dropping the constraints already met
+# Cost bound of the default chain's try: robots × decisions (measured ≈ 35 µs CPU each on the shared
+# machine: e-blocks-64 prioritized-astar, 64 robots to 110 s, 3.5e5 of them in 12 s; e-blocks-64 diffusion to 126 s: 4.0e5). 100 robots over
+# 100+ s are beyond it (the bench cell of e-blocks-100 diffusion passed its 900 s without it).
+DECISIONS = 450_000
 STALL_S = 2.0  # every robot at rest this long, none finished: a standoff (give up)
 
 
@@ -275,8 +279,14 @@ def sample_online(paths, s, v, a, dt):
     return t, pos, vel, acc
 
 
-def time_online(spline, grid, limits, v_max, control_dt, v0, pairs, give_up_s, deviation) -> Reference:
-    """The online reference (module docstring); Unresolved when it would finish after give_up_s."""
+def time_online(
+    spline, grid, limits, v_max, control_dt, v0, pairs, give_up_s, deviation, bounded=False
+) -> Reference:
+    """The online reference (module docstring); Unresolved when it would finish after give_up_s, or
+    (bounded: the default chain's try) when robots × decisions up to give_up_s exceed DECISIONS."""
+    decisions = len(v_max) * give_up_s / (SUBSTEPS * control_dt)
+    if bounded and decisions > DECISIONS:
+        raise Unresolved(f"{decisions:.3g} robot decisions to {give_up_s:.0f} s, over its budget")
     scale = 1.0
     for _attempt in range(4):
         paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
