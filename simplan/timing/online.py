@@ -54,8 +54,9 @@ RATE_MARGIN = 0.999  # the path's derivative bounds are sampled: a little under 
 SUBSTEPS = 2  # control steps per decision
 COMPACT_EVERY = 10  # steps between dropping the constraints already met
 # Cost bound of the default chain's try: robots × decisions (measured ≈ 35 µs CPU each on the shared
-# machine: e-blocks-64 prioritized-astar, 64 robots to 110 s, 3.5e5 of them in 12 s; e-blocks-64 diffusion to 126 s: 4.0e5). 100 robots over
-# 100+ s are beyond it (the bench cell of e-blocks-100 diffusion passed its 900 s without it).
+# machine: e-blocks-64 prioritized-astar, 64 robots to 110 s, 3.5e5 of them in 12 s; e-blocks-64
+# diffusion to 126 s: 4.0e5). 100 robots over 100+ s are beyond it (the bench cell of e-blocks-100
+# diffusion passed its 900 s without it).
 DECISIONS = 450_000
 STALL_S = 2.0  # every robot at rest this long, none finished: a standoff (give up)
 
