@@ -56,6 +56,9 @@ def test_default_chain_uses_it_where_the_robots_search_gives_up(swap8, monkeypat
 
     monkeypatch.setattr(timing, "time_robots", gives_up)
     team = time_plan(plan, scenario.limits, timing="team")
+    small = time_plan(plan, scenario.limits, timing="robots")  # 8 robots: not tried (its cost)
+    assert small.method != "online" and small.info["fallback"] == "robots timing gave up: search budget spent"
+    monkeypatch.setattr(timing, "CHAIN_MIN_ROBOTS", 8)
     ref = time_plan(plan, scenario.limits, timing="robots")
     assert ref.method == "online" and ref.info["proof"]["ok"]
     assert ref.info["fallback"] == "robots timing gave up: search budget spent"

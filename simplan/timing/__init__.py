@@ -25,7 +25,7 @@ from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
-from simplan.timing.online import time_online
+from simplan.timing.online import CHAIN_MIN_ROBOTS, time_online
 from simplan.timing.paths import robot_paths
 from simplan.timing.phase import norm2d
 from simplan.timing.planned import time_planned
@@ -183,7 +183,7 @@ def time_plan(
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
-        if timing == "robots":  # crowds: the search gives up; the online timing cannot deadlock
+        if timing == "robots" and n >= CHAIN_MIN_ROBOTS:  # crowds: the online timing cannot deadlock
             return online(f"robots timing gave up: {e}")
         return best_clock(f"{timing} timing gave up: {e}")
     if timing == "robots" and slack == 1.0 and ref.finish_times().max() > clock_makespan:

@@ -58,6 +58,10 @@ COMPACT_EVERY = 10  # steps between dropping the constraints already met
 # diffusion to 126 s: 4.0e5). 100 robots over 100+ s are beyond it (the bench cell of e-blocks-100
 # diffusion passed its 900 s without it).
 DECISIONS = 450_000
+# The default chain tries it only for teams this large: on smaller ones it costs 0.25-0.5 s CPU where the
+# default's target is 50 ms for 10 robots (timing_speed.py, 38 plans: where the search gives up it is
+# 10-22x the default's cost, and faster on 5 of them, e.g. field-8-s2 orca-bias 60.2 -> 46.3 s).
+CHAIN_MIN_ROBOTS = 16
 STALL_S = 2.0  # every robot at rest this long, none finished: a standoff (give up)
 
 
