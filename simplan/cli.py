@@ -123,7 +123,7 @@ def _add_timing_arg(p: argparse.ArgumentParser) -> None:
         "clock until a robot's last interaction, its own pace after; groups: one clock per group of robots "
         "that ever meet; team: one clock for the whole team; planned: the plan on its own clock, rest to "
         "rest, where that meets the limits (else release/team); online: every robot at its own pace in the "
-        "plan's order of passage, simulated forward (the default's choice where its search gives up: crowds)",
+        "plan's order of passage, simulated forward (for crowds where the robots search gives up; seconds of CPU)",
     )
 
 

@@ -48,7 +48,9 @@ def test_the_simulation_keeps_the_plans_order_of_passage(swap8):
     assert np.all(follower_at > leader_at)
 
 
-def test_default_chain_uses_it_where_the_robots_search_gives_up(swap8, monkeypatch):
+def test_the_default_chain_does_not_try_it_where_the_robots_search_gives_up(swap8, monkeypatch):
+    """Opt-in only (its cost: docs/makespan.md, Eighth session, crowds): a search that gives up falls
+    back to the best clock, and --timing online is what gives the faster proven result."""
     scenario, plan = swap8
 
     def gives_up(*args, **kwargs):
@@ -56,12 +58,10 @@ def test_default_chain_uses_it_where_the_robots_search_gives_up(swap8, monkeypat
 
     monkeypatch.setattr(timing, "time_robots", gives_up)
     team = time_plan(plan, scenario.limits, timing="team")
-    small = time_plan(plan, scenario.limits, timing="robots")  # 8 robots: not tried (its cost)
-    assert small.method != "online" and small.info["fallback"] == "robots timing gave up: search budget spent"
-    monkeypatch.setattr(timing, "CHAIN_MIN_ROBOTS", 8)
-    ref = time_plan(plan, scenario.limits, timing="robots")
+    default = time_plan(plan, scenario.limits, timing="robots")
+    assert default.method != "online" and default.info["fallback"] == "robots timing gave up: search budget spent"
+    ref = time_plan(plan, scenario.limits, timing="online")
     assert ref.method == "online" and ref.info["proof"]["ok"]
-    assert ref.info["fallback"] == "robots timing gave up: search budget spent"
     assert ref.finish_times().max() < team.finish_times().max()
 
 

@@ -9,7 +9,8 @@ its proof or is slower (measured in docs/makespan.md: on the dense swaps it is).
 plan on its own clock, rest to rest (planned.py), where that meets the limits and the proof. The best
 clock (also `release`'s result) is the shortest proven one of {planned, release, team}.
 `timing="online"`: every robot at its own pace in the plan's order of passage, simulated forward in
-time (online.py: it cannot deadlock); the default tries it where the per-robot search gives up (crowds).
+time (online.py: it cannot deadlock); opt-in only: on the crowd maps it beat the team clock on 2 of 6
+plans tried, at 6-12 s CPU a try (docs/makespan.md, *Eighth session, crowds*).
 Every Reference returned carries the proof (proof.py: 2D-norm limits on the samples, swept pairwise
 distance ≥ the plan's minimum − 5 cm), the makespan, per-robot finish times and the lower bound in `info`.
 """
@@ -25,7 +26,7 @@ from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
-from simplan.timing.online import CHAIN_MIN_ROBOTS, time_online
+from simplan.timing.online import time_online
 from simplan.timing.paths import robot_paths
 from simplan.timing.phase import norm2d
 from simplan.timing.planned import time_planned
@@ -136,23 +137,23 @@ def time_plan(
             plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), pairs
         )
 
-    def online(why):  # the online timing (online.py) where it is proven and beats the best clock
+    def online():  # the online timing (online.py) where it is proven and beats the best clock
         slack = HETEROGENEOUS_SLACK if np.ptp(v_max) > 0 else 1.0
         clock_makespan = makespan(clock()[0])
         try:
             ref = time_online(spline, grid, limits, v_max, control_dt, v0, pairs(), slack * clock_makespan
-                              + control_dt, deviation(), bounded=why is not None)  # fmt: skip
+                              + control_dt, deviation())  # fmt: skip
         except (Unresolved, RuntimeError) as e:
-            return best_clock(f"{why}; online timing gave up: {e}" if why else f"online timing gave up: {e}")
+            return best_clock(f"online timing gave up: {e}")
         if slack == 1.0 and makespan(ref) > clock_makespan:
-            return best_clock(f"{why}; online timing not faster" if why else "online timing not faster")
+            return best_clock("online timing not faster")
         proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
         if not proof["ok"]:
-            return best_clock(f"{why}; online timing failed its proof" if why else "online timing failed its proof")
-        return _with_info(ref, proof, bound, timing, why)
+            return best_clock("online timing failed its proof")
+        return _with_info(ref, proof, bound, timing, None)
 
     if timing == "online":
-        return online(None)
+        return online()
     try:
         if timing == "release":
             return best_clock(None if clock()[1] else "release timing not proven faster: team timing")
@@ -183,8 +184,6 @@ def time_plan(
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
-        if timing == "robots" and n >= CHAIN_MIN_ROBOTS:  # crowds: the online timing cannot deadlock
-            return online(f"robots timing gave up: {e}")
         return best_clock(f"{timing} timing gave up: {e}")
     if timing == "robots" and slack == 1.0 and ref.finish_times().max() > clock_makespan:
         return best_clock("robots timing not faster than one clock")

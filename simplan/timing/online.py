@@ -53,15 +53,11 @@ JERKS = np.array([1.0, 0.5, 0.15, 0.0, -0.15, -0.5, -1.0])  # levels, × the str
 RATE_MARGIN = 0.999  # the path's derivative bounds are sampled: a little under its stretch rates
 SUBSTEPS = 2  # control steps per decision
 COMPACT_EVERY = 10  # steps between dropping the constraints already met
-# Cost bound of the default chain's try: robots × decisions (measured ≈ 35 µs CPU each on the shared
-# machine: e-blocks-64 prioritized-astar, 64 robots to 110 s, 3.5e5 of them in 12 s; e-blocks-64
-# diffusion to 126 s: 4.0e5). 100 robots over 100+ s are beyond it (the bench cell of e-blocks-100
-# diffusion passed its 900 s without it).
+# Cost bound of every try: robots × decisions (measured ≈ 35 µs CPU each on the shared machine:
+# e-blocks-64 prioritized-astar, 64 robots to 110 s, 3.5e5 of them in 12 s; e-blocks-64 diffusion to
+# 126 s: 4.0e5). 100 robots over 100+ s are beyond it (a bench cell of e-blocks-100 diffusion passed its
+# 900 s without it); over it the best clock is used, with the reason.
 DECISIONS = 450_000
-# The default chain tries it only for teams this large: on smaller ones it costs 0.25-0.5 s CPU where the
-# default's target is 50 ms for 10 robots (timing_speed.py, 38 plans: where the search gives up it is
-# 10-22x the default's cost, and faster on 5 of them, e.g. field-8-s2 orca-bias 60.2 -> 46.3 s).
-CHAIN_MIN_ROBOTS = 16
 STALL_S = 2.0  # every robot at rest this long, none finished: a standoff (give up)
 
 
@@ -285,12 +281,12 @@ def sample_online(paths, s, v, a, dt):
 
 
 def time_online(
-    spline, grid, limits, v_max, control_dt, v0, pairs, give_up_s, deviation, bounded=False
+    spline, grid, limits, v_max, control_dt, v0, pairs, give_up_s, deviation
 ) -> Reference:
     """The online reference (module docstring); Unresolved when it would finish after give_up_s, or
-    (bounded: the default chain's try) when robots × decisions up to give_up_s exceed DECISIONS."""
+    when robots × decisions up to give_up_s exceed DECISIONS (its cost bound)."""
     decisions = len(v_max) * give_up_s / (SUBSTEPS * control_dt)
-    if bounded and decisions > DECISIONS:
+    if decisions > DECISIONS:
         raise Unresolved(f"{decisions:.3g} robot decisions to {give_up_s:.0f} s, over its budget")
     scale = 1.0
     for _attempt in range(4):
