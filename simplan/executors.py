@@ -268,9 +268,17 @@ class RayExecutor:
                         value = Lost(f"{type(e).__name__} after {self.max_attempts} attempts")
                     yield i, value
         finally:
-            for ref in pending:  # Ctrl-C or an error: nothing left running for a dead driver
+            # Ctrl-C or an error: nothing left running for a dead driver. Not force=True: a killed
+            # worker's late reply can meet the task already failed, and Ray 2.x's core worker then
+            # dies on a failed check (seen: exit 1 from TaskManager::CompletePendingTask instead of
+            # 130). The tasks get KeyboardInterrupt instead, and their replies are awaited briefly so
+            # that none arrives during shutdown.
+            for ref in pending:
                 with contextlib.suppress(Exception):
-                    ray.cancel(ref, force=True)
+                    ray.cancel(ref)
+            if pending:
+                with contextlib.suppress(Exception):
+                    ray.wait(list(pending), num_returns=len(pending), timeout=10.0)
             if bar:
                 bar.set_running(0)
 
