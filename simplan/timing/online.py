@@ -37,7 +37,7 @@ from simplan.timing import brake
 from simplan.timing.paths import robot_paths
 from simplan.timing.proof import limit_ratios
 from simplan.timing.reference import Reference
-from simplan.timing.robots import Unresolved
+from simplan.timing.robots import Unresolved, sample_phases
 
 STOP_MARGIN_M = 0.003  # a follower stays this far before a threshold its leader has not passed
 REACH_TOL_M = 0.03  # a leader within this of its point has passed it (> the margin: no standoff)
@@ -265,19 +265,9 @@ def promise_at(parts, t):
 
 
 def sample_online(paths, s, v, a, dt):
-    """(t, positions, velocities, accelerations) of the simulated phases on the paths."""
-    n, steps = s.shape
-    t = np.arange(steps) * dt
-    pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
-    for i, path in enumerate(paths):
-        if path.q is None:
-            pos[i] = path.hold
-            continue
-        u = np.clip(s[i], 0.0, path.length)
-        d0, d1, d2 = path.q(u), path.ders[0](u), path.ders[1](u)
-        pos[i], vel[i] = d0, d1 * v[i][:, None]
-        acc[i] = d2 * v[i][:, None] ** 2 + d1 * a[i][:, None]
-    return t, pos, vel, acc
+    """(t, positions, velocities, accelerations) of the simulated phases (N, S) on the paths."""
+    t = np.arange(s.shape[1]) * dt
+    return sample_phases(paths, t, lambda sel: np.stack([s[sel], v[sel], a[sel]], axis=-1))
 
 
 def time_online(

@@ -359,22 +359,31 @@ def sample_robots(paths: list[RobotPath], profiles, dt: float):
     end = max([p.finish for p in profiles if p is not None] + [0.0])
     steps = int(np.ceil(end / dt - 1e-9)) + 1
     t = np.arange(steps) * dt
-    n = len(paths)
+    t, pos, vel, acc = sample_phases(
+        paths, t, lambda sel: np.stack([profiles[i].table.sample(t, paths[i].length) for i in sel])
+    )
+    rows = [i for i, p in enumerate(paths) if p.q is not None]
+    vel[rows, -1], acc[rows, -1] = 0.0, 0.0
+    return t, pos, vel, acc
+
+
+def sample_phases(paths: list[RobotPath], t: np.ndarray, phases):
+    """(t, positions, velocities, accelerations) on the paths from each moving robot's phase:
+    phases(robot indices) gives their (s, ṡ, s̈) at t, (R, S, 3); static robots hold. Evaluated a few
+    robots at a time (temporaries that stay small), every path in one pass (pieces.py)."""
+    n, steps = len(paths), len(t)
     pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
     rows, pieces = pieces_of(paths)
     for i, path in enumerate(paths):
         if path.q is None:
             pos[i] = path.hold
-    if not len(rows):
-        return t, pos, vel, acc
-    step = max(1, ROBOTS_PER_PASS * 4096 // steps)
-    for a in range(0, len(rows), step):  # a few robots at a time: temporaries that stay small
+    step = max(1, ROBOTS_PER_PASS * 4096 // max(steps, 1))
+    for a in range(0, len(rows), step):
         sel = rows[a : a + step]
-        phase = np.stack([profiles[i].table.sample(t, paths[i].length) for i in sel])  # (R, S, 3)
+        phase = phases(sel)
         u = np.clip(phase[..., 0], 0.0, np.array([paths[i].length for i in sel])[:, None])
         d0, d1, d2 = pieces(np.arange(a, a + len(sel)), u, 3)
         rate, rate_dot = phase[..., 1:2], phase[..., 2:3]
         pos[sel], vel[sel] = d0, d1 * rate
         acc[sel] = d2 * rate**2 + d1 * rate_dot
-    vel[rows, -1], acc[rows, -1] = 0.0, 0.0
     return t, pos, vel, acc
