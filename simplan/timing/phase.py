@@ -37,10 +37,9 @@ def max_norm2d(x: np.ndarray, axis=None) -> np.ndarray:
     top = sq.max(axis=axis, keepdims=True)
     if not np.isfinite(top).all():  # NaN or overflow: the plain way
         return norm2d(x).max(axis=axis)
-    if axis is None:
-        near = sq >= top_threshold(top)
-        return np.hypot(a[near], b[near]).max()
     near = sq >= top_threshold(top)
+    if axis is None:
+        return np.hypot(a[near], b[near]).max()
     if np.count_nonzero(near) > sq.size // 8:  # many near the top (ties: robots at one speed): a
         # masked reduction, cheaper than scattering each near value on its own (np.maximum.at)
         norms = np.full(sq.shape, -np.inf)
