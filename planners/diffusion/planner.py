@@ -20,7 +20,6 @@ team-timed candidate of both draws is polished (docs/makespan.md, eighth session
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from functools import cached_property
 
 import numpy as np
 import torch
@@ -344,7 +343,11 @@ class DiffusionPlanner:
         # what the polish is for (the shortest timing) picks among the candidates that pass, when it runs
         rank = (lambda team: team_makespan_s(Plan(team, dt), scenario.limits)) if polishing else None
         choice = choose(teams, raws, prior, scenario, dt, repair if config.refine_iters > 0 else None, rank)
-        return Draw(prior, config, result, teams, choice, scenario.limits, polishing)
+        makespan = 0.0  # the pick's team-timed makespan (what the polish minimises) when it runs
+        if polishing:
+            timed = choice.rank is not None
+            makespan = choice.rank if timed else team_makespan_s(Plan(choice.positions, choice.dt), scenario.limits)
+        return Draw(prior, config, result, teams, choice, makespan)
 
 
 @dataclass(frozen=True)
@@ -356,17 +359,7 @@ class Draw:
     result: object  # guided.SampleResult
     teams: np.ndarray  # (B, N, T, 2)
     choice: Choice
-    limits: object
-    polishing: bool
-
-    @cached_property
-    def makespan_s(self) -> float:
-        """The pick's team-timed makespan (what the polish minimises) when the polish runs, else 0."""
-        if not self.polishing:
-            return 0.0
-        if self.choice.rank is not None:
-            return self.choice.rank
-        return team_makespan_s(Plan(self.choice.positions, self.choice.dt), self.limits)
+    makespan_s: float  # the pick's team-timed makespan when the polish runs, else 0
 
 
 def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:
