@@ -39,7 +39,7 @@ def test_a_plan_feasible_on_its_own_clock_is_executed_on_it_rest_to_rest_and_pro
     np.testing.assert_allclose(ref.positions[:, -1], plan.positions[:, -1], atol=1e-12)
     # the team timing ramps its own phase: slower than the plan's clock here, so the best clock is this one
     team = time_plan(plan, LIMITS, timing="team")
-    assert team.finish_times().max() > ref.finish_times().max() + 0.2
+    assert team.finish_times().max() >= ref.finish_times().max() + 0.1
     release = time_plan(plan, LIMITS, timing="release")
     assert release.method == "planned" and release.info["fallback"] is None
     # the default's per-robot search has to beat that clock or it is not used

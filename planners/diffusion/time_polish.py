@@ -41,6 +41,7 @@ from simplan.feasibility import MARGINS, check_plan, clearance, separation
 from simplan.plan import Plan
 from simplan.timing import time_plan
 from simplan.timing.proof import lower_bound_s, swept_min_distance
+from simplan.timing.team import SEGMENTS
 
 
 @dataclass(frozen=True)
@@ -265,7 +266,7 @@ def polish_plan(
 
 def team_makespan_s(plan: Plan, limits) -> float:
     """The plan's team-timed makespan, inf when that timing is not proven (what the polish minimises)."""
-    ref = time_plan(plan, limits, timing="team")
+    ref = time_plan(plan, limits, timing="team", segments=SEGMENTS)  # the fixed clock the polish was measured with
     return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
 
 

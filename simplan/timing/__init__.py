@@ -53,13 +53,14 @@ def time_plan(
     control_dt: float = 0.01,
     initial_velocity: np.ndarray | None = None,
     waypoint_tolerance: float = 0.015,
-    segments: int = 12,
+    segments: int | None = None,
     timing: str = "team",
     robot_v_max: np.ndarray | None = None,
 ) -> Reference:
     """A Reference at `control_dt` from rest (or from `initial_velocity`, (N, 2)) to rest, within
     `limits` (2D norms); robot_v_max (N,) gives robots their own speed limits (a weakened robot).
-    The team timing uses the slowest robot's limit for everyone."""
+    The team timing uses the slowest robot's limit for everyone. segments: team.team_phase's (None:
+    the fastest of its stretch counts and acceleration shares; an int: that count, share ½)."""
     if timing not in TIMINGS:
         raise UserError(f"unknown timing '{timing}' (choices: {', '.join(TIMINGS)})")
     n = plan.n_robots

@@ -94,19 +94,22 @@ def derivatives(spline: BSpline, orders: int = 3) -> list[BSpline]:
     return out
 
 
-def phase_limits(bounds, v_max: float, a_max: float, j_max: float, rate_cap: float = math.inf):
+def phase_limits(
+    bounds, v_max: float, a_max: float, j_max: float, rate_cap: float = math.inf, share: float = 0.5
+):
     """ṡmax, s̈max, s⃛max so that |q'ṡ|, |q''ṡ² + q's̈|, |q'''ṡ³ + 3q''ṡs̈ + q's⃛| stay within the 2D-norm
     limits, given V, A, J = the largest |q'|, |q''|, |q'''| (triangle inequality, chain rule):
     cruise ṡ = min(cap, v/V, √(½a/A), ∛(½j/J)); s̈ takes the acceleration budget left at cruise, s⃛ the
     jerk budget left (the cross term 3Aṡs̈ gets at most half of it). Straight paths (A = J = 0) get the
-    exact limits v/V, a/V, j/V."""
+    exact limits v/V, a/V, j/V. share: the part of a that the cruise may spend on A·ṡ² (½ above; more
+    cruises faster through curves, leaves less for s̈ to change the rate)."""
     big = 1e-9
     v_b, a_b, j_b = bounds
     rate = rate_cap
     if v_b > big:
         rate = min(rate, v_max / v_b)
     if a_b > big:
-        rate = min(rate, math.sqrt(0.5 * a_max / a_b))
+        rate = min(rate, math.sqrt(share * a_max / a_b))
     if j_b > big:
         rate = min(rate, math.cbrt(0.5 * j_max / j_b))
     if v_b <= big:  # the path does not move here: the phase may run at any pace

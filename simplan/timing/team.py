@@ -54,6 +54,15 @@ from simplan.timing.phase import (
 from simplan.timing.reference import Reference
 
 _MAX_KNOT_DT = 0.1  # s of plan time between spline knots at most (plans are 0.1 s by default)
+# The phases tried from rest when no segment count is given (team_phase): SEGMENTS equal stretches, and
+# SEGMENT_GROWTH× as many, twice (never more stretches than knot intervals), each at every ACC_SHARES
+# (phase_limits' share of the acceleration for the cruise in curves). Measured (docs/makespan.md,
+# *Ninth session, team clock*): short dense plans are fastest with 12 (every joint costs a jerk ramp),
+# the long crowd plans with 100-200 (one slow robot no longer sets the rate of a twelfth of the plan).
+SEGMENTS = 12
+SEGMENT_GROWTH = 4
+SEGMENT_CHOICES = 3
+ACC_SHARES = (0.5, 0.8)
 
 
 def team_spline(plan: Plan, waypoint_tolerance: float = 0.015):
@@ -72,7 +81,7 @@ def time_team(
     control_dt: float = 0.01,
     initial_velocity: np.ndarray | None = None,
     waypoint_tolerance: float = 0.015,
-    segments: int = 12,
+    segments: int | None = None,
 ) -> Reference:
     """Turn a Plan into a Reference at `control_dt` that starts (and ends) at rest, within `limits`
     (see team_phase)."""
@@ -96,7 +105,7 @@ def team_phase(
     control_dt: float = 0.01,
     initial_velocity: np.ndarray | None = None,
     waypoint_tolerance: float = 0.015,
-    segments: int = 12,
+    segments: int | None = None,
     fitted=None,
     deviation=None,
 ) -> TeamPhase:
@@ -107,8 +116,12 @@ def team_phase(
     stopping: the phase starts moving (see below). Default: at rest.
     waypoint_tolerance: how far a smoothing spline may pass from a waypoint (0 → always interpolate).
     segments: the phase may cruise at a different rate in each of this many equal stretches of plan
-    time (1 → one rate for the whole plan); the faster of the two timings is kept.
+    time (1 → one rate for the whole plan); the faster of the two timings is kept. None (the default):
+    from rest, the fastest of the phases of SEGMENT_CHOICES stretch counts (SEGMENTS, ×SEGMENT_GROWTH, …)
+    and one rate, each at every ACC_SHARES; with a hand-over, SEGMENTS as with an int.
     """
+    search = segments is None
+    segments = SEGMENTS if segments is None else segments
     positions, tau, spline = fitted or team_spline(plan, waypoint_tolerance)
     fitted_spline = spline
     n = positions.shape[0]
@@ -135,10 +148,14 @@ def team_phase(
                 spline, one, norms = clamped, limits_c, norms_c
                 rate0 = min(rate0, one[0])
 
-    local = None
-    if segments > 1 and t_plan > 0:
-        local = [_limits_on(norms, a, b, limits) for a, b in zip(edges[:-1], edges[1:])]
-    best, best_edges = _faster_phase(spline, edges, local, one, rate0, control_dt, limits)
+    if search and rate0 == 0.0 and t_plan > 0:
+        candidates = _candidates(norms, t_plan, segments, len(tau) - 1, limits)
+        best, best_edges = _fastest_phase(spline, candidates, control_dt, limits)
+    else:
+        local = None
+        if segments > 1 and t_plan > 0:
+            local = [_limits_on(norms, a, b, limits) for a, b in zip(edges[:-1], edges[1:])]
+        best, best_edges = _faster_phase(spline, edges, local, one, rate0, control_dt, limits)
     _, samples, stretch, table, marks = best
     dev = deviation() if deviation and spline is fitted_spline else path_deviation(spline, plan.positions)
     ref = Reference.sampled(*samples.reference_arrays(), control_dt, "team", dev, stretch)
@@ -179,6 +196,45 @@ def _faster_phase(spline, edges, local, one, rate0: float, dt: float, limits: Li
     if varied is not None and varied[0][-1] < best[0][-1]:
         return varied, edges  # never slower than the one-rate phase
     return best, one_edges
+
+
+def _candidates(norms, t_plan: float, segments: int, intervals: int, limits: Limits) -> list:
+    """(edges, limits per stretch) of the phases team_phase tries from rest, in order of preference
+    on a tie (the fixed timing's two first): per ACC_SHARES, one rate, then `segments` stretches and
+    SEGMENT_GROWTH× as many (SEGMENT_CHOICES counts at most, none above the knot intervals). The
+    finer counts' stretch bounds are read off the norms' grid (40 points a knot interval): a stretch
+    edge between two grid points is not itself evaluated, which the samples' check covers."""
+    whole = np.array([0.0, t_plan])
+    out = []
+    for share in ACC_SHARES:
+        out.append((whole, [_limits_on(norms, 0.0, t_plan, limits, share)]))
+        count = segments
+        for _ in range(SEGMENT_CHOICES):
+            if count > max(intervals, 1):
+                break
+            if count > 1:
+                e = np.linspace(0.0, t_plan, count + 1)
+                out.append((e, [_limits_on(norms, a, b, limits, share) for a, b in zip(e[:-1], e[1:])]))
+            count *= SEGMENT_GROWTH
+    return out
+
+
+def _fastest_phase(spline, candidates, dt: float, limits: Limits):
+    """(the sampled phase, its edges): the candidate (edges, limits) whose samples end first (ties: the
+    earlier candidate). From rest shrinking is a time dilation, so a candidate's unshrunk duration
+    bounds what its samples give: candidates are sampled in the order of that bound, until the best
+    sampled end is no later than the next bound. Raises RuntimeError when none can be timed."""
+    bounds = [_time_pieces(spline, e, lims, 0.0, dt, limits, sample=False) for e, lims in candidates]
+    best = None  # (end, candidate index, the sampled phase)
+    for bound, k in sorted((b, k) for k, b in enumerate(bounds) if b is not None):
+        if best is not None and best[0] <= bound:
+            break
+        got = _time_pieces(spline, candidates[k][0], candidates[k][1], 0.0, dt, limits)
+        if got is not None and (best is None or (got[0][-1], k) < best[:2]):
+            best = (got[0][-1], k, got)
+    if best is None:
+        raise RuntimeError("ruckig failed to time the team phase")
+    return best[2], candidates[best[1]][0]
 
 
 class DerivativeNorms:
@@ -226,9 +282,9 @@ class DerivativeNorms:
         return float(max_norm2d(self.ders[order](at).reshape(len(at), self.n, 2)))
 
 
-def _limits_on(norms: DerivativeNorms, a: float, b: float, limits: Limits):
+def _limits_on(norms: DerivativeNorms, a: float, b: float, limits: Limits, share: float = 0.5):
     """Phase limits on the plan clock over [a, b]: never faster than the plan (rate at most 1)."""
-    return phase_limits(norms.bounds(a, b), limits.v_max, limits.a_max, limits.j_max, 1.0)
+    return phase_limits(norms.bounds(a, b), limits.v_max, limits.a_max, limits.j_max, 1.0, share)
 
 
 def _time_pieces(spline, edges, local, rate0, dt, limits: Limits, sample: bool = True):
