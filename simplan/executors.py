@@ -268,15 +268,18 @@ class RayExecutor:
                         value = Lost(f"{type(e).__name__} after {self.max_attempts} attempts")
                     yield i, value
         finally:
-            # Ctrl-C or an error: nothing left running for a dead driver. Not force=True: a killed
-            # worker's late reply can meet the task already failed, and Ray 2.x's core worker then
-            # dies on a failed check (seen: exit 1 from TaskManager::CompletePendingTask instead of
-            # 130). The tasks get KeyboardInterrupt instead, and their replies are awaited briefly so
-            # that none arrives during shutdown.
-            for ref in pending:
-                with contextlib.suppress(Exception):
-                    ray.cancel(ref)
-            if pending:
+            # Ctrl-C or an error: nothing may be left running for a dead driver. Where this executor
+            # started the instance or the connection, close() (ray.shutdown) ends the job and Ray kills
+            # its workers: no ray.cancel, because any cancel, forced or not, races with a finishing
+            # task's reply in Ray's core worker, which then dies on a failed check ("Tried to complete
+            # task that was not pending", exit 1 instead of 130: 3 of 12 Ctrl-C runs with non-forced
+            # cancels, ray 2.61; ray-project/ray#54798 fixed one path of it). On an instance someone
+            # else started (a notebook, tests) the job goes on after us, so there the tasks are
+            # cancelled without force and their replies awaited briefly.
+            if pending and not self.started:
+                for ref in pending:
+                    with contextlib.suppress(Exception):
+                        ray.cancel(ref)
                 with contextlib.suppress(Exception):
                     ray.wait(list(pending), num_returns=len(pending), timeout=10.0)
             if bar:
