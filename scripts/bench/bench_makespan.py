@@ -40,7 +40,7 @@ TIMINGS = ["team", "robots"]
 DETERMINISTIC = {"orca-bias", "prioritized-astar"}  # same plan for every seed (checked: bit-identical)
 GOAL_TOL = 0.1
 NOTES_MARK = "<!-- notes: kept when the tables are regenerated -->"
-SPEED_HEADING = "## Cost of the timing itself (CPU seconds, best of 3; 100 robots once)"
+SPEED_HEADING = "## Cost of the timing itself"  # the section's heading starts so (its detail may change)
 
 
 def finish_times(times: np.ndarray, positions: np.ndarray, goals: np.ndarray, tol: float = GOAL_TOL):
@@ -193,8 +193,8 @@ def write_markdown(
     notes = ""
     if out.exists() and NOTES_MARK in out.read_text():  # hand-written findings below the tables survive
         head, notes = out.read_text().split(NOTES_MARK, 1)
-        if SPEED_HEADING in head:  # and so does the timing-cost section (scripts/bench/timing_speed.py)
-            lines += ["", SPEED_HEADING + head.split(SPEED_HEADING, 1)[1].rstrip()]
+        if f"\n{SPEED_HEADING}" in head:  # and so does the timing-cost section (scripts/bench/timing_speed.py)
+            lines += ["", SPEED_HEADING + head.split(f"\n{SPEED_HEADING}", 1)[1].rstrip()]
     out.write_text("\n".join(lines) + "\n\n" + NOTES_MARK + notes)
 
 

@@ -56,6 +56,25 @@ def make_plans(path: Path, seeds: range) -> None:
     np.savez(path, **out)
 
 
+def make_map_plans(path: Path) -> None:
+    """The map benchmark's plan set: every scenario file of scripts/maps/scenarios planned once (seed 0)
+    with each of diffusion, prioritized-astar and orca-bias; the same cache keys as make_plans."""
+    import numpy as np
+
+    from simplan import pipeline
+    from simplan.loaders import load_scenario
+
+    out = {}
+    for spec in sorted((ROOT / "scripts" / "maps" / "scenarios").glob("*.yaml")):
+        name = str(spec.relative_to(ROOT))
+        for pl in ("diffusion", "prioritized-astar", "orca-bias"):
+            plan, _ = pipeline.make_plan(load_scenario(name), pl, seed=0)
+            out[f"{name}|{pl}|0|{plan.dt}"] = plan.positions
+            print("planned", name, pl, flush=True)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(path, **out)
+
+
 def worker(plans_path: str, timings: list[str], only: str = "", dump: str = "") -> list[dict]:
     """Time every cached plan once with each timing (run inside the version under test); dump: a
     folder for each result's samples (row index .npz), to compare samples that are not bitwise equal."""
@@ -185,6 +204,8 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline", default="main", help="git commit or branch to compare against")
     ap.add_argument("--plans", default="runs/timing_speed/plans.npz", help="plan cache (made if missing)")
     ap.add_argument("--seeds", default="0-4", help="diffusion seeds on the swaps (when making the cache)")
+    ap.add_argument("--plan-set", choices=("suite", "maps"), default="suite",
+                    help="when making the cache: the suite's plans, or every map file with each planner")  # fmt: skip
     ap.add_argument("--timings", default="team,robots")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--out", default="runs/timing_speed/result.json")
@@ -200,7 +221,9 @@ def main(argv=None) -> int:
         print(json.dumps({"src": simplan.__file__, "rows": rows}))
         return 0
     plans = Path(args.plans)
-    if not plans.exists():
+    if not plans.exists() and args.plan_set == "maps":
+        make_map_plans(plans)
+    elif not plans.exists():
         a, b = (int(x) for x in args.seeds.split("-"))
         make_plans(plans, range(a, b + 1))
     base, new = [], []

@@ -1,7 +1,7 @@
 """Time-parameterise a Plan with ruckig into a proven Reference.
 
 `time_plan(plan, limits)` (timing="team", this function's default): one phase for the whole team
-(team.py). `timing="release"`: that team clock while a robot still interacts, its own pace after its
+(team.py; from rest the fastest of its stretch counts and acceleration shares). `timing="release"`: that team clock while a robot still interacts, its own pace after its
 last interaction (release.py). `timing="robots"` (the command line's default): each robot at its own
 time-optimal pace along its own path, coupled only where the plan has robots interact (robots.py); it
 must beat the best proven clock, which is the automatic fallback whenever the per-robot result fails

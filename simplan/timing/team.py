@@ -28,6 +28,11 @@ and ruckig 0.19 community has no intermediate waypoints):
    joints) with boundary rates capped by what the neighbours can brake or speed up to. Still one phase for
    the whole team. Whichever of the two is faster (and within the limits on the samples) is used; on
    diffusion plans the stretched one is 10–40 % shorter. `stretch` is then the slowest stretch's factor.
+5. From rest, unless a segment count is given, more candidates: 12, 48 and 192 stretches (each joint costs
+   a jerk ramp, so short dense plans keep 12; on long crowd plans a twelfth always holds some robot's
+   corner, and finer stretches let the team cruise between corners), each also with 0.8 instead of ½ of
+   the acceleration for the cruise in curves (faster through them, slower to change rate). The fastest
+   proven samples win; the candidates are sampled in the order of their unshrunk durations, a bound.
 """
 
 from __future__ import annotations
