@@ -75,3 +75,15 @@ def test_a_hand_over_in_motion_keeps_the_fixed_timing():
     a = time_plan(plan, LIMITS, timing="team", initial_velocity=v0)
     b = time_plan(plan, LIMITS, timing="team", initial_velocity=v0, segments=SEGMENTS)
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.t, b.t)
+
+
+@pytest.mark.parametrize(
+    "option, value",
+    [("segments", 2.5), ("segments", 0), ("segments", True), ("segments", 10**9), ("segments", "12"),
+     ("control_dt", 1e-9), ("control_dt", float("nan")), ("waypoint_tolerance", -1.0)],
+)  # fmt: skip
+def test_bad_timing_options_are_one_line_errors_not_allocations(option, value):
+    from simplan.errors import UserError
+
+    with pytest.raises(UserError, match=option):
+        time_plan(staggered_corners(robots=2), LIMITS, timing="team", **{option: value})

@@ -63,6 +63,7 @@ def time_plan(
     the fastest of its stretch counts and acceleration shares; an int: that count, share ½)."""
     if timing not in TIMINGS:
         raise UserError(f"unknown timing '{timing}' (choices: {', '.join(TIMINGS)})")
+    _check_options(control_dt, waypoint_tolerance, segments)
     n = plan.n_robots
     v_max = np.full(n, limits.v_max) if robot_v_max is None else np.asarray(robot_v_max, float).reshape(n)
     plan_min = swept_min_distance(plan.positions)  # the value of plan.min_pairwise_distance, by branch and bound
@@ -192,6 +193,21 @@ def time_plan(
     if not proof["ok"]:
         return best_clock(f"{timing} timing failed its proof")
     return _with_info(ref, proof, bound, timing, None)
+
+
+MAX_SEGMENTS = 4096  # far more stretches than any plan's knot intervals need (a guard against allocations)
+
+
+def _check_options(control_dt, waypoint_tolerance, segments) -> None:
+    """One-line errors for option values that would raise deep inside or allocate without bound."""
+    if not isinstance(control_dt, (int, float, np.floating)) or not 1e-4 <= float(control_dt) <= 1.0:
+        raise UserError(f"control_dt must be a number of seconds in [0.0001, 1], got {control_dt!r}")
+    if not isinstance(waypoint_tolerance, (int, float, np.floating)) or not 0.0 <= float(waypoint_tolerance) <= 1.0:
+        raise UserError(f"waypoint_tolerance must be a distance in [0, 1] m, got {waypoint_tolerance!r}")
+    if segments is not None and (
+        isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) or not 1 <= segments <= MAX_SEGMENTS
+    ):
+        raise UserError(f"segments must be None or an integer in 1..{MAX_SEGMENTS}, got {segments!r}")
 
 
 def interaction_grid(fitted, plan_min: float):
