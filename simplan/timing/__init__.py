@@ -36,6 +36,7 @@ from simplan.timing.release import release_points, time_release
 from simplan.timing.robots import (
     Unresolved,
     close_pairs,
+    meeting_records,
     precedence_arrays,
     sample_robots,
     time_robots,
@@ -94,14 +95,18 @@ def time_plan(
     grid, grid_positions, distance = interaction_grid(fitted, plan_min)
 
     @functools.cache
-    def pairs():  # plan samples closer than the interaction distance: release and precedence share them
+    def pairs():  # plan samples closer than the interaction distance (the groups and online timings)
         return close_pairs(grid_positions, distance)
+
+    @functools.cache
+    def records():  # what release and precedence read off those pairs, found without listing them
+        return meeting_records(grid_positions, distance)
 
     @functools.cache
     def released():  # the team clock, each robot at its own pace after its last interaction; None if
         # no faster or unproven
         try:
-            points = release_points(grid_positions, grid, distance, pairs())
+            points = release_points(grid_positions, grid, distance, records())
             ref = time_release(team(), points, v_max, limits.a_max, limits.j_max, control_dt)
         except RuntimeError:
             return None
@@ -136,7 +141,7 @@ def time_plan(
 
     def robots(beat):
         return _time_robots(
-            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), pairs
+            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), records
         )
 
     def online():  # the online timing (online.py) where it is proven and beats the best clock
@@ -239,13 +244,13 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
 
 
 def _time_robots(
-    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, pairs
+    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, records
 ):
     scale = 1.0
     for _attempt in range(4):
         paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
         profiles = time_robots(
-            paths, functools.partial(precedence_arrays, paths, grid_positions, distance, pairs()), give_up
+            paths, functools.partial(precedence_arrays, paths, grid_positions, distance, records()), give_up
         )
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))

@@ -25,7 +25,7 @@ from scipy.interpolate import BSpline
 
 from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits, worst_ratio
 from simplan.timing.reference import Reference, held_at_rest
-from simplan.timing.robots import close_pairs
+from simplan.timing.robots import Records, meeting_records
 from simplan.timing.team import TeamPhase
 
 TAIL_RATE_CAP = 4.0  # a released robot may run up to 4× the plan's own pace (still within its limits)
@@ -35,12 +35,16 @@ MERGE_RATIO = 0.8  # neighbouring stretches merge while their limits are within 
 
 def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float, pairs=None) -> np.ndarray:
     """(N,) plan time after which each robot no longer interacts (module docstring, step 1); pairs:
-    the samples' robots.close_pairs if known."""
+    the samples' robots.meeting_records (made here if None), or their close_pairs Meetings."""
     n, g, _ = grid_positions.shape
     out = np.zeros(n)
     if n < 2:
         return out
-    ri, gi, rj, gj = close_pairs(grid_positions, distance) if pairs is None else pairs
+    if pairs is None:
+        pairs = meeting_records(grid_positions, distance)
+    if isinstance(pairs, Records):  # each robot's last meeting, read off without listing the pairs
+        return np.where(pairs.last >= 0, np.maximum(out, grid[np.maximum(pairs.last, 0)]), out)
+    ri, gi, rj, gj = pairs
     earlier = np.minimum(gi, gj)
     # The latest grid index per robot (grid times increase): flags and a reverse argmax, which is
     # what np.maximum.at over the times gives, without its per-element cost.
