@@ -277,7 +277,8 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int = CH
         return Records(empty, empty, empty, empty, last)
     nc = -(-g // chunk)
     pts = grid_positions
-    if nc * chunk > g:  # pad with the last sample (the circles stay the same; never a meeting: index ≥ g)
+    if nc * chunk > g:  # pad with the last sample: the circles stay the same, and a follower's first
+        # meeting there (index ≥ g, after all real samples) is one it also has at g − 1 and is never read
         pts = np.concatenate([pts, np.repeat(pts[:, -1:], nc * chunk - g, axis=1)], axis=1)
     blocks = pts.reshape(n * nc, chunk, 2)
     centre = 0.5 * (blocks.min(1) + blocks.max(1))
@@ -285,7 +286,6 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int = CH
     margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
     rad = np.sqrt(((blocks - centre[:, None]) ** 2).sum(-1).max(1)) * (1 + 1e-9) + margin
     bx, by = blocks[..., 0].copy(), blocks[..., 1].copy()
-    bx.reshape(n, -1)[:, g:] = np.nan  # the padding meets nobody (NaN compares false)
     cand = cKDTree(centre).query_pairs(distance + 2 * float(rad.max()), output_type="ndarray")
     c1, c2 = cand[:, 0], cand[:, 1]
     near = ((centre[c1] - centre[c2]) ** 2).sum(1) <= (distance + rad[c1] + rad[c2]) ** 2

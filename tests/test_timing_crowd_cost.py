@@ -1,0 +1,141 @@
+"""The default chain's crowd shortcuts against the plain computations they replace (no timings here:
+scripts/bench/crowd_timing_cost.py measures the cost)."""
+
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from simplan.plan import Plan
+from simplan.timing import interaction_grid, proof
+from simplan.timing.release import release_points
+from simplan.timing.robots import Records, close_pairs, meeting_records, precedence_arrays
+from simplan.timing.team import team_spline
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _plain_records(grid_positions, distance) -> Records:
+    """The Records straight from every close pair: per (follower, leader), the meetings in (follower
+    time, leader time) order whose leader time beats every earlier one; last: max of min(gi, gj)."""
+    n, g, _ = grid_positions.shape
+    ri, gi, rj, gj = close_pairs(grid_positions, distance)
+    last = np.full(n, -1)
+    np.maximum.at(last, ri, np.minimum(gi, gj))
+    np.maximum.at(last, rj, np.minimum(gi, gj))
+    out = []
+    keep = gi != gj
+    lead = np.where(gi < gj, ri, rj)[keep]
+    fol = np.where(gi < gj, rj, ri)[keep]
+    lead_g, fol_g = np.minimum(gi, gj)[keep], np.maximum(gi, gj)[keep]
+    for f, ld in sorted(set(zip(fol.tolist(), lead.tolist()))):
+        sel = (fol == f) & (lead == ld)
+        best = -1
+        for b, a in sorted(zip(fol_g[sel].tolist(), lead_g[sel].tolist())):
+            if a > best:
+                out.append((f, b, ld, a))
+                best = a
+    cols = np.array(out, np.int64).reshape(-1, 4).T
+    return Records(*cols, last)
+
+
+def _same(got: Records, want: Records) -> bool:
+    return all(np.array_equal(x, y) for x, y in zip(got, want))
+
+
+@cache
+def _crowd():
+    """e-blocks-36 planned by prioritized-astar (36 robots, ~1 s): a real crowd, 58 k records."""
+    from simplan import pipeline
+    from simplan.loaders import load_scenario
+
+    plan, _ = pipeline.make_plan(load_scenario(ROOT / "scripts/maps/scenarios/e-blocks-36.yaml"), "prioritized-astar")
+    return plan
+
+
+def _grid(plan):
+    fitted = team_spline(plan)
+    return interaction_grid(fitted, proof.swept_min_distance(plan.positions))
+
+
+def _small_real_plans():
+    f = np.load(ROOT / "tests" / "data" / "slowed_handover.npz")
+    from planners.straight import StraightPlanner
+    from simplan.loaders import load_scenario
+
+    straight = StraightPlanner().plan(load_scenario("swap-10"))  # all meet at the centre at once
+    return [Plan(f["positions"], float(f["dt"])), straight]
+
+
+@pytest.mark.parametrize("chunk", [1, 3, 8])
+def test_meeting_records_equal_the_plain_records_on_small_real_plans(chunk):
+    """Two real plans (two separate swaps; straight swap-10, every robot through one point at one
+    time), three distances, chunk sizes that do and do not divide the grid (padding)."""
+    for plan in _small_real_plans():
+        _, gp, distance = _grid(plan)
+        for d in (0.5 * distance, distance, 3 * distance):
+            want = _plain_records(gp, d)
+            assert len(want.fol) > 0 or d < distance  # (not vacuous)
+            assert _same(meeting_records(gp, d, chunk), want)
+
+
+def test_meeting_records_equal_the_plain_records_on_a_crowd():
+    """On e-blocks-36 (prioritized-astar): the same records, dtype and order as precedence_arrays'
+    plain path from every close pair, and the same release points (as floats)."""
+    from simplan.timing.paths import robot_paths
+
+    plan = _crowd()
+    grid, gp, distance = _grid(plan)
+    n = plan.n_robots
+    paths = robot_paths(team_spline(plan)[2], grid, np.full(n, 1.0), 2.0, 10.0)
+    pairs = close_pairs(gp, distance)
+    fast = meeting_records(gp, distance)
+    plain = precedence_arrays(paths, gp, distance, pairs)
+    assert len(plain.fol) > 10_000 and len(pairs.ri) > 20 * len(plain.fol)  # a crowd: pairs ≫ records
+    got = precedence_arrays(paths, gp, distance, fast)
+    for x, y in zip(got, plain):
+        assert x.dtype == y.dtype and np.array_equal(x, y)
+    assert np.array_equal(release_points(gp, grid, distance, fast), release_points(gp, grid, distance, pairs))
+    assert np.array_equal(precedence_arrays(paths, gp, distance).thr, plain.thr)  # the default: the records
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_meeting_records_on_random_walks_and_edge_cases(seed):
+    """Random walks (robots that wander, meet, stand still), against the plain records; and a lone
+    robot, no distance, robots that never meet; chunks that do not divide the grid."""
+    rng = np.random.default_rng(seed)
+    n, g = 7, 45 + seed
+    walks = np.cumsum(rng.normal(scale=0.08, size=(n, g, 2)), axis=1) + rng.uniform(-1, 1, (n, 1, 2))
+    walks[0, 10:30] = walks[0, 10]  # one robot waits a while
+    walks[1] = walks[1, :1]  # one never moves
+    walks[3, -3:] = walks[2, -1] + 0.1  # two end side by side (the last samples meet: padding matters)
+    for chunk in (1, 2, 5, 8, 64):
+        for d in (0.2, 0.7):
+            assert _same(meeting_records(walks, d, chunk), _plain_records(walks, d))
+    none = meeting_records(walks[:1], 0.7)
+    assert len(none.fol) == 0 and np.array_equal(none.last, [-1])
+    assert len(meeting_records(walks, 0.0).fol) == 0
+    far = walks + np.arange(n)[:, None, None] * 100.0
+    rec = meeting_records(far, 0.7)
+    assert len(rec.fol) == 0 and np.all(rec.last == -1)
+
+
+def test_default_chain_gives_the_same_reference_with_the_plain_pairs(monkeypatch):
+    """time_plan's default (robots) on a real plan where the per-robot search wins, and on one where
+    it falls back: bitwise the same reference when release and precedence read every close pair."""
+    import simplan.timing as timing
+    from simplan import pipeline
+    from simplan.loaders import load_scenario
+
+    sc = load_scenario(ROOT / "scripts/maps/scenarios/c-rooms-2x2-8.yaml")
+    plans = [(pipeline.make_plan(sc, "prioritized-astar")[0], sc.limits)]
+    plans.append((_small_real_plans()[1], load_scenario("swap-10").limits))
+    for plan, limits in plans:
+        fast = timing.time_plan(plan, limits, timing="robots")
+        monkeypatch.setattr(timing, "meeting_records", close_pairs)  # Meetings: the plain paths
+        plain = timing.time_plan(plan, limits, timing="robots")
+        monkeypatch.undo()
+        assert (fast.method, fast.info["fallback"]) == (plain.method, plain.info["fallback"])
+        for k in ("t", "positions", "velocities", "accelerations"):
+            assert np.array_equal(getattr(fast, k), getattr(plain, k))
