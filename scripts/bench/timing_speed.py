@@ -2,6 +2,8 @@
 
     python scripts/bench/timing_speed.py                      # against main
     python scripts/bench/timing_speed.py --baseline 92420fb --rounds 3
+    python scripts/bench/timing_speed.py --plan-set crowd --timings robots --rounds 1   # the crowd maps
+    python scripts/bench/timing_speed.py --plan-set crowd --add-plans runs/e-blocks-100.diffusion.npz
 
 The plans (diffusion swap-4..10 seeds 0-4, orca-bias swaps, obstacle-swap-4 and the fields for every
 planner, straight swap-10 / swap-100) are made once and cached (`--plans`, an .npz), so both versions
@@ -12,6 +14,11 @@ seconds (time.process_time) of `time_plan`, best over the rounds, ruckig's piece
 every call (a warm cache would flatter repeated calls). Also compared: makespan, which timing was used,
 whether the proof held, the fallback and the samples themselves (sha1 of t, p, v, a; where those
 differ, the largest difference of positions, velocities and accelerations).
+
+`--plan-set crowd`: the crowd maps instead (CROWDS, planned with `--crowd-planners`, seed 0; their own
+cache unless `--plans` names one, runs/timing_speed/crowd_plans.npz), and any plan files
+`--add-plans` names (`simplan plan -o` files named <scenario>.<planner>.npz, the scenario in
+scripts/maps/scenarios/): 100-robot plans cost seconds a call.
 """
 
 from __future__ import annotations
@@ -32,6 +39,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 ROOT = Path(__file__).resolve().parents[2]
 SWAPS = ["swap-4", "swap-6", "swap-8", "swap-10"]
 OTHERS = ["obstacle-swap-4", "field-6-s0", "field-8-s2", "field-8-s3"]
+MAPS = "scripts/maps/scenarios"
+CROWDS = ["e-blocks-36", "e-blocks-64", "e-blocks-100"]
 
 
 def make_plans(path: Path, seeds: range) -> None:
@@ -75,6 +84,34 @@ def make_map_plans(path: Path) -> None:
     np.savez(path, **out)
 
 
+def make_crowd_plans(path: Path, planners: list[str], files: list[str]) -> None:
+    """The crowd plan set, keyed as make_plans' (the scenario as its file): CROWDS × planners, seed
+    0, and the plan files given (named <scenario>.<planner>.npz); added to the cache if it exists."""
+    import numpy as np
+
+    from simplan import pipeline
+    from simplan.errors import UserError
+    from simplan.loaders import load_scenario
+    from simplan.plan import load_plan
+
+    out = dict(np.load(path)) if path.exists() else {}
+    for f in files:
+        name = Path(f).name.removesuffix(".npz")
+        if "." not in name:
+            raise UserError(f"plan file {f}: name it <scenario>.<planner>.npz")
+        sc, pl = name.rsplit(".", 1)
+        plan = load_plan(f)
+        out[f"{MAPS}/{sc}.yaml|{pl}|file|{plan.dt}"] = plan.positions
+    for sc in CROWDS:
+        for pl in planners:
+            if not any(k.startswith(f"{MAPS}/{sc}.yaml|{pl}|") for k in out):
+                plan, _ = pipeline.make_plan(load_scenario(f"{MAPS}/{sc}.yaml"), pl, seed=0)
+                out[f"{MAPS}/{sc}.yaml|{pl}|0|{plan.dt}"] = plan.positions
+                print("planned", sc, pl, flush=True)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(path, **out)
+
+
 def worker(plans_path: str, timings: list[str], only: str = "", dump: str = "") -> list[dict]:
     """Time every cached plan once with each timing (run inside the version under test); dump: a
     folder for each result's samples (row index .npz), to compare samples that are not bitwise equal."""
@@ -105,7 +142,7 @@ def worker(plans_path: str, timings: list[str], only: str = "", dump: str = "") 
                          a=ref.accelerations)  # fmt: skip
             rows.append(
                 {
-                    "plan": f"{sc} {pl} {seed}",
+                    "plan": f"{Path(sc).stem} {pl} {seed}",
                     "robots": plan.n_robots,
                     "timing": timing,
                     "cpu_s": cpu,
@@ -202,10 +239,13 @@ def markdown(table: list[dict], baseline: str) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--baseline", default="main", help="git commit or branch to compare against")
-    ap.add_argument("--plans", default="runs/timing_speed/plans.npz", help="plan cache (made if missing)")
+    ap.add_argument("--plans", default="", help="plan cache (made if missing)")
     ap.add_argument("--seeds", default="0-4", help="diffusion seeds on the swaps (when making the cache)")
-    ap.add_argument("--plan-set", choices=("suite", "maps"), default="suite",
-                    help="when making the cache: the suite's plans, or every map file with each planner")  # fmt: skip
+    ap.add_argument("--plan-set", choices=("suite", "maps", "crowd"), default="suite",
+                    help="when making the cache: the suite's plans, or every map file with each planner; "
+                         "crowd: the crowd maps (module docstring)")  # fmt: skip
+    ap.add_argument("--crowd-planners", default="prioritized-astar", help="planners for the crowd set (commas)")
+    ap.add_argument("--add-plans", default="", help="crowd set: plan files <scenario>.<planner>.npz (commas)")
     ap.add_argument("--timings", default="team,robots")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--out", default="runs/timing_speed/result.json")
@@ -220,8 +260,18 @@ def main(argv=None) -> int:
         rows = worker(args.plans, timings, args.only, args.dump)
         print(json.dumps({"src": simplan.__file__, "rows": rows}))
         return 0
-    plans = Path(args.plans)
-    if not plans.exists() and args.plan_set == "maps":
+    crowd = args.plan_set == "crowd"
+    plans = Path(args.plans or f"runs/timing_speed/{'crowd_plans' if crowd else 'plans'}.npz")
+    if crowd:
+        from simplan.errors import UserError
+
+        try:
+            files = [f for f in args.add_plans.split(",") if f]
+            make_crowd_plans(plans, args.crowd_planners.split(","), files)
+        except UserError as e:
+            print(f"timing_speed: {e}", file=sys.stderr)
+            return 2
+    elif not plans.exists() and args.plan_set == "maps":
         make_map_plans(plans)
     elif not plans.exists():
         a, b = (int(x) for x in args.seeds.split("-"))
