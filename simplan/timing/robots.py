@@ -147,9 +147,17 @@ def build_profile(path: RobotPath, releases, lead_points=(), give_up_s=math.inf,
     merged: dict = {}
     for s_thr, due in releases:  # one release per threshold: the latest
         merged[s_thr] = max(due, merged.get(s_thr, 0.0))
-    for s_thr, due in sorted(merged.items()):
-        if prof.reach(s_thr) >= due - _SLACK_S:
-            continue
+    items = sorted(merged.items())
+    thresholds, dues = np.array([x[0] for x in items]), np.array([x[1] for x in items]) - _SLACK_S
+    i = 0
+    while i < len(items):  # the next threshold the current profile reaches too early (one vector test,
+        # not a call per threshold: a robot in a crowd has thousands; the same comparisons elementwise)
+        early = np.flatnonzero(prof.reach(thresholds[i:]) < dues[i:])
+        if len(early) == 0:
+            break
+        i += int(early[0])
+        s_thr, due = items[i]
+        i += 1
         k = st.edge_at(s_thr)
         before = lead_points[lead_points < st.edges[k] - 1e-3]
         w_s = max(last, float(before[-1]) if len(before) else 0.0)
