@@ -89,6 +89,19 @@ def _profile(edges, lims, caps, start_hold=0.0, holds=None) -> Profile:
     return Profile(table, edges, arrivals, caps)
 
 
+def _arrival(edges, lims, caps, start_hold, holds, k) -> float:
+    """_profile(edges, lims, caps, start_hold, holds).arrivals[k], the same float, from the pieces
+    before edge k only (what a search step tests; the edge rates still see every stretch)."""
+    v = edge_rates(caps, np.diff(edges), *np.array([lim[1:] for lim in lims]).T)
+    table = PhaseTable()
+    table.add_hold(0.0, start_hold)
+    for m in range(k):
+        if m:
+            table.add_hold(edges[m], holds.get(m, 0.0))
+        table.add_solved(edges[m], edges[m + 1], v[m], v[m + 1], *lims[m])
+    return table.duration
+
+
 def free_profile(path: RobotPath) -> Profile:
     caps = np.r_[path.rate0, [min(a[0], b[0]) for a, b in zip(path.lims[:-1], path.lims[1:])], 0.0]
     return _profile(path.edges, path.lims, caps)
@@ -117,6 +130,12 @@ class _Stretches:
         self.budget.spend()
         lims = self.lims if lims is None else lims
         return _profile(self.edges, lims, self.caps if caps is None else caps, start_hold, self.holds)
+
+    def arrival(self, k: int, start_hold: float, lims=None, caps=None) -> float:
+        """profile(...).arrivals[k] (and a profile of the budget), solving only the pieces before k."""
+        self.budget.spend()
+        lims = self.lims if lims is None else lims
+        return _arrival(self.edges, lims, self.caps if caps is None else caps, start_hold, self.holds, k)
 
     def edge_at(self, s: float) -> int:
         """Index of the edge at arc length s (within 1 mm below), splitting a stretch there if needed."""
@@ -162,8 +181,7 @@ def build_profile(path: RobotPath, releases, lead_points=(), give_up_s=math.inf,
         before = lead_points[lead_points < st.edges[k] - 1e-3]
         w_s = max(last, float(before[-1]) if len(before) else 0.0)
         if w_s <= 1e-3 and not slowed and path.rate0 == 0.0:  # still at its start: just leave later
-            cur = st.profile(start_hold)
-            start_hold += max(0.0, due - cur.arrivals[k])
+            start_hold += max(0.0, due - st.arrival(k, start_hold))
             prof = st.profile(start_hold)
         elif k > 0:
             w0 = st.edge_at(w_s)
@@ -182,32 +200,32 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
     if k <= w0:
         w0 = k - 1
 
-    def with_scale(f):
+    def scaled(f):
         c = st.caps.copy()
         c[w0 + 1 : k + 1] *= f
-        sl = [(r * f, a, j) if w0 <= m < k else (r, a, j) for m, (r, a, j) in enumerate(st.lims)]
-        return st.profile(start_hold, sl, c), c, sl
+        return c, [(r * f, a, j) if w0 <= m < k else (r, a, j) for m, (r, a, j) in enumerate(st.lims)]
+
+    def arrives(f):  # (only the arrival at k decides: the whole profile is built for the scale kept)
+        c, sl = scaled(f)
+        return st.arrival(k, start_hold, sl, c) >= due
 
     lo, hi = 0.05, 1.0
-    best = with_scale(lo)
-    if best[0].arrivals[k] >= due:
+    if arrives(lo):
         for _ in range(5):
             mid = 0.5 * (lo + hi)
-            cand = with_scale(mid)
-            if cand[0].arrivals[k] >= due:
-                lo, best = mid, cand
+            if arrives(mid):
+                lo = mid
             else:
                 hi = mid
-        st.caps, st.lims = best[1], best[2]
-        return best[0]
+        st.caps, st.lims = scaled(lo)
+        return _profile(st.edges, st.lims, st.caps, start_hold, st.holds)  # (counted: its arrival test)
     # Stop 1 cm before the threshold (being AT it early is the conflict) and wait there.
     s_k, s_w = float(st.edges[k]), float(st.edges[w0])
     h = st.edge_at(max(s_k - 0.01, 0.5 * (s_k + s_w)))
     k = int(np.searchsorted(st.edges, s_k - 1e-9))  # the split shifted it
     st.caps = st.caps.copy()
     st.caps[h] = 0.0
-    p = st.profile(start_hold)
-    st.holds[h] = st.holds.get(h, 0.0) + max(0.0, due - p.arrivals[k])
+    st.holds[h] = st.holds.get(h, 0.0) + max(0.0, due - st.arrival(k, start_hold))
     return st.profile(start_hold)
 
 
