@@ -50,7 +50,8 @@ def _crowd():
     from simplan import pipeline
     from simplan.loaders import load_scenario
 
-    plan, _ = pipeline.make_plan(load_scenario(ROOT / "scripts/maps/scenarios/e-blocks-36.yaml"), "prioritized-astar")
+    scenario = load_scenario(ROOT / "scripts/maps/scenarios/e-blocks-36.yaml")
+    plan, _ = pipeline.make_plan(scenario, "prioritized-astar")
     return plan
 
 

@@ -152,7 +152,9 @@ class _Stretches:
         return k
 
 
-def build_profile(path: RobotPath, releases, lead_points=(), give_up_s=math.inf, budget=None) -> Profile:
+def build_profile(
+    path: RobotPath, releases, lead_points=(), give_up_s=math.inf, budget=None, free=None
+) -> Profile:
     """The fastest profile found that reaches each threshold s no earlier than its release time R
     (releases: (s, R) pairs). See the module docstring, step 3.
 
@@ -160,8 +162,9 @@ def build_profile(path: RobotPath, releases, lead_points=(), give_up_s=math.inf,
     itself a leader (lead_points), so delaying a follower never delays whoever waits for it at an
     earlier point (which could feed back, and the iteration would creep instead of settling).
     Raises Unresolved as soon as the robot would finish after give_up_s (nothing to gain any more).
+    free: the path's free_profile if made already (nothing here changes a profile's arrays).
     """
-    prof = free_profile(path)
+    prof = free_profile(path) if free is None else free
     st = _Stretches(prof, path.lims, budget or Budget(10**9))
     start_hold, slowed, last = 0.0, False, 0.0
     lead_points = np.sort(np.asarray(lead_points, float))
@@ -408,7 +411,8 @@ def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distan
     if pairs is None:
         pairs = meeting_records(grid_positions, distance)
     if isinstance(pairs, Records):
-        return Constraints(pairs.fol, s_grid[pairs.fol, pairs.fol_g], pairs.lead, s_grid[pairs.lead, pairs.lead_g])
+        fol, lead = pairs.fol, pairs.lead
+        return Constraints(fol, s_grid[fol, pairs.fol_g], lead, s_grid[lead, pairs.lead_g])
     ri, gi, rj, gj = pairs
     keep = gi != gj
     ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
@@ -441,6 +445,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     a list, or a function that makes it (called only once no robot alone is already too slow)."""
     n = len(paths)
     profiles = [free_profile(p) if p.q is not None else None for p in paths]
+    free = list(profiles)
     slowest = max([p.finish for p in profiles if p is not None] + [0.0])
     if slowest > give_up_s:
         raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
@@ -483,9 +488,8 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
                 raise Unresolved(f"robot {j} cannot finish before {give_up_s:.2f} s")
             if np.all(profiles[j].reach(thr[idx]) >= due[idx] - _SLACK_S):
                 continue
-            profiles[j] = build_profile(
-                paths[j], list(zip(thr[idx].tolist(), due[idx].tolist())), leads[j], give_up_s, budget
-            )
+            releases = list(zip(thr[idx].tolist(), due[idx].tolist()))
+            profiles[j] = build_profile(paths[j], releases, leads[j], give_up_s, budget, free[j])
             update_leader(j)
             changed = True
             if profiles[j].finish > give_up_s:
