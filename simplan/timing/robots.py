@@ -74,10 +74,11 @@ class Profile:
         return t[k0] + f * (t[k] - t[k0])
 
 
-def _profile(edges, lims, caps, start_hold=0.0, holds=None) -> Profile:
-    """Ruckig pieces between the edges with edge rates capped by `caps` (0 = rest), holds {edge: s}."""
+def _profile(edges, lims, caps, start_hold=0.0, holds=None, acc_jerk=None) -> Profile:
+    """Ruckig pieces between the edges with edge rates capped by `caps` (0 = rest), holds {edge: s};
+    acc_jerk: the lims' accelerations and jerks as two rows, if known."""
     holds = holds or {}
-    v = edge_rates(caps, np.diff(edges), *np.array([lim[1:] for lim in lims]).T)
+    v = edge_rates(caps, np.diff(edges), *(_acc_jerk(lims) if acc_jerk is None else acc_jerk))
     table = PhaseTable()
     table.add_hold(0.0, start_hold)
     arrivals = np.empty(len(edges))
@@ -89,11 +90,15 @@ def _profile(edges, lims, caps, start_hold=0.0, holds=None) -> Profile:
     return Profile(table, edges, arrivals, caps)
 
 
-def _arrival(edges, lims, caps, start_hold, holds, k) -> float:
+def _acc_jerk(lims) -> np.ndarray:
+    return np.array([lim[1:] for lim in lims]).T
+
+
+def _arrival(edges, lims, caps, start_hold, holds, k, acc_jerk) -> float:
     """_profile(edges, lims, caps, start_hold, holds).arrivals[k], the same float: the durations its
     table adds up to edge k, in the same order (what a search step tests; the edge rates still see
     every stretch). Only the pieces before k are solved (memoised as PhaseTable.add_solved's)."""
-    v = edge_rates(caps, np.diff(edges), *np.array([lim[1:] for lim in lims]).T)
+    v = edge_rates(caps, np.diff(edges), *acc_jerk)
     f = float
     t = start_hold if start_hold > 0 else 0.0  # (PhaseTable.add_hold adds positive holds only)
     for m in range(k):
@@ -126,18 +131,25 @@ class _Stretches:
 
     def __init__(self, prof: Profile, lims, budget: Budget):
         self.edges, self.lims, self.caps, self.holds = prof.edges, list(lims), prof.caps, {}
+        self.acc_jerk = _acc_jerk(lims)  # (the search scales rates only: these change at splits)
         self.budget = budget
 
     def profile(self, start_hold: float, lims=None, caps=None) -> Profile:
         self.budget.spend()
+        return self.built(start_hold, lims, caps)
+
+    def built(self, start_hold: float, lims=None, caps=None) -> Profile:
+        """profile(), not counted in the budget (the one a counted arrival test already chose)."""
         lims = self.lims if lims is None else lims
-        return _profile(self.edges, lims, self.caps if caps is None else caps, start_hold, self.holds)
+        caps = self.caps if caps is None else caps
+        return _profile(self.edges, lims, caps, start_hold, self.holds, self.acc_jerk)
 
     def arrival(self, k: int, start_hold: float, lims=None, caps=None) -> float:
         """profile(...).arrivals[k] (and a profile of the budget), solving only the pieces before k."""
         self.budget.spend()
         lims = self.lims if lims is None else lims
-        return _arrival(self.edges, lims, self.caps if caps is None else caps, start_hold, self.holds, k)
+        caps = self.caps if caps is None else caps
+        return _arrival(self.edges, lims, caps, start_hold, self.holds, k, self.acc_jerk)
 
     def edge_at(self, s: float) -> int:
         """Index of the edge at arc length s (within 1 mm below), splitting a stretch there if needed."""
@@ -147,6 +159,7 @@ class _Stretches:
         k += 1
         self.edges = np.insert(self.edges, k, s)
         self.lims.insert(k, self.lims[k - 1])
+        self.acc_jerk = np.insert(self.acc_jerk, k, self.acc_jerk[:, k - 1], axis=1)
         self.caps = np.insert(self.caps, k, self.lims[k][0])
         self.holds = {(e if e < k else e + 1): h for e, h in self.holds.items()}
         return k
@@ -223,7 +236,7 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
             else:
                 hi = mid
         st.caps, st.lims = scaled(lo)
-        return _profile(st.edges, st.lims, st.caps, start_hold, st.holds)  # (counted: its arrival test)
+        return st.built(start_hold)  # (counted: its arrival test)
     # Stop 1 cm before the threshold (being AT it early is the conflict) and wait there.
     s_k, s_w = float(st.edges[k]), float(st.edges[w0])
     h = st.edge_at(max(s_k - 0.01, 0.5 * (s_k + s_w)))
