@@ -13,7 +13,8 @@ its own path, coupled to the others only where the plan has them interact.
    reached S_i(g_a): whoever passed the shared region first in the plan passes it first again. Every
    constraint goes from an earlier to a strictly later plan time, so the graph has no cycles (no
    deadlock; the plan's own schedule satisfies all of them). Per (follower, leader) pair only the record
-   constraints are kept (the leader's index grows with the follower's).
+   constraints are kept (the leader's index grows with the follower's), found without listing every
+   close pair (meeting_records: a crowd has ~60 close pairs per record).
 3. Release times R = W_leader(S_leader) (first time the leader's phase reaches it) are met by the
    follower: a delayed start when it is still at rest at its start, else a slower cruise over the stretch
    before the threshold (bisected), else a stop at the threshold and a wait. Robots are rebuilt
@@ -115,7 +116,8 @@ def free_profile(path: RobotPath) -> Profile:
 
 
 class Budget:
-    """How many more profiles the search may compute (its cost is bounded whatever the plan)."""
+    """How many more profiles the search may compute (its cost is bounded whatever the plan); a test
+    of one arrival counts as the profile it stands for (_Stretches.arrival)."""
 
     def __init__(self, profiles: int):
         self.left = profiles
