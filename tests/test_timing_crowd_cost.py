@@ -69,7 +69,7 @@ def _small_real_plans():
     return [Plan(f["positions"], float(f["dt"])), straight]
 
 
-@pytest.mark.parametrize("chunk", [1, 3, 8])
+@pytest.mark.parametrize("chunk", [1, 3, 8, None])
 def test_meeting_records_equal_the_plain_records_on_small_real_plans(chunk):
     """Two real plans (two separate swaps; straight swap-10, every robot through one point at one
     time), three distances, chunk sizes that do and do not divide the grid (padding)."""

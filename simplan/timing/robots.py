@@ -296,13 +296,14 @@ class Records(NamedTuple):
     last: np.ndarray
 
 
-# Samples per chunk of meeting_records (measured on e-blocks-36/100 prioritized-astar and diffusion:
-# 6, 8 and 12 within 15 % of each other; 4 and 16 slower)
-CHUNK = 8
-_GROUPS_PER_PASS = 8192  # × CHUNK² distances: the temporaries of one pass stay small
+# Samples per chunk of meeting_records: about what covers the interaction distance at the largest grid
+# step, within these bounds (measured, chunks of 2-16: on the crowds, distance/step 8-11, 8 is fastest,
+# 4 1.5x slower; on straight swap-100, distance/step 2, 4 is fastest, 8 1.1x slower)
+CHUNKS = (4, 8)
+_GROUPS_PER_PASS = 8192  # × chunk² distances: the temporaries of one pass stay small
 
 
-def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int = CHUNK) -> Records:
+def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | None = None) -> Records:
     """The Records of close_pairs(grid_positions, distance), at a cost that follows the records
     rather than the pairs (on a crowd: 0.33 M records of 19 M pairs).
 
@@ -311,7 +312,7 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int = CH
     first(a') for every later a' (a record is a meeting with none at an earlier b and a leader sample
     ≥ a). So each leader sample needs only its first meeting per follower, and the latest of those
     meetings (b ≥ a here) per robot is its last meeting. Samples go in chunks of `chunk` consecutive
-    ones with bounding circles; chunk pairs whose circles come within the distance (a k-d tree over
+    ones (None: CHUNKS' rule) with bounding circles; chunk pairs whose circles come within the distance (a k-d tree over
     the centres) are the only places samples can meet; each (leader chunk, follower) walks its
     candidate follower chunks in time order, and a leader sample stops at its first meeting. The
     distance test is cKDTree's, d² ≤ distance²: tests/test_timing_crowd_cost.py checks the result
@@ -321,6 +322,9 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int = CH
     last = np.full(n, -1, np.int64)
     if n < 2 or g == 0 or not distance > 0:
         return Records(empty, empty, empty, empty, last)
+    if chunk is None:
+        step = float(np.sqrt((np.diff(grid_positions, axis=1) ** 2).sum(-1).max())) if g > 1 else 0.0
+        chunk = int(np.clip(np.ceil(distance / step) if step > 0 else CHUNKS[1], *CHUNKS))
     nc = -(-g // chunk)
     pts = grid_positions
     if nc * chunk > g:  # pad with the last sample: the circles stay the same, and a follower's first
