@@ -312,11 +312,12 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     first(a') for every later a' (a record is a meeting with none at an earlier b and a leader sample
     ≥ a). So each leader sample needs only its first meeting per follower, and the latest of those
     meetings (b ≥ a here) per robot is its last meeting. Samples go in chunks of `chunk` consecutive
-    ones (None: CHUNKS' rule) with bounding circles; chunk pairs whose circles come within the distance (a k-d tree over
-    the centres) are the only places samples can meet; each (leader chunk, follower) walks its
-    candidate follower chunks in time order, and a leader sample stops at its first meeting. The
-    distance test is cKDTree's, d² ≤ distance²: tests/test_timing_crowd_cost.py checks the result
-    equals the plain computation from close_pairs on real plans."""
+    ones (None: CHUNKS' rule) with bounding circles; chunk pairs whose circles come within the
+    distance (a k-d tree over the centres) are the only places samples can meet; each (leader chunk,
+    follower) walks its candidate follower chunks in time order, testing only the leader samples near
+    that chunk's circle, and a leader sample stops at its first meeting. The distance test is
+    cKDTree's, d² ≤ distance²: tests/test_timing_crowd_cost.py checks the result equals the plain
+    computation from close_pairs on real plans."""
     n, g, _ = grid_positions.shape
     empty = np.zeros(0, np.int64)
     last = np.full(n, -1, np.int64)
@@ -368,12 +369,19 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
         for part in np.array_split(active, -(-len(active) // _GROUPS_PER_PASS)):
             unit = starts[part] + t
             lc, fc = g_lead_c[part], fol_c[unit]
-            d2 = bx[lc][:, :, None] - bx[fc][:, None, :]
+            ax, ay = bx[lc], by[lc]
+            # open leader samples near enough the follower chunk's circle (no other can meet it)
+            reach = ((distance + rad[fc]) ** 2)[:, None]
+            near = (ax - centre[fc, :1]) ** 2 + (ay - centre[fc, 1:]) ** 2 <= reach
+            near &= open_[part]
+            some = np.flatnonzero(near.any(1))
+            part, unit, fc, near, ax, ay = part[some], unit[some], fc[some], near[some], ax[some], ay[some]
+            d2 = ax[:, :, None] - bx[fc][:, None, :]
             d2 *= d2
-            dy = by[lc][:, :, None] - by[fc][:, None, :]
+            dy = ay[:, :, None] - by[fc][:, None, :]
             d2 += dy * dy
             hit = d2 <= d2max
-            hit &= open_[part][:, :, None]
+            hit &= near[:, :, None]
             same = np.flatnonzero(fol_k[unit] == g_lead_k[part])  # else every follower sample is later
             hit[same] &= at_or_after
             met[part] |= hit.any(2)
