@@ -32,7 +32,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from simplan.timing.paths import ROBOTS_PER_PASS, RobotPath, pieces_of
-from simplan.timing.phase import PhaseTable, _solved_rows, edge_rates
+from simplan.timing.phase import PhaseTable, edge_rates
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
 # plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
@@ -96,18 +96,16 @@ def _acc_jerk(lims) -> np.ndarray:
 
 
 def _arrival(edges, lims, caps, start_hold, holds, k, acc_jerk) -> float:
-    """_profile(edges, lims, caps, start_hold, holds).arrivals[k], the same float: the durations its
-    table adds up to edge k, in the same order (what a search step tests; the edge rates still see
-    every stretch). Only the pieces before k are solved (memoised as PhaseTable.add_solved's)."""
+    """_profile(edges, lims, caps, start_hold, holds).arrivals[k], the same float, from the pieces
+    before edge k only (what a search step tests; the edge rates still see every stretch)."""
     v = edge_rates(caps, np.diff(edges), *acc_jerk)
-    f = float
-    t = start_hold if start_hold > 0 else 0.0  # (PhaseTable.add_hold adds positive holds only)
+    table = PhaseTable()
+    table.add_hold(0.0, start_hold)
     for m in range(k):
-        if m and holds.get(m, 0.0) > 0:
-            t += holds[m]
-        r, a, j = lims[m]
-        t += _solved_rows(f(edges[m]), f(edges[m + 1]), f(v[m]), f(v[m + 1]), f(r), f(a), f(j))[1]
-    return t
+        if m:
+            table.add_hold(edges[m], holds.get(m, 0.0))
+        table.add_solved(edges[m], edges[m + 1], v[m], v[m + 1], *lims[m])
+    return table.duration
 
 
 def free_profile(path: RobotPath) -> Profile:
