@@ -244,7 +244,7 @@ def main(argv=None) -> int:
     ap.add_argument("--plan-set", choices=("suite", "maps", "crowd"), default="suite",
                     help="when making the cache: the suite's plans, or every map file with each planner; "
                          "crowd: the crowd maps (module docstring)")  # fmt: skip
-    ap.add_argument("--crowd-planners", default="prioritized-astar", help="planners for the crowd set (commas)")
+    ap.add_argument("--crowd-planners", default="prioritized-astar", help="the crowd set's planners (commas)")
     ap.add_argument("--add-plans", default="", help="crowd set: plan files <scenario>.<planner>.npz (commas)")
     ap.add_argument("--timings", default="team,robots")
     ap.add_argument("--rounds", type=int, default=3)
