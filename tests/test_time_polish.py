@@ -152,3 +152,47 @@ def test_the_default_planner_samples_candidates_in_free_space_and_its_plan_execu
     result = execute(swap, ref).to_dict()
     assert result["robot_robot_contacts"] == 0 and result["robot_obstacle_contacts"] == 0
     assert all(result["reached"]) and len(result["reached"]) == swap.n_robots
+
+
+def test_large_teams_sum_the_pair_hinges_over_the_blocks_that_meet_with_the_dense_value_and_gradient():
+    from planners.diffusion.time_polish import pair_hinges, pair_hinges_blocks
+    from simplan.loaders import load_scenario
+    from simplan.registry import make_planner
+
+    # a real crossing: orca-bias's plan of 36 robots through the four blocks, every 4th step (157 steps,
+    # not a multiple of the block length), crowded enough that both hinges are active
+    crowd = load_scenario("scripts/maps/scenarios/e-blocks-36.yaml")
+    plan = make_planner("orca-bias").plan(crowd, seed=0)
+    x = plan.positions[:, ::4]
+    solve = _Solve(crowd, PolishConfig())
+    weights = (solve.config.comfort_weight, solve.config.hard_weight)
+    dense_value, dense_grad = pair_hinges(x, solve.robot_d, weights)
+    assert dense_value > 0 and np.abs(dense_grad).max() > 0
+    for window in (1, 5, 16, x.shape[1] + 3):
+        value, grad = pair_hinges_blocks(x, solve.robot_d, weights, window)
+        assert np.isclose(value, dense_value, rtol=1e-12) and np.allclose(grad, dense_grad, rtol=0, atol=1e-9)
+    # the whole polish cost (robots also at the midpoints among obstacles): blocks above pair_list_above
+    # robots, the dense sum at or below it (plans of teams up to 24 robots bitwise as before)
+    sparse = _Solve(crowd, replace(PolishConfig(), pair_list_above=35))
+    dense = _Solve(crowd, replace(PolishConfig(), pair_list_above=36))
+    (v1, g1), (v2, g2) = sparse.value_and_grad(x, 0.4), dense.value_and_grad(x, 0.4)
+    assert np.isclose(v1, v2, rtol=1e-12) and np.allclose(g1, g2, rtol=0, atol=1e-9)
+    few = x[:24]
+    kept, reference = solve.pairs(few, weights), pair_hinges(few, solve.robot_d, weights)
+    assert kept[0] == reference[0] and np.array_equal(kept[1], reference[1])
+    # robots apart: nothing meets, value and gradient exactly 0
+    apart = np.stack([x[0], x[0] + 50.0])
+    assert pair_hinges_blocks(apart, solve.robot_d, weights, 16)[0] == 0.0
+
+
+def test_the_polish_gate_is_a_planner_option():
+    import pytest
+
+    from planners.diffusion.planner import POLISH_ROBOTS, DiffusionPlanner
+    from simplan.errors import UserError
+
+    assert DiffusionPlanner().polish_config.max_robots == POLISH_ROBOTS
+    assert DiffusionPlanner(polish_robots="100").polish_config.max_robots == 100
+    for bad in ("x", "0", "2.5"):
+        with pytest.raises(UserError, match="polish_robots"):
+            DiffusionPlanner(polish_robots=bad)

@@ -108,6 +108,8 @@ MAX_BATCH_ROBOTS = 64  # B·N rows per batch at most (B ≥ 1): a crowd of 36 or
 # space: always; among obstacles: when its longest path is at most OTHER_ROUTE x the default prior's, 3 of
 # the 41 map files up to 16 robots, none of the suite's obstacle scenarios) if it has at most
 # OTHER_WAYPOINTS x the first draw's waypoints; priors.shorter_route_prior, docs/makespan.md, eighth session
+# teams of up to this many robots are polished by default (`polish_robots=`; docs/maps.md, ninth session)
+POLISH_ROBOTS = 24
 OTHER_PRIOR_FREE = "planner:orca-bias"
 OTHER_PRIOR_OBSTACLES = "planner:orca"
 OTHER_ROUTE = 0.9
@@ -150,6 +152,7 @@ class DiffusionPlanner:
         candidates=None,
         polish=None,
         keep_clearance=None,
+        polish_robots=None,
         **options,
     ):
         reject_options(self.name, options)
@@ -178,8 +181,11 @@ class DiffusionPlanner:
         # keep_clearance=1: the polish keeps the unpolished plan's minimum distance (~1.07 m on the swaps);
         # off by default, measured: worst executed makespan / bound 1.34-1.42 on swap-6/8/10 with it,
         # 1.20-1.25 without (robots then pass 0.65-0.8 m apart, the exact check asks 0.65)
+        # polish_robots=N: teams of up to N robots are polished (and drawn around the second prior); larger
+        # ones are handed on unpolished (the polish's CPU time and memory grow with the team, docs/maps.md)
         self.polish_config = PolishConfig(
-            keep_clearance=bool(number_option(self.name, "keep_clearance", keep_clearance, 0, 0, 1, integer=True))
+            keep_clearance=bool(number_option(self.name, "keep_clearance", keep_clearance, 0, 0, 1, integer=True)),
+            max_robots=number_option(self.name, "polish_robots", polish_robots, POLISH_ROBOTS, 1, integer=True),
         )
         self.device = torch.device(device)
         self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)

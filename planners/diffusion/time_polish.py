@@ -66,6 +66,11 @@ class PolishConfig:
     hard_weight: float = 1e4  # on the hinges at the check's distances + HARD_SLACK_M
     comfort_weight: float = 20.0  # on the comfort hinges (the refine's 2r + cost margin), vs energy 1
     max_robots: int = 24  # larger teams are handed on unpolished (bounded CPU time)
+    # larger teams sum the robot–robot hinges only over the (pair, block of pair_window steps) whose
+    # bounding boxes come within reach (pair_hinges_blocks: the same value and gradient, O(N·T) memory
+    # instead of the dense grid's O(N²·T)); teams up to this size keep the dense sum (Table I, bitwise)
+    pair_list_above: int = 24
+    pair_window: int = 16
     # the stiff robot–robot hinge rests at the unpolished plan's own minimum distance (− KEEP_SLACK_M, at
     # most the comfort distance) instead of the check's: the polish may not buy time with clearance
     keep_clearance: bool = False  # the plan may pass as close as the exact check allows (see planner.py)
@@ -106,7 +111,7 @@ def dynamics_excess(x: np.ndarray, dt: float, caps) -> tuple[float, np.ndarray, 
 
 def pair_hinges(x: np.ndarray, distances, weights) -> tuple[float, np.ndarray]:
     """Σ_t Σ_{i<j} Σ_k w_k max(0, d_k − ‖x_t^i − x_t^j‖)² (costs.collision_costs at each distance, weighted)
-    and its gradient; x (N, T, 2). Dense in N²·T: the polish runs on teams of at most max_robots."""
+    and its gradient; x (N, T, 2). Dense in N²·T: for teams up to pair_list_above (pair_hinges_blocks above)."""
     diff = x[:, None] - x[None]  # (N, N, T, 2)
     dist = np.sqrt((diff * diff).sum(-1) + 1e-12)
     value, slope = 0.0, np.zeros_like(dist)
@@ -116,6 +121,38 @@ def pair_hinges(x: np.ndarray, distances, weights) -> tuple[float, np.ndarray]:
         value += 0.5 * w * float((short * short).sum())  # every pair counted twice in the (N, N) grid
         slope -= 2.0 * w * short
     return value, ((slope / dist)[..., None] * diff).sum(1)
+
+
+def pair_hinges_blocks(x: np.ndarray, distances, weights, window: int) -> tuple[float, np.ndarray]:
+    """pair_hinges summed only where it can be nonzero: time is cut into blocks of `window` steps and a
+    (pair, block) counts only when the two robots' bounding boxes in that block are closer than the largest
+    distance on both axes (elsewhere every hinge and its gradient are exactly 0, as in costs.active_blocks).
+    Found anew at every evaluation, so nothing is assumed about how far the solve moves the robots."""
+    n, t = x.shape[:2]
+    blocks = -(-t // window)
+    pad = blocks * window - t
+    xp = np.concatenate([x, np.repeat(x[:, -1:], pad, axis=1)], 1) if pad else x
+    xw = xp.reshape(n, blocks, window, 2)
+    lo, hi = xw.min(2), xw.max(2)  # (N, W, 2)
+    i, j = np.triu_indices(n, 1)
+    gap = np.maximum(lo[i] - hi[j], lo[j] - hi[i])  # (P, W, 2)
+    p, w = np.nonzero((gap < max(distances)).all(-1))
+    grad = np.zeros_like(xw)
+    if not len(p):
+        return 0.0, grad.reshape(n, -1, 2)[:, :t]
+    a, b = i[p], j[p]
+    diff = xw[a, w] - xw[b, w]  # (K, window, 2)
+    dist = np.sqrt((diff * diff).sum(-1) + 1e-12)
+    real = (w[:, None] * window + np.arange(window)) < t  # the padding repeats the last step: once
+    value, slope = 0.0, np.zeros_like(dist)
+    for d, wt in zip(distances, weights):
+        short = np.where(real, np.maximum(d - dist, 0.0), 0.0)
+        value += wt * float((short * short).sum())
+        slope -= 2.0 * wt * short
+    g = (slope / dist)[..., None] * diff
+    np.add.at(grad, (a, w), g)
+    np.add.at(grad, (b, w), -g)
+    return value, grad.reshape(n, -1, 2)[:, :t]
 
 
 def obstacle_hinges(x: np.ndarray, field, distances, weights) -> tuple[float, np.ndarray]:
@@ -146,6 +183,12 @@ class _Solve:
         self.robot_d = (comfort, hard)
         self.obstacle_d = (clearance(r, MARGINS.cost_obstacle), clearance(r, MARGINS.check + HARD_SLACK_M))
 
+    def pairs(self, x: np.ndarray, weights) -> tuple[float, np.ndarray]:
+        """The robot–robot hinges: dense up to pair_list_above robots, else over the blocks that meet."""
+        if len(x) <= self.config.pair_list_above:
+            return pair_hinges(x, self.robot_d, weights)
+        return pair_hinges_blocks(x, self.robot_d, weights, self.config.pair_window)
+
     def value_and_grad(self, x: np.ndarray, dt: float) -> tuple[float, np.ndarray]:
         """The polish cost of x (N, T, 2) on clock dt and its gradient (numpy: ~5× cheaper than autograd
         on these small problems, where every torch op's overhead dominates)."""
@@ -156,9 +199,9 @@ class _Solve:
         grad[:, :-1] -= 2.0 * step
         grad[:, 1:] += 2.0 * step
         weights = (c.comfort_weight, c.hard_weight)
-        terms = [pair_hinges(x, self.robot_d, weights)] if len(x) > 1 else []
+        terms = [self.pairs(x, weights)] if len(x) > 1 else []
         if len(self.field) and len(x) > 1:  # among obstacles also at segment midpoints (the refine's sweep)
-            v, g_mid = pair_hinges(0.5 * (x[:, 1:] + x[:, :-1]), self.robot_d, weights)
+            v, g_mid = self.pairs(0.5 * (x[:, 1:] + x[:, :-1]), weights)
             g = np.zeros_like(x)
             g[:, 1:] += 0.5 * g_mid
             g[:, :-1] += 0.5 * g_mid
