@@ -171,10 +171,10 @@ def test_large_teams_sum_the_pair_hinges_over_the_blocks_that_meet_with_the_dens
     for window in (1, 5, 16, x.shape[1] + 3):
         value, grad = pair_hinges_blocks(x, solve.robot_d, weights, window)
         assert np.isclose(value, dense_value, rtol=1e-12) and np.allclose(grad, dense_grad, rtol=0, atol=1e-9)
-    # the whole polish cost (robots also at the midpoints among obstacles): blocks above pair_list_above
+    # the whole polish cost (robots also at the midpoints among obstacles): blocks above crowd_above
     # robots, the dense sum at or below it (plans of teams up to 24 robots bitwise as before)
-    sparse = _Solve(crowd, replace(PolishConfig(), pair_list_above=35))
-    dense = _Solve(crowd, replace(PolishConfig(), pair_list_above=36))
+    sparse = _Solve(crowd, replace(PolishConfig(), crowd_above=35))
+    dense = _Solve(crowd, replace(PolishConfig(), crowd_above=36))
     (v1, g1), (v2, g2) = sparse.value_and_grad(x, 0.4), dense.value_and_grad(x, 0.4)
     assert np.isclose(v1, v2, rtol=1e-12) and np.allclose(g1, g2, rtol=0, atol=1e-9)
     few = x[:24]

@@ -11,8 +11,9 @@ per-robot A* paths, the earlier choice, cut walls' corners and lost the waiting 
 Geometry comes from the scenario's robot_radius (simplan.feasibility.MARGINS). Among obstacles (and in
 free space when the time polish runs) it samples B joint candidates in one network batch, refines them together and returns the best that passes the exact
 plan check (simplan.feasibility), reporting how many passed. A feasible plan is then re-solved on a shorter
-clock (time_polish.py; on for `default`, `polish=0|1` switches it) and kept when it times faster. With the
-polish and no --prior, candidates are also drawn around a second prior, another planner's whole plan
+clock (time_polish.py; on for `default`, `polish=0|1` switches it) and kept when it times faster; teams of
+more than `polish_robots=N` robots (default POLISH_ROBOTS) are handed on unpolished. With the polish and no
+--prior, candidates are also drawn around a second prior, another planner's whole plan
 (orca-bias's in free space; orca's among obstacles when its route is ≥ 10 % shorter), and the fastest
 team-timed candidate of both draws is polished (docs/makespan.md, eighth session).
 """
@@ -109,7 +110,7 @@ MAX_BATCH_ROBOTS = 64  # B·N rows per batch at most (B ≥ 1): a crowd of 36 or
 # the 41 map files up to 16 robots, none of the suite's obstacle scenarios) if it has at most
 # OTHER_WAYPOINTS x the first draw's waypoints; priors.shorter_route_prior, docs/makespan.md, eighth session
 # teams of up to this many robots are polished by default (`polish_robots=`; docs/maps.md, ninth session)
-POLISH_ROBOTS = 24
+POLISH_ROBOTS = 100
 OTHER_PRIOR_FREE = "planner:orca-bias"
 OTHER_PRIOR_OBSTACLES = "planner:orca"
 OTHER_ROUTE = 0.9

@@ -9,7 +9,8 @@ acceleration and jerk in the 2D norm, the refine's robot–robot and robot–obs
 the stiff ones at the exact check's distances) and the path energy. c starts at 1.25 and is lowered in
 steps of 0.05 down to 0.9, then bisected between the lowest feasible and the highest failed clock, each
 solve warm-started from the lowest feasible one (a cold solve at a small c settles in a local minimum with
-robots in contact); at most 8 solves (6 among obstacles, where the prior already costs seconds). The plan
+robots in contact); at most 8 solves (6 among obstacles, where the prior already costs seconds; 10 for crowds
+among obstacles, which need them and whose pair term sums only the robots that meet). The plan
 with the shortest team-timed makespan that passes the exact check is kept if it beats the unpolished
 plan's; otherwise the plan is handed on unchanged. What was tried is recorded.
 Cost and gradient in numpy (the refine's terms, planners.diffusion.costs, checked against them in
@@ -66,11 +67,15 @@ class PolishConfig:
     hard_weight: float = 1e4  # on the hinges at the check's distances + HARD_SLACK_M
     comfort_weight: float = 20.0  # on the comfort hinges (the refine's 2r + cost margin), vs energy 1
     max_robots: int = 24  # larger teams are handed on unpolished (bounded CPU time)
-    # larger teams sum the robot–robot hinges only over the (pair, block of pair_window steps) whose
-    # bounding boxes come within reach (pair_hinges_blocks: the same value and gradient, O(N·T) memory
-    # instead of the dense grid's O(N²·T)); teams up to this size keep the dense sum (Table I, bitwise)
-    pair_list_above: int = 24
+    # crowds, teams of more than crowd_above robots: the robot–robot hinges are summed only over the (pair,
+    # block of pair_window steps) whose bounding boxes come within reach (pair_hinges_blocks: the same
+    # value and gradient for a fraction of the dense grid's N²·T), and among obstacles the clock search
+    # gets max_stages_crowds solves (its first cold solve fails and the bisection starts from halfway to
+    # the unpolished makespan: e-blocks-64 1.61 -> 1.49 x the bound with 10, docs/maps.md, ninth session).
+    # Teams up to crowd_above keep the dense sum and the stage budgets above (Table I, bitwise).
+    crowd_above: int = 24
     pair_window: int = 16
+    max_stages_crowds: int = 10
     # the stiff robot–robot hinge rests at the unpolished plan's own minimum distance (− KEEP_SLACK_M, at
     # most the comfort distance) instead of the check's: the polish may not buy time with clearance
     keep_clearance: bool = False  # the plan may pass as close as the exact check allows (see planner.py)
@@ -111,7 +116,7 @@ def dynamics_excess(x: np.ndarray, dt: float, caps) -> tuple[float, np.ndarray, 
 
 def pair_hinges(x: np.ndarray, distances, weights) -> tuple[float, np.ndarray]:
     """Σ_t Σ_{i<j} Σ_k w_k max(0, d_k − ‖x_t^i − x_t^j‖)² (costs.collision_costs at each distance, weighted)
-    and its gradient; x (N, T, 2). Dense in N²·T: for teams up to pair_list_above (pair_hinges_blocks above)."""
+    and its gradient; x (N, T, 2). Dense in N²·T: for teams up to crowd_above robots (pair_hinges_blocks above)."""
     diff = x[:, None] - x[None]  # (N, N, T, 2)
     dist = np.sqrt((diff * diff).sum(-1) + 1e-12)
     value, slope = 0.0, np.zeros_like(dist)
@@ -184,8 +189,8 @@ class _Solve:
         self.obstacle_d = (clearance(r, MARGINS.cost_obstacle), clearance(r, MARGINS.check + HARD_SLACK_M))
 
     def pairs(self, x: np.ndarray, weights) -> tuple[float, np.ndarray]:
-        """The robot–robot hinges: dense up to pair_list_above robots, else over the blocks that meet."""
-        if len(x) <= self.config.pair_list_above:
+        """The robot–robot hinges: dense up to crowd_above robots, else over the blocks that meet."""
+        if len(x) <= self.config.crowd_above:
             return pair_hinges(x, self.robot_d, weights)
         return pair_hinges_blocks(x, self.robot_d, weights, self.config.pair_window)
 
@@ -269,6 +274,8 @@ def polish_plan(
     # once before the clock counts as failed.
     best, x, x_hi, hi, lo, again, retried = None, plan.positions, plan.positions, None, None, False, False
     stages = config.max_stages_obstacles if len(scenario.obstacles) else config.max_stages
+    if len(scenario.obstacles) and plan.n_robots > config.crowd_above:
+        stages = config.max_stages_crowds
     while c >= config.floor - 1e-9 and len(info["tried"]) < stages:
         dt = c * bound / (plan.horizon - 1)
         x, worst = solve(x if again else x_hi, dt, config.iters * (AGAIN_ITERS if again else 1))
