@@ -23,7 +23,7 @@ PUSH_MAX = 100.0  # m/s: |dv| of a push event (MuJoCo stays stable; more is not 
 
 # ---- counts
 ROBOTS_MAX = 256  # pairwise checks are N²·T; the largest team benchmarked is 32 (docs/RESULTS.md)
-ROBOTS_WARN = 64  # above this a run says on stderr that it is outside the measured range
+ROBOTS_WARN = 100  # above this a run says on stderr that it is outside the measured range (e-blocks-100)
 OBSTACLES_MAX = 1000  # MuJoCo geoms and SDF terms per query point
 EVENTS_MAX = 1000
 NAME_MAX = 200  # characters of a scenario name (it is data: printed and stored, never markup or path)
