@@ -1,5 +1,7 @@
 """Equivalences the faster timing relies on: each fast path gives what the plain computation gives."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -287,21 +289,19 @@ def test_path_deviation_and_waypoint_errors_equal_the_plain_computations():
 
 
 def test_team_phase_samples_the_varied_phase_only_where_it_can_be_faster(monkeypatch):
-    """team._faster_phase skips sampling the varied phase (from rest) when its unshrunk duration is
-    no earlier than the one-rate phase's samples end: the same phase, edges and samples as the plain
-    rule (sample both, the varied one where it ends strictly earlier), on a straight plan (the two tie)
-    and real plans; and it was skipped there (not vacuous)."""
+    """team._fastest_phase skips sampling a phase of several stretches when its unshrunk duration is
+    later than the best sampled end: the same phase, edges and samples as the plain rule (sample every
+    candidate, keep the earliest end, ties to the earlier candidate), on a straight plan (the one-rate
+    and varied phases tie) and real plans, with the default search and the fixed 12-stretch clock; and
+    it was skipped there (not vacuous)."""
     from planners.straight import StraightPlanner
     from simplan.loaders import load_scenario
     from simplan.timing import team
 
-    def plain(spline, edges, local, one, rate0, dt, limits):
-        one_edges = np.array([0.0, float(edges[-1])])
-        best = team._time_pieces(spline, one_edges, [one], rate0, dt, limits)
-        varied = None if local is None else team._time_pieces(spline, edges, local, rate0, dt, limits)
-        if varied is not None and varied[0][-1] < best[0][-1]:
-            return varied, edges
-        return best, one_edges
+    def plain(spline, candidates, rate0, dt, limits):
+        got = [team._time_pieces(spline, e, lims, rate0, dt, limits) for e, lims in candidates]
+        end, k = min((g[0][-1], k) for k, g in enumerate(got) if g is not None)
+        return got[k], candidates[k][0]
 
     sampled = []
     real = team._time_pieces
@@ -312,13 +312,14 @@ def test_team_phase_samples_the_varied_phase_only_where_it_can_be_faster(monkeyp
 
     limits = load_scenario("swap-10").limits
     skipped = 0
-    for plan in [StraightPlanner().plan(load_scenario("swap-10")), *_real_plan()]:
+    for plan, segments in itertools.product([StraightPlanner().plan(load_scenario("swap-10")), *_real_plan()],
+                                            (None, team.SEGMENTS)):  # fmt: skip
         got = {}
-        for name, rule in (("plain", plain), ("fast", team._faster_phase)):
-            monkeypatch.setattr(team, "_faster_phase", rule)
+        for name, rule in (("plain", plain), ("fast", team._fastest_phase)):
+            monkeypatch.setattr(team, "_fastest_phase", rule)
             monkeypatch.setattr(team, "_time_pieces", counting)
             sampled.clear()
-            phase = team.team_phase(plan, limits)
+            phase = team.team_phase(plan, limits, segments=segments)
             monkeypatch.undo()
             got[name] = (phase, any(sampled))
         (a, _), (b, varied_sampled) = got["plain"], got["fast"]

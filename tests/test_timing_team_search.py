@@ -11,6 +11,9 @@ from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing import time_plan
 from simplan.timing.team import (
+    ACC_SHARES,
+    SEGMENT_CHOICES,
+    SEGMENT_GROWTH,
     SEGMENTS,
     DerivativeNorms,
     _candidates,
@@ -47,13 +50,12 @@ def test_the_search_picks_what_sampling_every_candidate_in_full_picks(orca_field
     for plan, limits in [(staggered_corners(), LIMITS), orca_field_plan]:
         positions, tau, spline = team_spline(plan)
         edges = np.linspace(0.0, float(tau[-1]), SEGMENTS + 1)
-        candidates = _candidates(
-            DerivativeNorms(spline, tau, edges), float(tau[-1]), SEGMENTS, len(tau) - 1, limits
-        )
+        counts = [SEGMENTS * SEGMENT_GROWTH**k for k in range(SEGMENT_CHOICES)]
+        candidates = _candidates(DerivativeNorms(spline, tau, edges), float(tau[-1]), counts, ACC_SHARES, limits)
         assert len(candidates) == 8  # one rate and 12 / 48 / 192 stretches, at two shares
         full = [_time_pieces(spline, e, lims, 0.0, 0.01, limits) for e, lims in candidates]
         end, k = min((got[0][-1], k) for k, got in enumerate(full) if got is not None)
-        got, got_edges = _fastest_phase(spline, candidates, 0.01, limits)
+        got, got_edges = _fastest_phase(spline, candidates, 0.0, 0.01, limits)
         assert got[0][-1] == end and np.array_equal(got_edges, candidates[k][0])
         ref = team_phase(plan, limits).ref
         assert ref.finish_times().max() == pytest.approx(end, abs=1e-9)

@@ -153,88 +153,55 @@ def team_phase(
                 spline, one, norms = clamped, limits_c, norms_c
                 rate0 = min(rate0, one[0])
 
-    if search and rate0 == 0.0 and t_plan > 0:
-        candidates = _candidates(norms, t_plan, segments, len(tau) - 1, limits)
-        best, best_edges = _fastest_phase(spline, candidates, control_dt, limits)
-    else:
-        local = None
-        if segments > 1 and t_plan > 0:
-            local = [_limits_on(norms, a, b, limits) for a, b in zip(edges[:-1], edges[1:])]
-        best, best_edges = _faster_phase(spline, edges, local, one, rate0, control_dt, limits)
+    if search and rate0 == 0.0 and t_plan > 0:  # from rest: the stretch counts up to the knot intervals
+        counts = [SEGMENTS * SEGMENT_GROWTH**k for k in range(SEGMENT_CHOICES)]
+        counts, shares = [c for c in counts if c <= max(len(tau) - 1, 1)], ACC_SHARES
+    else:  # a given count (or a hand-over): that count and one rate, at share ½
+        counts, shares = [segments], (0.5,)
+    candidates = _candidates(norms, t_plan, counts, shares, limits)
+    best, best_edges = _fastest_phase(spline, candidates, rate0, control_dt, limits)
     _, samples, stretch, table, marks = best
     dev = deviation() if deviation and spline is fitted_spline else path_deviation(spline, plan.positions)
     ref = Reference.sampled(*samples.reference_arrays(), control_dt, "team", dev, stretch)
     return TeamPhase(ref, spline, table, best_edges, marks)
 
 
-def _faster_phase(spline, edges, local, one, rate0: float, dt: float, limits: Limits):
-    """(the sampled phase, its edges): the varied phase (`local` limits per stretch between `edges`;
-    None: none) where its samples end strictly before the one-rate phase's (limits `one`), else the
-    one-rate phase. Raises RuntimeError when the one-rate phase cannot be timed.
-
-    A phase is only sampled (the costly part) where it could be the faster one: shrinking its limits
-    only lengthens it, so its unshrunk duration bounds what its samples can give. For the one-rate
-    phase that holds as shrinking is a time dilation (rates × s, accelerations × s², jerks × s³) up to
-    the hand-over rate, which is not scaled; the varied phase is skipped on that bound only from rest
-    (rate0 = 0, an exact dilation), where the two often tie (straight plans)."""
-    one_edges = np.array([0.0, float(edges[-1])])
-    one_at_best = _time_pieces(spline, one_edges, [one], rate0, dt, limits, sample=False)
-    varied_at_best = None
-    if local is not None and rate0 == 0.0 and one_at_best is not None:
-        varied_at_best = _time_pieces(spline, edges, local, rate0, dt, limits, sample=False)
-        if varied_at_best is None or varied_at_best >= one_at_best:  # sample the one-rate phase first
-            best = _time_pieces(spline, one_edges, [one], rate0, dt, limits)
-            if best is None:
-                raise RuntimeError("ruckig failed to time the team phase")
-            if varied_at_best is None or best[0][-1] <= varied_at_best:
-                return best, one_edges  # the varied phase's samples cannot end strictly earlier
-            varied = _time_pieces(spline, edges, local, rate0, dt, limits)
-            if varied is not None and varied[0][-1] < best[0][-1]:
-                return varied, edges
-            return best, one_edges
-    varied = None if local is None else _time_pieces(spline, edges, local, rate0, dt, limits)
-    if varied is not None and one_at_best is not None and varied[0][-1] < one_at_best:
-        return varied, edges
-    best = _time_pieces(spline, one_edges, [one], rate0, dt, limits)
-    if best is None:
-        raise RuntimeError("ruckig failed to time the team phase")
-    if varied is not None and varied[0][-1] < best[0][-1]:
-        return varied, edges  # never slower than the one-rate phase
-    return best, one_edges
-
-
-def _candidates(norms, t_plan: float, segments: int, intervals: int, limits: Limits) -> list:
-    """(edges, limits per stretch) of the phases team_phase tries from rest, in order of preference
-    on a tie (the fixed timing's two first): per ACC_SHARES, one rate, then `segments` stretches and
-    SEGMENT_GROWTH× as many (SEGMENT_CHOICES counts at most, none above the knot intervals). The
-    finer counts' stretch bounds are read off the norms' grid (40 points a knot interval): a stretch
-    edge between two grid points is not itself evaluated, which the samples' check covers."""
+def _candidates(norms, t_plan: float, counts, shares, limits: Limits) -> list:
+    """(edges, limits per stretch) of the phases team_phase tries, in order of preference on a tie (the
+    fixed timing's two first): per share, one rate, then each count of equal stretches (none when the
+    plan has no length). Stretch bounds are read off the norms' grid (40 points a knot interval, plus SEGMENTS' edges): an
+    edge of a finer count between two grid points is not itself evaluated, which the samples' check
+    covers."""
     whole = np.array([0.0, t_plan])
     out = []
-    for share in ACC_SHARES:
+    for share in shares:
         out.append((whole, [_limits_on(norms, 0.0, t_plan, limits, share)]))
-        count = segments
-        for _ in range(SEGMENT_CHOICES):
-            if count > max(intervals, 1):
-                break
+        for count in counts if t_plan > 0 else ():
             if count > 1:
                 e = np.linspace(0.0, t_plan, count + 1)
                 out.append((e, [_limits_on(norms, a, b, limits, share) for a, b in zip(e[:-1], e[1:])]))
-            count *= SEGMENT_GROWTH
     return out
 
 
-def _fastest_phase(spline, candidates, dt: float, limits: Limits):
+def _fastest_phase(spline, candidates, rate0: float, dt: float, limits: Limits):
     """(the sampled phase, its edges): the candidate (edges, limits) whose samples end first (ties: the
-    earlier candidate). From rest shrinking is a time dilation, so a candidate's unshrunk duration
-    bounds what its samples give: candidates are sampled in the order of that bound, until the best
-    sampled end is no later than the next bound. Raises RuntimeError when none can be timed."""
-    bounds = [_time_pieces(spline, e, lims, 0.0, dt, limits, sample=False) for e, lims in candidates]
+    earlier candidate). Raises RuntimeError when none can be timed.
+
+    A phase is only sampled (the costly part) where it could be the fastest: shrinking its limits only
+    lengthens it, so its unshrunk duration bounds what its samples give, and candidates are sampled in
+    the order of that bound until even the next bound cannot beat the best sampled end. For one rate that
+    holds as shrinking is a time dilation (rates × s, accelerations × s², jerks × s³) up to the hand-over
+    rate, which is not scaled; for several stretches only from rest (rate0 = 0, an exact dilation): in a
+    hand-over they are sampled whatever their bound."""
+    bounds = []
+    for e, lims in candidates:
+        bound = _time_pieces(spline, e, lims, rate0, dt, limits, sample=False)
+        bounds.append(-math.inf if bound is not None and rate0 != 0.0 and len(lims) > 1 else bound)
     best = None  # (end, candidate index, the sampled phase)
     for bound, k in sorted((b, k) for k, b in enumerate(bounds) if b is not None):
-        if best is not None and best[0] <= bound:
+        if best is not None and best[:2] < (bound, k):  # not even its bound beats the best (ties: by k)
             break
-        got = _time_pieces(spline, candidates[k][0], candidates[k][1], 0.0, dt, limits)
+        got = _time_pieces(spline, candidates[k][0], candidates[k][1], rate0, dt, limits)
         if got is not None and (best is None or (got[0][-1], k) < best[:2]):
             best = (got[0][-1], k, got)
     if best is None:
