@@ -79,15 +79,8 @@ def _profile(edges, lims, caps, start_hold=0.0, holds=None, acc_jerk=None) -> Pr
     """Ruckig pieces between the edges with edge rates capped by `caps` (0 = rest), holds {edge: s};
     acc_jerk: the lims' accelerations and jerks as two rows, if known."""
     holds = holds or {}
-    v = edge_rates(caps, np.diff(edges), *(_acc_jerk(lims) if acc_jerk is None else acc_jerk))
-    table = PhaseTable()
-    table.add_hold(0.0, start_hold)
-    arrivals = np.empty(len(edges))
-    arrivals[0] = start_hold
-    for k, lim in enumerate(lims):
-        table.add_solved(edges[k], edges[k + 1], v[k], v[k + 1], *lim)
-        arrivals[k + 1] = table.duration
-        table.add_hold(edges[k + 1], holds.get(k + 1, 0.0))
+    table, arrivals = _pieces(edges, lims, caps, start_hold, holds, acc_jerk, len(lims))
+    table.add_hold(edges[-1], holds.get(len(lims), 0.0))
     return Profile(table, edges, arrivals, caps)
 
 
@@ -98,14 +91,23 @@ def _acc_jerk(lims) -> np.ndarray:
 def _arrival(edges, lims, caps, start_hold, holds, k, acc_jerk) -> float:
     """_profile(edges, lims, caps, start_hold, holds).arrivals[k], the same float, from the pieces
     before edge k only (what a search step tests; the edge rates still see every stretch)."""
-    v = edge_rates(caps, np.diff(edges), *acc_jerk)
+    return float(_pieces(edges, lims, caps, start_hold, holds, acc_jerk, k)[1][k])
+
+
+def _pieces(edges, lims, caps, start_hold, holds, acc_jerk, count: int):
+    """(the PhaseTable of the start hold and the first `count` pieces, each with the hold at the edge
+    before it; the arrival at each of the first count + 1 edges). The edge rates see every stretch."""
+    v = edge_rates(caps, np.diff(edges), *(_acc_jerk(lims) if acc_jerk is None else acc_jerk))
     table = PhaseTable()
     table.add_hold(0.0, start_hold)
-    for m in range(k):
-        if m:
-            table.add_hold(edges[m], holds.get(m, 0.0))
-        table.add_solved(edges[m], edges[m + 1], v[m], v[m + 1], *lims[m])
-    return table.duration
+    arrivals = np.empty(count + 1)
+    arrivals[0] = start_hold
+    for k in range(count):
+        if k:
+            table.add_hold(edges[k], holds.get(k, 0.0))
+        table.add_solved(edges[k], edges[k + 1], v[k], v[k + 1], *lims[k])
+        arrivals[k + 1] = table.duration
+    return table, arrivals
 
 
 def free_profile(path: RobotPath) -> Profile:
