@@ -119,25 +119,34 @@ def pair_hinges(x: np.ndarray, distances, weights) -> tuple[float, np.ndarray]:
     and its gradient; x (N, T, 2). Dense in N²·T: for teams up to crowd_above robots (pair_hinges_blocks above)."""
     diff = x[:, None] - x[None]  # (N, N, T, 2)
     dist = np.sqrt((diff * diff).sum(-1) + 1e-12)
-    value, slope = 0.0, np.zeros_like(dist)
     off = ~np.eye(len(x), dtype=bool)[..., None]
-    for d, w in zip(distances, weights):
-        short = np.where(off, np.maximum(d - dist, 0.0), 0.0)
-        value += 0.5 * w * float((short * short).sum())  # every pair counted twice in the (N, N) grid
-        slope -= 2.0 * w * short
+    value, slope = _hinges(dist, off, distances, weights, 0.5)  # every pair counted twice in the (N, N) grid
     return value, ((slope / dist)[..., None] * diff).sum(1)
+
+
+def _hinges(dist: np.ndarray, keep: np.ndarray, distances, weights, scale: float) -> tuple[float, np.ndarray]:
+    """(scale · Σ_k w_k Σ max(0, d_k − dist)² over the `keep` entries, its slope d/d dist per entry)."""
+    value, slope = 0.0, np.zeros_like(dist)
+    for d, w in zip(distances, weights):
+        short = np.where(keep, np.maximum(d - dist, 0.0), 0.0)
+        value += scale * w * float((short * short).sum())
+        slope -= 2.0 * w * short
+    return value, slope
 
 
 def pair_hinges_blocks(x: np.ndarray, distances, weights, window: int) -> tuple[float, np.ndarray]:
     """pair_hinges summed only where it can be nonzero: time is cut into blocks of `window` steps and a
     (pair, block) counts only when the two robots' bounding boxes in that block are closer than the largest
-    distance on both axes (elsewhere every hinge and its gradient are exactly 0, as in costs.active_blocks).
+    distance on both axes (costs.active_blocks, the refine's rule; elsewhere every hinge and its gradient
+    are exactly 0).
     Found anew at every evaluation, so nothing is assumed about how far the solve moves the robots."""
     n, t = x.shape[:2]
     blocks = -(-t // window)
     pad = blocks * window - t
     xp = np.concatenate([x, np.repeat(x[:, -1:], pad, axis=1)], 1) if pad else x
     xw = xp.reshape(n, blocks, window, 2)
+    # costs.active_blocks' rule in numpy (calling that torch function here: 1.6x slower per evaluation at
+    # 100 robots, and this runs at every L-BFGS step)
     lo, hi = xw.min(2), xw.max(2)  # (N, W, 2)
     i, j = np.triu_indices(n, 1)
     gap = np.maximum(lo[i] - hi[j], lo[j] - hi[i])  # (P, W, 2)
@@ -149,11 +158,7 @@ def pair_hinges_blocks(x: np.ndarray, distances, weights, window: int) -> tuple[
     diff = xw[a, w] - xw[b, w]  # (K, window, 2)
     dist = np.sqrt((diff * diff).sum(-1) + 1e-12)
     real = (w[:, None] * window + np.arange(window)) < t  # the padding repeats the last step: once
-    value, slope = 0.0, np.zeros_like(dist)
-    for d, wt in zip(distances, weights):
-        short = np.where(real, np.maximum(d - dist, 0.0), 0.0)
-        value += wt * float((short * short).sum())
-        slope -= 2.0 * wt * short
+    value, slope = _hinges(dist, real, distances, weights, 1.0)
     g = (slope / dist)[..., None] * diff
     np.add.at(grad, (a, w), g)
     np.add.at(grad, (b, w), -g)
