@@ -43,45 +43,46 @@ MAPS = "scripts/maps/scenarios"
 CROWDS = ["e-blocks-36", "e-blocks-64", "e-blocks-100"]
 
 
-def make_plans(path: Path, seeds: range) -> None:
-    """The plan set, cached as positions keyed 'scenario|planner|seed|dt'."""
+def plan_cells(out: dict, cells) -> dict:
+    """out with every (scenario, planner, seed) cell planned and keyed 'scenario|planner|seed|dt' (the
+    cache's keys), skipping cells that out already holds."""
+    from simplan import pipeline
+    from simplan.loaders import load_scenario
+
+    for sc, pl, seed in cells:
+        if not any(k.startswith(f"{sc}|{pl}|{seed}|") for k in out):
+            plan, _ = pipeline.make_plan(load_scenario(sc), pl, seed=seed)
+            out[f"{sc}|{pl}|{seed}|{plan.dt}"] = plan.positions
+            print("planned", sc, pl, seed, flush=True)
+    return out
+
+
+def save_plans(path: Path, out: dict) -> None:
     import numpy as np
 
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(path, **out)
+
+
+def make_plans(path: Path, seeds: range) -> None:
+    """The plan set, cached as positions keyed 'scenario|planner|seed|dt'."""
     from planners.straight import StraightPlanner
-    from simplan import pipeline
     from simplan.loaders import load_scenario
 
     cells = [(sc, "diffusion", s) for sc in SWAPS for s in seeds] + [(sc, "orca-bias", 0) for sc in SWAPS]
     cells += [(sc, pl, 0) for sc in OTHERS for pl in ("diffusion", "orca-bias", "prioritized-astar")]
-    out = {}
-    for sc, pl, seed in cells:
-        plan, _ = pipeline.make_plan(load_scenario(sc), pl, seed=seed)
-        out[f"{sc}|{pl}|{seed}|{plan.dt}"] = plan.positions
-        print("planned", sc, pl, seed, flush=True)
+    out = plan_cells({}, cells)
     for sc in ("swap-10", "swap-100"):
         plan = StraightPlanner().plan(load_scenario(sc))
         out[f"{sc}|straight|0|{plan.dt}"] = plan.positions
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(path, **out)
+    save_plans(path, out)
 
 
 def make_map_plans(path: Path) -> None:
     """The map benchmark's plan set: every scenario file of scripts/maps/scenarios planned once (seed 0)
     with each of diffusion, prioritized-astar and orca-bias; the same cache keys as make_plans."""
-    import numpy as np
-
-    from simplan import pipeline
-    from simplan.loaders import load_scenario
-
-    out = {}
-    for spec in sorted((ROOT / "scripts" / "maps" / "scenarios").glob("*.yaml")):
-        name = str(spec.relative_to(ROOT))
-        for pl in ("diffusion", "prioritized-astar", "orca-bias"):
-            plan, _ = pipeline.make_plan(load_scenario(name), pl, seed=0)
-            out[f"{name}|{pl}|0|{plan.dt}"] = plan.positions
-            print("planned", name, pl, flush=True)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(path, **out)
+    specs = sorted(str(f.relative_to(ROOT)) for f in (ROOT / MAPS).glob("*.yaml"))
+    save_plans(path, plan_cells({}, [(sc, pl, 0) for sc in specs for pl in ("diffusion", "prioritized-astar", "orca-bias")]))
 
 
 def make_crowd_plans(path: Path, planners: list[str], files: list[str]) -> None:
@@ -89,9 +90,7 @@ def make_crowd_plans(path: Path, planners: list[str], files: list[str]) -> None:
     0, and the plan files given (named <scenario>.<planner>.npz); added to the cache if it exists."""
     import numpy as np
 
-    from simplan import pipeline
     from simplan.errors import UserError
-    from simplan.loaders import load_scenario
     from simplan.plan import load_plan
 
     out = dict(np.load(path)) if path.exists() else {}
@@ -102,14 +101,9 @@ def make_crowd_plans(path: Path, planners: list[str], files: list[str]) -> None:
         sc, pl = name.rsplit(".", 1)
         plan = load_plan(f)
         out[f"{MAPS}/{sc}.yaml|{pl}|file|{plan.dt}"] = plan.positions
-    for sc in CROWDS:
-        for pl in planners:
-            if not any(k.startswith(f"{MAPS}/{sc}.yaml|{pl}|") for k in out):
-                plan, _ = pipeline.make_plan(load_scenario(f"{MAPS}/{sc}.yaml"), pl, seed=0)
-                out[f"{MAPS}/{sc}.yaml|{pl}|0|{plan.dt}"] = plan.positions
-                print("planned", sc, pl, flush=True)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(path, **out)
+    cells = [(f"{MAPS}/{sc}.yaml", pl, 0) for sc in CROWDS for pl in planners]
+    # a (scenario, planner) with a plan file or a cached plan of any seed is not planned again
+    save_plans(path, plan_cells(out, [c for c in cells if not any(k.startswith(f"{c[0]}|{c[1]}|") for k in out)]))
 
 
 def worker(plans_path: str, timings: list[str], only: str = "", dump: str = "") -> list[dict]:
@@ -261,7 +255,8 @@ def main(argv=None) -> int:
         print(json.dumps({"src": simplan.__file__, "rows": rows}))
         return 0
     crowd = args.plan_set == "crowd"
-    plans = Path(args.plans or f"runs/timing_speed/{'crowd_plans' if crowd else 'plans'}.npz")
+    # each set its own cache by default (the suite's keeps its old name)
+    plans = Path(args.plans or f"runs/timing_speed/{'' if args.plan_set == 'suite' else args.plan_set + '_'}plans.npz")
     if crowd:
         from simplan.errors import UserError
 
