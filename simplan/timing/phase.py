@@ -123,7 +123,8 @@ def phase_limits(
 
 
 def phase_limits_many(v_b, a_b, j_b, v_max: float, a_max: float, j_max: float, rate_cap: float = math.inf):
-    """phase_limits for arrays of bounds (the same arithmetic, element by element): (rate, acc, jerk)."""
+    """phase_limits for arrays of bounds at share ½ (the same arithmetic, element by element): (rate,
+    acc, jerk). Only the team clock tries other shares (team.ACC_SHARES), and it calls phase_limits."""
     big = 1e-9
     v_b, a_b, j_b = (np.asarray(x, float) for x in (v_b, a_b, j_b))
     with np.errstate(divide="ignore", invalid="ignore"):
