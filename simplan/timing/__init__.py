@@ -32,7 +32,7 @@ from simplan.timing.phase import norm2d
 from simplan.timing.planned import time_planned
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
-from simplan.timing.release import release_points, time_release
+from simplan.timing.release import never_released_last, release_points, time_release
 from simplan.timing.robots import (
     Unresolved,
     close_pairs,
@@ -105,6 +105,8 @@ def time_plan(
     @functools.cache
     def released():  # the team clock, each robot at its own pace after its last interaction; None if
         # no faster or unproven
+        if never_released_last(team(), grid_positions, grid, distance):  # (then no release points needed)
+            return None
         try:
             points = release_points(grid_positions, grid, distance, records())
             ref = time_release(team(), points, v_max, limits.a_max, limits.j_max, control_dt)
@@ -249,8 +251,8 @@ def _time_robots(
     scale = 1.0
     for _attempt in range(4):
         paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
-        profiles = time_robots(
-            paths, functools.partial(precedence_arrays, paths, grid_positions, distance, records()), give_up
+        profiles = time_robots(  # (the records made only once no robot alone is too slow)
+            paths, lambda: precedence_arrays(paths, grid_positions, distance, records()), give_up
         )
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))

@@ -31,6 +31,7 @@ from simplan.timing.team import TeamPhase
 TAIL_RATE_CAP = 4.0  # a released robot may run up to 4× the plan's own pace (still within its limits)
 TAIL_STRETCH_S = 0.25  # plan seconds per stretch of a released robot's own phase (before merging)
 MERGE_RATIO = 0.8  # neighbouring stretches merge while their limits are within this ratio
+END_WINDOW = 32  # grid samples at the plan's end where never_released_last looks first (then 4×, …)
 
 
 def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float, pairs=None) -> np.ndarray:
@@ -53,6 +54,34 @@ def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float
     met[rj, earlier] = True
     last = g - 1 - np.argmax(met[:, ::-1], axis=1)
     return np.where(met.any(axis=1), np.maximum(out, grid[last]), out)
+
+
+def never_released_last(team: TeamPhase, grid_positions: np.ndarray, grid: np.ndarray, distance: float) -> bool:
+    """True when time_release(team, release_points(grid_positions, grid, distance)) is sure to be None,
+    found without the release points of the whole plan: some robot that finishes last on the team
+    clock meets another robot at two plan times past the team phase's last joint. Its release point is
+    then past that joint, time_release keeps it on the team clock, and nothing beats the team's
+    makespan. The meeting is looked for with meeting_records on the plan's end only, in windows that
+    grow from the end (on a crowd one meets within the last few samples). False says nothing."""
+    n, g, _ = grid_positions.shape
+    edges = team.edges
+    if n < 2 or g == 0 or len(edges) < 2 or not distance > 0:
+        return False
+    # grid indices whose release point keeps a robot on the team clock: time_release's rule (a suffix)
+    held = np.searchsorted(edges, grid - 1e-9) >= len(edges) - 1
+    if not held.any():
+        return False
+    first = int(np.argmax(held))
+    finish = team.ref.finish_times()
+    last_ones = finish == finish.max()
+    width = END_WINDOW
+    while True:
+        lo = max(first, g - width)
+        if (meeting_records(grid_positions[:, lo:], distance).last[last_ones] >= 0).any():
+            return True
+        if lo == first:
+            return False
+        width *= 4
 
 
 def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_max: float, dt: float):
