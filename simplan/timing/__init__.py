@@ -27,7 +27,7 @@ from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
 from simplan.timing.online import time_online
-from simplan.timing.paths import robot_paths
+from simplan.timing.paths import PathFits
 from simplan.timing.phase import norm2d
 from simplan.timing.planned import time_planned
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
@@ -35,6 +35,7 @@ from simplan.timing.reference import Reference
 from simplan.timing.release import never_released_last, release_points, time_release
 from simplan.timing.robots import (
     Unresolved,
+    alone_too_slow,
     close_pairs,
     meeting_records,
     precedence_arrays,
@@ -249,8 +250,10 @@ def _time_robots(
     plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, records
 ):
     scale = 1.0
+    fits = PathFits(spline, grid)  # (the paths' fits do not depend on the limits: made once)
+    alone_too_slow(fits, v_max, limits.a_max, limits.j_max, v0, give_up)
     for _attempt in range(4):
-        paths = robot_paths(spline, grid, v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
+        paths = fits.paths(v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
             paths, lambda: precedence_arrays(paths, grid_positions, distance, records()), give_up
         )

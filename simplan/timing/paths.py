@@ -61,53 +61,81 @@ def robot_paths(
 ) -> list[RobotPath]:
     """One arc-length path per robot from the team spline (values (N·2,) on the plan clock).
     batched=False: every robot fitted on its own (the plain loop the batched fit is tested against)."""
-    n = spline.c.shape[1] // 2
-    dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
-    # robot-major (N, D, 2): each robot's samples contiguous (the per-robot reads below are not strided)
-    pts = spline(dense_tau).reshape(len(dense_tau), n, 2).transpose(1, 0, 2).copy()
-    cum = np.concatenate([np.zeros((n, 1)), np.cumsum(norm2d(np.diff(pts, axis=1)), 1)], axis=1)
-    grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
-    groups: dict = {}  # (knots, stretches): the _Knots of its robots
-    advances = np.concatenate([np.ones((n, 1), bool), np.diff(cum, axis=1) > 1e-12], axis=1)
-    for i in range(n):
-        length = float(cum[i, -1])
-        if length < 1e-4:
-            continue
-        m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
-        s_knots = np.linspace(0.0, length, m)
-        keep = advances[i]
-        xy = np.stack([np.interp(s_knots, cum[i, keep], pts[i, keep, d]) for d in (0, 1)], axis=-1)
-        key = (m, max(1, int(math.ceil(length / STRETCH_M)))) if batched else (i,)
-        groups.setdefault(key, []).append(_Knots(i, length, s_knots, keep, xy))
-    moving = {}  # robot: (its _Knots, (q, its first three derivatives, bounds per stretch, series))
-    for members in groups.values():
-        fits = _fit_group(members) if len(members) > 1 else [_fit_one(members[0])]
-        moving.update({kn.robot: (kn, fit) for kn, fit in zip(members, fits)})
-    stretches = _stretches_many(
-        {i: (knots.length, fit[2]) for i, (knots, fit) in moving.items()}, limits_v, a_max, j_max
-    )
-    rows = sorted(moving)
-    pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
-    errors = _fit_errors(moving, pieces, cum, pts)
-    row_of = {i: r for r, i in enumerate(rows)}
-    out = []
-    for i in range(n):
-        s_grid = cum[i, grid_idx]
-        if i not in moving:
-            out.append(RobotPath(None, 0.0, pts[i, -1], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
-            continue
-        knots, (q, ders, _, series) = moving[i]
-        length = knots.length
-        edges, lims = stretches[i]
-        rate0 = 0.0
-        if initial_velocity is not None:
-            d1 = ders[0](0.0)
-            rate0 = float(
-                np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
-            )
-        out.append(RobotPath(q, length, pts[i, -1], edges, lims, s_grid, rate0, errors[i], ders, series,
-                             _spacing(knots), (pieces, row_of[i])))  # fmt: skip
-    return out
+    return PathFits(spline, tau_grid, batched).paths(limits_v, a_max, j_max, initial_velocity)
+
+
+class PathFits:
+    """robot_paths in two steps: every robot's dense samples of the team spline and their arc length
+    (at once), then each robot's arc-length fit, made when first asked for and kept (the fits do not
+    depend on the limits). Robots with the same knot and stretch counts share one fit (their group);
+    asking for one robot fits its whole group, so a robot's fit is the same floats whichever robots
+    are asked for (which robots share a group follows from every robot's length, known at once)."""
+
+    def __init__(self, spline, tau_grid, batched: bool = True):
+        self.n = n = spline.c.shape[1] // 2
+        dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
+        # robot-major (N, D, 2): each robot's samples contiguous (the per-robot reads below are not strided)
+        self.pts = spline(dense_tau).reshape(len(dense_tau), n, 2).transpose(1, 0, 2).copy()
+        self.cum = np.concatenate([np.zeros((n, 1)), np.cumsum(norm2d(np.diff(self.pts, axis=1)), 1)], axis=1)
+        self.grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
+        self.advances = np.concatenate([np.ones((n, 1), bool), np.diff(self.cum, axis=1) > 1e-12], axis=1)
+        self.lengths = self.cum[:, -1]
+        self.group_of: dict = {}  # moving robot: its group's key (knots, stretches)
+        self.groups: dict = {}  # key: its robots, ascending
+        for i in range(n):
+            length = float(self.lengths[i])
+            if length < 1e-4:
+                continue
+            m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
+            key = (m, max(1, int(math.ceil(length / STRETCH_M)))) if batched else (i,)
+            self.group_of[i] = key
+            self.groups.setdefault(key, []).append(i)
+        self._fits: dict = {}  # robot: (its _Knots, (q, its first three derivatives, bounds, series))
+
+    def _knots(self, i: int) -> _Knots:
+        length = float(self.lengths[i])
+        s_knots = np.linspace(0.0, length, max(6, int(math.ceil(length / ARC_STEP_M)) + 1))
+        keep = self.advances[i]
+        xy = np.stack([np.interp(s_knots, self.cum[i, keep], self.pts[i, keep, d]) for d in (0, 1)], axis=-1)
+        return _Knots(i, length, s_knots, keep, xy)
+
+    def fit(self, robots) -> dict:
+        """{robot: (its _Knots, its fit)} of the moving robots among `robots` (their groups fitted)."""
+        for i in robots:
+            if i in self.group_of and i not in self._fits:
+                members = [self._knots(r) for r in self.groups[self.group_of[i]]]
+                fits = _fit_group(members) if len(members) > 1 else [_fit_one(members[0])]
+                self._fits.update({kn.robot: (kn, fit) for kn, fit in zip(members, fits)})
+        return {i: self._fits[i] for i in robots if i in self._fits}
+
+    def paths(self, limits_v, a_max, j_max, initial_velocity=None, robots=None) -> list[RobotPath]:
+        """robot_paths' list (robots: only these robots' paths, in that order; their Pieces their own)."""
+        robots = range(self.n) if robots is None else robots
+        moving = self.fit(robots)
+        stretches = _stretches_many(
+            {i: (knots.length, fit[2]) for i, (knots, fit) in moving.items()}, limits_v, a_max, j_max
+        )
+        rows = sorted(moving)
+        pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
+        errors = _fit_errors(moving, pieces, self.cum, self.pts)
+        row_of = {i: r for r, i in enumerate(rows)}
+        out = []
+        for i in robots:
+            s_grid = self.cum[i, self.grid_idx]
+            if i not in moving:
+                out.append(RobotPath(None, 0.0, self.pts[i, -1], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
+                continue
+            knots, (q, ders, _, series) = moving[i]
+            edges, lims = stretches[i]
+            rate0 = 0.0
+            if initial_velocity is not None:
+                d1 = ders[0](0.0)
+                rate0 = float(
+                    np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
+                )
+            out.append(RobotPath(q, knots.length, self.pts[i, -1], edges, lims, s_grid, rate0, errors[i], ders,
+                                 series, _spacing(knots), (pieces, row_of[i])))  # fmt: skip
+        return out
 
 
 def _spacing(knots: _Knots) -> float:

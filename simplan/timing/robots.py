@@ -31,7 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from simplan.timing.paths import ROBOTS_PER_PASS, RobotPath, pieces_of
+from simplan.timing.paths import ROBOTS_PER_PASS, PathFits, RobotPath, pieces_of
 from simplan.timing.phase import PhaseTable, edge_rates
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
@@ -465,6 +465,28 @@ def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distan
     rec = value > before
     fol_r, fol_g, lead_r, lead_g = fol_r[rec], fol_g[rec], lead_r[rec], lead_g[rec]
     return Constraints(fol_r, s_grid[fol_r, fol_g], lead_r, s_grid[lead_r, lead_g])
+
+
+# Teams of at least this many robots: before every robot's path is fitted, 1 in this many (those with the
+# longest paths) is timed alone first (alone_too_slow)
+ALONE_EVERY = 8
+
+
+def alone_too_slow(fits: PathFits, limits_v, a_max: float, j_max: float, v0, give_up_s: float) -> None:
+    """Raise time_robots' first Unresolved (a robot alone on its path needs more than give_up_s) where
+    the free profiles of a few robots already show it: 1 in ALONE_EVERY, those with the longest paths
+    (on a crowd plan whose team clock is short the robots alone need longer than it, and fitting every
+    robot's path first costs more than the rest of that call). Their paths are fits.paths(...)' own, so
+    their free profiles are the very floats time_robots would compare; the value named is the largest
+    of theirs. Nothing raised says nothing (time_robots then looks at every robot)."""
+    n = fits.n
+    if n < ALONE_EVERY:
+        return
+    tries = np.argsort(-fits.lengths, kind="stable")[: -(-n // ALONE_EVERY)]
+    paths = fits.paths(limits_v, a_max, j_max, v0, robots=tries.tolist())
+    slowest = max([free_profile(p).finish for p in paths if p.q is not None] + [0.0])
+    if slowest > give_up_s:
+        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
 
 
 def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60) -> list:
