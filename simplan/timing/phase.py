@@ -189,14 +189,17 @@ def _reachable(v1: float, length: float, acc: float, jerk: float, cap: float) ->
 def edge_rates(caps: np.ndarray, lengths: np.ndarray, accs: np.ndarray, jerks: np.ndarray) -> np.ndarray:
     """Rates at the edges: each ≤ its cap, reachable from the left and able to brake for the right,
     jerk-limited (a forward and a backward pass; 10 % of each stretch kept as margin)."""
-    v = np.array(caps, float)
-    for k in range(len(lengths)):
+    # (on Python floats: the same IEEE arithmetic as numpy's scalars, without their per-element cost)
+    v = np.array(caps, float).tolist()
+    room = (0.9 * np.asarray(lengths, float)).tolist()
+    accs, jerks = np.asarray(accs, float).tolist(), np.asarray(jerks, float).tolist()
+    for k in range(len(room)):
         if v[k + 1] > v[k]:
-            v[k + 1] = _reachable(v[k], 0.9 * lengths[k], accs[k], jerks[k], v[k + 1])
-    for k in range(len(lengths) - 1, 0, -1):
+            v[k + 1] = _reachable(v[k], room[k], accs[k], jerks[k], v[k + 1])
+    for k in range(len(room) - 1, 0, -1):
         if v[k] > v[k + 1]:
-            v[k] = _reachable(v[k + 1], 0.9 * lengths[k], accs[k], jerks[k], v[k])
-    return v
+            v[k] = _reachable(v[k + 1], room[k], accs[k], jerks[k], v[k])
+    return np.array(v)
 
 
 def _rows_of(traj: Trajectory):
@@ -243,6 +246,13 @@ class PhaseTable:
         rows, duration = _solved_rows(f(a), f(b), f(v_a), f(v_b), f(rate), f(acc), f(jerk))
         self._rows.extend(rows)
         self.duration += duration
+
+    @classmethod
+    def of_rows(cls, rows: list, duration: float) -> PhaseTable:
+        """A table of these (duration, s, v, a, j) rows, which last `duration` (their sum, as added)."""
+        out = cls()
+        out._rows, out.duration = rows, duration
+        return out
 
     @property
     def n_rows(self) -> int:

@@ -32,7 +32,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from simplan.timing.paths import ROBOTS_PER_PASS, PathFits, RobotPath, pieces_of
-from simplan.timing.phase import PhaseTable, edge_rates
+from simplan.timing.phase import PhaseTable, _solved_rows, edge_rates
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
 # plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
@@ -97,17 +97,27 @@ def _arrival(edges, lims, caps, start_hold, holds, k, acc_jerk) -> float:
 def _pieces(edges, lims, caps, start_hold, holds, acc_jerk, count: int):
     """(the PhaseTable of the start hold and the first `count` pieces, each with the hold at the edge
     before it; the arrival at each of the first count + 1 edges). The edge rates see every stretch."""
-    v = edge_rates(caps, np.diff(edges), *(_acc_jerk(lims) if acc_jerk is None else acc_jerk))
-    table = PhaseTable()
-    table.add_hold(0.0, start_hold)
-    arrivals = np.empty(count + 1)
-    arrivals[0] = start_hold
+    v = edge_rates(caps, np.diff(edges), *(_acc_jerk(lims) if acc_jerk is None else acc_jerk)).tolist()
+    # PhaseTable's add_hold and add_solved inlined (a crowd robot's profile has hundreds of pieces):
+    # the same rows and the same sums of durations in the same order
+    e = np.asarray(edges, float).tolist()
+    rows, duration, solved = [], 0.0, _solved_rows
+    if start_hold > 0:
+        rows.append((start_hold, 0.0, 0.0, 0.0, 0.0))
+        duration += start_hold
+    arrivals = [start_hold]
     for k in range(count):
         if k:
-            table.add_hold(edges[k], holds.get(k, 0.0))
-        table.add_solved(edges[k], edges[k + 1], v[k], v[k + 1], *lims[k])
-        arrivals[k + 1] = table.duration
-    return table, arrivals
+            hold = holds.get(k, 0.0)
+            if hold > 0:
+                rows.append((hold, e[k], 0.0, 0.0, 0.0))
+                duration += hold
+        rate, acc, jerk = lims[k]
+        piece, seconds = solved(e[k], e[k + 1], v[k], v[k + 1], float(rate), float(acc), float(jerk))
+        rows.extend(piece)
+        duration += seconds
+        arrivals.append(duration)
+    return PhaseTable.of_rows(rows, duration), np.array(arrivals)
 
 
 def free_profile(path: RobotPath) -> Profile:
