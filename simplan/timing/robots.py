@@ -32,7 +32,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from simplan.timing.paths import ROBOTS_PER_PASS, PathFits, RobotPath, pieces_of
-from simplan.timing.phase import PhaseTable, _solved_rows, edge_rates
+from simplan.timing.phase import PhaseTable, _reachable, _solved_rows, edge_rates
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
 # plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
@@ -53,9 +53,10 @@ _SLACK_S = 0.01  # s: a release met this closely counts as met (the proof checks
 class Profile:
     """One robot's phase: ruckig pieces between `edges`, holds, and when it first reaches each edge."""
 
-    def __init__(self, table: PhaseTable, edges: np.ndarray, arrivals: np.ndarray, caps: np.ndarray):
+    def __init__(self, table: PhaseTable, edges: np.ndarray, arrivals: np.ndarray, caps: np.ndarray, base=None):
         self.table, self.edges, self.arrivals, self.caps = table, edges, arrivals, caps
         self._reach = None
+        self._base = base  # a Profile of the same path whose table may share a first part of the rows
 
     @property
     def finish(self) -> float:
@@ -64,15 +65,62 @@ class Profile:
     def reach(self, s) -> np.ndarray:
         """First time the phase reaches each arc length in s (linear between 5 ms samples)."""
         if self._reach is None:
-            t = np.arange(0.0, self.table.duration + _REACH_DT, _REACH_DT)
-            self._reach = (t, np.maximum.accumulate(self.table.sample(t, self.edges[-1], rates=False)))
-        t, st = self._reach
+            self._reach = _reach_samples(self.table, self.edges[-1], self._base)
+            self._base = None
+        t, st = self._reach[:2]
         s = np.asarray(s, float)
         k = np.clip(np.searchsorted(st, s - 1e-9, side="left"), 0, len(t) - 1)
         k0 = np.maximum(k - 1, 0)
         ds = st[k] - st[k0]
         f = np.clip(np.where(ds > 0, (s - st[k0]) / np.where(ds > 0, ds, 1.0), 1.0), 0.0, 1.0)
         return t[k0] + f * (t[k] - t[k0])
+
+
+def _reach_samples(table: PhaseTable, end: float, base: Profile | None = None):
+    """(t, the phase's running maximum at t, its rows as columns, their start times): t every _REACH_DT
+    from 0 to the end, the s of PhaseTable.sample(t, end, rates=False), the same floats. Samples
+    before the first row that differs from `base`'s table (a profile whose samples are made) are
+    base's own: the same rows and start times give the same values there (the start times are a
+    running sum, continued from the last shared one)."""
+    rows, duration = table._rows, table.duration
+    t = np.arange(0.0, duration + _REACH_DT, _REACH_DT)
+    same = 0
+    if base is not None and base._reach is not None and rows and base.edges[-1] == end:
+        old = base.table._rows
+        top = min(len(rows), len(old))
+        while same < top and (rows[same] is old[same] or rows[same] == old[same]):
+            same += 1
+    if same == 0:
+        if not rows:
+            return t, np.maximum.accumulate(np.full(len(t), float(end))), None, None
+        cols = np.array(rows).T
+        starts = np.r_[0.0, np.cumsum(cols[0])[:-1]]
+        return t, np.maximum.accumulate(_phase_at(cols, starts, duration, end, t)), cols, starts
+    _, old_st, old_cols, old_starts = base._reach
+    new = np.array(rows[same:]).reshape(-1, 5).T
+    cols = np.concatenate([old_cols[:, :same], new], axis=1)
+    # starts[k] = starts[k − 1] + duration[k − 1], on from the last shared start (same as one cumsum)
+    starts = np.concatenate([old_starts[:same], np.cumsum(np.r_[old_starts[same - 1], cols[0, same - 1 : -1]])[1:]])
+    upto = starts[same] if same < len(rows) else np.inf
+    m = int(np.searchsorted(t, min(upto, duration, base.table.duration), side="left"))  # t < all three
+    m = min(m, len(old_st))
+    st = np.empty(len(t))
+    st[:m] = old_st[:m]
+    if m < len(t):
+        tail = _phase_at(cols, starts, duration, end, t[m:])
+        st[m:] = np.maximum.accumulate(np.r_[old_st[m - 1], tail])[1:] if m else np.maximum.accumulate(tail)
+    return t, st, cols, starts
+
+
+def _phase_at(cols: np.ndarray, starts: np.ndarray, duration: float, end: float, t: np.ndarray) -> np.ndarray:
+    """s at times t of the phase whose rows are cols (5, R) with start times `starts` and which lasts
+    `duration`: PhaseTable.sample(t, end, rates=False)'s arithmetic."""
+    out = np.full(len(t), float(end))
+    inside = t < duration
+    i = np.clip(np.searchsorted(starts, t[inside], side="right") - 1, 0, len(starts) - 1)
+    dt = t[inside] - starts[i]
+    out[inside] = cols[1, i] + cols[2, i] * dt + cols[3, i] * dt**2 / 2 + cols[4, i] * dt**3 / 6
+    return out
 
 
 def _profile(edges, lims, caps, start_hold=0.0, holds=None, acc_jerk=None) -> Profile:
@@ -120,6 +168,144 @@ def _pieces(edges, lims, caps, start_hold, holds, acc_jerk, count: int):
     return PhaseTable.of_rows(rows, duration), np.array(arrivals)
 
 
+class _Solved:
+    """What _Stretches solved last: its inputs, both passes' edge rates, and the table's rows with the
+    rows and duration at each edge, so the next call solves again only where something changed."""
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
+def _pieces_again(last: _Solved | None, edges, lims, caps, start_hold, holds, acc_jerk, count: int):
+    """(_pieces(edges, lims, caps, start_hold, holds, acc_jerk, count), the _Solved to pass next time):
+    the same table and arrivals, reusing `last` (the previous call's _Solved) where the inputs agree.
+    A search step changes the caps and limits of a few stretches only; each pass of edge_rates then
+    changes rates from there only until it is back on the old ones (each rate is a function of its
+    neighbour's and its own inputs), and the pieces before the first stretch whose rates, limits or
+    hold changed are the old ones (their durations summed in the same order)."""
+    edges = np.asarray(edges, float)
+    caps = np.array(caps, float)
+    n = len(edges) - 1
+    same = last is not None and n >= 1 and (last.edges is edges or np.array_equal(last.edges, edges))
+    if same:
+        room = last.room
+        if acc_jerk is last.acc_jerk or np.array_equal(acc_jerk, last.acc_jerk):
+            acc, jerk, changed_aj = last.acc, last.jerk, np.zeros(0, np.int64)
+        else:
+            acc, jerk = np.asarray(acc_jerk[0], float).tolist(), np.asarray(acc_jerk[1], float).tolist()
+            changed_aj = np.flatnonzero((np.asarray(acc_jerk) != last.acc_jerk).any(axis=0))
+        forward, v, start = _rates_again(last, caps, room, acc, jerk, changed_aj)
+        start = min(start, count, len(last.arrivals) - 1)
+        start = _first_change(last, lims, holds, start_hold, start)
+    else:
+        room = (0.9 * np.diff(edges)).tolist()
+        acc, jerk = np.asarray(acc_jerk[0], float).tolist(), np.asarray(acc_jerk[1], float).tolist()
+        v = caps.tolist()
+        for k in range(n):  # edge_rates' forward pass
+            if v[k + 1] > v[k]:
+                v[k + 1] = _reachable(v[k], room[k], acc[k], jerk[k], v[k + 1])
+        forward = list(v)
+        for k in range(n - 1, 0, -1):  # and its backward pass
+            if v[k] > v[k + 1]:
+                v[k] = _reachable(v[k + 1], room[k], acc[k], jerk[k], v[k])
+        start = 0
+    e = last.e if same else edges.tolist()
+    if start > 0:
+        rows, duration = last.rows[: last.ends[start]], last.arrivals[start]
+        ends, arrivals = last.ends[: start + 1], last.arrivals[: start + 1]
+    else:
+        rows, duration = [], 0.0
+        if start_hold > 0:
+            rows.append((start_hold, 0.0, 0.0, 0.0, 0.0))
+            duration += start_hold
+        ends, arrivals = [len(rows)], [start_hold]
+    solved = _solved_rows
+    for k in range(start, count):
+        if k:
+            hold = holds.get(k, 0.0)
+            if hold > 0:
+                rows.append((hold, e[k], 0.0, 0.0, 0.0))
+                duration += hold
+        rate, a, j = lims[k]
+        piece, seconds = solved(e[k], e[k + 1], v[k], v[k + 1], float(rate), float(a), float(j))
+        rows.extend(piece)
+        duration += seconds
+        arrivals.append(duration)
+        ends.append(len(rows))
+    memo = _Solved(edges=edges, e=e, room=room, acc_jerk=acc_jerk, acc=acc, jerk=jerk, caps=caps, lims=list(lims),
+                   start_hold=start_hold, holds=dict(holds), forward=forward, rates=v, rows=rows, ends=ends,
+                   arrivals=arrivals)  # fmt: skip
+    return (PhaseTable.of_rows(rows, duration), np.array(arrivals[: count + 1])), memo
+
+
+def _rates_again(last: _Solved, caps: np.ndarray, room, acc, jerk, changed_aj: np.ndarray):
+    """(forward pass, edge rates, the first piece whose rates changed) of _pieces_again on last's edges;
+    changed_aj: the stretches whose acceleration or jerk changed."""
+    n = len(room)
+    changed_cap = np.flatnonzero(caps != last.caps)
+    # the forward pass: rate k + 1 from rate k, caps[k + 1] and stretch k (rate 0: caps[0])
+    lo = min(_ends(changed_cap, 0) + _ends(changed_aj + 1, 0) + [n + 1])
+    hi = max(_ends(changed_cap, -1) + _ends(changed_aj + 1, -1) + [-1])
+    forward, old = last.forward, last.forward
+    moved_lo, moved_hi = n + 1, -1
+    if lo <= n:
+        forward, cap = list(old), caps.tolist()
+        if lo == 0:
+            forward[0] = cap[0]
+            if cap[0] != old[0]:
+                moved_lo = moved_hi = 0
+        for k in range(max(lo - 1, 0), n):
+            x = cap[k + 1]
+            if x > forward[k]:
+                x = _reachable(forward[k], room[k], acc[k], jerk[k], x)
+            forward[k + 1] = x
+            if x != old[k + 1]:
+                moved_lo, moved_hi = min(moved_lo, k + 1), k + 1
+            elif k + 1 > hi:
+                break  # back on the old rates, with the old inputs from here on
+    # the backward pass: rate k from rate k + 1, forward[k] and stretch k (rates 0 and n: forward's)
+    lo2 = min([moved_lo] + _ends(changed_aj, 0))
+    hi2 = max([moved_hi] + _ends(changed_aj, -1))
+    v, old = last.rates, last.rates
+    first = n
+    if hi2 >= 0:
+        v = list(old)
+        v[0], v[n] = forward[0], forward[n]
+        first = 0 if v[0] != old[0] else (n if v[n] != old[n] else n + 1)
+        for k in range(min(hi2, n - 1), 0, -1):
+            x = forward[k]
+            if x > v[k + 1]:
+                x = _reachable(v[k + 1], room[k], acc[k], jerk[k], x)
+            v[k] = x
+            if x != old[k]:
+                first = min(first, k)
+            elif k < lo2:
+                break  # back on the old rates, with the old inputs below
+    # piece k runs from rate k to rate k + 1
+    return forward, v, max(first - 1, 0) if first <= n else n
+
+
+def _first_change(last: _Solved, lims, holds, start_hold, start: int) -> int:
+    """The first piece before `start` whose limits or hold (at its first edge) differ from last's."""
+    if start_hold != last.start_hold:
+        return 0
+    for k in set(holds) ^ set(last.holds):
+        start = min(start, k)
+    for k, h in holds.items():
+        if k < start and h != last.holds.get(k, h):
+            start = k
+    old = last.lims
+    for k in range(start):
+        if lims[k] is not old[k] and lims[k] != old[k]:
+            return k
+    return start
+
+
+def _ends(indices: np.ndarray, which: int) -> list:
+    """[indices[which]] as an int, or [] when there are none."""
+    return [int(indices[which])] if len(indices) else []
+
+
 def free_profile(path: RobotPath) -> Profile:
     caps = np.r_[path.rate0, [min(a[0], b[0]) for a, b in zip(path.lims[:-1], path.lims[1:])], 0.0]
     return _profile(path.edges, path.lims, caps)
@@ -141,10 +327,14 @@ class Budget:
 class _Stretches:
     """Edges, per-stretch limits, edge caps and holds of one profile under construction."""
 
+    reuse = True  # each call reuses what the one before solved (_pieces_again)
+
     def __init__(self, prof: Profile, lims, budget: Budget):
         self.edges, self.lims, self.caps, self.holds = prof.edges, list(lims), prof.caps, {}
         self.acc_jerk = _acc_jerk(lims)  # (the search scales rates only: these change at splits)
         self.budget = budget
+        self.solved = None  # what the last call solved (_pieces_again)
+        self.last = prof  # the last profile built (the next one's samples start from its)
 
     def profile(self, start_hold: float, lims=None, caps=None) -> Profile:
         self.budget.spend()
@@ -154,14 +344,27 @@ class _Stretches:
         """profile(), not counted in the budget (the one a counted arrival test already chose)."""
         lims = self.lims if lims is None else lims
         caps = self.caps if caps is None else caps
-        return _profile(self.edges, lims, caps, start_hold, self.holds, self.acc_jerk)
+        table, arrivals = self._pieces(start_hold, lims, caps, len(lims))
+        table.add_hold(self.edges[-1], self.holds.get(len(lims), 0.0))  # (as _profile)
+        self.last = Profile(table, self.edges, arrivals, caps, self.last if self.reuse else None)
+        return self.last
 
     def arrival(self, k: int, start_hold: float, lims=None, caps=None) -> float:
         """profile(...).arrivals[k] (and a profile of the budget), solving only the pieces before k."""
         self.budget.spend()
         lims = self.lims if lims is None else lims
         caps = self.caps if caps is None else caps
-        return _arrival(self.edges, lims, caps, start_hold, self.holds, k, self.acc_jerk)
+        return float(self._pieces(start_hold, lims, caps, k)[1][k])
+
+    def _pieces(self, start_hold, lims, caps, count):
+        """_pieces(...) of this profile's edges and holds, solved again only where they changed since
+        the last call (_pieces_again; reuse=False: the plain _pieces, what tests compare it with)."""
+        if not self.reuse:
+            return _pieces(self.edges, lims, caps, start_hold, self.holds, self.acc_jerk, count)
+        out, self.solved = _pieces_again(
+            self.solved, self.edges, lims, caps, start_hold, self.holds, self.acc_jerk, count
+        )
+        return out
 
     def edge_at(self, s: float) -> int:
         """Index of the edge at arc length s (within 1 mm below), splitting a stretch there if needed."""
@@ -233,7 +436,7 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
     def scaled(f):
         c = st.caps.copy()
         c[w0 + 1 : k + 1] *= f
-        return c, [(r * f, a, j) if w0 <= m < k else (r, a, j) for m, (r, a, j) in enumerate(st.lims)]
+        return c, st.lims[:w0] + [(r * f, a, j) for r, a, j in st.lims[w0:k]] + st.lims[k:]
 
     def arrives(f):  # (only the arrival at k decides: the whole profile is built for the scale kept)
         c, sl = scaled(f)
