@@ -246,6 +246,10 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
     return replace(ref, info=info)
 
 
+def _precedence(paths, grid_positions, distance, records):
+    return precedence_arrays(paths, grid_positions, distance, records())
+
+
 def _time_robots(
     plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, records
 ):
@@ -255,7 +259,7 @@ def _time_robots(
     for _attempt in range(4):
         paths = fits.paths(v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
-            paths, lambda: precedence_arrays(paths, grid_positions, distance, records()), give_up
+            paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up
         )
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))

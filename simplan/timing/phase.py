@@ -189,17 +189,24 @@ def _reachable(v1: float, length: float, acc: float, jerk: float, cap: float) ->
 def edge_rates(caps: np.ndarray, lengths: np.ndarray, accs: np.ndarray, jerks: np.ndarray) -> np.ndarray:
     """Rates at the edges: each ≤ its cap, reachable from the left and able to brake for the right,
     jerk-limited (a forward and a backward pass; 10 % of each stretch kept as margin)."""
-    # (on Python floats: the same IEEE arithmetic as numpy's scalars, without their per-element cost)
-    v = np.array(caps, float).tolist()
     room = (0.9 * np.asarray(lengths, float)).tolist()
     accs, jerks = np.asarray(accs, float).tolist(), np.asarray(jerks, float).tolist()
+    return np.array(edge_passes(np.array(caps, float).tolist(), room, accs, jerks)[1])
+
+
+def edge_passes(caps: list, room: list, accs: list, jerks: list) -> tuple[list, list]:
+    """(the rates after edge_rates' forward pass, after both) as lists, from Python floats: caps, and
+    per stretch 0.9 × its length, acceleration and jerk (the same IEEE arithmetic as numpy's scalars,
+    without their per-element cost)."""
+    v = list(caps)
     for k in range(len(room)):
         if v[k + 1] > v[k]:
             v[k + 1] = _reachable(v[k], room[k], accs[k], jerks[k], v[k + 1])
+    forward = list(v)
     for k in range(len(room) - 1, 0, -1):
         if v[k] > v[k + 1]:
             v[k] = _reachable(v[k + 1], room[k], accs[k], jerks[k], v[k])
-    return np.array(v)
+    return forward, v
 
 
 def _rows_of(traj: Trajectory):

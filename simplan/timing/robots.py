@@ -32,7 +32,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from simplan.timing.paths import ROBOTS_PER_PASS, PathFits, RobotPath, pieces_of
-from simplan.timing.phase import PhaseTable, _reachable, _solved_rows, edge_rates
+from simplan.timing.phase import PhaseTable, _reachable, _solved_rows, edge_passes
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
 # plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
@@ -145,27 +145,8 @@ def _arrival(edges, lims, caps, start_hold, holds, k, acc_jerk) -> float:
 def _pieces(edges, lims, caps, start_hold, holds, acc_jerk, count: int):
     """(the PhaseTable of the start hold and the first `count` pieces, each with the hold at the edge
     before it; the arrival at each of the first count + 1 edges). The edge rates see every stretch."""
-    v = edge_rates(caps, np.diff(edges), *(_acc_jerk(lims) if acc_jerk is None else acc_jerk)).tolist()
-    # PhaseTable's add_hold and add_solved inlined (a crowd robot's profile has hundreds of pieces):
-    # the same rows and the same sums of durations in the same order
-    e = np.asarray(edges, float).tolist()
-    rows, duration, solved = [], 0.0, _solved_rows
-    if start_hold > 0:
-        rows.append((start_hold, 0.0, 0.0, 0.0, 0.0))
-        duration += start_hold
-    arrivals = [start_hold]
-    for k in range(count):
-        if k:
-            hold = holds.get(k, 0.0)
-            if hold > 0:
-                rows.append((hold, e[k], 0.0, 0.0, 0.0))
-                duration += hold
-        rate, acc, jerk = lims[k]
-        piece, seconds = solved(e[k], e[k + 1], v[k], v[k + 1], float(rate), float(acc), float(jerk))
-        rows.extend(piece)
-        duration += seconds
-        arrivals.append(duration)
-    return PhaseTable.of_rows(rows, duration), np.array(arrivals)
+    acc_jerk = _acc_jerk(lims) if acc_jerk is None else acc_jerk
+    return _pieces_again(None, edges, lims, caps, start_hold, holds, acc_jerk, count)[0]
 
 
 class _Solved:
@@ -200,14 +181,7 @@ def _pieces_again(last: _Solved | None, edges, lims, caps, start_hold, holds, ac
     else:
         room = (0.9 * np.diff(edges)).tolist()
         acc, jerk = np.asarray(acc_jerk[0], float).tolist(), np.asarray(acc_jerk[1], float).tolist()
-        v = caps.tolist()
-        for k in range(n):  # edge_rates' forward pass
-            if v[k + 1] > v[k]:
-                v[k + 1] = _reachable(v[k], room[k], acc[k], jerk[k], v[k + 1])
-        forward = list(v)
-        for k in range(n - 1, 0, -1):  # and its backward pass
-            if v[k] > v[k + 1]:
-                v[k] = _reachable(v[k + 1], room[k], acc[k], jerk[k], v[k])
+        forward, v = edge_passes(caps.tolist(), room, acc, jerk)  # (edge_rates')
         start = 0
     e = last.e if same else edges.tolist()
     if start > 0:
