@@ -13,7 +13,7 @@ from simplan.plan import Plan
 from simplan.timing import interaction_grid, proof
 from simplan.timing import robots as R
 from simplan.timing.paths import PathFits, robot_paths
-from simplan.timing.phase import PhaseTable, _reachable, edge_rates
+from simplan.timing.phase import PhaseTable, edge_rates, reachable
 from simplan.timing.release import never_released_last, release_points, time_release
 from simplan.timing.team import team_phase, team_spline
 from tests.test_timing_crowd_cost import ROOT, _crowd, _small_real_plans
@@ -192,10 +192,10 @@ def _plain_edge_rates(caps, lengths, accs, jerks):
     v = np.array(caps, float)
     for k in range(len(lengths)):
         if v[k + 1] > v[k]:
-            v[k + 1] = _reachable(v[k], 0.9 * lengths[k], accs[k], jerks[k], v[k + 1])
+            v[k + 1] = reachable(v[k], 0.9 * lengths[k], accs[k], jerks[k], v[k + 1])
     for k in range(len(lengths) - 1, 0, -1):
         if v[k] > v[k + 1]:
-            v[k] = _reachable(v[k + 1], 0.9 * lengths[k], accs[k], jerks[k], v[k])
+            v[k] = reachable(v[k + 1], 0.9 * lengths[k], accs[k], jerks[k], v[k])
     return v
 
 

@@ -169,7 +169,7 @@ def change_distance(v1: float, v2: float, acc: float, jerk: float) -> float:
 
 
 @lru_cache(maxsize=65536)  # pure; a profile search re-solves the same stretches many times
-def _reachable(v1: float, length: float, acc: float, jerk: float, cap: float) -> float:
+def reachable(v1: float, length: float, acc: float, jerk: float, cap: float) -> float:
     """The largest rate ≤ cap reachable from v1 within `length` (change_distance solved for v2)."""
     if length <= 0:
         return v1
@@ -201,11 +201,11 @@ def edge_passes(caps: list, room: list, accs: list, jerks: list) -> tuple[list, 
     v = list(caps)
     for k in range(len(room)):
         if v[k + 1] > v[k]:
-            v[k + 1] = _reachable(v[k], room[k], accs[k], jerks[k], v[k + 1])
+            v[k + 1] = reachable(v[k], room[k], accs[k], jerks[k], v[k + 1])
     forward = list(v)
     for k in range(len(room) - 1, 0, -1):
         if v[k] > v[k + 1]:
-            v[k] = _reachable(v[k + 1], room[k], accs[k], jerks[k], v[k])
+            v[k] = reachable(v[k + 1], room[k], accs[k], jerks[k], v[k])
     return forward, v
 
 
@@ -224,15 +224,15 @@ def _rows_of(traj: Trajectory):
 
 
 @lru_cache(maxsize=65536)
-def _solved_rows(a, b, v_a, v_b, rate, acc, jerk):
+def solved_rows(a, b, v_a, v_b, rate, acc, jerk):
     return _rows_of(solve_piece(a, b, v_a, v_b, rate, acc, jerk))
 
 
 def clear_piece_cache() -> None:
     """Forget the memoised ruckig pieces and edge rates (benchmarks: a warm cache would flatter
     repeated calls)."""
-    _solved_rows.cache_clear()
-    _reachable.cache_clear()
+    solved_rows.cache_clear()
+    reachable.cache_clear()
 
 
 class PhaseTable:
@@ -250,7 +250,7 @@ class PhaseTable:
     def add_solved(self, a, b, v_a, v_b, rate, acc, jerk) -> None:
         """solve_piece + add_piece, memoised: profile searches re-solve the same pieces many times."""
         f = float
-        rows, duration = _solved_rows(f(a), f(b), f(v_a), f(v_b), f(rate), f(acc), f(jerk))
+        rows, duration = solved_rows(f(a), f(b), f(v_a), f(v_b), f(rate), f(acc), f(jerk))
         self._rows.extend(rows)
         self.duration += duration
 

@@ -32,7 +32,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from simplan.timing.paths import ROBOTS_PER_PASS, PathFits, RobotPath, pieces_of
-from simplan.timing.phase import PhaseTable, _reachable, _solved_rows, edge_passes
+from simplan.timing.phase import PhaseTable, edge_passes, reachable, solved_rows
 
 # Search budget: profiles computed per robot before giving up (bounded cost). Measured over the 38
 # plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
@@ -193,7 +193,7 @@ def _pieces_again(last: _Solved | None, edges, lims, caps, start_hold, holds, ac
             rows.append((start_hold, 0.0, 0.0, 0.0, 0.0))
             duration += start_hold
         ends, arrivals = [len(rows)], [start_hold]
-    solved = _solved_rows
+    solved = solved_rows
     for k in range(start, count):
         if k:
             hold = holds.get(k, 0.0)
@@ -231,7 +231,7 @@ def _rates_again(last: _Solved, caps: np.ndarray, room, acc, jerk, changed_aj: n
         for k in range(max(lo - 1, 0), n):
             x = cap[k + 1]
             if x > forward[k]:
-                x = _reachable(forward[k], room[k], acc[k], jerk[k], x)
+                x = reachable(forward[k], room[k], acc[k], jerk[k], x)
             forward[k + 1] = x
             if x != old[k + 1]:
                 moved_lo, moved_hi = min(moved_lo, k + 1), k + 1
@@ -249,7 +249,7 @@ def _rates_again(last: _Solved, caps: np.ndarray, room, acc, jerk, changed_aj: n
         for k in range(min(hi2, n - 1), 0, -1):
             x = forward[k]
             if x > v[k + 1]:
-                x = _reachable(v[k + 1], room[k], acc[k], jerk[k], x)
+                x = reachable(v[k + 1], room[k], acc[k], jerk[k], x)
             v[k] = x
             if x != old[k]:
                 first = min(first, k)
