@@ -117,6 +117,11 @@ def test_path_fits_of_some_robots_are_robot_paths_own():
             got = fits.paths(v, limits.a_max, limits.j_max, start, robots=some)
             assert all(_same_path(want[i], p) for i, p in zip(some, got))
             assert all(_same_path(w, p) for w, p in zip(want, fits.paths(v, limits.a_max, limits.j_max, start)))
+            light = PathFits(fitted[2], grid).paths(v, limits.a_max, limits.j_max, start, some, sampled=False)
+            for i, p in zip(some, light):  # (for profiles only: no Pieces, no fit error)
+                assert p.pieces is None and (p.q is None or np.isnan(p.fit_error))
+                p.fit_error, p.pieces = want[i].fit_error, want[i].pieces
+                assert _same_path(want[i], p)
 
 
 def test_alone_too_slow_raises_only_what_time_robots_raises_at_once():

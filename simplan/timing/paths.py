@@ -108,16 +108,19 @@ class PathFits:
                 self._fits.update({kn.robot: (kn, fit) for kn, fit in zip(members, fits)})
         return {i: self._fits[i] for i in robots if i in self._fits}
 
-    def paths(self, limits_v, a_max, j_max, initial_velocity=None, robots=None) -> list[RobotPath]:
-        """robot_paths' list (robots: only these robots' paths, in that order; their Pieces their own)."""
+    def paths(self, limits_v, a_max, j_max, initial_velocity=None, robots=None, sampled=True) -> list[RobotPath]:
+        """robot_paths' list (robots: only these robots' paths, in that order; their Pieces their own).
+        sampled=False: paths for their profiles only (no Pieces to sample them, fit_error NaN)."""
         robots = range(self.n) if robots is None else robots
         moving = self.fit(robots)
         stretches = _stretches_many(
             {i: (knots.length, fit[2]) for i, (knots, fit) in moving.items()}, limits_v, a_max, j_max
         )
         rows = sorted(moving)
-        pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
-        errors = _fit_errors(moving, pieces, self.cum, self.pts)
+        pieces, errors = None, dict.fromkeys(rows, math.nan)
+        if sampled:
+            pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
+            errors = _fit_errors(moving, pieces, self.cum, self.pts)
         row_of = {i: r for r, i in enumerate(rows)}
         out = []
         for i in robots:
@@ -134,7 +137,7 @@ class PathFits:
                     np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
                 )
             out.append(RobotPath(q, knots.length, self.pts[i, -1], edges, lims, s_grid, rate0, errors[i], ders,
-                                 series, _spacing(knots), (pieces, row_of[i])))  # fmt: skip
+                                 series, _spacing(knots), (pieces, row_of[i]) if sampled else None))  # fmt: skip
         return out
 
 

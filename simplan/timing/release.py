@@ -62,7 +62,8 @@ def never_released_last(team: TeamPhase, grid_positions: np.ndarray, grid: np.nd
     clock meets another robot at two plan times past the team phase's last joint. Its release point is
     then past that joint, time_release keeps it on the team clock, and nothing beats the team's
     makespan. The meeting is looked for with meeting_records on the plan's end only, in windows that
-    grow from the end (on a crowd one meets within the last few samples). False says nothing."""
+    grow from the end up to a quarter of the plan (on a crowd one meets within the last few samples).
+    False says nothing."""
     n, g, _ = grid_positions.shape
     edges = team.edges
     if n < 2 or g == 0 or len(edges) < 2 or not distance > 0:
@@ -75,13 +76,14 @@ def never_released_last(team: TeamPhase, grid_positions: np.ndarray, grid: np.nd
     finish = team.ref.finish_times()
     last_ones = finish == finish.max()
     width = END_WINDOW
-    while True:
+    while width <= max(END_WINDOW, g // 4):  # (beyond a quarter of the plan the full records cost little more)
         lo = max(first, g - width)
         if (meeting_records(grid_positions[:, lo:], distance).last[last_ones] >= 0).any():
             return True
         if lo == first:
             return False
         width *= 4
+    return False
 
 
 def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_max: float, dt: float):

@@ -670,7 +670,7 @@ def alone_too_slow(fits: PathFits, limits_v, a_max: float, j_max: float, v0, giv
     if n < ALONE_EVERY:
         return
     tries = np.argsort(-fits.lengths, kind="stable")[: -(-n // ALONE_EVERY)]
-    paths = fits.paths(limits_v, a_max, j_max, v0, robots=tries.tolist())
+    paths = fits.paths(limits_v, a_max, j_max, v0, robots=tries.tolist(), sampled=False)
     slowest = max([free_profile(p).finish for p in paths if p.q is not None] + [0.0])
     if slowest > give_up_s:
         raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
