@@ -124,10 +124,11 @@ def test_path_fits_of_some_robots_are_robot_paths_own():
                 assert _same_path(want[i], p)
 
 
-def test_alone_too_slow_raises_only_what_time_robots_raises_at_once():
-    """alone_too_slow raises exactly where time_robots gives up before any search (a robot alone
-    needs more than the give-up time), for give-up times around the tried robots' and every robot's
-    free finish; not vacuous: it raises on some and not on others."""
+def test_alone_too_slow_raises_only_what_time_robots_raises_at_once(monkeypatch):
+    """alone_too_slow raises only where time_robots gives up before any search (a robot alone needs
+    more than the give-up time), for give-up times around the slowest robot's free finish, on teams
+    of every size here (ALONE_FROM lowered); not vacuous: it raises on some and not on others."""
+    monkeypatch.setattr(R, "ALONE_FROM", 2)
     raised = []
     for plan, limits in _real_plans():
         fitted, grid, gp, distance = _setup(plan)

@@ -654,8 +654,9 @@ def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distan
     return Constraints(fol_r, s_grid[fol_r, fol_g], lead_r, s_grid[lead_r, lead_g])
 
 
-# Teams of at least this many robots: before every robot's path is fitted, 1 in this many (those with the
-# longest paths) is timed alone first (alone_too_slow)
+# alone_too_slow: on teams of ALONE_FROM robots or more (where fitting every path costs 0.1 s and more),
+# 1 in ALONE_EVERY robots (those with the longest paths) is timed alone before every path is fitted
+ALONE_FROM = 32
 ALONE_EVERY = 8
 
 
@@ -665,9 +666,10 @@ def alone_too_slow(fits: PathFits, limits_v, a_max: float, j_max: float, v0, giv
     (on a crowd plan whose team clock is short the robots alone need longer than it, and fitting every
     robot's path first costs more than the rest of that call). Their paths are fits.paths(...)' own, so
     their free profiles are the very floats time_robots would compare; the value named is the largest
-    of theirs. Nothing raised says nothing (time_robots then looks at every robot)."""
+    of theirs (time_robots' is every robot's largest: the same where they hold the slowest). Nothing
+    raised says nothing (time_robots then looks at every robot)."""
     n = fits.n
-    if n < ALONE_EVERY:
+    if n < ALONE_FROM:
         return
     tries = np.argsort(-fits.lengths, kind="stable")[: -(-n // ALONE_EVERY)]
     paths = fits.paths(limits_v, a_max, j_max, v0, robots=tries.tolist(), sampled=False)
