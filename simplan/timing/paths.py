@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
 
-from simplan.timing.phase import derivatives, max_norm2d, norm2d, phase_limits_many, stretch_max_norm2d
+from simplan.timing.phase import derivatives, max_norm2d, phase_limits_many, stretch_max_norm2d
 from simplan.timing.pieces import Pieces, power_series
 
 ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
@@ -74,11 +74,13 @@ class PathFits:
     def __init__(self, spline, tau_grid, batched: bool = True):
         self.n = n = spline.c.shape[1] // 2
         dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
-        # robot-major (N, D, 2): each robot's samples contiguous (the per-robot reads below are not strided)
-        self.pts = spline(dense_tau).reshape(len(dense_tau), n, 2).transpose(1, 0, 2).copy()
-        self.cum = np.concatenate([np.zeros((n, 1)), np.cumsum(norm2d(np.diff(self.pts, axis=1)), 1)], axis=1)
+        # (N, D, 2) and (N, D) views of time-major arrays (no copy of tens of MB on a crowd: only the few
+        # robots asked for are read, each once); the arc length summed along time per robot, as in order
+        raw = spline(dense_tau)
+        self.pts = raw.reshape(len(dense_tau), n, 2).transpose(1, 0, 2)
+        steps = np.hypot(np.diff(raw[:, 0::2], axis=0), np.diff(raw[:, 1::2], axis=0))  # (norm2d's)
+        self.cum = np.concatenate([np.zeros((1, n)), np.cumsum(steps, axis=0)]).T
         self.grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
-        self.advances = np.concatenate([np.ones((n, 1), bool), np.diff(self.cum, axis=1) > 1e-12], axis=1)
         self.lengths = self.cum[:, -1]
         self.group_of: dict = {}  # moving robot: its group's key (knots, stretches)
         self.groups: dict = {}  # key: its robots, ascending
@@ -95,7 +97,7 @@ class PathFits:
     def _knots(self, i: int) -> _Knots:
         length = float(self.lengths[i])
         s_knots = np.linspace(0.0, length, max(6, int(math.ceil(length / ARC_STEP_M)) + 1))
-        keep = self.advances[i]
+        keep = np.r_[True, np.diff(self.cum[i]) > 1e-12]  # the dense samples that advance
         xy = np.stack([np.interp(s_knots, self.cum[i, keep], self.pts[i, keep, d]) for d in (0, 1)], axis=-1)
         return _Knots(i, length, s_knots, keep, xy)
 
