@@ -212,14 +212,13 @@ def edge_passes(caps: list, room: list, accs: list, jerks: list) -> tuple[list, 
 def _rows_of(traj: Trajectory):
     """ruckig's constant-jerk intervals of a 1D trajectory: (duration, s, v, a, j) rows, and its duration."""
     prof, rows = traj.profiles[0][0], []
+    # (each attribute read once: ruckig hands over a new list on every read)
     for part in (prof.brake, prof.accel):
         if part.duration > 0:  # ruckig's pre-phases (only when a piece starts outside the limits)
-            rows += [
-                (part.t[k], part.p[k], part.v[k], part.a[k], part.j[k])
-                for k in range(len(part.t))
-                if part.t[k] > 0
-            ]
-    rows += [(prof.t[k], prof.p[k], prof.v[k], prof.a[k], prof.j[k]) for k in range(7) if prof.t[k] > 0]
+            t, p, v, a, j = part.t, part.p, part.v, part.a, part.j
+            rows += [(t[k], p[k], v[k], a[k], j[k]) for k in range(len(t)) if t[k] > 0]
+    t, p, v, a, j = prof.t, prof.p, prof.v, prof.a, prof.j
+    rows += [(t[k], p[k], v[k], a[k], j[k]) for k in range(7) if t[k] > 0]
     return tuple(rows), traj.duration
 
 
