@@ -136,12 +136,6 @@ def _acc_jerk(lims) -> np.ndarray:
     return np.array([lim[1:] for lim in lims]).T
 
 
-def _arrival(edges, lims, caps, start_hold, holds, k, acc_jerk) -> float:
-    """_profile(edges, lims, caps, start_hold, holds).arrivals[k], the same float, from the pieces
-    before edge k only (what a search step tests; the edge rates still see every stretch)."""
-    return float(_pieces(edges, lims, caps, start_hold, holds, acc_jerk, k)[1][k])
-
-
 def _pieces(edges, lims, caps, start_hold, holds, acc_jerk, count: int):
     """(the PhaseTable of the start hold and the first `count` pieces, each with the hold at the edge
     before it; the arrival at each of the first count + 1 edges). The edge rates see every stretch."""
