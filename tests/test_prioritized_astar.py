@@ -103,11 +103,11 @@ def group_crossing() -> Scenario:
 
 def test_a_boxed_in_robot_is_replanned_first_and_the_crossing_passes_the_exact_check():
     scenario = group_crossing()
-    once = PrioritizedAStarPlanner(restarts=0).plan(scenario)  # the planner before restarts existed
+    once = PrioritizedAStarPlanner(restarts=0, orders=1).plan(scenario)  # the planner before restarts existed
     assert once.info["failed_robots"] == [3] and once.info["stop"] == "restarts"
     assert once.info["failure_reasons"]["3"].startswith("boxed in")
     assert not check_plan(once.positions, scenario, once.dt)["feasible"]
-    plan = PrioritizedAStarPlanner().plan(scenario)
+    plan = PrioritizedAStarPlanner(orders=1).plan(scenario)
     assert plan.info["failed_robots"] == [] and plan.info["stop"] == "solved"
     assert plan.info["attempts"] == 2 and plan.info["priority"][0] == 3  # the boxed-in robot went first
     assert check_plan(plan.positions, scenario, plan.dt)["feasible"]
@@ -190,3 +190,32 @@ def test_bad_options_are_user_errors(options):
 def test_options_may_be_strings():
     p = PrioritizedAStarPlanner(order="INDEX", resolution="0.25", max_steps="200", steps=None)
     assert (p.order, p.resolution, p.max_steps) == ("index", 0.25, 200)
+
+
+def test_the_order_search_keeps_the_shortest_grid_plan_and_lists_runners_up_that_replan_the_same():
+    """Six large robots through one door both ways: the priority order sets the queue (docs/makespan.md,
+    tenth session). The kept plan is no longer on the grid than the distance order's, and each listed
+    runner-up is what planning with its priority gives."""
+    scenario = load_scenario("scripts/maps/scenarios/b-door-2.0-6-r06.yaml")
+    first = PrioritizedAStarPlanner(orders=1).plan(scenario)
+    best = PrioritizedAStarPlanner().plan(scenario, seed=0)
+    assert best.info["priority_orders_tried"] == 16 and first.info["priority_orders_tried"] == 1
+    assert best.info["failed_robots"] == [] and check_plan(best.positions, scenario, best.dt)["feasible"]
+    assert best.info["grid_makespan_s"] < first.info["grid_makespan_s"]  # 14.2-14.6 s against 15.0 s
+    runners = best.info["runners_up"]
+    assert len(runners) == 4
+    ranks = [(r["grid_makespan_s"], r["arrival_steps_sum"]) for r in runners]
+    assert ranks == sorted(ranks) and len(set(ranks)) == 4
+    assert ranks[0] >= (best.info["grid_makespan_s"], sum(best.info["arrival_steps"]))
+    again = PrioritizedAStarPlanner(order=",".join(map(str, runners[1]["priority"]))).plan(scenario)
+    assert again.info["grid_makespan_s"] == runners[1]["grid_makespan_s"]
+    assert sum(again.info["arrival_steps"]) == runners[1]["arrival_steps_sum"]
+    twice = [PrioritizedAStarPlanner(orders=3).plan(scenario, seed=5).info["priority"] for _ in range(2)]
+    assert twice[0] == twice[1]  # the extra orders are drawn from the seed
+
+
+@pytest.mark.parametrize("order", ["0,1,2", "0,0,1,2,3,4", "x,y", "", [0, 1, 2, 3, 4, 6]])
+def test_a_bad_priority_order_is_one_line(order):
+    scenario = load_scenario("scripts/maps/scenarios/b-door-2.0-6-r06.yaml")
+    with pytest.raises(UserError, match="option 'order' must"):
+        PrioritizedAStarPlanner(order=order).plan(scenario)

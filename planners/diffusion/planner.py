@@ -29,7 +29,7 @@ from planners.base import number_option, reject_options
 from planners.diffusion.choose import Choice, choose, violation_summary
 from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
-from planners.diffusion.priors import Prior, make_prior, shorter_route_prior
+from planners.diffusion.priors import Prior, make_prior, runner_up_priors, shorter_route_prior
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.refine import refine
 from planners.diffusion.time_polish import PolishConfig, polish_plan, team_makespan_s
@@ -115,6 +115,7 @@ OTHER_PRIOR_FREE = "planner:orca-bias"
 OTHER_PRIOR_OBSTACLES = "planner:orca"
 OTHER_ROUTE = 0.9
 OTHER_WAYPOINTS = 2  # x the first draw's waypoints at most (the second draw's cost grows with them)
+ORDER_DRAWS = 3  # draws around prioritized-astar's plan and its next-best priority orders (obstacles, polish)
 PRIOR_FLOOR = 0.5  # w_t ≥ this for plan priors (_follow_plan_prior)
 PLAN_PRIOR_START = 0.8  # warm start at this fraction of the DDIM steps for plan priors
 SWEEP = 2  # points between waypoints that the refine's hinges also hold clear among obstacles
@@ -290,7 +291,22 @@ class DiffusionPlanner:
             other, other_record = shorter_route_prior(spec, scenario, self.horizon, seed, prior, OTHER_ROUTE, cap)
             if other is not None:
                 draws.append(self._draw(scenario, other, seed, b, polishing))
-        draw = min(draws, key=lambda d: (not d.choice.feasible, d.makespan_s))
+        # Among obstacles the priority order of the prior's plan sets who waits at a door (b-door-2.0-6-r06:
+        # 1.42-2.33 x the bound over 30 orders): candidates are also drawn around prioritized-astar's
+        # next-best orders, and every draw's pick is polished (docs/makespan.md, tenth session).
+        if polishing and self.prior_spec is None and scenario.obstacles:
+            for alternative in runner_up_priors(prior, scenario, self.horizon, seed, ORDER_DRAWS - 1):
+                draws.append(self._draw(scenario, alternative, seed, b, polishing))
+        polished = {}
+        if polishing and scenario.obstacles and scenario.n_robots <= self.polish_config.max_robots:
+            for k, d in enumerate(draws):
+                if d.choice.feasible:
+                    polished[k] = polish_plan(Plan(d.choice.positions, d.choice.dt), scenario, self.polish_config, d.makespan_s)
+            if polished:
+                best = min(polished, key=lambda k: _polished_makespan(polished[k][1], draws[k].makespan_s))
+                draw = draws[best]
+        if not polished:
+            draw = min(draws, key=lambda d: (not d.choice.feasible, d.makespan_s))
         prior, config, result, choice = draw.prior, draw.config, draw.result, draw.choice
         chosen, plan_positions, plan_dt, checks = choice.label, choice.positions, choice.dt, choice.checks
         info = {
@@ -327,9 +343,18 @@ class DiffusionPlanner:
         arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
+        if len(draws) > 1:
+            info["draws"] = [
+                {"prior": d.prior.spec if d.prior else "none", "feasible": bool(d.choice.feasible), "makespan_s": d.makespan_s,
+                 "polished_makespan_s": _polished_makespan(polished[k][1], d.makespan_s) if k in polished else None}
+                for k, d in enumerate(draws)
+            ]
         plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
         # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
-        if polishing and choice.feasible:
+        if polished:
+            done, info["time_polish"] = polished[draws.index(draw)]
+            plan = Plan(positions=done.positions, dt=done.dt, info=info, arrays=arrays)
+        elif polishing and choice.feasible:
             plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config, draw.makespan_s)
         return plan
 
@@ -367,6 +392,11 @@ class Draw:
     teams: np.ndarray  # (B, N, T, 2)
     choice: Choice
     makespan_s: float  # the pick's team-timed makespan when the polish runs, else 0
+
+
+def _polished_makespan(record: dict, unpolished_s: float) -> float:
+    """The team-timed makespan polish_plan's record reports for the plan it returned."""
+    return record["makespan_after_s"] if record.get("accepted") else unpolished_s
 
 
 def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:

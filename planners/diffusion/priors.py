@@ -128,6 +128,29 @@ def shorter_route_prior(
     return (other if short and np.isfinite(theirs) and theirs <= ratio * mine else None), record
 
 
+def runner_up_priors(prior: Prior | None, scenario: Scenario, horizon: int, seed: int, count: int) -> list[Prior]:
+    """Up to `count` priors from the next-best priority orders that prioritized-astar listed for `prior`'s
+    plan (info["runners_up"]), each re-planned in that order with the same options: a door's queue
+    changes with the order, and the best grid plan is not always the fastest once sampled and polished
+    (docs/makespan.md, tenth session). Empty when the prior is not prioritized-astar's plan."""
+    from simplan.registry import make_planner
+
+    info = getattr(getattr(prior, "plan", None), "info", None) or {}
+    if info.get("planner") != "prioritized-astar" or count < 1:
+        return []
+    out = []
+    for runner in info.get("runners_up", [])[:count]:
+        order = ",".join(map(str, runner["priority"]))
+        planner = make_planner("prioritized-astar", **info["options"], order=runner["priority"])
+        plan = planner.plan(scenario, seed=seed)
+        length = long_horizon(horizon, plan)
+        out.append(Prior(
+            trajectory=resample_in_time(plan.positions, length), mask=np.ones((scenario.n_robots, length), bool),
+            spec=f"planner:prioritized-astar (order {order})", seconds=plan.seconds, plan=plan,
+        ))
+    return out
+
+
 def longest_path_m(positions: np.ndarray) -> float:
     """The longest robot path of positions (N, T, 2), metres."""
     return float(np.linalg.norm(np.diff(positions, axis=1), axis=-1).sum(1).max())

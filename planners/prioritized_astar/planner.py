@@ -8,6 +8,13 @@ reservation table (reservation.py) of the robots planned before it. All robots s
 dt) and are padded to the same length by waiting at their goals; the team's plan is then smoothed where
 the clearances allow (smoothing.py).
 
+Which priority order gives the shortest team plan depends on the map (Bennewitz, Burgard & Thrun 2002,
+"Finding and optimizing solvable priority schemes"): six robots crossing one door both ways take
+14.2-17.6 s of grid time over 100 orders, and the diffusion plans that follow them 1.42-2.33 x the bound
+(docs/makespan.md, tenth session). So teams of up to ORDER_ROBOTS robots are planned in `orders` priority
+orders — the distance order first, then permutations drawn from the seed — and the plan with the fewest
+failed robots, then the shortest grid makespan, then the smallest sum of arrival steps is kept.
+
 Each robot's search is first optimal (heuristic = exact distance on the inflated grid) within
 `optimal_budget` expansions per cell of its independent path; a robot that needs more (a long wait in
 traffic) is searched again with the heuristic weighted by `weight` (bounded-suboptimal weighted A*, far
@@ -51,6 +58,9 @@ TIME_LIMIT = 60.0  # CPU seconds for all attempts together
 RESTARTS = 8  # re-plans with the failed robots first
 WEIGHT = 2.0  # heuristic weight of the second, bounded-suboptimal search of a robot
 OPTIMAL_BUDGET = 10  # optimal-search expansions per cell of the robot's independent path
+ORDERS = 16  # priority orders tried (the distance order and seeded permutations) for small teams
+RUNNERS_UP = 4  # next-best priority orders listed in the plan's info (a diffusion prior samples around them)
+ORDER_ROBOTS = 24  # larger teams plan the first order only: one pass costs seconds there (e-blocks-100 7.6 s)
 
 
 @dataclass
@@ -69,12 +79,13 @@ class Attempt:
 
 
 class PrioritizedAStarPlanner:
-    """Options: `order` ("distance" | "index"), `resolution` (m, 0.2), `margin` (m of inter-robot
+    """Options: `order` ("distance" | "index" | robot indices, highest priority first, e.g. "2,0,1"), `resolution` (m, 0.2), `margin` (m of inter-robot
     separation beyond 2·radius, 0.1), `inflate_margin` (m of obstacle clearance beyond the radius, 0.1),
     `max_steps` (arrival step limit per robot; default 4× the longest independent path + 20),
     `max_expansions` (per robot and search, 300000), `smooth` (moving-average window in steps, 3; 1 = raw
     grid plan), `time_limit` (CPU s for the whole plan, 60), `restarts` (8), `weight` (of the second
-    search's heuristic, 2; 1 = optimal searches only), `optimal_budget` (10; 0 = weighted search only)."""
+    search's heuristic, 2; 1 = optimal searches only), `optimal_budget` (10; 0 = weighted search only), `orders` (priority orders tried: without
+    `order`, ORDERS for teams of up to ORDER_ROBOTS robots, else 1; 1 = the first order only)."""
 
     name = "prioritized-astar"
 
@@ -91,14 +102,13 @@ class PrioritizedAStarPlanner:
         restarts=None,
         weight=None,
         optimal_budget=None,
+        orders=None,
         **options,
     ):
         accepted = ("order", "resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth")
-        accepted += ("time_limit", "restarts", "weight", "optimal_budget")
+        accepted += ("time_limit", "restarts", "weight", "optimal_budget", "orders")
         reject_options(self.name, options, accepted)
-        self.order = "distance" if order is None else str(order).strip().lower()
-        if self.order not in _ORDERS:
-            raise UserError(f"planner '{self.name}': option 'order' must be one of {_ORDERS}, got {order!r}")
+        self.order, self.order_default = _order_option(self.name, order), order is None
         opt = partial(number_option, self.name)
         self.resolution = opt("resolution", resolution, 0.2, 0.01, 2.0)
         self.margin = opt("margin", margin, MARGINS.baseline_robot, 0.0)
@@ -110,9 +120,10 @@ class PrioritizedAStarPlanner:
         self.restarts = opt("restarts", restarts, RESTARTS, 0, integer=True)
         self.weight = opt("weight", weight, WEIGHT, 1.0, 10.0)
         self.optimal_budget = opt("optimal_budget", optimal_budget, OPTIMAL_BUDGET, 0, integer=True)
+        self.orders = opt("orders", orders, None, 1, 1000, integer=True)
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
-        # deterministic: no randomness at all; no use for a prior
+        # deterministic for a seed (it draws the extra priority orders); no use for a prior
         t_begin = time.perf_counter()
         r, res = scenario.robot_radius, self.resolution
         n = scenario.n_robots
@@ -143,7 +154,12 @@ class PrioritizedAStarPlanner:
         max_steps = self.max_steps or 4 * longest + 20
 
         separation = 2 * r + self.margin
-        order = list(range(n)) if self.order == "index" else sorted(range(n), key=lambda i: -straight[i])
+        if isinstance(self.order, tuple):
+            if sorted(self.order) != list(range(n)):
+                raise UserError(f"planner '{self.name}': option 'order' must list each of the {n} robots once, got {self.order}")
+            first = list(self.order)
+        else:
+            first = list(range(n)) if self.order == "index" else sorted(range(n), key=lambda i: -straight[i])
         # largest relative displacement in one step: a diagonal move between cell centres against a
         # reserved step that may also join exact points (≤ res/√2 off their cells) at both ends
         step = SQRT2 * res + 2 * SQRT2 * res
@@ -152,23 +168,27 @@ class PrioritizedAStarPlanner:
         robots = Robots(scenario, list(zip(start_cells, goal_cells)), heuristics, budgets, longest)
         search = partial(self._attempt, robots, grid, radius, separation, max_steps)
         deadline = time.process_time() + self.time_limit
-        best, tried, stop, expanded_all = None, [], "solved", 0
-        while True:
-            attempt = search(order, deadline)
-            tried.append(len(attempt.failed))
-            expanded_all += sum(attempt.expanded.values())
-            if best is None or len(attempt.failed) < len(best.failed):
-                best = attempt
-            if not attempt.failed:
-                break
-            if attempt.out_of_time or time.process_time() > deadline:
-                stop = "time_limit"
-                break
-            if len(tried) > self.restarts:
-                stop = "restarts"
-                break
-            # adaptive priorities: the robots that found no path go first next time
-            order = attempt.failed[::-1] + [i for i in attempt.order if i not in attempt.failed]
+        dt = res / scenario.limits.v_max
+        # an order the user names is kept; the default one is the first of several for small teams
+        orders = self.orders or (ORDERS if self.order_default and n <= ORDER_ROBOTS else 1)
+        rng = np.random.default_rng(seed)
+        best, tried, stop, expanded_all, ranked = None, [], "solved", 0, []
+        for k in range(orders):
+            base = first if k == 0 else [int(i) for i in rng.permutation(n)]
+            if k and (base == first or time.process_time() > deadline):
+                continue
+            candidate, stop_k, expanded = self._restarts(search, base, deadline, tried)
+            expanded_all += expanded
+            ranked.append((_rank(candidate), k, candidate.order))
+            if best is None or _rank(candidate) < _rank(best):
+                best, stop = candidate, stop_k
+        ranked.sort()
+        # the next-best distinct plans with as few failed robots (planners/diffusion samples around them too)
+        runners_up, seen = [], {ranked[0][0]}
+        for rank, _, order in ranked[1:]:
+            if rank[0] == ranked[0][0][0] and rank not in seen and len(runners_up) < RUNNERS_UP:
+                seen.add(rank)
+                runners_up.append({"priority": [int(i) for i in order], "grid_makespan_s": rank[1] * dt, "arrival_steps_sum": rank[2]})
         order, failed, table = best.order, sorted(best.failed), best.table
         paths = [best.paths.get(i) for i in range(n)]
         for i in best.failed:  # wait until every routed robot has arrived, then drive the grid path
@@ -178,7 +198,6 @@ class PrioritizedAStarPlanner:
         length = max(len(p) for p in paths)
         raw = np.stack([np.concatenate([p, np.repeat(p[-1:], length - len(p), 0)]) for p in paths])
         arrival = [int(len(p) - 1) for p in paths]
-        dt = res / scenario.limits.v_max
         positions, window = smoothed(raw, scenario, self.smooth, self.margin, self.inflate_margin)
         dmin = min_pairwise_distance(positions)[0]
         info = {
@@ -192,6 +211,11 @@ class PrioritizedAStarPlanner:
             "failed_robots": failed,
             "failure_reasons": {str(i): best.reasons[i] for i in failed},
             "attempts": len(tried),
+            "priority_orders_tried": len(ranked),
+            "runners_up": runners_up,
+            "options": {"resolution": res, "margin": self.margin, "inflate_margin": self.inflate_margin,
+                        "max_expansions": self.max_expansions, "smooth": self.smooth, "time_limit": self.time_limit,
+                        "restarts": self.restarts, "weight": self.weight, "optimal_budget": self.optimal_budget},
             "failed_per_attempt": tried,
             "stop": stop,
             "arrival_steps": arrival,
@@ -206,6 +230,24 @@ class PrioritizedAStarPlanner:
             "min_robot_distance_m": float(dmin) if math.isfinite(dmin) else None,
         }
         return Plan(positions=positions, dt=dt, info=info)
+
+    def _restarts(self, search, order, deadline, tried: list) -> tuple[Attempt, str, int]:
+        """Attempts from one priority order, re-planned with the failed robots first (adaptive priorities)
+        until every robot is routed, `restarts` re-plans are spent or the CPU deadline passes: the attempt
+        with the fewest failures, why it stopped, the nodes expanded. `tried` gets each attempt's failures."""
+        best, expanded_all = None, 0
+        for _ in range(self.restarts + 1):
+            attempt = search(order, deadline)
+            tried.append(len(attempt.failed))
+            expanded_all += sum(attempt.expanded.values())
+            if best is None or len(attempt.failed) < len(best.failed):
+                best = attempt
+            if not attempt.failed:
+                return best, "solved", expanded_all
+            if attempt.out_of_time or time.process_time() > deadline:
+                return best, "time_limit", expanded_all
+            order = attempt.failed[::-1] + [i for i in attempt.order if i not in attempt.failed]
+        return best, "restarts", expanded_all
 
     def _attempt(self, robots: Robots, grid, radius, separation, max_steps, order, deadline) -> Attempt:
         """Plan the robots one by one in `order` against the reservations of those routed before; a
@@ -241,6 +283,29 @@ class PrioritizedAStarPlanner:
             out.paths[i] = path
             table.reserve(path)
         return out
+
+
+def _order_option(planner: str, order) -> str | tuple:
+    """'distance' | 'index' | a priority order: robot indices, highest priority first (a sequence, or a
+    string of comma-separated indices); checked against the team when a scenario is planned."""
+    if order is None:
+        return "distance"
+    if isinstance(order, str) and order.strip().lower() in _ORDERS:
+        return order.strip().lower()
+    items = order.split(",") if isinstance(order, str) else order
+    try:
+        indices = tuple(int(str(i).strip()) for i in items)
+    except (TypeError, ValueError):
+        indices = ()
+    if not indices:
+        raise UserError(f"planner '{planner}': option 'order' must be one of {_ORDERS} or robot indices like 2,0,1, got {order!r}")
+    return indices
+
+
+def _rank(attempt: Attempt) -> tuple:
+    """Fewest failed robots, then the shortest grid makespan, then the smallest sum of arrival steps."""
+    arrivals = [len(p) - 1 for p in attempt.paths.values()]
+    return len(attempt.failed), max(arrivals, default=0), sum(arrivals)
 
 
 @dataclass
