@@ -201,11 +201,13 @@ def test_the_order_search_keeps_the_shortest_grid_plan_and_lists_runners_up_that
     best = PrioritizedAStarPlanner().plan(scenario, seed=0)
     assert best.info["priority_orders_tried"] == 16 and first.info["priority_orders_tried"] == 1
     assert best.info["failed_robots"] == [] and check_plan(best.positions, scenario, best.dt)["feasible"]
-    assert best.info["grid_makespan_s"] < first.info["grid_makespan_s"]  # 14.2-14.6 s against 15.0 s
+    assert best.info["grid_makespan_s"] < first.info["grid_makespan_s"]  # 14.4 s against 15.0 s
     runners = best.info["runners_up"]
-    assert len(runners) == 4
+    assert 4 <= len(runners) <= 5
+    first_orders = [r["priority"] for r in runners if r["first_order"]]  # listed whatever its rank
+    assert first_orders == [first.info["priority"]] == [[4, 5, 3, 2, 0, 1]]  # longest straight distance first
     ranks = [(r["grid_makespan_s"], r["arrival_steps_sum"]) for r in runners]
-    assert ranks == sorted(ranks) and len(set(ranks)) == 4
+    assert ranks == sorted(ranks) and len(set(ranks)) == len(ranks)
     assert ranks[0] >= (best.info["grid_makespan_s"], sum(best.info["arrival_steps"]))
     again = PrioritizedAStarPlanner(order=",".join(map(str, runners[1]["priority"]))).plan(scenario)
     assert again.info["grid_makespan_s"] == runners[1]["grid_makespan_s"]

@@ -129,17 +129,19 @@ def shorter_route_prior(
 
 
 def runner_up_priors(prior: Prior | None, scenario: Scenario, horizon: int, seed: int, count: int) -> list[Prior]:
-    """Up to `count` priors from the next-best priority orders that prioritized-astar listed for `prior`'s
-    plan (info["runners_up"]), each re-planned in that order with the same options: a door's queue
-    changes with the order, and the best grid plan is not always the fastest once sampled and polished
-    (docs/makespan.md, tenth session). Empty when the prior is not prioritized-astar's plan."""
+    """Up to `count` priors from the other priority orders that prioritized-astar listed for `prior`'s plan
+    (info["runners_up"]), each re-planned in that order with the same options: its first order (longest
+    distance first, the prior before the order search) when that was not kept, then the next best. A door's
+    queue changes with the order, and the best grid plan is not always the fastest once sampled and
+    polished (docs/makespan.md, tenth session). Empty when the prior is not prioritized-astar's plan."""
     from simplan.registry import make_planner
 
     info = getattr(getattr(prior, "plan", None), "info", None) or {}
     if info.get("planner") != "prioritized-astar" or count < 1:
         return []
     out = []
-    for runner in info.get("runners_up", [])[:count]:
+    listed = info.get("runners_up", [])  # by rank; the first order's plan (the distance order) comes first here
+    for runner in sorted(listed, key=lambda r: not r.get("first_order", False))[:count]:
         order = ",".join(map(str, runner["priority"]))
         planner = make_planner("prioritized-astar", **info["options"], order=runner["priority"])
         plan = planner.plan(scenario, seed=seed)

@@ -183,12 +183,14 @@ class PrioritizedAStarPlanner:
             if best is None or _rank(candidate) < _rank(best):
                 best, stop = candidate, stop_k
         ranked.sort()
-        # the next-best distinct plans with as few failed robots (planners/diffusion samples around them too)
+        # the next-best distinct plans with as few failed robots, and the first order's plan whatever its
+        # rank (planners/diffusion samples around them too)
         runners_up, seen = [], {ranked[0][0]}
-        for rank, _, order in ranked[1:]:
-            if rank[0] == ranked[0][0][0] and rank not in seen and len(runners_up) < RUNNERS_UP:
+        for rank, k, order in ranked[1:]:
+            if rank[0] == ranked[0][0][0] and rank not in seen and (len(runners_up) < RUNNERS_UP or k == 0):
                 seen.add(rank)
-                runners_up.append({"priority": [int(i) for i in order], "grid_makespan_s": rank[1] * dt, "arrival_steps_sum": rank[2]})
+                runners_up.append({"priority": [int(i) for i in order], "grid_makespan_s": rank[1] * dt,
+                                   "arrival_steps_sum": rank[2], "first_order": k == 0})
         order, failed, table = best.order, sorted(best.failed), best.table
         paths = [best.paths.get(i) for i in range(n)]
         for i in best.failed:  # wait until every routed robot has arrived, then drive the grid path
