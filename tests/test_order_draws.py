@@ -6,6 +6,7 @@ import numpy as np
 from planners.diffusion.priors import make_prior, runner_up_priors
 from simplan.feasibility import check_plan
 from simplan.loaders import load_scenario
+from simplan.timing import time_plan
 
 DOOR = "scripts/maps/scenarios/b-door-2.0-6-r06.yaml"  # six large robots through one door, both ways
 
@@ -33,8 +34,13 @@ def test_the_fastest_polished_draw_is_kept():
     draws = plan.info["draws"]
     assert len(draws) == ORDER_DRAWS and all(d["feasible"] for d in draws)
     polished = [d["polished_makespan_s"] for d in draws]
-    chosen = int(np.argmin(polished))
+    timed = [d["timed_makespan_s"] for d in draws]
+    chosen = int(np.argmin(timed))  # by the executor's default timing
     assert plan.info["prior"]["spec"] == draws[chosen]["prior"]
-    assert plan.info["time_polish"]["accepted"] and plan.info["time_polish"]["makespan_after_s"] == min(polished)
+    assert plan.info["time_polish"]["accepted"] and plan.info["time_polish"]["makespan_after_s"] == polished[chosen]
     assert check_plan(plan.positions, door, plan.dt)["feasible"]
     assert all(p <= d["makespan_s"] for p, d in zip(polished, draws))  # the polish never lengthens a draw
+    ref = time_plan(plan, door.limits, timing="robots")
+    assert ref.info["proof"]["ok"] and np.isclose(ref.finish_times().max(), min(timed))
+    assert min(timed) / ref.info["lower_bound_s"] <= 1.5  # the distance order's draw alone: 1.66
+    assert any(d["prior"].endswith("(order 4,5,3,2,0,1)") for d in draws)  # the first order is among them

@@ -297,14 +297,16 @@ class DiffusionPlanner:
         if polishing and self.prior_spec is None and scenario.obstacles:
             for alternative in runner_up_priors(prior, scenario, self.horizon, seed, ORDER_DRAWS - 1):
                 draws.append(self._draw(scenario, alternative, seed, b, polishing))
-        polished = {}
+        polished, timed = {}, {}
         if polishing and scenario.obstacles and scenario.n_robots <= self.polish_config.max_robots:
             for k, d in enumerate(draws):
                 if d.choice.feasible:
                     polished[k] = polish_plan(Plan(d.choice.positions, d.choice.dt), scenario, self.polish_config, d.makespan_s)
+            # several polished draws: the one the executor's default (robots) timing finishes first; the
+            # polish's own figure is the fixed team clock, which ranks near-ties the other way (0.1-0.7 %)
+            timed = {k: _timed_makespan(polished[k][0], scenario) for k in polished} if len(polished) > 1 else {}
             if polished:
-                best = min(polished, key=lambda k: _polished_makespan(polished[k][1], draws[k].makespan_s))
-                draw = draws[best]
+                draw = draws[min(polished, key=lambda k: (timed.get(k, 0.0), k))]
         if not polished:
             draw = min(draws, key=lambda d: (not d.choice.feasible, d.makespan_s))
         prior, config, result, choice = draw.prior, draw.config, draw.result, draw.choice
@@ -346,7 +348,8 @@ class DiffusionPlanner:
         if len(draws) > 1:
             info["draws"] = [
                 {"prior": d.prior.spec if d.prior else "none", "feasible": bool(d.choice.feasible), "makespan_s": d.makespan_s,
-                 "polished_makespan_s": _polished_makespan(polished[k][1], d.makespan_s) if k in polished else None}
+                 "polished_makespan_s": _polished_makespan(polished[k][1], d.makespan_s) if k in polished else None,
+                 "timed_makespan_s": timed.get(k)}
                 for k, d in enumerate(draws)
             ]
         plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
@@ -392,6 +395,14 @@ class Draw:
     teams: np.ndarray  # (B, N, T, 2)
     choice: Choice
     makespan_s: float  # the pick's team-timed makespan when the polish runs, else 0
+
+
+def _timed_makespan(plan: Plan, scenario: Scenario) -> float:
+    """The plan's makespan by the executor's default timing, inf when that timing is not proven."""
+    from simplan.timing import time_plan
+
+    ref = time_plan(plan, scenario.limits, timing="robots")
+    return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
 
 
 def _polished_makespan(record: dict, unpolished_s: float) -> float:
