@@ -177,7 +177,13 @@ class PrioritizedAStarPlanner:
             base = first if k == 0 else [int(i) for i in rng.permutation(n)]
             if k and (base == first or time.process_time() > deadline):
                 continue
-            candidate, stop_k, expanded = self._restarts(search, base, deadline, tried)
+            # an extra order is a sample: one attempt, no re-plans (a failed one is outranked and dropped;
+            # re-planning them cost 36 attempts instead of 16 on a corridor map, docs/makespan.md)
+            if k == 0:
+                candidate, stop_k, expanded = self._restarts(search, base, deadline, tried, self.restarts)
+            else:
+                extra = partial(search, max_failures=len(best.failed))
+                candidate, stop_k, expanded = self._restarts(extra, base, deadline, tried, 0)
             expanded_all += expanded
             ranked.append((_rank(candidate), k, candidate.order))
             if best is None or _rank(candidate) < _rank(best):
@@ -233,12 +239,12 @@ class PrioritizedAStarPlanner:
         }
         return Plan(positions=positions, dt=dt, info=info)
 
-    def _restarts(self, search, order, deadline, tried: list) -> tuple[Attempt, str, int]:
+    def _restarts(self, search, order, deadline, tried: list, restarts: int) -> tuple[Attempt, str, int]:
         """Attempts from one priority order, re-planned with the failed robots first (adaptive priorities)
         until every robot is routed, `restarts` re-plans are spent or the CPU deadline passes: the attempt
         with the fewest failures, why it stopped, the nodes expanded. `tried` gets each attempt's failures."""
         best, expanded_all = None, 0
-        for _ in range(self.restarts + 1):
+        for _ in range(restarts + 1):
             attempt = search(order, deadline)
             tried.append(len(attempt.failed))
             expanded_all += sum(attempt.expanded.values())
@@ -251,9 +257,13 @@ class PrioritizedAStarPlanner:
             order = attempt.failed[::-1] + [i for i in attempt.order if i not in attempt.failed]
         return best, "restarts", expanded_all
 
-    def _attempt(self, robots: Robots, grid, radius, separation, max_steps, order, deadline) -> Attempt:
+    def _attempt(
+        self, robots: Robots, grid, radius, separation, max_steps, order, deadline, max_failures=None
+    ) -> Attempt:
         """Plan the robots one by one in `order` against the reservations of those routed before; a
-        robot that finds no path is left out of the table (it is routed first in the next attempt)."""
+        robot that finds no path is left out of the table (it is routed first in the next attempt).
+        max_failures: stop once more robots than this have failed (the rest are listed as failed,
+        "outranked", unsearched): an extra priority order that fails more than the best one cannot win."""
         # room for a typical team's plan; the table grows (doubling) when a plan is longer
         table = ReservationTable(grid, radius, capacity=min(max_steps, robots.longest) + 22)
         out = Attempt(order=list(order), table=table)
@@ -281,6 +291,11 @@ class PrioritizedAStarPlanner:
             if path is None:
                 out.failed.append(i)
                 out.reasons[i] = ctx.failure
+                if max_failures is not None and len(out.failed) > max_failures:
+                    for j in order[k + 1 :]:
+                        out.failed.append(j)
+                        out.reasons[j], out.expanded[j], out.wall[j] = "outranked", 0, 0.0
+                    break
                 continue
             out.paths[i] = path
             table.reserve(path)

@@ -37,7 +37,9 @@ SCENARIOS = [
 ]
 PLANNERS = ["diffusion", "orca-bias", "prioritized-astar"]
 TIMINGS = ["team", "robots"]
-DETERMINISTIC = {"orca-bias", "prioritized-astar"}  # same plan for every seed (checked: bit-identical)
+# same plan for every seed (checked: bit-identical); prioritized-astar draws its extra priority orders
+# from the seed since the tenth session, so it runs every seed
+DETERMINISTIC = {"orca-bias"}
 GOAL_TOL = 0.1
 NOTES_MARK = "<!-- notes: kept when the tables are regenerated -->"
 SPEED_HEADING = "## Cost of the timing itself"  # the section's heading starts so (its detail may change)
@@ -206,7 +208,7 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--deterministic-seeds",
         default="0",
-        help="seeds for orca-bias and prioritized-astar, whose plans do not depend on the seed",
+        help="seeds for orca-bias, whose plans do not depend on the seed",
     )
     ap.add_argument(
         "--loop-planners", default="orca-bias", help="planners of the closed-loop part, commas ('' skips it)"
