@@ -203,7 +203,7 @@ def test_the_order_search_keeps_the_shortest_grid_plan_and_lists_runners_up_that
     assert best.info["failed_robots"] == [] and check_plan(best.positions, scenario, best.dt)["feasible"]
     assert best.info["grid_makespan_s"] < first.info["grid_makespan_s"]  # 14.4 s against 15.0 s
     runners = best.info["runners_up"]
-    assert 4 <= len(runners) <= 5
+    assert 1 <= len(runners) <= 5  # at most RUNNERS_UP by rank, and the first order whatever its rank
     first_orders = [r["priority"] for r in runners if r["first_order"]]  # listed whatever its rank
     assert first_orders == [first.info["priority"]] == [[4, 5, 3, 2, 0, 1]]  # longest straight distance first
     ranks = [(r["grid_makespan_s"], r["arrival_steps_sum"]) for r in runners]

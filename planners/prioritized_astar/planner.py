@@ -59,6 +59,7 @@ RESTARTS = 8  # re-plans with the failed robots first
 WEIGHT = 2.0  # heuristic weight of the second, bounded-suboptimal search of a robot
 OPTIMAL_BUDGET = 10  # optimal-search expansions per cell of the robot's independent path
 ORDERS = 16  # priority orders tried (the distance order and seeded permutations) for small teams
+EXTRA_RESTARTS = 1  # re-plans of an extra priority order (the first order gets `restarts`)
 RUNNERS_UP = 4  # next-best priority orders listed in the plan's info (a diffusion prior samples around them)
 ORDER_ROBOTS = 24  # larger teams plan the first order only: one pass costs seconds there (e-blocks-100 7.6 s)
 
@@ -177,13 +178,13 @@ class PrioritizedAStarPlanner:
             base = first if k == 0 else [int(i) for i in rng.permutation(n)]
             if k and (base == first or time.process_time() > deadline):
                 continue
-            # an extra order is a sample: one attempt, no re-plans (a failed one is outranked and dropped;
-            # re-planning them cost 36 attempts instead of 16 on a corridor map, docs/makespan.md)
+            # an extra order is a sample: one re-plan at most, each attempt stopped at the failure that
+            # outranks it (b-corridor-1.6x3-8: 36 full attempts, 10.6 s, before; docs/makespan.md)
             if k == 0:
                 candidate, stop_k, expanded = self._restarts(search, base, deadline, tried, self.restarts)
             else:
                 extra = partial(search, max_failures=len(best.failed))
-                candidate, stop_k, expanded = self._restarts(extra, base, deadline, tried, 0)
+                candidate, stop_k, expanded = self._restarts(extra, base, deadline, tried, EXTRA_RESTARTS)
             expanded_all += expanded
             ranked.append((_rank(candidate), k, candidate.order))
             if best is None or _rank(candidate) < _rank(best):
@@ -254,7 +255,9 @@ class PrioritizedAStarPlanner:
                 return best, "solved", expanded_all
             if attempt.out_of_time or time.process_time() > deadline:
                 return best, "time_limit", expanded_all
-            order = attempt.failed[::-1] + [i for i in attempt.order if i not in attempt.failed]
+            # the robots that found no path first (last-failed first); those left unsearched keep their place
+            searched = [i for i in attempt.failed if attempt.reasons[i] != "outranked"]
+            order = searched[::-1] + [i for i in attempt.order if i not in searched]
         return best, "restarts", expanded_all
 
     def _attempt(
