@@ -192,23 +192,27 @@ def test_options_may_be_strings():
     assert (p.order, p.resolution, p.max_steps) == ("index", 0.25, 200)
 
 
-def test_the_order_search_keeps_the_shortest_grid_plan_and_lists_runners_up_that_replan_the_same():
+def test_the_order_search_keeps_the_fastest_timed_plan_and_lists_runners_up_that_replan_the_same():
     """Six large robots through one door both ways: the priority order sets the queue (docs/makespan.md,
-    tenth session). The kept plan is no longer on the grid than the distance order's, and each listed
-    runner-up is what planning with its priority gives."""
+    tenth session). The kept plan times no slower than the distance order's (which stays listed), and
+    each listed runner-up is what planning with its priority gives."""
+    from simplan.timing import time_plan
+
     scenario = load_scenario("scripts/maps/scenarios/b-door-2.0-6-r06.yaml")
     first = PrioritizedAStarPlanner(orders=1).plan(scenario)
     best = PrioritizedAStarPlanner().plan(scenario, seed=0)
     assert best.info["priority_orders_tried"] == 16 and first.info["priority_orders_tried"] == 1
     assert best.info["failed_robots"] == [] and check_plan(best.positions, scenario, best.dt)["feasible"]
-    assert best.info["grid_makespan_s"] < first.info["grid_makespan_s"]  # 14.4 s against 15.0 s
+    kept = time_plan(best, scenario.limits, timing="robots").finish_times().max()
+    assert np.isclose(kept, best.info["timed_makespan_s"])
     runners = best.info["runners_up"]
     assert 1 <= len(runners) <= 5  # at most RUNNERS_UP by rank, and the first order whatever its rank
-    first_orders = [r["priority"] for r in runners if r["first_order"]]  # listed whatever its rank
-    assert first_orders == [first.info["priority"]] == [[4, 5, 3, 2, 0, 1]]  # longest straight distance first
-    ranks = [(r["grid_makespan_s"], r["arrival_steps_sum"]) for r in runners]
-    assert ranks == sorted(ranks) and len(set(ranks)) == len(ranks)
-    assert ranks[0] >= (best.info["grid_makespan_s"], sum(best.info["arrival_steps"]))
+    timed = [r["timed_makespan_s"] for r in runners]
+    assert timed == sorted(timed) and kept <= timed[0]
+    listed_first = [r for r in runners if r["first_order"]]
+    assert [r["priority"] for r in listed_first] == [first.info["priority"]] == [[4, 5, 3, 2, 0, 1]]
+    assert np.isclose(listed_first[0]["timed_makespan_s"], time_plan(first, scenario.limits, timing="robots").finish_times().max())
+    assert kept < listed_first[0]["timed_makespan_s"]  # 22.3 s against the distance order's 24.1 s
     again = PrioritizedAStarPlanner(order=",".join(map(str, runners[1]["priority"]))).plan(scenario)
     assert again.info["grid_makespan_s"] == runners[1]["grid_makespan_s"]
     assert sum(again.info["arrival_steps"]) == runners[1]["arrival_steps_sum"]

@@ -12,8 +12,9 @@ Which priority order gives the shortest team plan depends on the map (Bennewitz,
 "Finding and optimizing solvable priority schemes"): six robots crossing one door both ways take
 14.2-17.6 s of grid time over 100 orders, and the diffusion plans that follow them 1.42-2.33 x the bound
 (docs/makespan.md, tenth session). So teams of up to ORDER_ROBOTS robots are planned in `orders` priority
-orders — the distance order first, then permutations drawn from the seed — and the plan with the fewest
-failed robots, then the shortest grid makespan, then the smallest sum of arrival steps is kept.
+orders — the distance order first, then permutations drawn from the seed. Among the distinct plans with
+the fewest failed robots, the one the executor's default timing finishes first is kept (the grid
+makespan ranks them only roughly), so the plan is never slower than the distance order's by that timing.
 
 Each robot's search is first optimal (heuristic = exact distance on the inflated grid) within
 `optimal_budget` expansions per cell of its independent path; a robot that needs more (a long wait in
@@ -173,7 +174,7 @@ class PrioritizedAStarPlanner:
         # an order the user names is kept; the default one is the first of several for small teams
         orders = self.orders or (ORDERS if self.order_default and n <= ORDER_ROBOTS else 1)
         rng = np.random.default_rng(seed)
-        best, tried, stop, expanded_all, ranked = None, [], "solved", 0, []
+        best, tried, expanded_all, done = None, [], 0, []
         for k in range(orders):
             base = first if k == 0 else [int(i) for i in rng.permutation(n)]
             if k and (base == first or time.process_time() > deadline):
@@ -183,31 +184,37 @@ class PrioritizedAStarPlanner:
             if k == 0:
                 candidate, stop_k, expanded = self._restarts(search, base, deadline, tried, self.restarts)
             else:
-                extra = partial(search, max_failures=len(best.failed))
+                extra = partial(search, max_failures=min(len(d[2].failed) for d in done))
                 candidate, stop_k, expanded = self._restarts(extra, base, deadline, tried, EXTRA_RESTARTS)
             expanded_all += expanded
-            ranked.append((_rank(candidate), k, candidate.order))
-            if best is None or _rank(candidate) < _rank(best):
-                best, stop = candidate, stop_k
-        ranked.sort()
-        # the next-best distinct plans with as few failed robots, and the first order's plan whatever its
-        # rank (planners/diffusion samples around them too)
-        runners_up, seen = [], {ranked[0][0]}
-        for rank, k, order in ranked[1:]:
-            if rank[0] == ranked[0][0][0] and rank not in seen and (len(runners_up) < RUNNERS_UP or k == 0):
-                seen.add(rank)
-                runners_up.append({"priority": [int(i) for i in order], "grid_makespan_s": rank[1] * dt,
-                                   "arrival_steps_sum": rank[2], "first_order": k == 0})
-        order, failed, table = best.order, sorted(best.failed), best.table
-        paths = [best.paths.get(i) for i in range(n)]
-        for i in best.failed:  # wait until every routed robot has arrived, then drive the grid path
-            paths[i] = fallback_path(scenario, i, grid, independent[i], table.last_move())
+            done.append((_rank(candidate), k, candidate, stop_k))
+        assemble = partial(self._assemble, scenario, grid, independent)
+        # Among the orders with the fewest failures (distinct grid plans), the one whose smoothed plan the
+        # executor's default timing finishes first: the grid makespan ranks them only roughly (diagonal
+        # steps, waits), and the first order's plan stays a candidate, so the timed plan is never slower
+        # than the distance order's. One order (or one grid plan): no timing at all.
+        fewest = min(rank[0] for rank, *_ in done)
+        distinct = {}
+        for rank, k, attempt, stop_k in sorted(done, key=lambda d: (d[0], d[1])):
+            if rank[0] == fewest:
+                distinct.setdefault(rank, (k, attempt, stop_k))
+        timed, assembled = {}, {}
+        if len(distinct) > 1:
+            for rank, (_, attempt, _) in distinct.items():
+                assembled[rank] = assemble(attempt)
+                timed[rank] = _timed_makespan(Plan(assembled[rank][1], dt), scenario)
+        ordered = sorted(distinct, key=lambda rank: (timed.get(rank, 0.0), rank))
+        _, best, stop = distinct[ordered[0]]
+        # the next-best plans, and the first order's whatever its rank (planners/diffusion samples around them)
+        runners_up = [
+            {"priority": [int(i) for i in distinct[rank][1].order], "grid_makespan_s": rank[1] * dt,
+             "arrival_steps_sum": rank[2], "timed_makespan_s": timed.get(rank), "first_order": distinct[rank][0] == 0}
+            for j, rank in enumerate(ordered[1:]) if j < RUNNERS_UP or distinct[rank][0] == 0
+        ]
+        order, failed = best.order, sorted(best.failed)
         expanded, wall = best.expanded, best.wall
-
-        length = max(len(p) for p in paths)
-        raw = np.stack([np.concatenate([p, np.repeat(p[-1:], length - len(p), 0)]) for p in paths])
+        paths, positions, window = assembled.get(ordered[0]) or assemble(best)
         arrival = [int(len(p) - 1) for p in paths]
-        positions, window = smoothed(raw, scenario, self.smooth, self.margin, self.inflate_margin)
         dmin = min_pairwise_distance(positions)[0]
         info = {
             "planner": self.name,
@@ -220,7 +227,8 @@ class PrioritizedAStarPlanner:
             "failed_robots": failed,
             "failure_reasons": {str(i): best.reasons[i] for i in failed},
             "attempts": len(tried),
-            "priority_orders_tried": len(ranked),
+            "priority_orders_tried": len(done),
+            "timed_makespan_s": timed.get(ordered[0]),
             "runners_up": runners_up,
             "options": {"resolution": res, "margin": self.margin, "inflate_margin": self.inflate_margin,
                         "max_expansions": self.max_expansions, "smooth": self.smooth, "time_limit": self.time_limit,
@@ -239,6 +247,17 @@ class PrioritizedAStarPlanner:
             "min_robot_distance_m": float(dmin) if math.isfinite(dmin) else None,
         }
         return Plan(positions=positions, dt=dt, info=info)
+
+    def _assemble(self, scenario, grid, independent, attempt: Attempt):
+        """An attempt's grid paths (robots without one wait until every routed robot has arrived, then
+        drive their independent grid path), the smoothed positions (N, T, 2) and the smoothing window."""
+        paths = [attempt.paths.get(i) for i in range(scenario.n_robots)]
+        for i in attempt.failed:
+            paths[i] = fallback_path(scenario, i, grid, independent[i], attempt.table.last_move())
+        length = max(len(p) for p in paths)
+        raw = np.stack([np.concatenate([p, np.repeat(p[-1:], length - len(p), 0)]) for p in paths])
+        positions, window = smoothed(raw, scenario, self.smooth, self.margin, self.inflate_margin)
+        return paths, positions, window
 
     def _restarts(self, search, order, deadline, tried: list, restarts: int) -> tuple[Attempt, str, int]:
         """Attempts from one priority order, re-planned with the failed robots first (adaptive priorities)
@@ -320,6 +339,14 @@ def _order_option(planner: str, order) -> str | tuple:
     if not indices:
         raise UserError(f"planner '{planner}': option 'order' must be one of {_ORDERS} or robot indices like 2,0,1, got {order!r}")
     return indices
+
+
+def _timed_makespan(plan: Plan, scenario: Scenario) -> float:
+    """The plan's makespan by the executor's default timing, inf when that timing is not proven."""
+    from simplan.timing import time_plan
+
+    ref = time_plan(plan, scenario.limits, timing="robots")
+    return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
 
 
 def _rank(attempt: Attempt) -> tuple:
