@@ -237,7 +237,9 @@ def _planner():
 def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
     """swap-2, fast preset: robot 0 is shoved (3–4 m/s) toward robot 1 shortly before their closest
     approach. Open loop PD drags it back into robot 1; the closed loop (replanning right after the
-    event) lets both replan. Push time and direction come from the open-loop execution itself."""
+    event, the safety filter at control rate) lets both replan without touching. Push time and direction
+    come from the open-loop execution itself. (Without the filter this passed only by luck: replanning
+    alone survives 1 of 10 pushes toward a neighbour, docs/closed_loop.md; it has failed since 0bde11e.)"""
     planner = _planner()
     s0 = builtin("swap-2")
     plan = planner.plan(s0, seed=0)
@@ -261,6 +263,6 @@ def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
         if open_loop.robot_robot_contacts >= 1:
             break
     assert open_loop.robot_robot_contacts >= 1, "premise: some push causes a contact open loop"
-    rep = run_closed_loop(s, planner, LoopConfig(time_limit=50.0, replan_on_events=True)).report
+    rep = run_closed_loop(s, planner, LoopConfig(time_limit=50.0, replan_on_events=True, safety_filter=True)).report
     assert rep["execution"]["robot_robot_contacts"] == 0
     assert rep["success"], rep["closed_loop"]
