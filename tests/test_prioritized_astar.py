@@ -213,11 +213,24 @@ def test_the_order_search_keeps_the_fastest_timed_plan_and_lists_runners_up_that
     assert [r["priority"] for r in listed_first] == [first.info["priority"]] == [[4, 5, 3, 2, 0, 1]]
     assert np.isclose(listed_first[0]["timed_makespan_s"], time_plan(first, scenario.limits, timing="robots").finish_times().max())
     assert kept < listed_first[0]["timed_makespan_s"]  # 22.3 s against the distance order's 24.1 s
-    again = PrioritizedAStarPlanner(order=",".join(map(str, runners[1]["priority"]))).plan(scenario)
+    again = PrioritizedAStarPlanner(order="-".join(map(str, runners[1]["priority"]))).plan(scenario)
     assert again.info["grid_makespan_s"] == runners[1]["grid_makespan_s"]
     assert sum(again.info["arrival_steps"]) == runners[1]["arrival_steps_sum"]
     twice = [PrioritizedAStarPlanner(orders=3).plan(scenario, seed=5).info["priority"] for _ in range(2)]
     assert twice[0] == twice[1]  # the extra orders are drawn from the seed
+
+
+def test_a_priority_order_reads_from_the_bench_option_syntax(tmp_path):
+    from simplan import cli
+
+    out = tmp_path / "bench"
+    spec = "prioritized-astar:order=2-0-1-3"
+    assert cli.main(["bench", "--scenarios", "scripts/maps/scenarios/b-door-1.2-4.yaml", "--planners", spec,
+                     "--seeds", "0", "--out", str(out)]) == 0
+    import json
+    cell = json.loads(next((out / "cells").glob("*.json")).read_text())
+    assert cell["success"] and cell["plan"]["planner_info"]["priority"] == [2, 0, 1, 3]
+    assert PrioritizedAStarPlanner(order="2, 0 ,1,3").order == (2, 0, 1, 3) == PrioritizedAStarPlanner(order="2/0/1/3").order
 
 
 @pytest.mark.parametrize("order", ["0,1,2", "0,0,1,2,3,4", "x,y", "", [0, 1, 2, 3, 4, 6]])

@@ -34,6 +34,7 @@ stopped ("solved", "restarts", "time_limit").
 from __future__ import annotations
 
 import math
+import re
 import time
 from dataclasses import dataclass, field
 from functools import partial
@@ -81,7 +82,7 @@ class Attempt:
 
 
 class PrioritizedAStarPlanner:
-    """Options: `order` ("distance" | "index" | robot indices, highest priority first, e.g. "2,0,1"), `resolution` (m, 0.2), `margin` (m of inter-robot
+    """Options: `order` ("distance" | "index" | robot indices, highest priority first, e.g. "2-0-1"), `resolution` (m, 0.2), `margin` (m of inter-robot
     separation beyond 2·radius, 0.1), `inflate_margin` (m of obstacle clearance beyond the radius, 0.1),
     `max_steps` (arrival step limit per robot; default 4× the longest independent path + 20),
     `max_expansions` (per robot and search, 300000), `smooth` (moving-average window in steps, 3; 1 = raw
@@ -326,18 +327,19 @@ class PrioritizedAStarPlanner:
 
 def _order_option(planner: str, order) -> str | tuple:
     """'distance' | 'index' | a priority order: robot indices, highest priority first (a sequence, or a
-    string of comma-separated indices); checked against the team when a scenario is planned."""
+    string of indices separated by '-', ',', '/' or spaces: the bench's option lists use commas, so
+    `prioritized-astar:order=2-0-1` there); checked against the team when a scenario is planned."""
     if order is None:
         return "distance"
     if isinstance(order, str) and order.strip().lower() in _ORDERS:
         return order.strip().lower()
-    items = order.split(",") if isinstance(order, str) else order
+    items = re.split(r"[,/\s-]+", order.strip()) if isinstance(order, str) else order
     try:
         indices = tuple(int(str(i).strip()) for i in items)
     except (TypeError, ValueError):
         indices = ()
     if not indices:
-        raise UserError(f"planner '{planner}': option 'order' must be one of {_ORDERS} or robot indices like 2,0,1, got {order!r}")
+        raise UserError(f"planner '{planner}': option 'order' must be one of {_ORDERS} or robot indices like 2-0-1, got {order!r}")
     return indices
 
 
