@@ -39,6 +39,7 @@ from simplan.feasibility import MARGINS, clearance, separation
 from simplan.plan import Plan
 from simplan.protocol import LoopHints
 from simplan.scenario import Scenario
+from simplan.timing import proven_makespan_s
 
 # Why `default` departs from the paper (numbers in docs/RESULTS.md):
 # - vel 0.2 → 0.005: with η = 0.0025 in the 10 m data frame, the velocity term's step × curvature is ~40 on
@@ -304,7 +305,7 @@ class DiffusionPlanner:
                     polished[k] = polish_plan(Plan(d.choice.positions, d.choice.dt), scenario, self.polish_config, d.makespan_s)
             # several polished draws: the one the executor's default (robots) timing finishes first; the
             # polish's own figure is the fixed team clock, which ranks near-ties the other way (0.1-0.7 %)
-            timed = {k: _timed_makespan(polished[k][0], scenario) for k in polished} if len(polished) > 1 else {}
+            timed = {k: proven_makespan_s(polished[k][0], scenario.limits, timing="robots") for k in polished} if len(polished) > 1 else {}
             if polished:
                 draw = draws[min(polished, key=lambda k: (timed.get(k, 0.0), k))]
         if not polished:
@@ -395,14 +396,6 @@ class Draw:
     teams: np.ndarray  # (B, N, T, 2)
     choice: Choice
     makespan_s: float  # the pick's team-timed makespan when the polish runs, else 0
-
-
-def _timed_makespan(plan: Plan, scenario: Scenario) -> float:
-    """The plan's makespan by the executor's default timing, inf when that timing is not proven."""
-    from simplan.timing import time_plan
-
-    ref = time_plan(plan, scenario.limits, timing="robots")
-    return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
 
 
 def _polished_makespan(record: dict, unpolished_s: float) -> float:

@@ -40,7 +40,7 @@ from scipy.optimize import minimize
 from planners.diffusion.refine import energy_cholesky
 from simplan.feasibility import MARGINS, check_plan, clearance, separation
 from simplan.plan import Plan
-from simplan.timing import time_plan
+from simplan.timing import proven_makespan_s
 from simplan.timing.proof import lower_bound_s, swept_min_distance
 from simplan.timing.team import SEGMENTS
 
@@ -321,8 +321,7 @@ def polish_plan(
 
 def team_makespan_s(plan: Plan, limits) -> float:
     """The plan's team-timed makespan, inf when that timing is not proven (what the polish minimises)."""
-    ref = time_plan(plan, limits, timing="team", segments=SEGMENTS)  # the fixed clock the polish was measured with
-    return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
+    return proven_makespan_s(plan, limits, timing="team", segments=SEGMENTS)  # the clock the polish was measured with
 
 
 @lru_cache(maxsize=8)

@@ -49,6 +49,7 @@ from simplan.feasibility import MARGINS
 from simplan.geometry import grid_shape
 from simplan.plan import Plan, min_pairwise_distance
 from simplan.scenario import Scenario
+from simplan.timing import proven_makespan_s
 
 from .reservation import Grid, ReservationTable, cell_of, refuse_oversized
 from .search import SpaceTimeSearch
@@ -203,7 +204,7 @@ class PrioritizedAStarPlanner:
         if len(distinct) > 1:
             for rank, (_, attempt, _) in distinct.items():
                 assembled[rank] = assemble(attempt)
-                timed[rank] = _timed_makespan(Plan(assembled[rank][1], dt), scenario)
+                timed[rank] = proven_makespan_s(Plan(assembled[rank][1], dt), scenario.limits, timing="robots")
         ordered = sorted(distinct, key=lambda rank: (timed.get(rank, 0.0), rank))
         _, best, stop = distinct[ordered[0]]
         # the next-best plans, and the first order's whatever its rank (planners/diffusion samples around them)
@@ -341,14 +342,6 @@ def _order_option(planner: str, order) -> str | tuple:
     if not indices:
         raise UserError(f"planner '{planner}': option 'order' must be one of {_ORDERS} or robot indices like 2-0-1, got {order!r}")
     return indices
-
-
-def _timed_makespan(plan: Plan, scenario: Scenario) -> float:
-    """The plan's makespan by the executor's default timing, inf when that timing is not proven."""
-    from simplan.timing import time_plan
-
-    ref = time_plan(plan, scenario.limits, timing="robots")
-    return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
 
 
 def _rank(attempt: Attempt) -> tuple:

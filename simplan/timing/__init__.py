@@ -270,4 +270,11 @@ def _time_robots(
     return ref
 
 
-__all__ = ["TIMINGS", "Reference", "time_plan", "time_team"]
+def proven_makespan_s(plan: Plan, limits: Limits, **options) -> float:
+    """The makespan of `time_plan(plan, limits, **options)`, inf when that reference is not proven: the
+    figure planners rank candidate plans by (the diffusion polish, its draws, prioritized-astar's orders)."""
+    ref = time_plan(plan, limits, **options)
+    return float(ref.finish_times().max()) if ref.info["proof"]["ok"] else float("inf")
+
+
+__all__ = ["TIMINGS", "Reference", "proven_makespan_s", "time_plan", "time_team"]
