@@ -64,6 +64,9 @@ OPTIMAL_BUDGET = 10  # optimal-search expansions per cell of the robot's indepen
 ORDERS = 16  # priority orders tried (the distance order and seeded permutations) for small teams
 EXTRA_RESTARTS = 1  # re-plans of an extra priority order (the first order gets `restarts`)
 RUNNERS_UP = 4  # next-best priority orders listed in the plan's info (a diffusion prior samples around them)
+# the options besides the order(s): the same search when a runner-up is re-planned in its own order
+_SEARCH_OPTIONS = ("resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth", "time_limit",
+                   "restarts", "weight", "optimal_budget")
 ORDER_ROBOTS = 24  # larger teams plan the first order only: one pass costs seconds there (e-blocks-100 7.6 s)
 
 
@@ -83,13 +86,14 @@ class Attempt:
 
 
 class PrioritizedAStarPlanner:
-    """Options: `order` ("distance" | "index" | robot indices, highest priority first, e.g. "2-0-1"), `resolution` (m, 0.2), `margin` (m of inter-robot
-    separation beyond 2·radius, 0.1), `inflate_margin` (m of obstacle clearance beyond the radius, 0.1),
-    `max_steps` (arrival step limit per robot; default 4× the longest independent path + 20),
-    `max_expansions` (per robot and search, 300000), `smooth` (moving-average window in steps, 3; 1 = raw
-    grid plan), `time_limit` (CPU s for the whole plan, 60), `restarts` (8), `weight` (of the second
-    search's heuristic, 2; 1 = optimal searches only), `optimal_budget` (10; 0 = weighted search only), `orders` (priority orders tried: without
-    `order`, ORDERS for teams of up to ORDER_ROBOTS robots, else 1; 1 = the first order only)."""
+    """Options: `order` ("distance" | "index" | robot indices, highest priority first, e.g. "2-0-1"),
+    `resolution` (m, 0.2), `margin` (m of inter-robot separation beyond 2·radius, 0.1), `inflate_margin`
+    (m of obstacle clearance beyond the radius, 0.1), `max_steps` (arrival step limit per robot; default
+    4× the longest independent path + 20), `max_expansions` (per robot and search, 300000), `smooth`
+    (moving-average window in steps, 3; 1 = raw grid plan), `time_limit` (CPU s for the whole plan, 60),
+    `restarts` (8), `weight` (of the second search's heuristic, 2; 1 = optimal searches only),
+    `optimal_budget` (10; 0 = weighted search only), `orders` (priority orders tried: without `order`,
+    ORDERS for teams of up to ORDER_ROBOTS robots, else 1; 1 = the first order only)."""
 
     name = "prioritized-astar"
 
@@ -109,9 +113,7 @@ class PrioritizedAStarPlanner:
         orders=None,
         **options,
     ):
-        accepted = ("order", "resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth")
-        accepted += ("time_limit", "restarts", "weight", "optimal_budget", "orders")
-        reject_options(self.name, options, accepted)
+        reject_options(self.name, options, ("order", "orders", *_SEARCH_OPTIONS))
         self.order, self.order_default = _order_option(self.name, order), order is None
         opt = partial(number_option, self.name)
         self.resolution = opt("resolution", resolution, 0.2, 0.01, 2.0)
@@ -176,7 +178,7 @@ class PrioritizedAStarPlanner:
         # an order the user names is kept; the default one is the first of several for small teams
         orders = self.orders or (ORDERS if self.order_default and n <= ORDER_ROBOTS else 1)
         rng = np.random.default_rng(seed)
-        best, tried, expanded_all, done = None, [], 0, []
+        tried, expanded_all, done = [], 0, []
         for k in range(orders):
             base = first if k == 0 else [int(i) for i in rng.permutation(n)]
             if k and (base == first or time.process_time() > deadline):
@@ -232,9 +234,8 @@ class PrioritizedAStarPlanner:
             "priority_orders_tried": len(done),
             "timed_makespan_s": timed.get(ordered[0]),
             "runners_up": runners_up,
-            "options": {"resolution": res, "margin": self.margin, "inflate_margin": self.inflate_margin,
-                        "max_expansions": self.max_expansions, "smooth": self.smooth, "time_limit": self.time_limit,
-                        "restarts": self.restarts, "weight": self.weight, "optimal_budget": self.optimal_budget},
+            # what re-plans one of the runners-up in its order (priors.runner_up_priors)
+            "options": {name: getattr(self, name) for name in _SEARCH_OPTIONS},
             "failed_per_attempt": tried,
             "stop": stop,
             "arrival_steps": arrival,
