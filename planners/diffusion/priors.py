@@ -145,11 +145,7 @@ def runner_up_priors(prior: Prior | None, scenario: Scenario, horizon: int, seed
         order = ",".join(map(str, runner["priority"]))
         planner = make_planner("prioritized-astar", **info["options"], order=runner["priority"])
         plan = planner.plan(scenario, seed=seed)
-        length = long_horizon(horizon, plan)
-        out.append(Prior(
-            trajectory=resample_in_time(plan.positions, length), mask=np.ones((scenario.n_robots, length), bool),
-            spec=f"planner:prioritized-astar (order {order})", seconds=plan.seconds, plan=plan,
-        ))
+        out.append(plan_prior(plan, f"planner:prioritized-astar (order {order})", long_horizon(horizon, plan)))
     return out
 
 
@@ -186,14 +182,12 @@ def make_prior(
             else prefix_ratio_mask(horizon, value)
         )
         traj = straight_line(scenario.starts, scenario.goals, horizon)
-        seconds, plan = None, None
-    elif kind == "file":
+        return Prior(trajectory=traj, mask=np.broadcast_to(mask, (n, horizon)).copy(), spec=spec)
+    if kind == "file":
         plan = load_plan(_split_k(arg, spec, horizon)[0], n_robots=n)
         horizon = _long(horizon, plan) if long_horizon else horizon
-        path, mask = _split_k(arg, spec, horizon)
-        traj = resample_in_time(plan.positions, horizon)
-        seconds = plan.seconds
-    elif kind == "planner":
+        return plan_prior(plan, spec, horizon, _split_k(arg, spec, horizon)[1])
+    if kind == "planner":
         from simplan.registry import make_planner
 
         name = _split_k(arg, spec, horizon)[0]
@@ -201,22 +195,26 @@ def make_prior(
             raise UserError("prior planner:diffusion would call itself; name another planner")
         plan = make_planner(name).plan(scenario, seed=seed)
         horizon = _long(horizon, plan) if long_horizon else horizon
-        mask = _split_k(arg, spec, horizon)[1]
-        traj = resample_in_time(plan.positions, horizon)
-        seconds = plan.seconds
-    elif kind == "first-feasible":
+        return plan_prior(plan, spec, horizon, _split_k(arg, spec, horizon)[1])
+    if kind == "first-feasible":
         if not arg or "diffusion" in arg.split("|"):
             raise UserError(f"prior '{spec}': expected first-feasible:NAME|NAME (not diffusion)")
         plan, used = first_feasible_plan(arg.split("|"), scenario, seed)
-        spec = f"{spec} (used {used})"
-        horizon = _long(horizon, plan) if long_horizon else horizon
-        mask = np.ones(horizon, bool)
-        traj = resample_in_time(plan.positions, horizon)
-        seconds = plan.seconds
-    else:
-        raise UserError(
-            f"unknown prior '{spec}' (choices: none, uniform-sparse:K, prefix-ratio:R, file:PATH, planner:NAME, "
-            "first-feasible:NAME|NAME)"
-        )
-    mask = np.broadcast_to(mask, (n, horizon)).copy()
-    return Prior(trajectory=traj, mask=mask, spec=spec, seconds=seconds, plan=plan)
+        return plan_prior(plan, f"{spec} (used {used})", _long(horizon, plan) if long_horizon else horizon)
+    raise UserError(
+        f"unknown prior '{spec}' (choices: none, uniform-sparse:K, prefix-ratio:R, file:PATH, planner:NAME, "
+        "first-feasible:NAME|NAME)"
+    )
+
+
+def plan_prior(plan, spec: str, horizon: int, mask: np.ndarray | None = None) -> Prior:
+    """A whole plan as a prior of `horizon` waypoints (resampled in time); `mask` (horizon,): the waypoints
+    it guides, every one by default."""
+    mask = np.ones(horizon, bool) if mask is None else mask
+    return Prior(
+        trajectory=resample_in_time(plan.positions, horizon),
+        mask=np.broadcast_to(mask, (plan.n_robots, horizon)).copy(),
+        spec=spec,
+        seconds=plan.seconds,
+        plan=plan,
+    )
