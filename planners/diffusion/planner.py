@@ -292,24 +292,29 @@ class DiffusionPlanner:
             other, other_record = shorter_route_prior(spec, scenario, self.horizon, seed, prior, OTHER_ROUTE, cap)
             if other is not None:
                 draws.append(self._draw(scenario, other, seed, b, polishing))
+        other_draw = draws[-1] if other is not None else None
         # Among obstacles the priority order of the prior's plan sets who waits at a door (b-door-2.0-6-r06:
         # 1.42-2.33 x the bound over 30 orders): candidates are also drawn around prioritized-astar's
         # next-best orders, and every draw's pick is polished (docs/makespan.md, tenth session).
         if polishing and self.prior_spec is None and scenario.obstacles:
             for alternative in runner_up_priors(prior, scenario, self.horizon, seed, ORDER_DRAWS - 1):
                 draws.append(self._draw(scenario, alternative, seed, b, polishing))
-        polished, timed = {}, {}
-        if polishing and scenario.obstacles and scenario.n_robots <= self.polish_config.max_robots:
-            for k, d in enumerate(draws):
+        ranked = min(range(len(draws)), key=lambda k: (not draws[k].choice.feasible, draws[k].makespan_s))
+        # Polished: among obstacles every feasible draw; in free space (and past the polish's team gate) the
+        # one the team timing ranks first. Not for a closed loop's replans (a given prior): those are timed
+        # on the loop's own faster clock.
+        polished = {}
+        if polishing:
+            every = scenario.obstacles and scenario.n_robots <= self.polish_config.max_robots
+            for k in range(len(draws)) if every else [ranked]:
+                d = draws[k]
                 if d.choice.feasible:
                     polished[k] = polish_plan(Plan(d.choice.positions, d.choice.dt), scenario, self.polish_config, d.makespan_s)
-            # several polished draws: the one the executor's default (robots) timing finishes first; the
-            # polish's own figure is the fixed team clock, which ranks near-ties the other way (0.1-0.7 %)
-            timed = {k: proven_makespan_s(polished[k][0], scenario.limits, timing="robots") for k in polished} if len(polished) > 1 else {}
-            if polished:
-                draw = draws[min(polished, key=lambda k: (timed.get(k, 0.0), k))]
-        if not polished:
-            draw = min(draws, key=lambda d: (not d.choice.feasible, d.makespan_s))
+        # several polished draws: the one the executor's default (robots) timing finishes first; the
+        # polish's own figure is the fixed team clock, which ranks near-ties the other way (0.1-0.7 %)
+        timed = {k: proven_makespan_s(polished[k][0], scenario.limits, timing="robots") for k in polished} if len(polished) > 1 else {}
+        pick = min(polished, key=lambda k: (timed.get(k, 0.0), k)) if polished else ranked
+        draw = draws[pick]
         prior, config, result, choice = draw.prior, draw.config, draw.result, draw.choice
         chosen, plan_positions, plan_dt, checks = choice.label, choice.positions, choice.dt, choice.checks
         info = {
@@ -340,9 +345,9 @@ class DiffusionPlanner:
             "weights": {k: self.meta.get(k) for k in ("steps_trained", "final_loss", "dataset_sha256")},
         }
         if other_record is not None:
-            info["other_prior"] = dict(other_record, sampled=other is not None, chosen=draw is not draws[0])
+            info["other_prior"] = dict(other_record, sampled=other is not None, chosen=draw is other_draw)
             if other is not None:
-                info["other_prior"]["makespans_s"] = [d.makespan_s for d in draws]
+                info["other_prior"]["makespans_s"] = [draws[0].makespan_s, other_draw.makespan_s]
         arrays = {f"cost_{k}": v for k, v in result.cost_history.items()}
         for i, snap in result.snapshots.items():
             arrays[f"x0_step{i}"] = snap
@@ -353,14 +358,10 @@ class DiffusionPlanner:
                  "timed_makespan_s": timed.get(k)}
                 for k, d in enumerate(draws)
             ]
-        plan = Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
-        # Not for a closed loop's replans (a given prior): those are timed on the loop's own faster clock.
-        if polished:
-            done, info["time_polish"] = polished[draws.index(draw)]
-            plan = Plan(positions=done.positions, dt=done.dt, info=info, arrays=arrays)
-        elif polishing and choice.feasible:
-            plan, info["time_polish"] = polish_plan(plan, scenario, self.polish_config, draw.makespan_s)
-        return plan
+        if pick in polished:
+            done, info["time_polish"] = polished[pick]
+            plan_positions, plan_dt = done.positions, done.dt
+        return Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
 
     def _draw(self, scenario: Scenario, prior: Prior | None, seed: int, b: int, polishing: bool) -> Draw:
         """B joint candidates sampled around `prior` and the one choose() picks among them."""
