@@ -9,8 +9,8 @@ import pytest
 
 from simplan.plan import Plan
 from simplan.timing import interaction_grid, proof
+from simplan.timing.meetings import Records, close_pairs, meeting_records, precedence_arrays
 from simplan.timing.release import release_points
-from simplan.timing.robots import Records, close_pairs, meeting_records, precedence_arrays
 from simplan.timing.team import team_spline
 
 ROOT = Path(__file__).resolve().parents[1]

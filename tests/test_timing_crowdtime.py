@@ -10,7 +10,7 @@ import pytest
 
 import simplan.timing as timing
 from simplan.plan import Plan
-from simplan.timing import interaction_grid, proof
+from simplan.timing import interaction_grid, meetings, proof
 from simplan.timing import robots as R
 from simplan.timing.paths import PathFits, robot_paths
 from simplan.timing.phase import PhaseTable, edge_rates, reachable
@@ -64,7 +64,7 @@ def test_never_released_last_only_where_time_release_gives_none():
         fitted, grid, gp, distance = _setup(plan)
         team = team_phase(plan, limits, segments=segments, fitted=fitted)
         skip = never_released_last(team, gp, grid, distance)
-        points = release_points(gp, grid, distance, R.close_pairs(gp, distance))
+        points = release_points(gp, grid, distance, meetings.close_pairs(gp, distance))
         v_max = np.full(plan.n_robots, limits.v_max)
         try:
             plain = time_release(team, points, v_max, limits.a_max, limits.j_max, 0.01)
@@ -179,7 +179,7 @@ def test_the_search_reusing_what_it_solved_gives_the_plain_profiles(monkeypatch)
         fitted, grid, gp, distance = _setup(plan)
         n = plan.n_robots
         paths = robot_paths(fitted[2], grid, np.full(n, limits.v_max), limits.a_max, limits.j_max)
-        constraints = R.precedence_arrays(paths, gp, distance)
+        constraints = meetings.precedence_arrays(paths, gp, distance)
         free = max(R.free_profile(p).finish for p in paths if p.q is not None)
         for give_up in (1.05 * free, 2 * free):
             monkeypatch.setattr(R, "_reach_samples", checked)

@@ -7,9 +7,10 @@ import simplan.timing as timing
 from simplan import pipeline
 from simplan.loaders import load_scenario
 from simplan.timing import brake, interaction_grid, online, team_spline, time_plan
+from simplan.timing.meetings import close_pairs
 from simplan.timing.paths import robot_paths
 from simplan.timing.proof import swept_min_distance
-from simplan.timing.robots import Unresolved, close_pairs
+from simplan.timing.robots import Unresolved
 
 
 @pytest.fixture(scope="module")

@@ -153,8 +153,8 @@ def test_release_points_equal_the_maximum_over_meetings():
     """release_points reads the latest meeting per robot off flags; the plain np.maximum.at over the
     same meetings gives the same floats."""
     from simplan.timing import interaction_grid
+    from simplan.timing.meetings import close_pairs
     from simplan.timing.release import release_points
-    from simplan.timing.robots import close_pairs
     from simplan.timing.team import team_spline
 
     for plan in _real_plan():

@@ -26,6 +26,7 @@ from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
+from simplan.timing.meetings import close_pairs, meeting_records, precedence_arrays
 from simplan.timing.online import time_online
 from simplan.timing.paths import PathFits
 from simplan.timing.phase import norm2d
@@ -33,15 +34,7 @@ from simplan.timing.planned import time_planned
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
 from simplan.timing.release import never_released_last, release_points, time_release
-from simplan.timing.robots import (
-    Unresolved,
-    alone_too_slow,
-    close_pairs,
-    meeting_records,
-    precedence_arrays,
-    sample_robots,
-    time_robots,
-)
+from simplan.timing.robots import Unresolved, alone_too_slow, sample_robots, time_robots
 from simplan.timing.team import path_deviation, team_phase, team_spline, time_team
 
 TIMINGS = ("team", "groups", "release", "robots", "planned", "online")

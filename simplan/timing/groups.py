@@ -17,14 +17,14 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from simplan.plan import Plan
+from simplan.timing.meetings import close_pairs
 from simplan.timing.reference import Reference, held_at_rest
-from simplan.timing.robots import close_pairs
 from simplan.timing.team import time_team
 
 
 def interaction_groups(grid_positions: np.ndarray, distance: float, pairs=None) -> list[list[int]]:
     """Robots (N, G, 2 path samples) joined when any two of their samples are closer than distance;
-    pairs: the samples' robots.close_pairs if known."""
+    pairs: the samples' meetings.close_pairs if known."""
     n = grid_positions.shape[0]
     if n < 2:
         return [list(range(n))]

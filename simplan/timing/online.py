@@ -7,11 +7,11 @@ limits per stretch) as fast as its jerk-limited phase allows, under one rule —
 to passing a point its leader has not yet passed.
 
 1. Order of passage (`plan_order`): the per-robot timing's conflicts (interaction_grid's distance,
-   robots.close_pairs on the plan grid): robot i at plan time g_a and robot j at g_b > g_a closer than
+   meetings.close_pairs on the plan grid): robot i at plan time g_a and robot j at g_b > g_a closer than
    that distance mean j may not reach arc length S_j(g_b) before i has reached S_i(g_a). Where j stands
    still in the plan, the constraint is put where j FIRST reaches that arc length (g_f); when g_f ≤ g_a
    j was already there while i passed (the plan has it wait there) and the constraint is dropped —
-   kept, it would contradict the plan itself (robots.precedence keeps those: hundreds on a crowd).
+   kept, it would contradict the plan itself (meetings.precedence keeps those: hundreds on a crowd).
    Every kept constraint goes from an earlier to a strictly later first-arrival plan time: no cycles.
 2. Forward simulation, all robots vectorised, deciding every SUBSTEPS control steps: each robot picks
    the largest phase jerk (of a few levels) after which it can still (a) keep its stretches' rate and

@@ -23,9 +23,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import BSpline
 
+from simplan.timing.meetings import Records, meeting_records
 from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits, worst_ratio
 from simplan.timing.reference import Reference, held_at_rest
-from simplan.timing.robots import Records, meeting_records
 from simplan.timing.team import TeamPhase
 
 TAIL_RATE_CAP = 4.0  # a released robot may run up to 4× the plan's own pace (still within its limits)
@@ -36,7 +36,7 @@ END_WINDOW = 32  # grid samples at the plan's end where never_released_last look
 
 def release_points(grid_positions: np.ndarray, grid: np.ndarray, distance: float, pairs=None) -> np.ndarray:
     """(N,) plan time after which each robot no longer interacts (module docstring, step 1); pairs:
-    the samples' robots.meeting_records (made here if None), or their close_pairs Meetings."""
+    the samples' meetings.meeting_records (made here if None), or their close_pairs Meetings."""
     n, g, _ = grid_positions.shape
     out = np.zeros(n)
     if n < 2:

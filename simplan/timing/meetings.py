@@ -1,0 +1,229 @@
+"""Where robots of a plan meet, and the precedence constraints that keep their order (robots.py's module
+docstring, step 2): the close sample pairs on the plan-time grid (close_pairs, the plain computation),
+the record constraints and each robot's last meeting found without listing them (meeting_records), and
+the constraints as arc lengths (precedence_arrays), which the per-robot search (robots.time_robots), the
+release timing (release.py) and the groups and online timings read."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from simplan.timing.paths import RobotPath
+
+
+class Meetings(NamedTuple):
+    """Pairs of plan samples of two different robots closer than the interaction distance: robot ri
+    at grid index gi and robot rj at grid index gj (each pair once)."""
+
+    ri: np.ndarray
+    gi: np.ndarray
+    rj: np.ndarray
+    gj: np.ndarray
+
+
+def close_pairs(grid_positions: np.ndarray, distance: float) -> Meetings:
+    """The Meetings of plan samples (N, G, 2) closer than `distance` (one k-d tree over all samples;
+    pairs of one robot's own samples are dropped here, once, for every user)."""
+    g = grid_positions.shape[1]
+    flat = cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+    ri, gi = np.divmod(flat[:, 0], g)
+    rj, gj = np.divmod(flat[:, 1], g)
+    cross = ri != rj
+    return Meetings(ri[cross], gi[cross], rj[cross], gj[cross])
+
+
+class Constraints(NamedTuple):
+    """Precedence constraints as arrays, one entry each: follower j may not reach arc length thr before
+    leader i has reached lead_s; sorted by follower (then leader, then the follower's plan time)."""
+
+    fol: np.ndarray
+    thr: np.ndarray
+    lead: np.ndarray
+    lead_s: np.ndarray
+
+
+class Records(NamedTuple):
+    """What the default chain reads off the Meetings, found without listing them (meeting_records):
+    the precedence records as grid indices (follower, its index, leader, its index), in
+    precedence_arrays' order, and each robot's last meeting (the largest min(gi, gj) over its
+    Meetings; −1: it meets nobody), all release_points needs."""
+
+    fol: np.ndarray
+    fol_g: np.ndarray
+    lead: np.ndarray
+    lead_g: np.ndarray
+    last: np.ndarray
+
+
+# Samples per chunk of meeting_records: about what covers the interaction distance at the largest grid
+# step, within these bounds (measured, chunks of 2-16: on the crowds, distance/step 8-11, 8 is fastest,
+# 4 1.5x slower; on straight swap-100, distance/step 2, 4 is fastest, 8 1.1x slower)
+CHUNKS = (4, 8)
+_GROUPS_PER_PASS = 8192  # × chunk² distances: the temporaries of one pass stay small
+
+
+def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | None = None) -> Records:
+    """The Records of close_pairs(grid_positions, distance), at a cost that follows the records
+    rather than the pairs (on a crowd: 0.33 M records of 19 M pairs).
+
+    Why it can: for one (follower j, leader i) pair, (b, a) is a record exactly when b = first(a), the
+    first follower sample after a within the distance of the leader's sample a, and first(a) ≤
+    first(a') for every later a' (a record is a meeting with none at an earlier b and a leader sample
+    ≥ a). So each leader sample needs only its first meeting per follower, and the latest of those
+    meetings (b ≥ a here) per robot is its last meeting. Samples go in chunks of `chunk` consecutive
+    ones (None: CHUNKS' rule) with bounding circles; chunk pairs whose circles come within the
+    distance (a k-d tree over the centres) are the only places samples can meet; each (leader chunk,
+    follower) walks its candidate follower chunks in time order, testing only the leader samples near
+    that chunk's circle, and a leader sample stops at its first meeting. The distance test is
+    cKDTree's, d² ≤ distance²: tests/test_timing_crowd_cost.py checks the result equals the plain
+    computation from close_pairs on real plans."""
+    n, g, _ = grid_positions.shape
+    empty = np.zeros(0, np.int64)
+    last = np.full(n, -1, np.int64)
+    if n < 2 or g == 0 or not distance > 0:
+        return Records(empty, empty, empty, empty, last)
+    if chunk is None:
+        step = float(np.sqrt((np.diff(grid_positions, axis=1) ** 2).sum(-1).max())) if g > 1 else 0.0
+        chunk = int(np.clip(np.ceil(distance / step) if step > 0 else CHUNKS[1], *CHUNKS))
+    nc = -(-g // chunk)
+    pts = grid_positions
+    if nc * chunk > g:  # pad with the last sample: the circles stay the same, and a follower's first
+        # meeting there (index ≥ g, after all real samples) is one it also has at g − 1 and is never read
+        pts = np.concatenate([pts, np.repeat(pts[:, -1:], nc * chunk - g, axis=1)], axis=1)
+    blocks = pts.reshape(n * nc, chunk, 2)
+    centre = 0.5 * (blocks.min(1) + blocks.max(1))
+    # radii a little larger than measured: rounding may not drop a chunk pair that holds a meeting
+    margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
+    rad = np.sqrt(((blocks - centre[:, None]) ** 2).sum(-1).max(1)) * (1 + 1e-9) + margin
+    bx, by = blocks[..., 0].copy(), blocks[..., 1].copy()
+    cand = cKDTree(centre).query_pairs(distance + 2 * float(rad.max()), output_type="ndarray")
+    c1, c2 = cand[:, 0], cand[:, 1]
+    near = ((centre[c1] - centre[c2]) ** 2).sum(1) <= (distance + rad[c1] + rad[c2]) ** 2
+    near &= c1 // nc != c2 // nc
+    c1, c2 = c1[near], c2[near]
+    k1, k2 = c1 % nc, c2 % nc
+    # leader chunk no later than the follower's (both ways round when they are the same chunk index)
+    lead_c = np.r_[c1[k1 <= k2], c2[k2 <= k1]]
+    fol_c = np.r_[c2[k1 <= k2], c1[k2 <= k1]]
+    if len(lead_c) == 0:
+        return Records(empty, empty, empty, empty, last)
+    code = np.sort((lead_c.astype(np.int64) * n + fol_c // nc) * nc + fol_c % nc)
+    group, fol_k = np.divmod(code, nc)  # group: (leader chunk, follower robot)
+    fol_c = (group % n) * nc + fol_k
+    starts = np.r_[0, np.flatnonzero(group[1:] != group[:-1]) + 1]
+    counts = np.diff(np.r_[starts, len(group)])
+    g_lead_c, g_fol = np.divmod(group[starts], n)
+    g_lead_k = g_lead_c % nc
+    first = np.full((len(starts), chunk), g, np.int64)  # first follower sample after a that meets a
+    met = np.zeros(first.shape, bool)  # some follower sample at or after a meets a
+    open_ = np.arange(chunk) < g - g_lead_k[:, None] * chunk  # leader samples still without a first
+    at_or_after = np.triu(np.ones((chunk, chunk), bool))  # [i, j]: follower j vs leader i, same chunk
+    after = np.triu(at_or_after, 1)
+    d2max = distance * distance
+    active = np.arange(len(starts))
+    for t in range(int(counts.max())):  # the t-th candidate follower chunk of every group at once
+        active = active[(counts[active] > t) & open_[active].any(1)]
+        if len(active) == 0:
+            break
+        for part in np.array_split(active, -(-len(active) // _GROUPS_PER_PASS)):
+            unit = starts[part] + t
+            lc, fc = g_lead_c[part], fol_c[unit]
+            ax, ay = bx[lc], by[lc]
+            # open leader samples near enough the follower chunk's circle (no other can meet it)
+            reach = ((distance + rad[fc]) ** 2)[:, None]
+            near = (ax - centre[fc, :1]) ** 2 + (ay - centre[fc, 1:]) ** 2 <= reach
+            near &= open_[part]
+            some = np.flatnonzero(near.any(1))
+            part, unit, fc, near, ax, ay = part[some], unit[some], fc[some], near[some], ax[some], ay[some]
+            d2 = ax[:, :, None] - bx[fc][:, None, :]
+            d2 *= d2
+            dy = ay[:, :, None] - by[fc][:, None, :]
+            d2 += dy * dy
+            hit = d2 <= d2max
+            hit &= near[:, :, None]
+            same = np.flatnonzero(fol_k[unit] == g_lead_k[part])  # else every follower sample is later
+            hit[same] &= at_or_after
+            met[part] |= hit.any(2)
+            hit[same] &= after
+            found = hit.any(2)
+            at = fol_k[unit][:, None] * chunk + np.argmax(hit, 2)
+            first[part] = np.where(found, at, first[part])  # (chunks in time order: the first found)
+            open_[part] &= ~found
+    lead_idx = g_lead_k[:, None] * chunk + np.arange(chunk)
+    a_met = np.where(met, lead_idx, -1).max(1)  # (a meeting at (a, b ≥ a) is min(a, b) = a for both)
+    np.maximum.at(last, g_lead_c // nc, a_met)
+    np.maximum.at(last, g_fol, a_met)
+    gi, ci = np.nonzero(first < g)
+    pair = g_fol[gi] * n + g_lead_c[gi] // nc
+    a, b = lead_idx[gi, ci], first[gi, ci]
+    # Per pair, from the latest leader sample back: a record when its first(a) is ≤ all later ones'
+    # (offset by the pair's key: one running maximum serves every pair, as in precedence_arrays).
+    if float(n) * n * g * g < 2.0**62:  # one int64 key sorts like the three: faster
+        code, b = np.divmod(np.sort((pair * g + (g - 1 - a)) * g + b), g)
+        pair, a = np.divmod(code, g)
+        a = g - 1 - a
+    else:
+        order = np.lexsort((-a, pair))
+        pair, a, b = pair[order], a[order], b[order]
+    value = pair * (g + 1) + (g - b)
+    rec = value >= np.r_[-1, np.maximum.accumulate(value)[:-1]]
+    pair, a, b = pair[rec], a[rec], b[rec]
+    if float(n) * n * g * g < 2.0**62:  # precedence_arrays' order: follower, leader, its time, leader's
+        code, a = np.divmod(np.sort((pair * g + b) * g + a), g)
+        pair, b = np.divmod(code, g)
+    else:
+        order = np.lexsort((a, b, pair))
+        pair, a, b = pair[order], a[order], b[order]
+    fol, lead = np.divmod(pair, n)
+    return Records(fol, b, lead, a, last)
+
+
+def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
+    """Constraints (follower j, threshold S_j, leader i, lead S_i) from the plan (module docstring,
+    step 2), as a list of tuples; precedence_arrays gives them as arrays (what time_robots takes)."""
+    c = precedence_arrays(paths, grid_positions, distance, pairs)
+    return list(zip(c.fol.tolist(), c.thr.tolist(), c.lead.tolist(), c.lead_s.tolist()))
+
+
+def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
+    """precedence's Constraints as arrays. grid_positions: (N, G, 2) smoothed plan positions on the
+    plan-time grid; pairs: their Records (meeting_records, made here if None) or their close_pairs
+    Meetings (the plain computation, below, that meeting_records is tested against)."""
+    n, g, _ = grid_positions.shape
+    none = Constraints(np.zeros(0, int), np.zeros(0), np.zeros(0, int), np.zeros(0))
+    if n < 2 or distance <= 0:
+        return none
+    s_grid = np.stack([p.s_grid for p in paths])  # (N, G)
+    if pairs is None:
+        pairs = meeting_records(grid_positions, distance)
+    if isinstance(pairs, Records):
+        fol, lead = pairs.fol, pairs.lead
+        return Constraints(fol, s_grid[fol, pairs.fol_g], lead, s_grid[lead, pairs.lead_g])
+    ri, gi, rj, gj = pairs
+    keep = gi != gj
+    ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
+    early = gi < gj  # orient: leader = earlier plan time
+    lead_r, lead_g = np.where(early, ri, rj), np.where(early, gi, gj)
+    fol_r, fol_g = np.where(early, rj, ri), np.where(early, gj, gi)
+    if len(lead_r) == 0:
+        return none
+    if float(n) * n * g * g < 2.0**62:  # one int64 key sorts like the four (pairs are unique): faster
+        code = np.sort(((fol_r.astype(np.int64) * n + lead_r) * g + fol_g) * g + lead_g)
+        code, lead_g = np.divmod(code, g)
+        code, fol_g = np.divmod(code, g)
+        fol_r, lead_r = np.divmod(code, n)
+    else:
+        order = np.lexsort((lead_g, fol_g, lead_r, fol_r))
+        fol_r, lead_r, fol_g, lead_g = fol_r[order], lead_r[order], fol_g[order], lead_g[order]
+    # Records per (follower, leader) pair, in (follower time, leader time) order: the leader must be
+    # further along than for any earlier threshold. Offsetting each pair's leader times by its key
+    # (pairs sorted by key) lets one running maximum serve every pair at once.
+    key = (fol_r * n + lead_r).astype(np.int64)
+    value = key * (g + 1) + lead_g
+    before = np.r_[-1, np.maximum.accumulate(value)[:-1]]
+    rec = value > before
+    fol_r, fol_g, lead_r, lead_g = fol_r[rec], fol_g[rec], lead_r[rec], lead_g[rec]
+    return Constraints(fol_r, s_grid[fol_r, fol_g], lead_r, s_grid[lead_r, lead_g])
