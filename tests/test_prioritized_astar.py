@@ -119,6 +119,7 @@ def test_time_limit_stops_with_every_robot_listed_and_a_full_plan():
     plan = PrioritizedAStarPlanner(time_limit=0.01, weight=1).plan(scenario)
     assert plan.info["stop"] == "time_limit" and plan.info["failed_robots"]
     assert "time_limit" in plan.info["failure_reasons"].values() and plan.info["attempts"] == 1
+    assert plan.info["time_limit_hit"] and plan.info["order_stop"] == "time_limit"
     assert_exact_ends(plan, scenario)  # the unrouted robots still get their fallback to the goal
     assert PrioritizedAStarPlanner().plan(scenario).info["stop"] == "solved"
 
@@ -178,6 +179,9 @@ def test_distance_order_plans_longest_first():
         {"restarts": -1},
         {"weight": 0.5},
         {"optimal_budget": 1.5},
+        {"order_budget": -1},
+        {"order_budget": 2.5},
+        {"order_budget": "lots"},
         {"prior": "uniform"},
         {"horizon": 60},
     ],
@@ -238,3 +242,37 @@ def test_a_bad_priority_order_is_one_line(order):
     scenario = load_scenario("scripts/maps/scenarios/b-door-2.0-6-r06.yaml")
     with pytest.raises(UserError, match="option 'order' must"):
         PrioritizedAStarPlanner(order=order).plan(scenario)
+
+
+def test_the_extra_orders_stop_where_their_expansion_budget_runs_out_and_the_clock_does_not_count(monkeypatch):
+    """Which priority orders are tried is counted in search expansions, not CPU time: an order is tried
+    when all its attempts fit in what the extra orders' budget has left, and the plan is then the one that
+    trying only those orders gives; a clock running ten times faster gives the same plan, bit for bit."""
+    import time
+
+    scenario = load_scenario("scripts/maps/scenarios/b-bottleneck-1.2-6.yaml")
+    full = PrioritizedAStarPlanner().plan(scenario, seed=1)
+    info = full.info
+    spent = info["order_expansions"]
+    assert info["order_stop"] == "orders" and info["priority_orders_tried"] == len(spent) == 16
+    assert info["order_budget"] == 6_000_000 and not info["time_limit_hit"]
+    assert sum(spent) == info["expanded_all_attempts"]
+    budget = sum(spent[1:6]) + spent[6] // 2  # five extra orders fit, the sixth does not
+    cut = PrioritizedAStarPlanner(order_budget=budget).plan(scenario, seed=1)
+    assert cut.info["order_stop"] == "order_budget" and cut.info["priority_orders_tried"] == 6
+    assert cut.info["order_expansions"][:6] == spent[:6]
+    assert cut.info["order_expansions"][6] == budget - sum(spent[1:6]) + 1  # stopped one node past it
+    six = PrioritizedAStarPlanner(orders=6).plan(scenario, seed=1)  # no permutation repeats the first here
+    assert six.info["order_stop"] == "orders"
+    np.testing.assert_array_equal(cut.positions, six.positions)
+    assert cut.info["runners_up"] == six.info["runners_up"]
+    one = PrioritizedAStarPlanner(order_budget=0).plan(scenario, seed=1)
+    assert one.info["priority_orders_tried"] == 1 and one.info["order_stop"] == "order_budget"
+    assert PrioritizedAStarPlanner(orders=1).plan(scenario).info["order_budget"] is None
+
+    real = time.process_time
+    t0 = real()
+    monkeypatch.setattr(time, "process_time", lambda: t0 + 10 * (real() - t0))
+    slow = PrioritizedAStarPlanner().plan(scenario, seed=1)
+    assert not slow.info["time_limit_hit"] and slow.info["order_expansions"] == spent
+    np.testing.assert_array_equal(slow.positions, full.positions)

@@ -15,6 +15,11 @@ Which priority order gives the shortest team plan depends on the map (Bennewitz,
 orders — the distance order first, then permutations drawn from the seed. Among the distinct plans with
 the fewest failed robots, the one the executor's default timing finishes first is kept (the grid
 makespan ranks them only roughly), so the plan is never slower than the distance order's by that timing.
+How many extra orders are tried is counted, not timed: together they may expand at most `order_budget`
+search nodes (ORDER_BUDGET), and the order that would pass what is left stops there, is no candidate and
+ends the search (info["order_stop"] "order_budget"; "orders" when all were tried). So the plan depends on
+the scenario, the options and the seed only, on any machine and under any load (docs/maps.md, eleventh
+session: the CPU clock decided it before, and a slower machine tried fewer orders).
 
 Each robot's search is first optimal (heuristic = exact distance on the inflated grid) within
 `optimal_budget` expansions per cell of its independent path; a robot that needs more (a long wait in
@@ -29,6 +34,10 @@ with the fewest failures. A robot still without a path is not a crash: it waits 
 routed robot has arrived, then follows its independent shortest path (possibly colliding), and is listed
 in info["failed_robots"] with the reason in info["failure_reasons"]; info["stop"] says why the planner
 stopped ("solved", "restarts", "time_limit").
+
+`time_limit` stays the safety stop of the whole plan (CPU s: the first order's restarts, every search, the
+extra orders); a plan it cut short says info["time_limit_hit"], and that is the one case in which the
+plan depends on the machine's speed.
 """
 
 from __future__ import annotations
@@ -63,6 +72,10 @@ WEIGHT = 2.0  # heuristic weight of the second, bounded-suboptimal search of a r
 OPTIMAL_BUDGET = 10  # optimal-search expansions per cell of the robot's independent path
 ORDERS = 16  # priority orders tried (the distance order and seeded permutations) for small teams
 EXTRA_RESTARTS = 1  # re-plans of an extra priority order (the first order gets `restarts`)
+# nodes the extra priority orders may expand together (their share of the plan's work, counted, not
+# timed): 1.6 x the most the map benchmark's files spent, 3.7 M on d-highway-30x3-12 (docs/maps.md,
+# eleventh session); about 30 CPU s here
+ORDER_BUDGET = 6_000_000
 RUNNERS_UP = 4  # next-best priority orders listed in the plan's info (a diffusion prior samples around them)
 # the options besides the order(s): the same search when a runner-up is re-planned in its own order
 _SEARCH_OPTIONS = ("resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth", "time_limit",
@@ -83,6 +96,7 @@ class Attempt:
     wall: dict = field(default_factory=dict)
     weighted: list = field(default_factory=list)  # robots routed by the weighted search
     out_of_time: bool = False
+    over_budget: bool = False  # a search would have passed the attempt's expansion budget: not a plan
 
 
 class PrioritizedAStarPlanner:
@@ -93,7 +107,8 @@ class PrioritizedAStarPlanner:
     (moving-average window in steps, 3; 1 = raw grid plan), `time_limit` (CPU s for the whole plan, 60),
     `restarts` (8), `weight` (of the second search's heuristic, 2; 1 = optimal searches only),
     `optimal_budget` (10; 0 = weighted search only), `orders` (priority orders tried: without `order`,
-    ORDERS for teams of up to ORDER_ROBOTS robots, else 1; 1 = the first order only)."""
+    ORDERS for teams of up to ORDER_ROBOTS robots, else 1; 1 = the first order only), `order_budget`
+    (search nodes the extra orders may expand together, 6000000; 0 = the first order only)."""
 
     name = "prioritized-astar"
 
@@ -111,9 +126,10 @@ class PrioritizedAStarPlanner:
         weight=None,
         optimal_budget=None,
         orders=None,
+        order_budget=None,
         **options,
     ):
-        reject_options(self.name, options, ("order", "orders", *_SEARCH_OPTIONS))
+        reject_options(self.name, options, ("order", "orders", "order_budget", *_SEARCH_OPTIONS))
         self.order, self.order_default = _order_option(self.name, order), order is None
         opt = partial(number_option, self.name)
         self.resolution = opt("resolution", resolution, 0.2, 0.01, 2.0)
@@ -127,6 +143,7 @@ class PrioritizedAStarPlanner:
         self.weight = opt("weight", weight, WEIGHT, 1.0, 10.0)
         self.optimal_budget = opt("optimal_budget", optimal_budget, OPTIMAL_BUDGET, 0, integer=True)
         self.orders = opt("orders", orders, None, 1, 1000, integer=True)
+        self.order_budget = opt("order_budget", order_budget, ORDER_BUDGET, 0, integer=True)
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         # deterministic for a seed (it draws the extra priority orders); no use for a prior
@@ -178,20 +195,34 @@ class PrioritizedAStarPlanner:
         # an order the user names is kept; the default one is the first of several for small teams
         orders = self.orders or (ORDERS if self.order_default and n <= ORDER_ROBOTS else 1)
         rng = np.random.default_rng(seed)
-        tried, expanded_all, done = [], 0, []
+        tried, expanded_all, done, per_order = [], 0, [], []
+        order_stop, budget = "orders" if orders > 1 else "one order", None
         for k in range(orders):
             base = first if k == 0 else [int(i) for i in rng.permutation(n)]
-            if k and (base == first or time.process_time() > deadline):
+            if k and base == first:
                 continue
+            if k and time.process_time() > deadline:
+                order_stop = "time_limit"
+                break
             # an extra order is a sample: one re-plan at most, each attempt stopped at the failure that
-            # outranks it (b-corridor-1.6x3-8: 36 full attempts, 10.6 s, before; docs/makespan.md)
+            # outranks it (b-corridor-1.6x3-8: 36 full attempts, 10.6 s, before; docs/makespan.md), or
+            # where it would pass the expansions left of the extra orders' budget (then no candidate)
             if k == 0:
                 candidate, stop_k, expanded = self._restarts(search, base, deadline, tried, self.restarts)
+                budget = left = self.order_budget if orders > 1 else None
             else:
                 extra = partial(search, max_failures=min(len(d[2].failed) for d in done))
-                candidate, stop_k, expanded = self._restarts(extra, base, deadline, tried, EXTRA_RESTARTS)
+                candidate, stop_k, expanded = self._restarts(extra, base, deadline, tried, EXTRA_RESTARTS, left)
+                left -= expanded
             expanded_all += expanded
+            per_order.append(int(expanded))
+            if stop_k == "order_budget":
+                order_stop = "order_budget"
+                break
             done.append((_rank(candidate), k, candidate, stop_k))
+            if stop_k == "time_limit":
+                order_stop = "time_limit"
+                break
         assemble = partial(self._assemble, scenario, grid, independent)
         # Among the orders with the fewest failures (distinct grid plans), the one whose smoothed plan the
         # executor's default timing finishes first: the grid makespan ranks them only roughly (diagonal
@@ -232,6 +263,13 @@ class PrioritizedAStarPlanner:
             "failure_reasons": {str(i): best.reasons[i] for i in failed},
             "attempts": len(tried),
             "priority_orders_tried": len(done),
+            # why no more orders were tried: "orders" (all of them), "order_budget" (the next one would
+            # have passed the extra orders' expansion budget), "time_limit", "one order"
+            "order_stop": order_stop,
+            "order_budget": budget,  # nodes the extra orders might expand (None: one order)
+            "order_expansions": per_order,  # per order tried, the first first (the last may be over budget)
+            # the CPU time_limit stopped a search: the only case in which the plan depends on the clock
+            "time_limit_hit": any(s == "time_limit" for *_, s in done) or order_stop == "time_limit",
             "timed_makespan_s": timed.get(ordered[0]),
             "runners_up": runners_up,
             # what re-plans one of the runners-up in its order (priors.runner_up_priors)
@@ -262,15 +300,19 @@ class PrioritizedAStarPlanner:
         positions, window = smoothed(raw, scenario, self.smooth, self.margin, self.inflate_margin)
         return paths, positions, window
 
-    def _restarts(self, search, order, deadline, tried: list, restarts: int) -> tuple[Attempt, str, int]:
+    def _restarts(self, search, order, deadline, tried: list, restarts: int, budget=math.inf) -> tuple[Attempt, str, int]:
         """Attempts from one priority order, re-planned with the failed robots first (adaptive priorities)
         until every robot is routed, `restarts` re-plans are spent or the CPU deadline passes: the attempt
-        with the fewest failures, why it stopped, the nodes expanded. `tried` gets each attempt's failures."""
+        with the fewest failures, why it stopped, the nodes expanded. `tried` gets each attempt's failures.
+        budget: nodes all its attempts may expand; an attempt that would pass it stops there, and the
+        order is "order_budget" (no attempt of it is then a candidate: the order search ends)."""
         best, expanded_all = None, 0
         for _ in range(restarts + 1):
-            attempt = search(order, deadline)
+            attempt = search(order, deadline, budget=budget - expanded_all)
             tried.append(len(attempt.failed))
             expanded_all += sum(attempt.expanded.values())
+            if attempt.over_budget:
+                return best, "order_budget", expanded_all
             if best is None or len(attempt.failed) < len(best.failed):
                 best = attempt
             if not attempt.failed:
@@ -283,16 +325,20 @@ class PrioritizedAStarPlanner:
         return best, "restarts", expanded_all
 
     def _attempt(
-        self, robots: Robots, grid, radius, separation, max_steps, order, deadline, max_failures=None
+        self, robots: Robots, grid, radius, separation, max_steps, order, deadline, max_failures=None,
+        budget=math.inf,
     ) -> Attempt:
         """Plan the robots one by one in `order` against the reservations of those routed before; a
         robot that finds no path is left out of the table (it is routed first in the next attempt).
         max_failures: stop once more robots than this have failed (the rest are listed as failed,
-        "outranked", unsearched): an extra priority order that fails more than the best one cannot win."""
+        "outranked", unsearched): an extra priority order that fails more than the best one cannot win.
+        budget: nodes the whole attempt may expand; a search that would pass it stops the attempt
+        (`over_budget`: not a plan)."""
         # room for a typical team's plan; the table grows (doubling) when a plan is longer
         table = ReservationTable(grid, radius, capacity=min(max_steps, robots.longest) + 22)
         out = Attempt(order=list(order), table=table)
         sc = robots.scenario
+        spent = 0
         for k, i in enumerate(order):
             if time.process_time() > deadline:  # the rest are not searched at all
                 out.out_of_time = True
@@ -305,14 +351,21 @@ class PrioritizedAStarPlanner:
             run = partial(ctx.run, separation=separation, max_steps=max_steps, deadline=deadline)
             path, out.expanded[i] = None, 0
             cap = self.max_expansions
+            left = budget - spent  # of the attempt's budget: a search that would pass it stops there
             if self.weight == 1 or robots.budgets[i]:  # optimal first, within its budget
-                budget = cap if self.weight == 1 else min(cap, robots.budgets[i])
-                path, out.expanded[i] = run(robots.heuristics[i], max_expansions=budget)
-            if path is None and self.weight > 1 and ctx.failure in (None, "max_expansions"):
-                path, more = run(robots.weighted(i, self.weight), max_expansions=cap)
+                limit = cap if self.weight == 1 else min(cap, robots.budgets[i])
+                path, out.expanded[i] = run(robots.heuristics[i], max_expansions=min(limit, left))
+                out.over_budget = path is None and limit > left and ctx.failure == "max_expansions"
+            if path is None and not out.over_budget and self.weight > 1 and ctx.failure in (None, "max_expansions"):
+                left -= out.expanded[i]
+                path, more = run(robots.weighted(i, self.weight), max_expansions=min(cap, left))
                 out.expanded[i] += more
                 out.weighted.append(i)
+                out.over_budget = path is None and cap > left and ctx.failure == "max_expansions"
+            spent += out.expanded[i]
             out.wall[i] = time.perf_counter() - t0
+            if out.over_budget:
+                break
             if path is None:
                 out.failed.append(i)
                 out.reasons[i] = ctx.failure
