@@ -255,7 +255,7 @@ def test_the_extra_orders_stop_where_their_expansion_budget_runs_out_and_the_clo
     info = full.info
     spent = info["order_expansions"]
     assert info["order_stop"] == "orders" and info["priority_orders_tried"] == len(spent) == 16
-    assert info["order_budget"] == 6_000_000 and not info["time_limit_hit"]
+    assert info["order_budget"] == 4_000_000 and not info["time_limit_hit"]
     assert sum(spent) == info["expanded_all_attempts"]
     budget = sum(spent[1:6]) + spent[6] // 2  # five extra orders fit, the sixth does not
     cut = PrioritizedAStarPlanner(order_budget=budget).plan(scenario, seed=1)

@@ -73,9 +73,10 @@ OPTIMAL_BUDGET = 10  # optimal-search expansions per cell of the robot's indepen
 ORDERS = 16  # priority orders tried (the distance order and seeded permutations) for small teams
 EXTRA_RESTARTS = 1  # re-plans of an extra priority order (the first order gets `restarts`)
 # nodes the extra priority orders may expand together (their share of the plan's work, counted, not
-# timed): 1.6 x the most the map benchmark's files spent, 3.7 M on d-highway-30x3-12 (docs/maps.md,
-# eleventh session); about 30 CPU s here
-ORDER_BUDGET = 6_000_000
+# timed): above the most any map benchmark file spent (3.7 M, d-highway-30x3-12), and at ~190 k nodes per
+# CPU s about a third of TIME_LIMIT, so a machine up to ~3 x slower still plans by the count, not the
+# clock (docs/maps.md, eleventh session)
+ORDER_BUDGET = 4_000_000
 RUNNERS_UP = 4  # next-best priority orders listed in the plan's info (a diffusion prior samples around them)
 # the options besides the order(s): the same search when a runner-up is re-planned in its own order
 _SEARCH_OPTIONS = ("resolution", "margin", "inflate_margin", "max_steps", "max_expansions", "smooth", "time_limit",
@@ -108,7 +109,7 @@ class PrioritizedAStarPlanner:
     `restarts` (8), `weight` (of the second search's heuristic, 2; 1 = optimal searches only),
     `optimal_budget` (10; 0 = weighted search only), `orders` (priority orders tried: without `order`,
     ORDERS for teams of up to ORDER_ROBOTS robots, else 1; 1 = the first order only), `order_budget`
-    (search nodes the extra orders may expand together, 6000000; 0 = the first order only)."""
+    (search nodes the extra orders may expand together, 4000000; 0 = the first order only)."""
 
     name = "prioritized-astar"
 

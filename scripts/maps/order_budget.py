@@ -6,6 +6,7 @@ attempts (the first order's and each extra one's). docs/maps.md, eleventh sessio
 
     python scripts/maps/order_budget.py --seeds 0-2 --out runs/orders-after.jsonl [--option k=v ...]
     python scripts/maps/order_budget.py --compare runs/orders-before.jsonl runs/orders-after.jsonl
+    python scripts/maps/order_budget.py --compare-bench BENCH_BEFORE BENCH_AFTER   (`simplan bench` folders)
 
 Run the first form on two checkouts (before and after a change) and compare: per cell, whether the plan
 is bitwise the same, both makespans, both CPU seconds; and the largest ratio of the extra orders'
@@ -95,6 +96,30 @@ def compare(before_path: Path, after_path: Path) -> None:
           ", ".join(f"{k[0]} s{k[1]} {x:.1f}" for x, k in ratios[:8]))
 
 
+def compare_bench(before_dir: Path, after_dir: Path) -> None:
+    """The prioritized-astar cells of two `simplan bench` folders: success, the priority kept, orders
+    tried, the executed timing's makespan, plan wall seconds."""
+    def cells(folder):
+        out = {}
+        for f in sorted(Path(folder, "cells").glob("*prioritized-astar*.json")):
+            rep = json.loads(f.read_text())
+            if not rep.get("error"):
+                out[(Path(rep["scenario"]).stem, rep["seed"])] = rep
+        return out
+
+    before, after = cells(before_dir), cells(after_dir)
+    common = sorted(set(before) & set(after))
+    fields = {"success": lambda r: r["success"], "priority": lambda r: r["plan"]["planner_info"]["priority"],
+              "orders": lambda r: r["plan"]["planner_info"]["priority_orders_tried"],
+              "makespan": lambda r: r["timing"]["makespan_s"]}
+    for name, get in fields.items():
+        differ = [k for k in common if get(before[k]) != get(after[k])]
+        print(f"{name}: {len(common) - len(differ)}/{len(common)} cells the same" + (f"; differ: {differ}" if differ else ""))
+    wall = [sum(d[k]["plan"]["wall_seconds"] for k in common) for d in (before, after)]
+    print(f"successes {sum(before[k]['success'] for k in common)} before, {sum(after[k]['success'] for k in common)} after; "
+          f"plan wall s {wall[0]:.1f} before, {wall[1]:.1f} after (the machines' load differs)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", default="0-2")
@@ -102,9 +127,13 @@ def main() -> None:
     ap.add_argument("--option", action="append", default=[], help="a planner option k=v (repeatable)")
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--compare", nargs=2, type=Path, metavar=("BEFORE", "AFTER"))
+    ap.add_argument("--compare-bench", nargs=2, type=Path, metavar=("BEFORE", "AFTER"))
     args = ap.parse_args()
     if args.compare:
         compare(*args.compare)
+        return
+    if args.compare_bench:
+        compare_bench(*args.compare_bench)
         return
     apply_thread_policy()
     plan_cells(args)
