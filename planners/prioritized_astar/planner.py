@@ -18,8 +18,8 @@ makespan ranks them only roughly), so the plan is never slower than the distance
 How many extra orders are tried is counted, not timed: together they may expand at most `order_budget`
 search nodes (ORDER_BUDGET), and the order that would pass what is left stops there, is no candidate and
 ends the search (info["order_stop"] "order_budget"; "orders" when all were tried). So the plan depends on
-the scenario, the options and the seed only, on any machine and under any load (docs/maps.md, eleventh
-session: the CPU clock decided it before, and a slower machine tried fewer orders).
+the scenario, the options and the seed only, on any machine that plans it within `time_limit`
+(docs/maps.md, eleventh session: the CPU clock decided it before, at the time_limit deadline).
 
 Each robot's search is first optimal (heuristic = exact distance on the inflated grid) within
 `optimal_budget` expansions per cell of its independent path; a robot that needs more (a long wait in
