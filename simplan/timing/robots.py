@@ -37,6 +37,12 @@ from simplan.timing.phase import PhaseTable, edge_passes, reachable, solved_rows
 # plans of scripts/bench/timing_speed.py: every search that succeeded needed at most 30 per robot
 # (field-8-s3 prioritized-astar: 234 for 8 robots); those that fail burn whatever they are given.
 PROFILES_PER_ROBOT = 50
+# ... and at most this many in all (teams of over 32 robots): on the crowds of the map benchmark
+# (36-100 robots) no search settled within 50 per robot, and those that would settle need 10-70 times
+# more (e-blocks-100, unpolished diffusion: 35 700 profiles, 7.5 s), while a spent budget cost up to
+# 1.2 s; the largest team whose search settled, swap-32 orca-bias, needed 924 (docs/makespan.md,
+# Eleventh session)
+PROFILES_MAX = 32 * PROFILES_PER_ROBOT
 
 
 class Unresolved(RuntimeError):
@@ -333,9 +339,11 @@ class _Stretches:
         )
         return out
 
-    def edge_at(self, s: float) -> int:
-        """Index of the edge at arc length s (within 1 mm below), splitting a stretch there if needed."""
-        k = int(np.searchsorted(self.edges, s + 1e-3, side="right")) - 1
+    def edge_at(self, s: float, past: float = 1e-3) -> int:
+        """Index of the edge at arc length s (an edge within 1 mm below, or within `past` above),
+        splitting a stretch there if needed. A threshold takes past=0: arriving at an edge past it
+        is arriving at it earlier (measured: 13 ms early where the robot leaves a stop, 1 mm before)."""
+        k = int(np.searchsorted(self.edges, s + past, side="right")) - 1
         if s - self.edges[k] <= 1e-3:
             return k
         k += 1
@@ -368,16 +376,21 @@ def build_profile(
         merged[s_thr] = max(due, merged.get(s_thr, 0.0))
     items = sorted(merged.items())
     thresholds, dues = np.array([x[0] for x in items]), np.array([x[1] for x in items]) - _SLACK_S
-    i = 0
+    i, backs, hopeless = 0, 0, set()  # hopeless: a threshold its own repair left early
     while i < len(items):  # the next threshold the current profile reaches too early (one vector test,
         # not a call per threshold: a robot in a crowd has thousands; the same comparisons elementwise)
         early = np.flatnonzero(prof.reach(thresholds[i:]) < dues[i:])
-        if len(early) == 0:
-            break
-        i += int(early[0])
+        if len(early):
+            i += int(early[0])
+        else:  # a later repair can make an earlier threshold early again (a split joint reshapes the
+            # stretch it falls in): go back to it, else the caller rebuilds the same profile forever
+            early = [b for b in np.flatnonzero(prof.reach(thresholds[:i]) < dues[:i]) if b not in hopeless]
+            if not early or backs >= len(items):  # (a bound: repairs could undo each other)
+                break
+            i, backs = int(early[0]), backs + 1
         s_thr, due = items[i]
         i += 1
-        k = st.edge_at(s_thr)
+        k = st.edge_at(s_thr, past=0.0)
         before = lead_points[lead_points < st.edges[k] - 1e-3]
         w_s = max(last, float(before[-1]) if len(before) else 0.0)
         if w_s <= 1e-3 and not slowed and path.rate0 == 0.0:  # still at its start: just leave later
@@ -388,7 +401,9 @@ def build_profile(
             k = int(np.searchsorted(st.edges, s_thr - 1e-3))  # may have shifted
             prof = _slow_or_stop(st, start_hold, w0, k, due)
             slowed = True
-        last = float(st.edges[k])
+        last = max(last, float(st.edges[k]))  # (a threshold gone back to is behind the last one)
+        if prof.reach(thresholds[i - 1 : i])[0] < dues[i - 1]:
+            hopeless.add(i - 1)
         if prof.finish > give_up_s:
             raise Unresolved(f"a robot would finish after {give_up_s:.2f} s")
     return prof
@@ -423,6 +438,7 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
     s_k, s_w = float(st.edges[k]), float(st.edges[w0])
     h = st.edge_at(max(s_k - 0.01, 0.5 * (s_k + s_w)))
     k = int(np.searchsorted(st.edges, s_k - 1e-9))  # the split shifted it
+    h = min(h, k - 1)  # (a hold AT the threshold comes after reaching it: stop at the edge before)
     st.caps = st.caps.copy()
     st.caps[h] = 0.0
     st.holds[h] = st.holds.get(h, 0.0) + max(0.0, due - st.arrival(k, start_hold))
@@ -471,7 +487,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     fol, thr, lead, lead_s = (np.asarray(x)[keep] for x in constraints)
     fol, lead, thr, lead_s = fol.astype(int), lead.astype(int), thr.astype(float), lead_s.astype(float)
     due = np.zeros(len(fol))
-    budget = Budget(PROFILES_PER_ROBOT * n)
+    budget = Budget(min(PROFILES_PER_ROBOT * n, PROFILES_MAX))
     mine = _indices_by(fol, n)  # (np.flatnonzero(fol == j) for every j, in one sort)
     led = _indices_by(lead, n)
     leads = [lead_s[k] for k in led]
@@ -491,6 +507,11 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
         if len(mine[j]):
             rest[mine[j]] = cruise_time_to_go(paths[j], thr[mine[j]])
     for _sweep in range(sweeps):
+        # the same test for every robot at once, before any is rebuilt (dues only grow: one that
+        # fails it now fails it when its turn comes, after the robots before it cost their profiles)
+        late = np.maximum(due, lead_time) - _SLACK_S - _REACH_DT + rest
+        if len(late) and late.max() > give_up_s:
+            raise Unresolved(f"robot {fol[int(np.argmax(late))]} cannot finish before {give_up_s:.2f} s")
         changed = False
         for j in range(n):
             idx = mine[j]

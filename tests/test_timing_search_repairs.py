@@ -1,0 +1,74 @@
+"""The per-robot search's repairs (robots.build_profile) on real paths: every release it is given is
+met, and searches that used to rebuild one robot forever now settle (eleventh session)."""
+
+import numpy as np
+
+import simplan.timing as timing
+from simplan.loaders import load_scenario
+from simplan.timing import meetings
+from simplan.timing import robots as R
+from simplan.timing.paths import robot_paths
+from simplan.timing.team import team_spline
+from tests.test_timing_crowd_cost import ROOT, _crowd, _grid
+
+
+def _unmet(prof, thresholds, dues):
+    """Indices of releases (threshold, due) that the profile reaches earlier than the search allows."""
+    return np.flatnonzero(prof.reach(thresholds) < np.asarray(dues) - R._SLACK_S)
+
+
+def test_build_profile_meets_every_release_on_a_crowds_paths():
+    """e-blocks-36 (prioritized-astar): each robot's real thresholds, each release its leader's free
+    arrival at the lead point delayed by a random 0-60 %: build_profile's profile reaches none of
+    them early. (The tenth session's code fails this: a repair could make an earlier threshold early
+    again, and a threshold up to 1 mm before an edge was repaired at the edge, which a robot
+    leaving a stop reaches up to 13 ms after it.)"""
+    plan = _crowd()
+    limits = load_scenario(ROOT / "scripts/maps/scenarios/e-blocks-36.yaml").limits
+    fitted = team_spline(plan)
+    grid, gp, distance = _grid(plan)
+    paths = robot_paths(fitted[2], grid, np.full(plan.n_robots, limits.v_max), limits.a_max, limits.j_max)
+    c = meetings.precedence_arrays(paths, gp, distance)
+    free = [R.free_profile(p) for p in paths]
+    rng = np.random.default_rng(0)
+    repaired = 0
+    for j in range(plan.n_robots):
+        idx = np.flatnonzero(c.fol == j)
+        lead = np.array([free[i].reach([s])[0] for i, s in zip(c.lead[idx], c.lead_s[idx])])
+        for _trial in range(2):
+            due = lead * rng.uniform(1.0, 1.6, len(idx))
+            prof = R.build_profile(paths[j], list(zip(c.thr[idx], due)), c.lead_s[c.lead == j])
+            assert len(_unmet(prof, c.thr[idx], due)) == 0, f"robot {j}"
+            repaired += len(_unmet(free[j], c.thr[idx], due)) > 0
+    assert repaired > 36  # (not vacuous: most free profiles break some release)
+
+
+def test_a_search_that_rebuilt_one_robot_forever_now_settles():
+    """a-field-medium-6-r015 planned by orca-bias: the search spent its budget rebuilding the same
+    robot (its repair left a release unmet); now the robots timing wins, proven, ~28 % below the
+    release clock it fell back to."""
+    from simplan import pipeline
+
+    scenario = load_scenario(ROOT / "scripts/maps/scenarios/a-field-medium-6-r015.yaml")
+    plan, _ = pipeline.make_plan(scenario, "orca-bias", seed=0)
+    ref = timing.time_plan(plan, scenario.limits, timing="robots")
+    clock = timing.time_plan(plan, scenario.limits, timing="release")
+    assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
+    assert ref.finish_times().max() < 0.8 * clock.finish_times().max()
+
+
+def test_the_search_budget_stops_growing_past_32_robots(monkeypatch):
+    """The budget is PROFILES_PER_ROBOT a robot up to PROFILES_MAX in all: on the 36-robot crowd
+    the search spends at most PROFILES_MAX profiles."""
+    made = []
+
+    class Budget(R.Budget):
+        def __init__(self, profiles):
+            super().__init__(profiles)
+            made.append(profiles)
+
+    monkeypatch.setattr(R, "Budget", Budget)
+    plan = _crowd()
+    limits = load_scenario(ROOT / "scripts/maps/scenarios/e-blocks-36.yaml").limits
+    timing.time_plan(plan, limits, timing="robots")
+    assert made and max(made) == min(R.PROFILES_MAX, R.PROFILES_PER_ROBOT * plan.n_robots) < 36 * 50
