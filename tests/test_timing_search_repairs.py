@@ -72,3 +72,40 @@ def test_the_search_budget_stops_growing_past_32_robots(monkeypatch):
     limits = load_scenario(ROOT / "scripts/maps/scenarios/e-blocks-36.yaml").limits
     timing.time_plan(plan, limits, timing="robots")
     assert made and max(made) == min(R.PROFILES_MAX, R.PROFILES_PER_ROBOT * plan.n_robots) < 36 * 50
+
+
+def _settled_search(plan, limits):
+    """time_robots on plan's paths and constraints as time_plan makes them (no give-up), and the
+    arrays chain_bounds takes, from the free profiles."""
+    from simplan.timing import interaction_grid, proof
+    from simplan.timing.paths import PathFits
+
+    fitted = team_spline(plan)
+    grid, gp, distance = interaction_grid(fitted, proof.swept_min_distance(plan.positions))
+    paths = PathFits(fitted[2], grid).paths(np.full(plan.n_robots, limits.v_max), limits.a_max, limits.j_max, None)
+    c = meetings.precedence_arrays(paths, gp, distance)
+    profiles = R.time_robots(paths, c, give_up_s=1e9)
+    free = [R.free_profile(p) for p in paths]
+    led = R._indices_by(c.lead, plan.n_robots)
+    lead_time, rest = np.zeros(len(c.fol)), np.zeros(len(c.fol))
+    for i, (k, mine) in enumerate(zip(led, R._indices_by(c.fol, plan.n_robots))):
+        lead_time[k] = free[i].reach(c.lead_s[k])
+        rest[mine] = R.cruise_time_to_go(paths[i], c.thr[mine])
+    bounds = R.chain_bounds(paths, c.fol, c.thr, c.lead, c.lead_s, lead_time, rest, led)
+    return profiles, free, bounds
+
+
+def test_chain_bounds_never_pass_a_settled_searchs_finish_times():
+    """Where the search settles (orca-bias plans of two fields and of swap-32, whose searches settle
+    after 40-900 profiles), every robot's chain bound is at most its settled profile's finish: the
+    bound that lets time_robots give up before building any profile never gives up on a search that
+    would have settled. Not vacuous: on each plan some robot's bound is within 20 % of its finish."""
+    from simplan import pipeline
+
+    for name in ("field-6-s0", "field-8-s3", "swap-32"):
+        scenario = load_scenario(name)
+        plan, _ = pipeline.make_plan(scenario, "orca-bias", seed=0)
+        profiles, free, bounds = _settled_search(plan, scenario.limits)
+        finish = np.array([p.finish for p in profiles])
+        assert np.all(bounds <= finish + 1e-9), name
+        assert np.max(bounds / finish) > 0.8, name

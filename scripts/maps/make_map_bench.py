@@ -13,6 +13,7 @@ the starts and goals are valid for the robot radius and every goal is reachable 
 occupancy grid inflated by radius + 0.1 m (the map leaves a solution; waiting may still be needed).
 
     python scripts/maps/make_map_bench.py [--out scripts/maps/scenarios]
+    python scripts/maps/make_map_bench.py --seed-offset 1000 --max-robots 16 --out /tmp/heldout   # held out
 """
 
 from __future__ import annotations
@@ -123,9 +124,12 @@ def scene(name, starts, goals, obstacles, radius=0.3) -> dict:
     }
 
 
+SEED_OFFSET = 0  # added to every layout's seed: --seed-offset draws a held-out set of the same families
+
+
 def draw(make, seed: int, radius: float):
     """Call make(rng) → (starts, goals, obstacles) until the layout is valid (bounded tries)."""
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed + SEED_OFFSET)
     for _ in range(300):
         out = make(rng)
         if out is not None and valid(out[2], out[0], out[1], radius):
@@ -466,16 +470,25 @@ def catalogue() -> list[tuple[str, callable]]:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(Path(__file__).parent / "scenarios"))
+    ap.add_argument("--seed-offset", type=int, default=0,
+                    help="added to every layout seed: a held-out set of the same families (0: the benchmark)")
+    ap.add_argument("--max-robots", type=int, default=0, help="only files of at most this many robots (0: all)")
     args = ap.parse_args(argv)
+    global SEED_OFFSET
+    SEED_OFFSET = args.seed_offset
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    written = 0
     for name, make in catalogue():
         result = make()
         radius = result[3] if len(result) == 4 else 0.3
         starts, goals, obstacles = result[:3]
+        if args.max_robots and len(starts) > args.max_robots:
+            continue
         data = scene(name, starts, goals, obstacles, radius)
         (out / f"{name}.yaml").write_text(yaml.safe_dump(data, sort_keys=False, width=200))
-    print(f"wrote {len(catalogue())} scenarios to {out}")
+        written += 1
+    print(f"wrote {written} scenarios to {out}")
 
 
 if __name__ == "__main__":
