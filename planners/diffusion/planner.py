@@ -82,7 +82,8 @@ def default_prior(scenario: Scenario) -> str:
     93.1 s (docs/maps.md)."""
     if not scenario.obstacles:
         return "uniform-sparse:30"
-    astar = f"prioritized-astar@max_expansions={PRIOR_EXPANSIONS}+time_limit={PRIOR_ASTAR_SECONDS}"
+    astar = (f"prioritized-astar@max_expansions={PRIOR_EXPANSIONS}+order_budget={PRIOR_ORDER_NODES}"
+             f"+time_limit={PRIOR_ASTAR_SECONDS}")
     return f"first-feasible:{astar}|orca-bias"
 
 
@@ -123,6 +124,11 @@ SWEEP = 2  # points between waypoints that the refine's hinges also hold clear a
 # CPU s for the prioritized-astar prior (its own time limit): a slow prior cannot eat the plan's budget
 PRIOR_ASTAR_SECONDS = 20
 PRIOR_EXPANSIONS = 20_000  # per robot, for the prioritized-astar prior (bounds its cost on big teams)
+# The prior's extra priority orders stop at this many search nodes (prioritized-astar's order_budget):
+# about 11 CPU s here, well inside PRIOR_ASTAR_SECONDS, so the prior depends on the seed only where the
+# default 4 M (about 21 s here) could meet that clock on a slower machine. At the prior's settings the
+# map benchmark's heaviest files spent at most 1.27 M (docs/maps.md, eleventh session).
+PRIOR_ORDER_NODES = 2_000_000
 PAIR_LIST_FROM = 24  # robots: from here the collision term sums only blocks of robots that meet
 HARD_WEIGHT = 1e4  # the refine's stiff hinges at the check's distances + HARD_SLACK_M (costs.CostConfig)
 HARD_SLACK_M = 0.03
