@@ -99,8 +99,7 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
     rad = np.sqrt(((blocks - centre[:, None]) ** 2).sum(-1).max(1)) * (1 + 1e-9) + margin
     bx, by = blocks[..., 0].copy(), blocks[..., 1].copy()
-    cand = cKDTree(centre).query_pairs(distance + 2 * float(rad.max()), output_type="ndarray")
-    c1, c2 = cand[:, 0], cand[:, 1]
+    c1, c2 = _chunk_pairs(centre, rad, distance)
     near = ((centre[c1] - centre[c2]) ** 2).sum(1) <= (distance + rad[c1] + rad[c2]) ** 2
     near &= c1 // nc != c2 // nc
     c1, c2 = c1[near], c2[near]
@@ -179,6 +178,30 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
         pair, a, b = pair[order], a[order], b[order]
     fol, lead = np.divmod(pair, n)
     return Records(fol, b, lead, a, last)
+
+
+SMALL_CHUNKS = 0.25  # × the largest chunk radius: chunks up to it are queried among themselves first
+
+
+def _chunk_pairs(centre: np.ndarray, rad: np.ndarray, distance: float):
+    """Every pair of chunks (each pair once, either way round) whose circles may come within the
+    distance, a superset of meeting_records' near pairs. One k-d tree query at distance + twice the
+    largest radius lists pairs of parked robots' chunks (radius ~0) out to that radius too, so
+    chunks up to SMALL_CHUNKS × the largest radius are queried among themselves at their own largest
+    radius, the rest among themselves and against them (the same near pairs come out: measured on
+    e-blocks-100 orca-bias, 7.95 M candidates → 4.71 M, 1.0 → 0.34 s; prioritized-astar 0.11 → 0.04 s)."""
+    top = float(rad.max()) if len(rad) else 0.0
+    small = rad <= SMALL_CHUNKS * top
+    s, big = np.flatnonzero(small), np.flatnonzero(~small)
+    if len(s) == 0 or len(big) == 0:
+        cand = cKDTree(centre).query_pairs(distance + 2 * top, output_type="ndarray")
+        return cand[:, 0], cand[:, 1]
+    rs, rb = float(rad[s].max()), top
+    ts, tb = cKDTree(centre[s]), cKDTree(centre[big])
+    ss = ts.query_pairs(distance + 2 * rs, output_type="ndarray")
+    bb = tb.query_pairs(distance + 2 * rb, output_type="ndarray")
+    sb = ts.sparse_distance_matrix(tb, distance + rs + rb, output_type="ndarray")
+    return np.r_[s[ss[:, 0]], big[bb[:, 0]], s[sb["i"]]], np.r_[s[ss[:, 1]], big[bb[:, 1]], big[sb["j"]]]
 
 
 def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
