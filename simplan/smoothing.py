@@ -81,15 +81,19 @@ def _smooth(positions, tau, tolerance, iterations=16, fixed=1) -> BSpline:
             coef[fixed : m - fixed] = _solve_banded_spd(bands_b + lam * bands_g, rhs_data - lam * rhs_ends)
         else:
             cols = [np.flatnonzero(np.repeat(group == g, 2)) for g in range(len(values))]
-            bands = np.empty((k + 1, size * len(values)))
-            rhs = np.zeros((size * len(values), max(len(c) for c in cols)))
-            for g, value in enumerate(values):
-                lam, rows = scale * 10.0**value, slice(g * size, (g + 1) * size)
-                bands[:, rows] = bands_b + lam * bands_g
-                rhs[rows, : len(cols[g])] = rhs_data[:, cols[g]] - lam * rhs_ends[:, cols[g]]
-            x = _solve_banded_spd(bands, rhs)
-            for g in range(len(values)):
-                coef[fixed : m - fixed, cols[g]] = x[g * size : (g + 1) * size, : len(cols[g])]
+            # one system per column count: a block padded to the widest block's columns costs those
+            # columns' solves (measured, 100 robots: 93 one-robot blocks padded to 12 columns)
+            for width in sorted({len(c) for c in cols}):
+                same = [g for g in range(len(values)) if len(cols[g]) == width]
+                bands = np.empty((k + 1, size * len(same)))
+                rhs = np.empty((size * len(same), width))
+                for b, g in enumerate(same):
+                    lam, rows = scale * 10.0 ** values[g], slice(b * size, (b + 1) * size)
+                    bands[:, rows] = bands_b + lam * bands_g
+                    rhs[rows] = rhs_data[:, cols[g]] - lam * rhs_ends[:, cols[g]]
+                x = _solve_banded_spd(bands, rhs)
+                for b, g in enumerate(same):
+                    coef[fixed : m - fixed, cols[g]] = x[b * size : (b + 1) * size]
         # The largest waypoint error per robot: np.linalg.norm's sqrt(x² + y²), the root taken of the
         # largest sum only (sqrt is monotone: the same float)
         e = (basis @ coef - y).reshape(horizon, n, 2)
