@@ -12,13 +12,18 @@ its own path, coupled to the others only where the plan has them interact.
    plan's own minimum distance minus the tolerance). Then j may not reach arc length S_j(g_b) before i has
    reached S_i(g_a): whoever passed the shared region first in the plan passes it first again. Every
    constraint goes from an earlier to a strictly later plan time, so the graph has no cycles (no
-   deadlock; the plan's own schedule satisfies all of them). Per (follower, leader) pair only the record
+   deadlock; the plan's own schedule satisfies all of them but those where the follower already waited
+   at its threshold while the leader passed: 0.8 % of a prioritized-astar crowd's records, none on
+   diffusion's plans, docs/makespan.md, eleventh session). Per (follower, leader) pair only the record
    constraints are kept (the leader's index grows with the follower's), found without listing every
    close pair (meetings.meeting_records: a crowd has ~60 close pairs per record).
 3. Release times R = W_leader(S_leader) (first time the leader's phase reaches it) are met by the
    follower: a delayed start when it is still at rest at its start, else a slower cruise over the stretch
-   before the threshold (bisected), else a stop at the threshold and a wait. Robots are rebuilt
-   Gauss–Seidel until every constraint holds (releases only grow, so this ends) or give up.
+   before the threshold (bisected), else a stop at the threshold and a wait; a threshold that a later
+   repair made early again is repaired again (build_profile). Robots are rebuilt Gauss–Seidel until
+   every constraint holds (releases only grow, so this ends) or give up: within a budget of profiles,
+   or at once where a lower bound shows some robot must finish after the clock to beat (each robot's
+   remaining cruise time, and chain_bounds along the chains of constraints).
 4. Nothing here is trusted: `simplan.timing.proof` checks the sampled reference (limits in the 2D norm,
    swept pairwise distance ≥ plan minimum − tolerance) and time_plan falls back to the team timing.
 """
