@@ -276,3 +276,25 @@ def test_the_extra_orders_stop_where_their_expansion_budget_runs_out_and_the_clo
     slow = PrioritizedAStarPlanner().plan(scenario, seed=1)
     assert not slow.info["time_limit_hit"] and slow.info["order_expansions"] == spent
     np.testing.assert_array_equal(slow.positions, full.positions)
+
+
+def test_more_orders_are_drawn_while_every_order_leaves_a_robot_unrouted(tmp_path):
+    """An unseen map (scripts/maps/make_unseen_families.py: 4 robots crossing a plus of 1.4 m roads),
+    seed 1: in all 15 orders of the first 16 draws robot 3 is boxed in, so the default goes on drawing new
+    orders (up to ORDERS_IF_FAILING) until one routes everyone; orders=16 keeps the old plan and its
+    unrouted robot. Plans whose first 16 orders route everyone are untouched (no map benchmark cell has an
+    unrouted robot)."""
+    import yaml
+
+    from planners.prioritized_astar import planner as pa
+    from scripts.maps.make_map_bench import scene
+    from scripts.maps.make_unseen_families import plus
+
+    path = tmp_path / "plus.yaml"
+    path.write_text(yaml.safe_dump(scene("plus", *plus(4, 1.4, 701))))
+    scenario = load_scenario(path)
+    old = PrioritizedAStarPlanner(orders=pa.ORDERS).plan(scenario, seed=1)
+    assert old.info["failed_robots"] == [3] and old.info["priority_orders_tried"] <= pa.ORDERS
+    new = PrioritizedAStarPlanner().plan(scenario, seed=1)
+    assert new.info["failed_robots"] == [] and new.info["priority_orders_tried"] > pa.ORDERS
+    assert check_plan(new.positions, scenario, new.dt)["feasible"]

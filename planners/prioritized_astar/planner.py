@@ -71,6 +71,9 @@ RESTARTS = 8  # re-plans with the failed robots first
 WEIGHT = 2.0  # heuristic weight of the second, bounded-suboptimal search of a robot
 OPTIMAL_BUDGET = 10  # optimal-search expansions per cell of the robot's independent path
 ORDERS = 16  # priority orders tried (the distance order and seeded permutations) for small teams
+# ... and up to this many while every order tried leaves some robot unrouted (an unseen plus-shaped
+# crossing, f-plus-1.4-4 seed 1: 15 orders, all with robot 3 boxed in; docs/maps.md, eleventh session)
+ORDERS_IF_FAILING = 64
 EXTRA_RESTARTS = 1  # re-plans of an extra priority order (the first order gets `restarts`)
 # nodes the extra priority orders may expand together (their share of the plan's work, counted, not
 # timed): above the most any map benchmark file spent (3.7 M, d-highway-30x3-12), and at ~190 k nodes per
@@ -195,13 +198,18 @@ class PrioritizedAStarPlanner:
         dt = res / scenario.limits.v_max
         # an order the user names is kept; the default one is the first of several for small teams
         orders = self.orders or (ORDERS if self.order_default and n <= ORDER_ROBOTS else 1)
+        # while every order so far leaves a robot unrouted, the default goes on drawing (new orders only)
+        most = ORDERS_IF_FAILING if self.orders is None and orders == ORDERS else orders
         rng = np.random.default_rng(seed)
-        tried, expanded_all, done, per_order = [], 0, [], []
+        tried, expanded_all, done, per_order, seen = [], 0, [], [], {tuple(first)}
         order_stop, budget = "orders" if orders > 1 else "one order", None
-        for k in range(orders):
+        for k in range(most):
+            if k >= orders and min(len(d[2].failed) for d in done) == 0:
+                break
             base = first if k == 0 else [int(i) for i in rng.permutation(n)]
-            if k and base == first:
+            if k and base == first or (k >= orders and tuple(base) in seen):
                 continue
+            seen.add(tuple(base))
             if k and time.process_time() > deadline:
                 order_stop = "time_limit"
                 break
