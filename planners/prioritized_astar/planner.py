@@ -103,6 +103,19 @@ class Attempt:
     over_budget: bool = False  # a search would have passed the attempt's expansion budget: not a plan
 
 
+@dataclass
+class OrderSearch:
+    """What the priority orders' search found (PrioritizedAStarPlanner._order_search): `done` holds
+    (rank, order index, attempt, why it stopped) per order kept as a candidate."""
+
+    stop: str  # why no more orders: "orders", "order_budget", "time_limit", "one order"
+    done: list = field(default_factory=list)
+    tried: list = field(default_factory=list)  # failures per attempt, every order's
+    expanded: int = 0  # nodes, every attempt's
+    per_order: list = field(default_factory=list)  # nodes per order tried
+    budget: int | None = None  # nodes the extra orders might expand (None: one order)
+
+
 class PrioritizedAStarPlanner:
     """Options: `order` ("distance" | "index" | robot indices, highest priority first, e.g. "2-0-1"),
     `resolution` (m, 0.2), `margin` (m of inter-robot separation beyond 2·radius, 0.1), `inflate_margin`
@@ -196,42 +209,12 @@ class PrioritizedAStarPlanner:
         search = partial(self._attempt, robots, grid, radius, separation, max_steps)
         deadline = time.process_time() + self.time_limit
         dt = res / scenario.limits.v_max
-        # an order the user names is kept; the default one is the first of several for small teams
-        orders = self.orders or (ORDERS if self.order_default and n <= ORDER_ROBOTS else 1)
-        # while every order so far leaves a robot unrouted, the default goes on drawing (new orders only)
-        most = ORDERS_IF_FAILING if self.orders is None and orders == ORDERS else orders
-        rng = np.random.default_rng(seed)
-        tried, expanded_all, done, per_order, seen = [], 0, [], [], {tuple(first)}
-        order_stop, budget = "orders" if orders > 1 else "one order", None
-        for k in range(most):
-            if k >= orders and min(len(d[2].failed) for d in done) == 0:
-                break
-            base = first if k == 0 else [int(i) for i in rng.permutation(n)]
-            if k and base == first or (k >= orders and tuple(base) in seen):
-                continue
-            seen.add(tuple(base))
-            if k and time.process_time() > deadline:
-                order_stop = "time_limit"
-                break
-            # an extra order is a sample: one re-plan at most, each attempt stopped at the failure that
-            # outranks it (b-corridor-1.6x3-8: 36 full attempts, 10.6 s, before; docs/makespan.md), or
-            # where it would pass the expansions left of the extra orders' budget (then no candidate)
-            if k == 0:
-                candidate, stop_k, expanded = self._restarts(search, base, deadline, tried, self.restarts)
-                budget = left = self.order_budget if orders > 1 else None
-            else:
-                extra = partial(search, max_failures=min(len(d[2].failed) for d in done))
-                candidate, stop_k, expanded = self._restarts(extra, base, deadline, tried, EXTRA_RESTARTS, left)
-                left -= expanded
-            expanded_all += expanded
-            per_order.append(int(expanded))
-            if stop_k == "order_budget":
-                order_stop = "order_budget"
-                break
-            done.append((_rank(candidate), k, candidate, stop_k))
-            if stop_k == "time_limit":
-                order_stop = "time_limit"
-                break
+        # an order the user names is kept; the default one is the first of several for small teams, and
+        # goes on drawing (new orders only) while every order so far leaves a robot unrouted
+        several = self.orders is None and self.order_default and n <= ORDER_ROBOTS
+        orders = ORDERS if several else (self.orders or 1)
+        found = self._order_search(search, first, seed, deadline, orders, ORDERS_IF_FAILING if several else orders)
+        done, tried, expanded_all = found.done, found.tried, found.expanded
         assemble = partial(self._assemble, scenario, grid, independent)
         # Among the orders with the fewest failures (distinct grid plans), the one whose smoothed plan the
         # executor's default timing finishes first: the grid makespan ranks them only roughly (diagonal
@@ -274,11 +257,11 @@ class PrioritizedAStarPlanner:
             "priority_orders_tried": len(done),
             # why no more orders were tried: "orders" (all of them), "order_budget" (the next one would
             # have passed the extra orders' expansion budget), "time_limit", "one order"
-            "order_stop": order_stop,
-            "order_budget": budget,  # nodes the extra orders might expand (None: one order)
-            "order_expansions": per_order,  # per order tried, the first first (the last may be over budget)
+            "order_stop": found.stop,
+            "order_budget": found.budget,  # nodes the extra orders might expand (None: one order)
+            "order_expansions": found.per_order,  # per order tried, the first first (the last may be over budget)
             # the CPU time_limit stopped a search: the only case in which the plan depends on the clock
-            "time_limit_hit": any(s == "time_limit" for *_, s in done) or order_stop == "time_limit",
+            "time_limit_hit": any(s == "time_limit" for *_, s in done) or found.stop == "time_limit",
             "timed_makespan_s": timed.get(ordered[0]),
             "runners_up": runners_up,
             # what re-plans one of the runners-up in its order (priors.runner_up_priors)
@@ -308,6 +291,45 @@ class PrioritizedAStarPlanner:
         raw = np.stack([np.concatenate([p, np.repeat(p[-1:], length - len(p), 0)]) for p in paths])
         positions, window = smoothed(raw, scenario, self.smooth, self.margin, self.inflate_margin)
         return paths, positions, window
+
+    def _order_search(self, search, first, seed, deadline, orders: int, most: int) -> OrderSearch:
+        """The attempts of the priority orders: `first` (its own restarts), then permutations drawn from
+        `seed` up to `orders`, and past that up to `most` new ones while every order tried leaves a
+        robot unrouted. Extra orders share the order_budget's nodes; the CPU deadline stops them too."""
+        rng, n = np.random.default_rng(seed), len(first)
+        out = OrderSearch(stop="orders" if orders > 1 else "one order")
+        seen, left = {tuple(first)}, None
+        for k in range(most):
+            fewest = min((len(d[2].failed) for d in out.done), default=None)
+            if k >= orders and fewest == 0:
+                break
+            base = first if k == 0 else [int(i) for i in rng.permutation(n)]
+            if k and base == first or (k >= orders and tuple(base) in seen):
+                continue
+            seen.add(tuple(base))
+            if k and time.process_time() > deadline:
+                out.stop = "time_limit"
+                break
+            # an extra order is a sample: one re-plan at most, each attempt stopped at the failure that
+            # outranks it (b-corridor-1.6x3-8: 36 full attempts, 10.6 s, before; docs/makespan.md), or
+            # where it would pass the expansions left of the extra orders' budget (then no candidate)
+            if k == 0:
+                candidate, stop_k, expanded = self._restarts(search, base, deadline, out.tried, self.restarts)
+                out.budget = left = self.order_budget if orders > 1 else None
+            else:
+                extra = partial(search, max_failures=fewest)
+                candidate, stop_k, expanded = self._restarts(extra, base, deadline, out.tried, EXTRA_RESTARTS, left)
+                left -= expanded
+            out.expanded += expanded
+            out.per_order.append(int(expanded))
+            if stop_k == "order_budget":
+                out.stop = "order_budget"
+                break
+            out.done.append((_rank(candidate), k, candidate, stop_k))
+            if stop_k == "time_limit":
+                out.stop = "time_limit"
+                break
+        return out
 
     def _restarts(self, search, order, deadline, tried: list, restarts: int, budget=math.inf) -> tuple[Attempt, str, int]:
         """Attempts from one priority order, re-planned with the failed robots first (adaptive priorities)
