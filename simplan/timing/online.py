@@ -29,11 +29,10 @@ to passing a point its leader has not yet passed.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
 from simplan.timing import brake
+from simplan.timing.meetings import Constraints
 from simplan.timing.paths import robot_paths
 from simplan.timing.proof import limit_ratios
 from simplan.timing.reference import Reference
@@ -61,18 +60,9 @@ DECISIONS = 450_000
 STALL_S = 2.0  # every robot at rest this long, none finished: a standoff (give up)
 
 
-class Order(NamedTuple):
-    """Constraints sorted by (follower, threshold): follower may not reach arc length thr before
-    leader has reached lead_s."""
-
-    fol: np.ndarray
-    thr: np.ndarray
-    lead: np.ndarray
-    lead_s: np.ndarray
-
-
-def plan_order(paths, pairs) -> Order:
-    """The order of passage of the plan (module docstring, step 1) from its close_pairs Meetings."""
+def plan_order(paths, pairs) -> Constraints:
+    """The order of passage of the plan (module docstring, step 1) from its close_pairs Meetings, as
+    Constraints sorted by (follower, threshold)."""
     ri, gi, rj, gj = pairs
     keep = gi != gj
     ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
@@ -90,7 +80,7 @@ def plan_order(paths, pairs) -> Order:
     keep = (first > lead_g) & moving[fol]
     fol, thr, lead, lead_s = fol[keep], thr[keep], lead[keep], s_grid[lead[keep], lead_g[keep]]
     if len(fol) == 0:
-        return Order(*(np.zeros(0, t) for t in (int, float, int, float)))
+        return Constraints(*(np.zeros(0, t) for t in (int, float, int, float)))
     # per (follower, leader): only where the leader's point grows with the threshold (the others are
     # implied); ties on thr keep the farthest lead_s
     order = np.lexsort((-lead_s, thr, lead, fol))
@@ -100,7 +90,7 @@ def plan_order(paths, pairs) -> Order:
     rec = value > np.r_[-np.inf, np.maximum.accumulate(value)[:-1]]
     fol, thr, lead, lead_s = fol[rec], thr[rec], lead[rec], lead_s[rec]
     order = np.lexsort((thr, fol))
-    return Order(fol[order], thr[order], lead[order], lead_s[order])
+    return Constraints(fol[order], thr[order], lead[order], lead_s[order])
 
 
 class _Stretches:
@@ -127,7 +117,7 @@ class _Stretches:
             self.acc[i, k:], self.jerk[i, k:] = lims[-1, 1], lims[-1, 2]
 
 
-def simulate(paths, order: Order, control_dt: float, a_max: float, j_max: float, give_up_s: float):
+def simulate(paths, order: Constraints, control_dt: float, a_max: float, j_max: float, give_up_s: float):
     """(s, v, a) arrays (N, S): every robot's phase at every control step (module docstring, step 2;
     robots decide every SUBSTEPS control steps)."""
     dt = SUBSTEPS * control_dt
