@@ -8,8 +8,8 @@ from simplan.loaders import load_scenario
 from simplan.timing import meetings
 from simplan.timing import robots as R
 from simplan.timing.paths import robot_paths
-from simplan.timing.team import team_spline
-from tests.test_timing_crowd_cost import ROOT, _crowd, _grid
+from tests.test_timing_crowd_cost import ROOT, _crowd
+from tests.test_timing_crowdtime import _setup
 
 
 def _unmet(prof, thresholds, dues):
@@ -25,8 +25,7 @@ def test_build_profile_meets_every_release_on_a_crowds_paths():
     leaving a stop reaches up to 13 ms after it.)"""
     plan = _crowd()
     limits = load_scenario(ROOT / "scripts/maps/scenarios/e-blocks-36.yaml").limits
-    fitted = team_spline(plan)
-    grid, gp, distance = _grid(plan)
+    fitted, grid, gp, distance = _setup(plan)
     paths = robot_paths(fitted[2], grid, np.full(plan.n_robots, limits.v_max), limits.a_max, limits.j_max)
     c = meetings.precedence_arrays(paths, gp, distance)
     free = [R.free_profile(p) for p in paths]
@@ -77,11 +76,9 @@ def test_the_search_budget_stops_growing_past_32_robots(monkeypatch):
 def _settled_search(plan, limits):
     """time_robots on plan's paths and constraints as time_plan makes them (no give-up), and the
     arrays chain_bounds takes, from the free profiles."""
-    from simplan.timing import interaction_grid, proof
     from simplan.timing.paths import PathFits
 
-    fitted = team_spline(plan)
-    grid, gp, distance = interaction_grid(fitted, proof.swept_min_distance(plan.positions))
+    fitted, grid, gp, distance = _setup(plan)
     paths = PathFits(fitted[2], grid).paths(np.full(plan.n_robots, limits.v_max), limits.a_max, limits.j_max, None)
     c = meetings.precedence_arrays(paths, gp, distance)
     profiles = R.time_robots(paths, c, give_up_s=1e9)

@@ -3,22 +3,20 @@ eleventh session): a plus-shaped crossing, a ring around a block, a zig-zag of s
 (rotated) channel, a grid of pillars. Deterministic from fixed seeds, drawn and checked like the
 benchmark's layouts (make_map_bench.draw: valid starts and goals, every goal reachable).
 
-    python scripts/maps/make_unseen_families.py [--out /tmp/unseen]
+    python -m scripts.maps.make_unseen_families [--out /tmp/unseen]   # from the repository root
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from scripts.maps.make_map_bench import WALL, both_ways, draw, enclosure, free_points, scene, wall_with_gaps  # noqa: E402
-from simplan.geometry import Box, Circle  # noqa: E402
+from scripts.maps.make_map_bench import WALL, both_ways, draw, enclosure, free_points, scene, wall_with_gaps
+from simplan.geometry import Box, Circle
 
 
 def plus(n, arm_w, seed, radius=0.3):
