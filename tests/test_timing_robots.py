@@ -183,8 +183,9 @@ def test_a_slowed_robot_does_not_drag_the_others_onto_its_limit():
 
 
 def test_cruise_time_to_go_bounds_every_profile_of_the_search_from_below():
+    from simplan.timing.bounds import cruise_time_to_go
     from simplan.timing.paths import robot_paths
-    from simplan.timing.robots import cruise_time_to_go, free_profile
+    from simplan.timing.robots import free_profile
     from simplan.timing.team import team_spline
 
     t = np.linspace(0.0, 1.0, 61)

@@ -7,6 +7,7 @@ import simplan.timing as timing
 from simplan.loaders import load_scenario
 from simplan.timing import meetings
 from simplan.timing import robots as R
+from simplan.timing.bounds import chain_bounds, cruise_time_to_go
 from simplan.timing.paths import robot_paths
 from tests.test_timing_crowd_cost import ROOT, _crowd
 from tests.test_timing_crowdtime import _setup
@@ -87,8 +88,8 @@ def _settled_search(plan, limits):
     lead_time, rest = np.zeros(len(c.fol)), np.zeros(len(c.fol))
     for i, (k, mine) in enumerate(zip(led, R._indices_by(c.fol, plan.n_robots))):
         lead_time[k] = free[i].reach(c.lead_s[k])
-        rest[mine] = R.cruise_time_to_go(paths[i], c.thr[mine])
-    bounds = R.chain_bounds(paths, c.fol, c.thr, c.lead, c.lead_s, lead_time, rest, led)
+        rest[mine] = cruise_time_to_go(paths[i], c.thr[mine])
+    bounds = chain_bounds(paths, c.fol, c.thr, c.lead, c.lead_s, lead_time, rest, led, R._SLACK_S + R._REACH_DT)
     return profiles, free, bounds
 
 
