@@ -140,3 +140,22 @@ def test_default_chain_gives_the_same_reference_with_the_plain_pairs(monkeypatch
         assert (fast.method, fast.info["fallback"]) == (plain.method, plain.info["fallback"])
         for k in ("t", "positions", "velocities", "accelerations"):
             assert np.array_equal(getattr(fast, k), getattr(plain, k))
+
+
+def test_meeting_records_on_many_small_random_walks():
+    """40 small random plans (2-9 robots, 1-70 samples) against the plain records: robots that park
+    with a jitter far below the distance, two that pass one point at the same sample, a robot that
+    retraces its path; every chunk size from 1 to 9 and distances around the walks' spread."""
+    rng = np.random.default_rng(15)
+    for case in range(40):
+        n, g = int(rng.integers(2, 10)), int(rng.integers(1, 71))
+        walks = np.cumsum(rng.normal(scale=0.1, size=(n, g, 2)), axis=1) + rng.uniform(-0.8, 0.8, (n, 1, 2))
+        if g > 4:
+            lo = int(rng.integers(0, g - 2))
+            walks[0, lo:] = walks[0, lo] + rng.normal(scale=1e-7, size=(g - lo, 2))  # parks, jittering
+            at = int(rng.integers(0, g))
+            walks[1, at] = walks[-1, at]  # two robots at one point at the same sample
+            walks[-1, g // 2 :] = walks[-1, : g - g // 2][::-1]  # goes back the way it came
+        for d in rng.uniform(0.05, 1.0, 2):
+            chunk = int(rng.integers(1, 10))
+            assert _same(meeting_records(walks, d, chunk), _plain_records(walks, d)), (case, d, chunk)

@@ -76,10 +76,12 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     meetings (b ≥ a here) per robot is its last meeting. Samples go in chunks of `chunk` consecutive
     ones (None: CHUNKS' rule) with bounding circles; chunk pairs whose circles come within the
     distance (a k-d tree over the centres) are the only places samples can meet; each (leader chunk,
-    follower) walks its candidate follower chunks in time order, testing only the leader samples near
-    that chunk's circle, and a leader sample stops at its first meeting. The distance test is
-    cKDTree's, d² ≤ distance²: tests/test_timing_crowd_cost.py checks the result equals the plain
-    computation from close_pairs on real plans."""
+    follower) walks its candidate follower chunks in time order, testing only the open leader samples
+    near that chunk's circle (each against the chunk's samples), and a leader sample stops at its
+    first meeting. The groups are in (follower, leader, leader time) order, so the records are read
+    off walking them backwards, with no sort. The distance test is cKDTree's, d² ≤ distance²:
+    tests/test_timing_crowd_cost.py checks the result equals the plain computation from close_pairs
+    on real plans and random walks."""
     n, g, _ = grid_positions.shape
     empty = np.zeros(0, np.int64)
     last = np.full(n, -1, np.int64)
@@ -99,83 +101,92 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
     rad = np.sqrt(((blocks - centre[:, None]) ** 2).sum(-1).max(1)) * (1 + 1e-9) + margin
     bx, by = blocks[..., 0].copy(), blocks[..., 1].copy()
+    cx, cy = centre[:, 0].copy(), centre[:, 1].copy()
+    robot_of = np.repeat(np.arange(n), nc)
     c1, c2 = _chunk_pairs(centre, rad, distance)
-    near = ((centre[c1] - centre[c2]) ** 2).sum(1) <= (distance + rad[c1] + rad[c2]) ** 2
-    near &= c1 // nc != c2 // nc
-    c1, c2 = c1[near], c2[near]
-    k1, k2 = c1 % nc, c2 % nc
-    # leader chunk no later than the follower's (both ways round when they are the same chunk index)
-    lead_c = np.r_[c1[k1 <= k2], c2[k2 <= k1]]
-    fol_c = np.r_[c2[k1 <= k2], c1[k2 <= k1]]
-    if len(lead_c) == 0:
+    r1, r2 = robot_of[c1], robot_of[c2]
+    keep = r1 != r2  # (a robot's own chunks never count)
+    c1, c2, r1, r2 = c1[keep], c2[keep], r1[keep], r2[keep]
+    dx, dy = cx[c1] - cx[c2], cy[c1] - cy[c2]
+    reach = distance + rad[c1] + rad[c2]
+    keep = dx * dx + dy * dy <= reach * reach
+    c1, c2, r1, r2 = c1[keep], c2[keep], r1[keep], r2[keep]
+    if len(c1) == 0:
         return Records(empty, empty, empty, empty, last)
-    code = np.sort((lead_c.astype(np.int64) * n + fol_c // nc) * nc + fol_c % nc)
-    group, fol_k = np.divmod(code, nc)  # group: (leader chunk, follower robot)
-    fol_c = (group % n) * nc + fol_k
+    k1, k2 = c1 - r1 * nc, c2 - r2 * nc
+    # groups (follower robot, leader robot, leader chunk), each with its follower chunks in time order:
+    # the leader chunk no later than the follower's (both ways round when they are the same index)
+    swap = k1 > k2
+    lead_r, fol_r = np.where(swap, r2, r1), np.where(swap, r1, r2)
+    code = ((fol_r * n + lead_r) * nc + np.minimum(k1, k2)) * nc + np.maximum(k1, k2)
+    both = np.flatnonzero(k1 == k2)
+    code = np.sort(np.r_[code, ((r1[both] * n + r2[both]) * nc + k1[both]) * nc + k1[both]])
+    group, fol_k = np.divmod(code, nc)
     starts = np.r_[0, np.flatnonzero(group[1:] != group[:-1]) + 1]
     counts = np.diff(np.r_[starts, len(group)])
-    g_lead_c, g_fol = np.divmod(group[starts], n)
-    g_lead_k = g_lead_c % nc
-    first = np.full((len(starts), chunk), g, np.int64)  # first follower sample after a that meets a
-    met = np.zeros(first.shape, bool)  # some follower sample at or after a meets a
-    open_ = np.arange(chunk) < g - g_lead_k[:, None] * chunk  # leader samples still without a first
-    at_or_after = np.triu(np.ones((chunk, chunk), bool))  # [i, j]: follower j vs leader i, same chunk
-    after = np.triu(at_or_after, 1)
+    pair, g_lead_k = np.divmod(group[starts], nc)
+    g_fol, g_lead = np.divmod(pair, n)
+    g_lead_c = g_lead * nc + g_lead_k
+    fol_k = fol_k.astype(np.intp)
+    first = np.full(len(starts) * chunk, g, np.int64)  # first follower sample after a that meets a
+    at_a = np.zeros(first.shape, bool)  # the follower sample at a (same time) meets a
+    open_ = (np.arange(chunk) < g - g_lead_k[:, None] * chunk).ravel()  # leader samples without a first
+    col = np.tile(np.arange(chunk), len(starts))  # each leader sample's place in its chunk
+    samples = np.arange(chunk)
     d2max = distance * distance
     active = np.arange(len(starts))
+    per_pass = max(1, _GROUPS_PER_PASS * 64 // (chunk * chunk))
     for t in range(int(counts.max())):  # the t-th candidate follower chunk of every group at once
-        active = active[(counts[active] > t) & open_[active].any(1)]
+        active = active[counts[active] > t]
+        active = active[open_.reshape(-1, chunk)[active].any(1)]
         if len(active) == 0:
             break
-        for part in np.array_split(active, -(-len(active) // _GROUPS_PER_PASS)):
-            unit = starts[part] + t
-            lc, fc = g_lead_c[part], fol_c[unit]
-            ax, ay = bx[lc], by[lc]
-            # open leader samples near enough the follower chunk's circle (no other can meet it)
-            reach = ((distance + rad[fc]) ** 2)[:, None]
-            near = (ax - centre[fc, :1]) ** 2 + (ay - centre[fc, 1:]) ** 2 <= reach
-            near &= open_[part]
-            some = np.flatnonzero(near.any(1))
-            part, unit, fc, near, ax, ay = part[some], unit[some], fc[some], near[some], ax[some], ay[some]
-            d2 = ax[:, :, None] - bx[fc][:, None, :]
+        for lo in range(0, len(active), per_pass):
+            part = active[lo : lo + per_pass]
+            fk = fol_k[starts[part] + t]
+            fc = g_fol[part] * nc + fk
+            # the open leader samples near enough the follower chunk's circle (no other can meet it)
+            ax, ay = bx[g_lead_c[part]], by[g_lead_c[part]]
+            ex, ey = ax - cx[fc, None], ay - cy[fc, None]
+            reach = distance + rad[fc]
+            near = ex * ex + ey * ey <= (reach * reach)[:, None]
+            near &= open_.reshape(-1, chunk)[part]
+            row, c = np.nonzero(near)
+            if len(row) == 0:
+                continue
+            fc, fk = fc[row], fk[row]
+            flat = part[row] * chunk + c  # the leader sample's index in first
+            d2 = ax[row, c][:, None] - bx[fc]
             d2 *= d2
-            dy = ay[:, :, None] - by[fc][:, None, :]
+            dy = ay[row, c][:, None] - by[fc]
             d2 += dy * dy
             hit = d2 <= d2max
-            hit &= near[:, :, None]
-            same = np.flatnonzero(fol_k[unit] == g_lead_k[part])  # else every follower sample is later
-            hit[same] &= at_or_after
-            met[part] |= hit.any(2)
-            hit[same] &= after
-            found = hit.any(2)
-            at = fol_k[unit][:, None] * chunk + np.argmax(hit, 2)
-            first[part] = np.where(found, at, first[part])  # (chunks in time order: the first found)
-            open_[part] &= ~found
-    lead_idx = g_lead_k[:, None] * chunk + np.arange(chunk)
-    a_met = np.where(met, lead_idx, -1).max(1)  # (a meeting at (a, b ≥ a) is min(a, b) = a for both)
-    np.maximum.at(last, g_lead_c // nc, a_met)
+            same = np.flatnonzero(fk == g_lead_k[part[row]])  # else every follower sample is later
+            if len(same):
+                at_a[flat[same]] = hit[same, c[same]]
+                hit[same] &= samples > c[same, None]
+            idx = np.argmax(hit, 1)
+            found = np.flatnonzero(hit[np.arange(len(idx)), idx])
+            done = flat[found]
+            first[done] = fk[found] * chunk + idx[found]  # (chunks in time order: the first found)
+            open_[done] = False
+    lead_a = np.repeat(g_lead_k * chunk, chunk) + col
+    # each robot's last meeting: a meeting at (a, b ≥ a) is min(a, b) = a for both robots
+    a_met = np.where((first < g) | at_a, lead_a, -1).reshape(-1, chunk).max(1)
+    np.maximum.at(last, g_lead, a_met)
     np.maximum.at(last, g_fol, a_met)
-    gi, ci = np.nonzero(first < g)
-    pair = g_fol[gi] * n + g_lead_c[gi] // nc
-    a, b = lead_idx[gi, ci], first[gi, ci]
-    # Per pair, from the latest leader sample back: a record when its first(a) is ≤ all later ones'
-    # (offset by the pair's key: one running maximum serves every pair, as in precedence_arrays).
-    if float(n) * n * g * g < 2.0**62:  # one int64 key sorts like the three: faster
-        code, b = np.divmod(np.sort((pair * g + (g - 1 - a)) * g + b), g)
-        pair, a = np.divmod(code, g)
-        a = g - 1 - a
-    else:
-        order = np.lexsort((-a, pair))
-        pair, a, b = pair[order], a[order], b[order]
-    value = pair * (g + 1) + (g - b)
+    # Per pair, from the latest leader sample back: a record when its first(a) is ≤ all later ones'.
+    # The groups are in (pair, leader time) order; walking them backwards, offsetting by the pair
+    # (P − pair: grows along the walk) lets one running maximum serve every pair, as in
+    # precedence_arrays. Records then come out, forwards, in its order too: within a pair a later
+    # record's first(a) is no earlier, so (follower time, leader time) order is leader time order.
+    found = first < g
+    value = ((n * n - g_fol * n - g_lead) * (g + 1) + g)[:, None] - first.reshape(-1, chunk)
+    value = np.where(found.reshape(-1, chunk), value, -1).ravel()[::-1]
     rec = value >= np.r_[-1, np.maximum.accumulate(value)[:-1]]
-    pair, a, b = pair[rec], a[rec], b[rec]
-    if float(n) * n * g * g < 2.0**62:  # precedence_arrays' order: follower, leader, its time, leader's
-        code, a = np.divmod(np.sort((pair * g + b) * g + a), g)
-        pair, b = np.divmod(code, g)
-    else:
-        order = np.lexsort((a, b, pair))
-        pair, a, b = pair[order], a[order], b[order]
+    rec = np.flatnonzero(rec[::-1] & found)
+    grp = rec // chunk
+    pair, a, b = g_fol[grp] * n + g_lead[grp], lead_a[rec], first[rec]
     fol, lead = np.divmod(pair, n)
     return Records(fol, b, lead, a, last)
 
