@@ -43,6 +43,88 @@ def test_swept_min_distance_k_d_tree_path_equals_all_pairs_and_brute_force(monke
     assert proof.swept_min_distance(cases[-1]) == 0.0
 
 
+def _crowd_walks(seed, n=64, s=400):
+    """A crowd-like team: robots on a 0.7 m lattice wandering a little, a quarter of them parked with a
+    jitter of 1e-7 m, one robot that passes another 0.3 m away between two samples: many pairs near
+    the minimum at every mark, the minimum itself at no mark."""
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(n)))
+    lattice = 0.7 * np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2)[:n]
+    pos = lattice[:, None] + np.cumsum(rng.normal(scale=0.004, size=(n, s, 2)), axis=1)
+    parked = rng.choice(n, n // 4, replace=False)
+    pos[parked] = pos[parked, :1] + rng.normal(scale=1e-7, size=(len(parked), s, 2))
+    pos[1] = pos[0] + np.c_[np.full(s, 0.3), (np.arange(s) - 201.37) / (s - 1)]
+    return pos
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_swept_min_distance_on_crowds_every_block_size(monkeypatch, seed):
+    """On crowd-like teams (many pairs near the minimum, parked robots) the block k-d tree path gives
+    the all-pairs path's float whatever the block size (ones that do and do not divide the marks) and
+    the first radius, and both are the brute-force minimum."""
+    pos = _crowd_walks(seed)
+    monkeypatch.setattr(proof, "TREE_ABOVE", 10**12)
+    dense = proof.swept_min_distance(pos)
+    assert dense == pytest.approx(_brute(pos), abs=1e-12)
+    monkeypatch.setattr(proof, "TREE_ABOVE", 0)
+    for block in (1, 3, 8, 50, 10**4):
+        monkeypatch.setattr(proof, "BLOCK", block)
+        for guess in (None, 0.0, dense, 0.7, 5.0):
+            assert proof.swept_min_distance(pos, guess) == dense
+
+
+def test_window_bound_is_below_every_distance_in_the_window():
+    """_window_bound against the exact segment distances of random windows: two robots wandering,
+    going out and back, one parked, passing through each other; never above the true minimum."""
+    rng = np.random.default_rng(3)
+    worst = -np.inf
+    for case in range(3000):
+        k = int(rng.integers(2, 12))
+        a = np.cumsum(rng.normal(scale=rng.uniform(0.001, 0.2), size=(k, 2)), axis=0)
+        b = np.cumsum(rng.normal(scale=rng.uniform(0.001, 0.2), size=(k, 2)), axis=0) + rng.uniform(-1, 1, 2)
+        if case % 4 == 1:
+            a[k // 2 :] = a[: k - k // 2][::-1]  # goes back the way it came
+        if case % 4 == 2:
+            b[:] = b[0]  # parked
+        if case % 4 == 3:
+            b = a[::-1] + rng.normal(scale=1e-3, size=(k, 2))  # runs through a's path the other way
+        ra, rb = (float(np.hypot(*np.diff(x, axis=0).T).sum()) for x in (a, b))
+        d0, d1 = float(np.hypot(*(a[0] - b[0]))), float(np.hypot(*(a[-1] - b[-1])))
+        bound = float(proof._window_bound(np.array(d0), np.array(d1), np.array(ra), np.array(rb)))
+        exact = float(segment_distances(a[:-1], a[1:], b[:-1], b[1:]).min())
+        assert bound <= exact, case
+        worst = max(worst, bound - exact)
+    assert worst > -1e-3  # (tight somewhere: the test is not vacuous)
+
+
+def test_limit_ratios_a_few_robots_at_a_time_are_the_plain_ratios():
+    """The ratios on a reference of 11 robots (not a multiple of the rows per pass), one limit for all
+    and one per robot, equal the plain one-pass max_norm_ratio floats; a NaN sample stays NaN."""
+    from simplan.timing.phase import max_norm_ratio
+    from simplan.timing.reference import Reference
+
+    rng = np.random.default_rng(5)
+    n, s, dt = 11, 257, 0.01
+    vel = rng.normal(size=(n, s, 2))
+    acc = rng.normal(size=(n, s, 2))
+    ref = Reference.sampled(np.arange(s) * dt, np.cumsum(vel, axis=1) * dt, vel, acc, dt, "robots", 0.0)
+    for v_max in (np.full(n, 1.5), rng.uniform(0.5, 2.0, n)):
+        a_max, j_max = rng.uniform(1.0, 3.0, n), np.full(n, 10.0)
+        want = {
+            "speed": max_norm_ratio(vel, 1, v_max),
+            "acceleration": max_norm_ratio(acc, 1, a_max),
+            "jerk": max_norm_ratio(np.diff(acc, axis=1), 1, j_max, dt),
+        }
+        got = proof._limit_ratios(ref, v_max, a_max, j_max)
+        assert got == want and all(type(x) is float for x in got.values())
+    acc = acc.copy()
+    acc[7, 100, 0] = np.nan
+    bad = Reference.sampled(ref.t, ref.positions, vel, acc, dt, "robots", 0.0)
+    got = proof._limit_ratios(bad, np.full(n, 1.5), np.full(n, 2.0), np.full(n, 10.0))
+    assert np.isnan(got["acceleration"]) and np.isnan(got["jerk"])
+    assert not proof.prove(bad, bad.positions, 1.5, 2.0, 10.0, 0.1)["ok"]
+
+
 def _real_plan():
     """A real diffusion plan (two separate swaps, 4 robots; tests/data/slowed_handover.npz) and a
     curvy 3-robot one (half circle, line, a robot that does not move)."""

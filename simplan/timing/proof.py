@@ -36,12 +36,18 @@ def limit_ratios(ref, v_max, a_max, j_max) -> dict:
 
 
 def _limit_ratios(ref, v_max, a_max, j_max) -> dict:
-    v = max_norm_ratio(ref.velocities, 1, v_max)
-    a = max_norm_ratio(ref.accelerations, 1, a_max)
-    j = 0.0
-    if ref.positions.shape[1] > 1:
-        j = max_norm_ratio(np.diff(ref.accelerations, axis=1), 1, j_max, ref.control_dt)
-    return {"speed": v, "acceleration": a, "jerk": j}
+    """The ratios a few robots at a time (the largest of their largest: the same floats), so that the
+    jerk's finite differences and max_norm_ratio's temporaries stay small on a crowd's reference."""
+    v = a = j = 0.0
+    jerk = ref.positions.shape[1] > 1
+    for lo in range(0, ref.n_robots, ROWS_PER_PASS):
+        rows = slice(lo, lo + ROWS_PER_PASS)
+        acc = ref.accelerations[rows]
+        v = np.maximum(v, max_norm_ratio(ref.velocities[rows], 1, v_max[rows]))  # (NaN stays NaN)
+        a = np.maximum(a, max_norm_ratio(acc, 1, a_max[rows]))
+        if jerk:
+            j = np.maximum(j, max_norm_ratio(np.diff(acc, axis=1), 1, j_max[rows], ref.control_dt))
+    return {"speed": float(v), "acceleration": float(a), "jerk": float(j)}
 
 
 def swept_min_distance(positions: np.ndarray, guess: float | None = None) -> float:
@@ -50,13 +56,13 @@ def swept_min_distance(positions: np.ndarray, guess: float | None = None) -> flo
     Branch and bound, so 100 robots are not N² × samples: the same-time distances D on every k-th sample
     (k such that no robot moves more than 0.1 m in k samples) bound the minimum from above. Within the
     window of samples between two such marks robot i stays within R_i of where it is at either mark
-    (its path length in the window), so
-    two robots are at least max(D_c, D_c+1) − R_i − R_j apart there. Windows are checked
-    exactly (segment distances on each sample interval) in order of that bound, until the bound reaches
-    the best distance found: the result is the exact minimum either way, the same value as checking all.
-    Large teams find the close pairs at the marks with a k-d tree instead of all N² distances; `guess`
-    (a distance the minimum is likely near, e.g. the plan's for its timed reference) only sets the
-    tree's first search radius, never the result.
+    (its path length in the window), so two robots are at least max(D_c, D_c+1) − R_i − R_j and
+    (D_c + D_c+1 − R_i − R_j) / 2 apart there (_window_bound). Windows are checked exactly (segment
+    distances on each sample interval) in order of that bound, until the bound reaches the best
+    distance found: the result is the exact minimum either way, the same value as checking all. Large
+    teams find the close pairs with a k-d tree over each robot's circle around BLOCK consecutive marks
+    instead of all N² distances (_block_pairs); `guess` (a distance the minimum is likely near, e.g. the
+    plan's for its timed reference) only sets the tree's first search radius, never the result.
     """
     n, s, _ = positions.shape
     if n < 2:
@@ -64,13 +70,13 @@ def swept_min_distance(positions: np.ndarray, guess: float | None = None) -> flo
     if s == 1:  # one sample: the same-time distances are all there is
         i, j = np.triu_indices(n, 1)
         return float(np.linalg.norm(positions[i, 0] - positions[j, 0], axis=-1).min())
-    steps = _norm(np.diff(positions, axis=1))
+    steps = _steps(positions)
     step = float(steps.max())
     every = int(max(1, min(s - 1, 0.1 / max(step, 1e-9))))
     marks = np.unique(np.r_[np.arange(0, s, every), s - 1])  # coarse samples, the last one included
     coarse = positions[:, marks]  # (N, C, 2)
     reach = _window_reach(steps, marks)  # (N, C-1)
-    pairs_at = _near_pairs if n * (n - 1) // 2 * len(marks) > TREE_ABOVE else _all_pairs
+    pairs_at = _block_pairs if n * (n - 1) // 2 * len(marks) > TREE_ABOVE else _all_pairs
     best, a, b, w, low = pairs_at(coarse, reach, guess)
     if best <= 0.0 or len(a) == 0:  # distances are never below 0
         return best
@@ -101,43 +107,78 @@ def _all_pairs(coarse, reach, guess=None):
     for k in range(0, len(i), chunk):
         d[k : k + chunk] = _norm(coarse[i[k : k + chunk]] - coarse[j[k : k + chunk]])
     best = float(d.min())
-    low = np.maximum(d[:, :-1], d[:, 1:]) - reach[i] - reach[j] - _HAIR
+    low = _window_bound(d[:, :-1], d[:, 1:], reach[i], reach[j])
     pair, win = np.nonzero(low < best)
     return best, i[pair], j[pair], win, low[pair, win]
 
 
-def _near_pairs(coarse, reach, guess=None):
-    """_all_pairs from the pairs a k-d tree finds closer than (best + 2 × the largest reach) at each
-    mark: a window whose bound is below best has its pair that close at its left mark, and best itself
-    is among them. One tree holds every mark, the marks set far apart along a third axis."""
+BLOCK = 8  # marks per block of _block_pairs
+
+
+def _block_pairs(coarse, reach, guess=None):
+    """_all_pairs from the (pair, block of BLOCK windows) whose robots' circles around their marks of
+    that block come within radius ≥ best + 2 × the largest reach: a window whose bound is below best
+    has its pair that close at its left mark, and best itself is among them. The circles' centres go
+    in one k-d tree, the blocks set far apart along a third axis (N × C / BLOCK points, not N × C)."""
     n, c, _ = coarse.shape
-    pts = coarse.transpose(1, 0, 2).reshape(-1, 2)  # mark-major: flat index = mark · N + robot
-    diagonal = float(np.hypot(*np.ptp(pts, axis=0)))  # no two robots are farther apart at a mark
+    size = min(BLOCK, c - 1)  # (no more than the windows)
+    nb = -(-(c - 1) // size)
+    # block k's marks: k·size … k·size + size (both ends of its windows), the last mark repeated
+    at = np.minimum(np.arange(nb)[:, None] * size + np.arange(size + 1), c - 1)  # (nb, size + 1)
+    blk = coarse[:, at]  # (N, nb, size + 1, 2)
+    # each robot's circle around its marks of each block (the reductions over size + 1 marks one
+    # array operation per mark: numpy reduces a short inner axis slowly)
+    cols = [blk[:, :, m] for m in range(size + 1)]  # (N, nb, 2) each
+    lo, hi = np.minimum.reduce(cols), np.maximum.reduce(cols)
+    centre = 0.5 * (lo + hi)  # (N, nb, 2)
+    # radii a little larger than measured: rounding may not drop a block that holds a close mark
+    margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
+    rad = np.maximum.reduce([_norm(col - centre) for col in cols]) * (1 + 1e-9) + margin  # (N, nb)
+    x, y = coarse[..., 0], coarse[..., 1]
+    diagonal = float(np.hypot(x.max() - x.min(), y.max() - y.min()))  # no two robots are farther apart
     both = 2.0 * float(reach.max())  # the most two robots' reaches take off a window's bound
-    far = 2.0 * (diagonal + both) + 10.0  # more than any radius below
-    tree = cKDTree(np.c_[pts, np.repeat(np.arange(c) * far, n)])
+    top = 2.0 * float(rad.max())  # the most two circles' radii add to a radius
+    far = 2.0 * (diagonal + both + top) + 10.0  # more than any radius below
+    cx, cy = centre[..., 0].T.ravel(), centre[..., 1].T.ravel()  # block-major: index = block · N + robot
+    rad_f = rad.T.ravel()
+    tree = cKDTree(np.c_[cx, cy, np.repeat(np.arange(nb) * far, n)])
+    # (the guess uncapped: the timed reference's minimum is near its plan's, and a radius below the
+    # minimum + both needs a second query)
     first = 0.5 if guess is None or not np.isfinite(guess) else max(0.0, guess) + 0.05
-    radius = min(0.5, first, diagonal) + both + 1e-9
+    radius = min(first, diagonal) + both + 1e-9
     while True:
-        found = tree.query_pairs(radius, output_type="ndarray")
-        if len(found):
-            d0 = _norm(pts[found[:, 0]] - pts[found[:, 1]])  # (= coarse[a, mark] − coarse[b, mark])
-            best = float(d0.min())
+        found = tree.query_pairs(radius + top + margin, output_type="ndarray")
+        p, q = found[:, 0], found[:, 1]
+        dx, dy = cx[p] - cx[q], cy[p] - cy[q]
+        reach_pq = radius + rad_f[p] + rad_f[q]
+        keep = dx * dx + dy * dy <= reach_pq * reach_pq
+        k, a = np.divmod(p[keep], n)
+        b = q[keep] % n
+        d = _norm(blk[a, k] - blk[b, k])  # (P, size + 1): coarse[a, mark] − coarse[b, mark]
+        if d.size:
+            best = float(d.min())
             if best + both + 1e-9 <= radius:
                 break
             radius = best + both + 2e-9
         else:  # none that close: look farther (at diagonal + both every pair is found)
             radius = min(4.0 * radius, diagonal + both + 2e-9)
     if best <= 0.0:  # distances are never below 0: no window to look at
-        return best, found[:0, 0], found[:0, 0], found[:0, 0], d0[:0]
-    mark, a = np.divmod(found[:, 0], n)
-    b = found[:, 1] % n
-    win = mark < c - 1
-    a, b, w, d0 = a[win], b[win], mark[win], d0[win]
-    d1 = _norm(pts[(w + 1) * n + a] - pts[(w + 1) * n + b])  # (= coarse[a, w + 1] − coarse[b, w + 1])
-    low = np.maximum(d0, d1) - reach[a, w] - reach[b, w] - _HAIR
-    keep = low < best
-    return best, a[keep], b[keep], w[keep], low[keep]
+        return best, a[:0], a[:0], a[:0], d[:0, 0]
+    w = k[:, None] * size + np.arange(size)  # (P, size) the windows, left marks
+    real = w < c - 1
+    wc = np.minimum(w, c - 2)
+    low = _window_bound(d[:, :-1], d[:, 1:], reach[a[:, None], wc], reach[b[:, None], wc])
+    row, col = np.nonzero(real & (low < best))
+    return best, a[row], b[row], w[row, col], low[row, col]
+
+
+def _window_bound(d0, d1, ra, rb):
+    """A lower bound on two robots' distance within a window: d0, d1 their distances at its marks,
+    ra, rb their path lengths in it. A robot x from where it is at the left mark is at most r − x from
+    where it is at the right one, so the distance is ≥ d0 − xa − xb and ≥ d1 − (ra − xa) − (rb − xb):
+    ≥ their mean, (d0 + d1 − ra − rb) / 2, and ≥ max(d0, d1) − ra − rb; _HAIR below the larger."""
+    both = ra + rb
+    return np.maximum(np.maximum(d0, d1) - both, 0.5 * (d0 + d1 - both)) - _HAIR
 
 
 def _norm(x: np.ndarray) -> np.ndarray:
@@ -145,6 +186,25 @@ def _norm(x: np.ndarray) -> np.ndarray:
     its (…, 2) temporary and reduction over an axis of two."""
     a, b = x[..., 0], x[..., 1]
     return np.sqrt(a * a + b * b)
+
+
+ROWS_PER_PASS = 4  # robots whose sample steps are made at once: temporaries that stay small
+
+
+def _steps(positions: np.ndarray) -> np.ndarray:
+    """(N, S − 1): _norm(np.diff(positions, axis=1)), the same floats, a few robots at a time (on a
+    crowd's timed reference the one-pass temporaries are 100+ MB, mostly page faults)."""
+    n, s, _ = positions.shape
+    out = np.empty((n, s - 1))
+    for a in range(0, n, ROWS_PER_PASS):
+        p = positions[a : a + ROWS_PER_PASS]
+        dx = p[:, 1:, 0] - p[:, :-1, 0]
+        dy = p[:, 1:, 1] - p[:, :-1, 1]
+        dx *= dx
+        dy *= dy
+        dx += dy
+        np.sqrt(dx, out=out[a : a + ROWS_PER_PASS])
+    return out
 
 
 def _window_reach(steps: np.ndarray, marks: np.ndarray) -> np.ndarray:
