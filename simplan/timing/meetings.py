@@ -103,14 +103,16 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     bx, by = blocks[..., 0].copy(), blocks[..., 1].copy()
     cx, cy = centre[:, 0].copy(), centre[:, 1].copy()
     robot_of = np.repeat(np.arange(n), nc)
-    c1, c2 = _chunk_pairs(centre, rad, distance)
+    near = []  # the chunk pairs of two robots whose circles come within the distance
+    for c1, c2 in _chunk_pairs(centre, rad, distance):  # (filtered query by query: smaller temporaries)
+        keep = robot_of[c1] != robot_of[c2]  # (a robot's own chunks never count)
+        c1, c2 = c1[keep], c2[keep]
+        dx, dy = cx[c1] - cx[c2], cy[c1] - cy[c2]
+        reach = distance + rad[c1] + rad[c2]
+        keep = dx * dx + dy * dy <= reach * reach
+        near.append((c1[keep], c2[keep]))
+    c1, c2 = np.concatenate([c[0] for c in near]), np.concatenate([c[1] for c in near])
     r1, r2 = robot_of[c1], robot_of[c2]
-    keep = r1 != r2  # (a robot's own chunks never count)
-    c1, c2, r1, r2 = c1[keep], c2[keep], r1[keep], r2[keep]
-    dx, dy = cx[c1] - cx[c2], cy[c1] - cy[c2]
-    reach = distance + rad[c1] + rad[c2]
-    keep = dx * dx + dy * dy <= reach * reach
-    c1, c2, r1, r2 = c1[keep], c2[keep], r1[keep], r2[keep]
     if len(c1) == 0:
         return Records(empty, empty, empty, empty, last)
     k1, k2 = c1 - r1 * nc, c2 - r2 * nc
@@ -196,7 +198,8 @@ SMALL_CHUNKS = 0.25  # × the largest chunk radius: chunks up to it are queried 
 
 def _chunk_pairs(centre: np.ndarray, rad: np.ndarray, distance: float):
     """Every pair of chunks (each pair once, either way round) whose circles may come within the
-    distance, a superset of meeting_records' near pairs. One k-d tree query at distance + twice the
+    distance, a superset of meeting_records' near pairs, as (c1, c2) index arrays, one such pair of
+    arrays for each k-d tree query (yielded as made). One k-d tree query at distance + twice the
     largest radius lists pairs of parked robots' chunks (radius ~0) out to that radius too, so
     chunks up to SMALL_CHUNKS × the largest radius are queried among themselves at their own largest
     radius, the rest among themselves and against them (the same near pairs come out: measured on
@@ -206,13 +209,18 @@ def _chunk_pairs(centre: np.ndarray, rad: np.ndarray, distance: float):
     s, big = np.flatnonzero(small), np.flatnonzero(~small)
     if len(s) == 0 or len(big) == 0:
         cand = cKDTree(centre).query_pairs(distance + 2 * top, output_type="ndarray")
-        return cand[:, 0], cand[:, 1]
+        yield cand[:, 0], cand[:, 1]
+        return
     rs, rb = float(rad[s].max()), top
     ts, tb = cKDTree(centre[s]), cKDTree(centre[big])
     ss = ts.query_pairs(distance + 2 * rs, output_type="ndarray")
+    yield s[ss[:, 0]], s[ss[:, 1]]
+    del ss
     bb = tb.query_pairs(distance + 2 * rb, output_type="ndarray")
+    yield big[bb[:, 0]], big[bb[:, 1]]
+    del bb
     sb = ts.sparse_distance_matrix(tb, distance + rs + rb, output_type="ndarray")
-    return np.r_[s[ss[:, 0]], big[bb[:, 0]], s[sb["i"]]], np.r_[s[ss[:, 1]], big[bb[:, 1]], big[sb["j"]]]
+    yield s[sb["i"]], big[sb["j"]]
 
 
 def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):

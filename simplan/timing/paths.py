@@ -28,6 +28,7 @@ STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
 MERGE_RATIO = 0.8  # neighbouring stretches merge while their cruise rates are within this ratio
 _SAMPLES = 10  # derivative samples per stretch (both ends included)
 ROBOTS_PER_PASS = 32  # × 4096 samples: how much one array pass of pieces.py evaluates at most
+_POINTS_PER_PASS = 1 << 18  # spline values made at once for the dense samples
 
 
 @dataclass
@@ -74,12 +75,21 @@ class PathFits:
     def __init__(self, spline, tau_grid, batched: bool = True):
         self.n = n = spline.c.shape[1] // 2
         dense_tau = np.linspace(tau_grid[0], tau_grid[-1], 10 * (len(tau_grid) - 1) + 1)
-        # (N, D, 2) and (N, D) views of time-major arrays (no copy of tens of MB on a crowd: only the few
-        # robots asked for are read, each once); the arc length summed along time per robot, as in order
-        raw = spline(dense_tau)
-        self.pts = raw.reshape(len(dense_tau), n, 2).transpose(1, 0, 2)
-        steps = np.hypot(np.diff(raw[:, 0::2], axis=0), np.diff(raw[:, 1::2], axis=0))  # (norm2d's)
-        self.cum = np.concatenate([np.zeros((1, n)), np.cumsum(steps, axis=0)]).T
+        # every robot's dense samples, x and y (N, D) robot-major, and its arc length summed along
+        # time: the spline evaluated a stretch of time at a time and each robot's steps a few robots
+        # at a time (the same floats as in one pass; no time-major temporaries of tens of MB on a crowd,
+        # whose page faults cost more than the arithmetic, and each robot's row read contiguously)
+        d = len(dense_tau)
+        self.x, self.y = np.empty((n, d)), np.empty((n, d))
+        per = max(1, _POINTS_PER_PASS // max(1, 2 * n))
+        for a in range(0, d, per):
+            raw = spline(dense_tau[a : a + per])
+            self.x[:, a : a + per], self.y[:, a : a + per] = raw[:, 0::2].T, raw[:, 1::2].T
+        self.cum = np.zeros((n, d))
+        for a in range(0, n, ROBOTS_PER_PASS):
+            rows = slice(a, a + ROBOTS_PER_PASS)
+            steps = np.hypot(np.diff(self.x[rows], axis=1), np.diff(self.y[rows], axis=1))  # (norm2d's)
+            np.cumsum(steps, axis=1, out=self.cum[rows, 1:])
         self.grid_idx = np.searchsorted(dense_tau, tau_grid - 1e-12).clip(0, len(dense_tau) - 1)
         self.lengths = self.cum[:, -1]
         self.group_of: dict = {}  # moving robot: its group's key (knots, stretches)
@@ -94,11 +104,16 @@ class PathFits:
             self.groups.setdefault(key, []).append(i)
         self._fits: dict = {}  # robot: (its _Knots, (q, its first three derivatives, bounds, series))
 
+    def end(self, i: int) -> np.ndarray:
+        """(2,): robot i's last dense sample (where it stays)."""
+        return np.array([self.x[i, -1], self.y[i, -1]])
+
     def _knots(self, i: int) -> _Knots:
         length = float(self.lengths[i])
         s_knots = np.linspace(0.0, length, max(6, int(math.ceil(length / ARC_STEP_M)) + 1))
         keep = np.r_[True, np.diff(self.cum[i]) > 1e-12]  # the dense samples that advance
-        xy = np.stack([np.interp(s_knots, self.cum[i, keep], self.pts[i, keep, d]) for d in (0, 1)], axis=-1)
+        cum = self.cum[i, keep]
+        xy = np.stack([np.interp(s_knots, cum, p[i, keep]) for p in (self.x, self.y)], axis=-1)
         return _Knots(i, length, s_knots, keep, xy)
 
     def fit(self, robots) -> dict:
@@ -122,13 +137,13 @@ class PathFits:
         pieces, errors = None, dict.fromkeys(rows, math.nan)
         if sampled:
             pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
-            errors = _fit_errors(moving, pieces, self.cum, self.pts)
+            errors = _fit_errors(moving, pieces, self.cum, self.x, self.y)
         row_of = {i: r for r, i in enumerate(rows)}
         out = []
         for i in robots:
             s_grid = self.cum[i, self.grid_idx]
             if i not in moving:
-                out.append(RobotPath(None, 0.0, self.pts[i, -1], np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
+                out.append(RobotPath(None, 0.0, self.end(i), np.array([0.0]), [], np.zeros_like(s_grid), 0.0))
                 continue
             knots, (q, ders, _, series) = moving[i]
             edges, lims = stretches[i]
@@ -138,7 +153,7 @@ class PathFits:
                 rate0 = float(
                     np.clip(np.dot(d1, initial_velocity[i]) / max(np.dot(d1, d1), 1e-12), 0, lims[0][0])
                 )
-            out.append(RobotPath(q, knots.length, self.pts[i, -1], edges, lims, s_grid, rate0, errors[i], ders,
+            out.append(RobotPath(q, knots.length, self.end(i), edges, lims, s_grid, rate0, errors[i], ders,
                                  series, _spacing(knots), (pieces, row_of[i]) if sampled else None))  # fmt: skip
         return out
 
@@ -158,15 +173,17 @@ def pieces_of(paths: list[RobotPath]) -> tuple[np.ndarray, Pieces]:
     return rows, Pieces([paths[i].series for i in rows], [paths[i].h for i in rows])
 
 
-def _fit_errors(moving: dict, pieces: Pieces, cum: np.ndarray, pts: np.ndarray) -> dict:
-    """{robot: the largest distance of its q from its dense samples that advance}: the moving robots
-    (pieces: theirs, in robot order) evaluated a few at a time (pieces.py)."""
+def _fit_errors(moving: dict, pieces: Pieces, cum: np.ndarray, x: np.ndarray, y: np.ndarray) -> dict:
+    """{robot: the largest distance of its q from its dense samples (x, y) that advance}: the moving
+    robots (pieces: theirs, in robot order) evaluated a few at a time (pieces.py)."""
     rows = np.array(sorted(moving), int)
     out = {}
     step = max(1, ROBOTS_PER_PASS * 4096 // cum.shape[1])
     for a in range(0, len(rows), step):  # a few robots at a time: temporaries that stay small
         sel = rows[a : a + step]
-        off = pieces(np.arange(a, a + len(sel)), cum[sel])[0] - pts[sel]
+        off = pieces(np.arange(a, a + len(sel)), cum[sel])[0]
+        off[..., 0] -= x[sel]
+        off[..., 1] -= y[sel]
         keep = np.stack([moving[i][0].keep for i in sel])
         off[~keep] = 0.0  # only the samples that advance count (a norm 0 never raises the largest)
         out.update(zip(sel.tolist(), max_norm2d(off, 1).tolist()))
