@@ -159,3 +159,21 @@ def test_meeting_records_on_many_small_random_walks():
         for d in rng.uniform(0.05, 1.0, 2):
             chunk = int(rng.integers(1, 10))
             assert _same(meeting_records(walks, d, chunk), _plain_records(walks, d)), (case, d, chunk)
+
+
+def test_first_true_of_each_row_equals_argmax():
+    """meeting_records' first hit per row (packed bytes for chunks of 1, 2, 4, 8; argmax otherwise)
+    against argmax, on rows with none, one and many True, including the last column."""
+    from simplan.timing.meetings import _first_true
+
+    rng = np.random.default_rng(2)
+    for chunk in range(1, 10):
+        hit = rng.random((500, chunk)) < rng.choice([0.02, 0.3, 0.9], (500, 1))
+        hit[:5] = False
+        hit[5, -1] = True
+        found, idx = _first_true(chunk)(hit[:, :chunk])
+        assert np.array_equal(found, np.flatnonzero(hit.any(1)))
+        assert np.array_equal(idx, np.argmax(hit, 1)[found]) and idx.dtype.kind == "i"
+        sliced = hit[::2]  # (a view that is not contiguous)
+        found, idx = _first_true(chunk)(sliced)
+        assert np.array_equal(idx, np.argmax(sliced, 1)[found])

@@ -136,6 +136,10 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     col = np.tile(np.arange(chunk), len(starts))  # each leader sample's place in its chunk
     samples = np.arange(chunk)
     d2max = distance * distance
+    reach2 = (distance + rad) ** 2
+    bxf, byf = bx.ravel(), by.ravel()
+    lead_base = g_lead_c * chunk  # each group's leader samples in bxf, byf: from here on
+    first_hit = _first_true(chunk)
     active = np.arange(len(starts))
     per_pass = max(1, _GROUPS_PER_PASS * 64 // (chunk * chunk))
     for t in range(int(counts.max())):  # the t-th candidate follower chunk of every group at once
@@ -148,29 +152,29 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
             fk = fol_k[starts[part] + t]
             fc = g_fol[part] * nc + fk
             # the open leader samples near enough the follower chunk's circle (no other can meet it)
-            ax, ay = bx[g_lead_c[part]], by[g_lead_c[part]]
-            ex, ey = ax - cx[fc, None], ay - cy[fc, None]
-            reach = distance + rad[fc]
-            near = ex * ex + ey * ey <= (reach * reach)[:, None]
-            near &= open_.reshape(-1, chunk)[part]
-            row, c = np.nonzero(near)
-            if len(row) == 0:
+            row, c = np.nonzero(open_.reshape(-1, chunk)[part])
+            at = lead_base[part[row]] + c
+            lx, ly = bxf[at], byf[at]
+            fcr = fc[row]
+            ex, ey = lx - cx[fcr], ly - cy[fcr]
+            near = np.flatnonzero(ex * ex + ey * ey <= reach2[fcr])
+            if len(near) == 0:
                 continue
-            fc, fk = fc[row], fk[row]
+            row, c, lx, ly, fcr = row[near], c[near], lx[near], ly[near], fcr[near]
+            fk = fk[row]
             flat = part[row] * chunk + c  # the leader sample's index in first
-            d2 = ax[row, c][:, None] - bx[fc]
+            d2 = lx[:, None] - bx[fcr]
             d2 *= d2
-            dy = ay[row, c][:, None] - by[fc]
+            dy = ly[:, None] - by[fcr]
             d2 += dy * dy
             hit = d2 <= d2max
             same = np.flatnonzero(fk == g_lead_k[part[row]])  # else every follower sample is later
             if len(same):
                 at_a[flat[same]] = hit[same, c[same]]
                 hit[same] &= samples > c[same, None]
-            idx = np.argmax(hit, 1)
-            found = np.flatnonzero(hit[np.arange(len(idx)), idx])
+            found, idx = first_hit(hit)
             done = flat[found]
-            first[done] = fk[found] * chunk + idx[found]  # (chunks in time order: the first found)
+            first[done] = fk[found] * chunk + idx  # (chunks in time order: the first found)
             open_[done] = False
     lead_a = np.repeat(g_lead_k * chunk, chunk) + col
     # each robot's last meeting: a meeting at (a, b ≥ a) is min(a, b) = a for both robots
@@ -191,6 +195,30 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     pair, a, b = g_fol[grp] * n + g_lead[grp], lead_a[rec], first[rec]
     fol, lead = np.divmod(pair, n)
     return Records(fol, b, lead, a, last)
+
+
+def _first_true(chunk: int):
+    """f(hit) for (Q, chunk) booleans: (the rows with a True, the column of their first True). Where a
+    row's bytes fit one unsigned integer (chunks of 1, 2, 4, 8, little-endian), its lowest set byte:
+    10× faster than argmax over a short axis."""
+    kind = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}.get(chunk)
+    if kind is None or not np.little_endian:
+
+        def plain(hit):
+            idx = np.argmax(hit, 1)
+            found = np.flatnonzero(hit[np.arange(len(idx)), idx])
+            return found, idx[found]
+
+        return plain
+
+    def packed(hit):
+        u = np.ascontiguousarray(hit).view(kind).ravel()
+        found = np.flatnonzero(u)
+        u = u[found]
+        low = u & (~u + kind(1))  # the lowest set bit: 2^(8 × its byte)
+        return found, (np.frexp(low.astype(np.float64))[1] - 1) >> 3
+
+    return packed
 
 
 SMALL_CHUNKS = 0.25  # × the largest chunk radius: chunks up to it are queried among themselves first
