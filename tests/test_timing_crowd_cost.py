@@ -167,7 +167,7 @@ def test_first_true_of_each_row_equals_argmax():
     from simplan.timing.meetings import _first_true
 
     rng = np.random.default_rng(2)
-    for chunk in range(1, 10):
+    for chunk in range(1, 20):
         hit = rng.random((500, chunk)) < rng.choice([0.02, 0.3, 0.9], (500, 1))
         hit[:5] = False
         hit[5, -1] = True

@@ -59,9 +59,11 @@ class Records(NamedTuple):
 
 
 # Samples per chunk of meeting_records: about what covers the interaction distance at the largest grid
-# step, within these bounds (measured, chunks of 2-16: on the crowds, distance/step 8-11, 8 is fastest,
-# 4 1.5x slower; on straight swap-100, distance/step 2, 4 is fastest, 8 1.1x slower)
-CHUNKS = (4, 8)
+# step, within these bounds (measured, chunks of 2-16: on straight swap-100, distance/step 2, 4 is
+# fastest, 8 1.1x slower; on the e-blocks-100 crowds, with the loop testing leader samples one by one:
+# orca-bias distance/step 13, chunks of 8/10/12/14/16 cost 0.41/0.38/0.36/0.35/0.33 s, prioritized-astar
+# (11) and diffusion (8) 0.12 s at all of them)
+CHUNKS = (4, 16)
 _GROUPS_PER_PASS = 8192  # × chunk² distances: the temporaries of one pass stay small
 
 
@@ -199,10 +201,10 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
 
 def _first_true(chunk: int):
     """f(hit) for (Q, chunk) booleans: (the rows with a True, the column of their first True). Where a
-    row's bytes fit one unsigned integer (chunks of 1, 2, 4, 8, little-endian), its lowest set byte:
-    10× faster than argmax over a short axis."""
-    kind = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}.get(chunk)
-    if kind is None or not np.little_endian:
+    row's bytes, padded with False to 1, 2, 4, 8 or 16, fit one or two unsigned integers
+    (little-endian), its lowest set byte: 10× faster than argmax over a short axis."""
+    width = next((w for w in (1, 2, 4, 8, 16) if w >= chunk), None)
+    if width is None or not np.little_endian:
 
         def plain(hit):
             idx = np.argmax(hit, 1)
@@ -210,13 +212,25 @@ def _first_true(chunk: int):
             return found, idx[found]
 
         return plain
+    kind = {1: np.uint8, 2: np.uint16, 4: np.uint32}.get(width, np.uint64)
+
+    def lowest_byte(u):
+        low = u & (~u + kind(1))  # the lowest set bit: 2^(8 × its byte)
+        return (np.frexp(low.astype(np.float64))[1] - 1) >> 3
 
     def packed(hit):
-        u = np.ascontiguousarray(hit).view(kind).ravel()
-        found = np.flatnonzero(u)
-        u = u[found]
-        low = u & (~u + kind(1))  # the lowest set bit: 2^(8 × its byte)
-        return found, (np.frexp(low.astype(np.float64))[1] - 1) >> 3
+        if hit.shape[1] != width or not hit.flags.c_contiguous:
+            pad = np.zeros((len(hit), width), bool)
+            pad[:, : hit.shape[1]] = hit
+            hit = pad
+        u = hit.view(kind)
+        if width <= 8:
+            found = np.flatnonzero(u[:, 0])
+            return found, lowest_byte(u[found, 0])
+        found = np.flatnonzero(u[:, 0] | u[:, 1])
+        lo, hi = u[found, 0], u[found, 1]
+        in_lo = lo != 0
+        return found, np.where(in_lo, lowest_byte(np.where(in_lo, lo, 1)), 8 + lowest_byte(np.where(in_lo, 1, hi)))
 
     return packed
 
