@@ -59,15 +59,22 @@ class Pieces:
             for d in range(2):
                 c = [np.take(self.coef[o, d], flat) for o in range(_DEGREE + 1)]
                 for o in range(orders):
-                    value = _horner(c, x, o)
-                    out[o][a : a + step, :, d] = value.reshape(len(rows), p) / self.h[rows, None] ** o
+                    value = _horner(c, x, o).reshape(len(rows), p)
+                    if o:  # (÷ h⁰ = ÷ 1: the same floats, skipped)
+                        value /= self.h[rows, None] ** o
+                    out[o][a : a + step, :, d] = value
         return out
 
 
 def _horner(c: list[np.ndarray], x: np.ndarray, order: int) -> np.ndarray:
-    """The order-th derivative in x of Σ c_k x^k (c_k · k!/(k − order)! for k ≥ order)."""
+    """The order-th derivative in x of Σ c_k x^k (c_k · k!/(k − order)! for k ≥ order), in place in
+    one new array (each step's product and sum rounded as in acc · x + term)."""
     acc = c[_DEGREE] * math.perm(_DEGREE, order)
     for k in range(_DEGREE - 1, order - 1, -1):
         f = math.perm(k, order)
-        acc = acc * x + (c[k] * f if f != 1 else c[k])
+        acc *= x
+        if f != 1:
+            acc += c[k] * f
+        else:
+            acc += c[k]
     return acc
