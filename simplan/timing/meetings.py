@@ -58,11 +58,11 @@ class Records(NamedTuple):
     last: np.ndarray
 
 
-# Samples per chunk of meeting_records: about what covers the interaction distance at the largest grid
-# step, within these bounds (measured, chunks of 2-16: on straight swap-100, distance/step 2, 4 is
-# fastest, 8 1.1x slower; on the e-blocks-100 crowds, with the loop testing leader samples one by one:
-# orca-bias distance/step 13, chunks of 8/10/12/14/16 cost 0.41/0.38/0.36/0.35/0.33 s, prioritized-astar
-# (11) and diffusion (8) 0.12 s at all of them)
+# Samples per chunk of meeting_records: the power of two that covers the interaction distance at the
+# largest grid step, within these bounds (measured, chunks of 2-16: on straight swap-100, distance/step
+# 2, 4 is fastest, 8 1.1x slower; on the e-blocks-100 crowds, with the loop testing leader samples one
+# by one: orca-bias distance/step 13, chunks of 8/10/12/14/16 cost 0.41/0.38/0.36/0.35/0.33 s,
+# prioritized-astar (11) and diffusion (8) 0.12 s at all of them)
 CHUNKS = (4, 16)
 _GROUPS_PER_PASS = 8192  # × chunk² distances: the temporaries of one pass stay small
 
@@ -91,7 +91,8 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
         return Records(empty, empty, empty, empty, last)
     if chunk is None:
         step = float(np.sqrt((np.diff(grid_positions, axis=1) ** 2).sum(-1).max())) if g > 1 else 0.0
-        chunk = int(np.clip(np.ceil(distance / step) if step > 0 else CHUNKS[1], *CHUNKS))
+        want = distance / step if step > 0 else CHUNKS[1]  # (a power of two: rows of whole integers)
+        chunk = int(np.clip(2 ** int(np.ceil(np.log2(max(want, 1.0)))), *CHUNKS))
     nc = -(-g // chunk)
     pts = grid_positions
     if nc * chunk > g:  # pad with the last sample: the circles stay the same, and a follower's first
