@@ -90,7 +90,8 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     if n < 2 or g == 0 or not distance > 0:
         return Records(empty, empty, empty, empty, last)
     if chunk is None:
-        step = float(np.sqrt((np.diff(grid_positions, axis=1) ** 2).sum(-1).max())) if g > 1 else 0.0
+        dx, dy = np.diff(grid_positions[..., 0], axis=1), np.diff(grid_positions[..., 1], axis=1)
+        step = float(np.sqrt((dx * dx + dy * dy).max())) if g > 1 else 0.0
         want = distance / step if step > 0 else CHUNKS[1]  # (a power of two: rows of whole integers)
         chunk = int(np.clip(2 ** int(np.ceil(np.log2(max(want, 1.0)))), *CHUNKS))
     nc = -(-g // chunk)
@@ -98,13 +99,15 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     if nc * chunk > g:  # pad with the last sample: the circles stay the same, and a follower's first
         # meeting there (index ≥ g, after all real samples) is one it also has at g − 1 and is never read
         pts = np.concatenate([pts, np.repeat(pts[:, -1:], nc * chunk - g, axis=1)], axis=1)
-    blocks = pts.reshape(n * nc, chunk, 2)
-    centre = 0.5 * (blocks.min(1) + blocks.max(1))
+    bx, by = pts[..., 0].reshape(n * nc, chunk), pts[..., 1].reshape(n * nc, chunk)  # (copies)
+    # each chunk's circle (the reductions over its samples one array operation per sample: numpy
+    # reduces a short inner axis slowly)
+    cx = 0.5 * (np.minimum.reduce(bx.T) + np.maximum.reduce(bx.T))
+    cy = 0.5 * (np.minimum.reduce(by.T) + np.maximum.reduce(by.T))
+    centre = np.c_[cx, cy]
     # radii a little larger than measured: rounding may not drop a chunk pair that holds a meeting
-    margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
-    rad = np.sqrt(((blocks - centre[:, None]) ** 2).sum(-1).max(1)) * (1 + 1e-9) + margin
-    bx, by = blocks[..., 0].copy(), blocks[..., 1].copy()
-    cx, cy = centre[:, 0].copy(), centre[:, 1].copy()
+    margin = 1e-9 * (1.0 + float(max(np.abs(cx).max(), np.abs(cy).max())))
+    rad = np.sqrt(np.maximum.reduce(((bx - cx[:, None]) ** 2 + (by - cy[:, None]) ** 2).T)) * (1 + 1e-9) + margin
     robot_of = np.repeat(np.arange(n), nc)
     near = []  # the chunk pairs of two robots whose circles come within the distance
     for c1, c2 in _chunk_pairs(centre, rad, distance):  # (filtered query by query: smaller temporaries)
