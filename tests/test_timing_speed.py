@@ -125,6 +125,36 @@ def test_limit_ratios_a_few_robots_at_a_time_are_the_plain_ratios():
     assert not proof.prove(bad, bad.positions, 1.5, 2.0, 10.0, 0.1)["ok"]
 
 
+def test_path_fits_dense_samples_in_passes_equal_one_pass(monkeypatch):
+    """PathFits' dense samples and arc lengths, made a stretch of time and a few robots at a time, are
+    the one-pass floats (the team spline at every dense time, hypot of the steps, cumsum along time),
+    for passes that do and do not divide the samples and robots; the same paths whatever the passes."""
+    from simplan.timing import interaction_grid
+    from simplan.timing import paths as P
+    from simplan.timing.team import team_spline
+
+    for plan in _real_plan():
+        fitted = team_spline(plan)
+        spline, tau = fitted[2], interaction_grid(fitted, proof.swept_min_distance(plan.positions))[0]
+        n = plan.n_robots
+        dense = np.linspace(tau[0], tau[-1], 10 * (len(tau) - 1) + 1)
+        raw = spline(dense)
+        steps = np.hypot(np.diff(raw[:, 0::2], axis=0), np.diff(raw[:, 1::2], axis=0))
+        cum = np.concatenate([np.zeros((1, n)), np.cumsum(steps, axis=0)]).T
+        want = P.PathFits(spline, tau).paths(np.full(n, 1.0), 2.0, 10.0)
+        for points, robots in ((1 << 18, 32), (7 * 2 * n, 1), (1000, 3)):
+            monkeypatch.setattr(P, "_POINTS_PER_PASS", points)
+            monkeypatch.setattr(P, "ROBOTS_PER_PASS", robots)
+            fits = P.PathFits(spline, tau)
+            assert np.array_equal(fits.x, raw[:, 0::2].T) and np.array_equal(fits.y, raw[:, 1::2].T)
+            assert np.array_equal(fits.cum, cum) and np.array_equal(fits.lengths, cum[:, -1])
+            got = fits.paths(np.full(n, 1.0), 2.0, 10.0)
+            for w, p in zip(want, got):
+                assert np.array_equal(w.s_grid, p.s_grid) and np.array_equal(w.hold, p.hold)
+                assert w.fit_error == p.fit_error and w.lims == p.lims
+                assert (w.series is None and p.series is None) or np.array_equal(w.series, p.series)
+
+
 def _real_plan():
     """A real diffusion plan (two separate swaps, 4 robots; tests/data/slowed_handover.npz) and a
     curvy 3-robot one (half circle, line, a robot that does not move)."""

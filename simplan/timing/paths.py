@@ -202,7 +202,7 @@ def _fit_one(knots: _Knots):
     ders = derivatives(q)
     k = max(1, int(math.ceil(knots.length / STRETCH_M)))
     fine = np.linspace(0.0, knots.length, _SAMPLES * k + 1)
-    series = power_series(q, knots.s_knots, _spacing(knots))
+    series = power_series(q, knots.s_knots, _spacing(knots), ders)
     return q, ders, [stretch_max_norm2d(d(fine), _SAMPLES) for d in ders], series
 
 
@@ -221,13 +221,14 @@ def _fit_group(members):
     # evaluated a few stretches at a time (arrays that stay in cache; chunks share their end sample)
     per_chunk = max(1, 8192 // (g * _SAMPLES))
     bounds = []
-    for o, d in enumerate(derivatives(big), 1):
+    big_ders = derivatives(big)
+    for o, d in enumerate(big_ders, 1):
         chunks = []
         for a in range(0, k, per_chunk):
             x = fine[a * _SAMPLES : min(k, a + per_chunk) * _SAMPLES + 1]
             chunks.append(stretch_max_norm2d(d(x).reshape(len(x), g, 2), _SAMPLES))
         bounds.append(np.concatenate(chunks) / h**o)
-    series = power_series(big, unit)  # Q's, in x = s/h − i: the same for q(s) = Q(s/h)
+    series = power_series(big, unit, 1.0, big_ders)  # Q's, in x = s/h − i: the same for q(s) = Q(s/h)
     out = []
     for r, knots in enumerate(members):
         t = np.r_[[0.0] * 5, knots.s_knots, [knots.length] * 5]  # what make_interp_spline puts around s_knots

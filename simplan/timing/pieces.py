@@ -21,13 +21,16 @@ _DEGREE = 5
 _POINTS = 1 << 17  # points per pass: arrays that stay in cache
 
 
-def power_series(spline: BSpline, knots: np.ndarray, h: float | np.ndarray = 1.0) -> np.ndarray:
+def power_series(spline: BSpline, knots: np.ndarray, h: float | np.ndarray = 1.0, ders=()) -> np.ndarray:
     """(6, m−1, C): the power-series coefficients of a quintic (C columns) on each interval of its
-    uniform `knots` (m of them, spacing h), in x = (s − s_i)/h."""
+    uniform `knots` (m of them, spacing h), in x = (s − s_i)/h. ders: its first derivatives if made
+    already (phase.derivatives(spline, k)'s; the rest made from the last, the same floats)."""
     at = np.asarray(knots, float)[:-1]
     out = np.empty((_DEGREE + 1, len(at), spline.c.shape[1]))
     out[0] = spline(at)
-    for o, d in enumerate(derivatives(spline, _DEGREE), 1):
+    ders = list(ders)
+    ders += derivatives(ders[-1] if ders else spline, _DEGREE - len(ders))
+    for o, d in enumerate(ders, 1):
         out[o] = d(at) * (np.asarray(h) ** o / math.factorial(o))
     return out
 
