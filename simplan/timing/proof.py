@@ -142,9 +142,12 @@ def _block_pairs(coarse, reach, guess=None):
     cx, cy = centre[..., 0].T.ravel(), centre[..., 1].T.ravel()  # block-major: index = block · N + robot
     rad_f = rad.T.ravel()
     tree = cKDTree(np.c_[cx, cy, np.repeat(np.arange(nb) * far, n)])
-    # (the guess uncapped: the timed reference's minimum is near its plan's, and a radius below the
-    # minimum + both needs a second query)
-    first = 0.5 if guess is None or not np.isfinite(guess) else max(0.0, guess) + 0.05
+    # The first radius: the guess (uncapped: the timed reference's minimum is near its plan's), but no
+    # more than the closest pair at a few marks (a bound on the minimum from above: then one query)
+    if guess is None or not np.isfinite(guess):
+        first = _closest_at(coarse[:, [0, c // 2, c - 1]])
+    else:
+        first = min(max(0.0, guess) + 0.05, _closest_at(coarse[:, [c // 2]]))
     radius = min(first, diagonal) + both + 1e-9
     while True:
         found = tree.query_pairs(radius + top + margin, output_type="ndarray")
@@ -170,6 +173,15 @@ def _block_pairs(coarse, reach, guess=None):
     low = _window_bound(d[:, :-1], d[:, 1:], reach[a[:, None], wc], reach[b[:, None], wc])
     row, col = np.nonzero(real & (low < best))
     return best, a[row], b[row], w[row, col], low[row, col]
+
+
+def _closest_at(points: np.ndarray) -> float:
+    """The smallest distance of two robots at any of a few marks, points (N, M, 2) (N ≥ 2)."""
+    best = np.inf
+    for m in range(points.shape[1]):
+        d, _ = cKDTree(points[:, m]).query(points[:, m], k=2)
+        best = min(best, float(d[:, 1].min()))
+    return best
 
 
 def _window_bound(d0, d1, ra, rb):
