@@ -49,6 +49,7 @@ PROFILES_PER_ROBOT = 50
 # 1.2 s; the largest team whose search settled, swap-32 orca-bias, needed 924 (docs/makespan.md,
 # Eleventh session)
 PROFILES_MAX = 32 * PROFILES_PER_ROBOT
+PROJECTION_MARGIN = 1.0
 
 
 class Unresolved(RuntimeError):
@@ -497,6 +498,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     mine = _indices_by(fol, n)  # (np.flatnonzero(fol == j) for every j, in one sort)
     led = _indices_by(lead, n)
     leads = [lead_s[k] for k in led]
+    followers = [np.unique(fol[k]) for k in led]
     lead_time = np.zeros(len(fol))  # when each constraint's leader reaches its point, on its current profile
 
     def update_leader(i):
@@ -521,7 +523,18 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
         late = np.maximum(due, lead_time) - _SLACK_S - _REACH_DT + rest
         if len(late) and late.max() > give_up_s:
             raise Unresolved(f"robot {fol[int(np.argmax(late))]} cannot finish before {give_up_s:.2f} s")
-        changed = False
+        # The robots this sweep must rebuild: those early now (a robot's profile changes only at its
+        # turn and its dues only grow, so each is still early then); the rest are tested at their turn.
+        early = np.zeros(n, bool)
+        for j in range(n):
+            idx = mine[j]
+            if len(idx):
+                early[j] = not np.all(profiles[j].reach(thr[idx]) >= np.maximum(due[idx], lead_time[idx]) - _SLACK_S)
+        if not early.any():
+            return profiles
+        ahead = np.cumsum(early[::-1])[::-1] - early  # early robots after each one
+        dirty = np.zeros(n, bool)  # a leader of theirs rebuilt this sweep: their dues may have grown
+        left0, rebuilt = budget.left, 0
         for j in range(n):
             idx = mine[j]
             if len(idx) == 0:
@@ -529,16 +542,18 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
             due[idx] = np.maximum(due[idx], lead_time[idx])  # releases only grow, so the iteration ends
             if (due[idx] - _SLACK_S - _REACH_DT + rest[idx]).max() > give_up_s:  # (reach: ±5 ms)
                 raise Unresolved(f"robot {j} cannot finish before {give_up_s:.2f} s")
-            if np.all(profiles[j].reach(thr[idx]) >= due[idx] - _SLACK_S):
+            if not early[j] and (not dirty[j] or np.all(profiles[j].reach(thr[idx]) >= due[idx] - _SLACK_S)):
                 continue
             releases = list(zip(thr[idx].tolist(), due[idx].tolist()))
             profiles[j] = build_profile(paths[j], releases, leads[j], give_up_s, budget, free[j])
             update_leader(j)
-            changed = True
+            dirty[followers[j]] = True
             if profiles[j].finish > give_up_s:
                 raise Unresolved(f"robot {j} would finish after {give_up_s:.2f} s")
-        if not changed:
-            return profiles
+            rebuilt += 1
+            need = (left0 - budget.left) / rebuilt * ahead[j]  # the robots still due, at this sweep's rate
+            if need > PROJECTION_MARGIN * budget.left:
+                raise Unresolved(f"search budget would be spent: {ahead[j]} robots still to rebuild this sweep")
     raise Unresolved("precedence constraints did not settle")
 
 
