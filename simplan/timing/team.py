@@ -179,6 +179,7 @@ def _candidates(norms, t_plan: float, counts, shares, limits: Limits) -> list:
         for count in counts if t_plan > 0 else ():
             if count > 1:
                 e = np.linspace(0.0, t_plan, count + 1)
+                norms.prefetch(e)
                 out.append((e, [_limits_on(norms, a, b, limits, share) for a, b in zip(e[:-1], e[1:])]))
     return out
 
@@ -243,6 +244,44 @@ class DerivativeNorms:
         if (lo, hi) not in self._memo:
             self._memo[lo, hi] = tuple(self._largest(o, lo, hi) for o in range(3))
         return self._memo[lo, hi]
+
+    def prefetch(self, edges: np.ndarray) -> None:
+        """bounds(a, b) of every stretch between consecutive edges, made at once: each derivative is
+        evaluated once at every stretch's candidate grid points (_largest's), not once a stretch (a
+        192-stretch phase: 576 spline calls). The same floats: a spline's value at a point does not
+        depend on the other points it is evaluated with, and each stretch's largest is taken over its
+        own values as in _largest (phase.max_norm2d's rule; tests/test_timing_speed.py compares)."""
+        lo = np.searchsorted(self.grid, np.asarray(edges[:-1], float) - 1e-9)
+        hi = np.searchsorted(self.grid, np.asarray(edges[1:], float) + 1e-9)
+        if len(lo) == 0 or np.any(hi <= lo):
+            return  # (an empty stretch: bounds() raises for it as before)
+        counts = hi - lo
+        owner = np.repeat(np.arange(len(lo)), counts)  # every stretch's grid indices, one after another
+        idx = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts) + lo[owner]
+        starts = np.cumsum(counts) - counts
+        found = []
+        for order in range(3):
+            sq = self.sq[order][idx]
+            top = np.maximum.reduceat(sq, starts)
+            if not np.isfinite(top).all():  # NaN or overflow somewhere: _largest's plain way, one by one
+                found.append([self._largest(order, int(a), int(b)) for a, b in zip(lo, hi)])
+                continue
+            pick = sq >= top_threshold(top)[owner]
+            at, who = idx[pick], owner[pick]
+            v = self.ders[order](self.grid[at]).reshape(len(at), self.n, 2)
+            x, y = v[..., 0], v[..., 1]
+            with np.errstate(over="ignore", invalid="ignore"):
+                vsq = (x * x + y * y).max(axis=1)
+            first = np.r_[0, np.flatnonzero(who[1:] != who[:-1]) + 1]  # (every stretch picks ≥ 1 point)
+            vtop = np.maximum.reduceat(vsq, first)
+            if not np.isfinite(vtop).all():
+                found.append([self._largest(order, int(a), int(b)) for a, b in zip(lo, hi)])
+                continue
+            near = (x * x + y * y) >= top_threshold(vtop)[who][:, None]
+            norms = np.where(near, np.hypot(x, y), -np.inf)
+            found.append(np.maximum.reduceat(norms.max(axis=1), first).tolist())
+        for k, key in enumerate(zip(lo.tolist(), hi.tolist())):
+            self._memo.setdefault(key, (found[0][k], found[1][k], found[2][k]))
 
     def _largest(self, order: int, lo: int, hi: int) -> float:
         sq = self.sq[order][lo:hi]
