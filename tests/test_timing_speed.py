@@ -73,6 +73,29 @@ def test_swept_min_distance_on_crowds_every_block_size(monkeypatch, seed):
             assert proof.swept_min_distance(pos, guess) == dense
 
 
+def test_swept_min_distance_block_path_on_tiny_random_teams(monkeypatch):
+    """The block k-d tree path on 150 tiny teams (2-6 robots, 2-40 samples: one window, fewer marks
+    than a block, two robots on one path, everyone still) gives the all-pairs float for every block
+    size and guess, and that is the brute-force minimum."""
+    rng = np.random.default_rng(0)
+    for case in range(150):
+        n, s = int(rng.integers(2, 7)), int(rng.integers(2, 40))
+        pos = np.cumsum(rng.normal(scale=rng.uniform(0.001, 0.3), size=(n, s, 2)), axis=1)
+        pos += rng.uniform(-1, 1, (n, 1, 2))
+        if case % 5 == 0:
+            pos[1] = pos[0]
+        if case % 5 == 1:
+            pos[:] = pos[:, :1]
+        monkeypatch.setattr(proof, "TREE_ABOVE", 10**12)
+        dense = proof.swept_min_distance(pos)
+        assert dense == pytest.approx(_brute(pos), abs=1e-12)
+        monkeypatch.setattr(proof, "TREE_ABOVE", 0)
+        for block in (1, 2, 8):
+            monkeypatch.setattr(proof, "BLOCK", block)
+            for guess in (None, 0.0, dense, 3.0, float("nan")):
+                assert proof.swept_min_distance(pos, guess) == dense, (case, block, guess)
+
+
 def test_window_bound_is_below_every_distance_in_the_window():
     """_window_bound against the exact segment distances of random windows: two robots wandering,
     going out and back, one parked, passing through each other; never above the true minimum."""
