@@ -145,7 +145,7 @@ def test_default_chain_gives_the_same_reference_with_the_plain_pairs(monkeypatch
 def test_meeting_records_on_many_small_random_walks():
     """40 small random plans (2-9 robots, 1-70 samples) against the plain records: robots that park
     with a jitter far below the distance, two that pass one point at the same sample, a robot that
-    retraces its path; every chunk size from 1 to 9 and distances around the walks' spread."""
+    retraces its path; chunk sizes 1 to 9, 16 and 32, distances around the walks' spread."""
     rng = np.random.default_rng(15)
     for case in range(40):
         n, g = int(rng.integers(2, 10)), int(rng.integers(1, 71))
@@ -157,7 +157,7 @@ def test_meeting_records_on_many_small_random_walks():
             walks[1, at] = walks[-1, at]  # two robots at one point at the same sample
             walks[-1, g // 2 :] = walks[-1, : g - g // 2][::-1]  # goes back the way it came
         for d in rng.uniform(0.05, 1.0, 2):
-            chunk = int(rng.integers(1, 10))
+            chunk = int(rng.choice([1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 32]))
             assert _same(meeting_records(walks, d, chunk), _plain_records(walks, d)), (case, d, chunk)
 
 
