@@ -64,7 +64,7 @@ class Records(NamedTuple):
 # by one: orca-bias distance/step 13, chunks of 8/10/12/14/16 cost 0.41/0.38/0.36/0.35/0.33 s,
 # prioritized-astar (11) and diffusion (8) 0.12 s at all of them)
 CHUNKS = (4, 16)
-_GROUPS_PER_PASS = 8192  # × chunk² distances: the temporaries of one pass stay small
+_GROUPS_PER_PASS = 8192  # groups per pass of the loop at chunks of 8 (× 64 / chunk² at others): small temporaries
 
 
 def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | None = None) -> Records:
