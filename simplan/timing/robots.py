@@ -19,11 +19,12 @@ its own path, coupled to the others only where the plan has them interact.
    close pair (meetings.meeting_records: a crowd has ~60 close pairs per record).
 3. Release times R = W_leader(S_leader) (first time the leader's phase reaches it) are met by the
    follower: a delayed start when it is still at rest at its start, else a slower cruise over the stretch
-   before the threshold (bisected), else a stop at the threshold and a wait; a threshold that a later
-   repair made early again is repaired again (build_profile). Robots are rebuilt Gauss–Seidel until
-   every constraint holds (releases only grow, so this ends) or give up: within a budget of profiles,
-   or at once where a lower bound shows some robot must finish after the clock to beat (each robot's
-   remaining cruise time, and chain_bounds along the chains of constraints).
+   before the threshold (the largest of a bisection's scales, _largest_scale), else a stop at the
+   threshold and a wait; a threshold that a later repair made early again is repaired again
+   (build_profile). Robots are rebuilt Gauss–Seidel until every constraint holds (releases only grow,
+   so this ends) or give up: within a budget of profiles (also as soon as a sweep's rebuilds, at their
+   rate so far, would spend it), or at once where a lower bound shows some robot must finish after the
+   clock to beat (each robot's remaining cruise time, and chain_bounds along the chains of constraints).
 4. Nothing here is trusted: `simplan.timing.proof` checks the sampled reference (limits in the 2D norm,
    swept pairwise distance ≥ plan minimum − tolerance) and time_plan falls back to the team timing.
 """
@@ -47,9 +48,9 @@ PROFILES_PER_ROBOT = 50
 # (36-100 robots) no search settled within 50 per robot, and those that would settle need 10-70 times
 # more (e-blocks-100, unpolished diffusion: 35 700 profiles, 7.5 s), while a spent budget cost up to
 # 1.2 s; the largest team whose search settled, swap-32 orca-bias, needed 924 (docs/makespan.md,
-# Eleventh session)
+# Eleventh session; 686 since the twelfth's scale search). Twelfth session: on 98 held-out plans half
+# this budget lost 5 of 13 wins, twice it won 7 more at a quarter more CPU (docs/makespan.md)
 PROFILES_MAX = 32 * PROFILES_PER_ROBOT
-PROJECTION_MARGIN = 1.0
 
 
 class Unresolved(RuntimeError):
@@ -473,8 +474,8 @@ def _largest_scale(arrival, due: float, t0: float, t1: float) -> float | None:
     time by about 1/f, so arrival ≈ t0 + (t1 − t0)/f, t0 and t1 being when the profile before the repair
     reaches the first slowed edge and the threshold; each test is the grid scale the secant in 1/f
     through the last two points predicts (at first those two estimates), kept inside the bracket of
-    tested scales, or its middle where the last test did not halve the bracket. Measured: about 3
-    tests a repair where bisection takes 6 (docs/makespan.md, twelfth session)."""
+    tested scales, or its middle where the last test did not halve the bracket. Measured: 4.6 tests a
+    repair on average where bisection takes 6 (docs/makespan.md, twelfth session)."""
     top = 1 << SCALE_BITS
     lo, hi = -1, top  # the largest index known to arrive in time (−1: none yet), the smallest known not to
     pts = [(0.0, t0), (1.0, t1)]  # (1/f, arrival): two estimates, then the tests
@@ -600,7 +601,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
                 raise Unresolved(f"robot {j} would finish after {give_up_s:.2f} s")
             rebuilt += 1
             need = (left0 - budget.left) / rebuilt * ahead[j]  # the robots still due, at this sweep's rate
-            if need > PROJECTION_MARGIN * budget.left:
+            if need > budget.left:
                 raise Unresolved(f"search budget would be spent: {ahead[j]} robots still to rebuild this sweep")
     raise Unresolved("precedence constraints did not settle")
 
