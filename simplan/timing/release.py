@@ -24,8 +24,16 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 from simplan.timing.meetings import Records, meeting_records
-from simplan.timing.phase import PhaseTable, derivatives, edge_rates, norm2d, phase_limits, worst_ratio
-from simplan.timing.reference import Reference, held_at_rest
+from simplan.timing.phase import (
+    PhaseTable,
+    derivatives,
+    edge_rates,
+    norm2d,
+    phase_limits,
+    stretch_max_norm2d,
+    worst_ratio,
+)
+from simplan.timing.reference import Reference
 from simplan.timing.team import TeamPhase
 
 TAIL_RATE_CAP = 4.0  # a released robot may run up to 4× the plan's own pace (still within its limits)
@@ -95,18 +103,21 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
     v_max = np.broadcast_to(np.asarray(v_max, float), (n,))
     end = float(team.edges[-1])
     finish = ref.finish_times()
-    tails, ders = {}, None
+    tails, ders, joints = {}, None, {}
     for i in range(n):
         k = int(np.searchsorted(team.edges, release[i] - 1e-9))
         if k < len(team.edges) - 1:  # else it interacts until the end: stays on the team clock
-            rows, t_k = team.marks[k]
-            rate_k = (
-                float(team.table.sample(np.array([t_k]), end)[0, 1]) if t_k < team.table.duration else 0.0
-            )
-            if ders is None:  # the team spline's derivatives, once: each robot's are their columns
-                ders = derivatives(spline)
+            joints.setdefault(k, []).append(i)
+    for k, robots in joints.items():  # the robots released at one joint share its stretch grid
+        rows, t_k = team.marks[k]
+        rate_k = float(team.table.sample(np.array([t_k]), end)[0, 1]) if t_k < team.table.duration else 0.0
+        if ders is None:  # the team spline's derivatives, once: each robot's are their columns
+            ders = derivatives(spline)
+        start = float(team.edges[k])
+        bounds = _stretch_bounds(ders, robots, start, end)
+        for r, i in enumerate(robots):
             own = [_robot_spline(x, i) for x in [spline, *ders]]
-            tails[i] = _Tail(team.table.head(rows, t_k), own, float(team.edges[k]), end, rate_k)
+            tails[i] = _Tail(team.table.head(rows, t_k), own, start, end, rate_k, [b[:, r] for b in bounds])
     # Unshrunk tails are the fastest they can get: when even those do not beat the team, stop here.
     lim = (a_max, j_max)
     best = [tails[i].fastest((v_max[i], *lim), dt) if i in tails else finish[i] for i in range(n)]
@@ -115,10 +126,46 @@ def time_release(team: TeamPhase, release: np.ndarray, v_max, a_max: float, j_ma
     sampled = {i: tail.timed((v_max[i], *lim), dt) for i, tail in tails.items()}
     steps = max([len(ref.t)] + [s0 + len(p) for s0, p, _, _ in sampled.values()])
     t = np.arange(steps) * dt
-    pos, vel, acc = held_at_rest(ref.positions, ref.velocities, ref.accelerations, steps)
-    for i, (s0, p, v, a) in sampled.items():  # the tail's samples, then at rest at its goal
-        pos[i, s0:], vel[i, s0:], acc[i, s0:] = held_at_rest(p, v, a, steps - s0)
-    return Reference.sampled(t, pos, vel, acc, dt, "release", ref.max_path_deviation_m, ref.stretch)
+    # Each robot's row: the team's samples up to its tail's first (all of them if it has none), then
+    # the tail's, each held at rest at its last position after its end: what held_at_rest of the
+    # team's arrays gives with every tail's held_at_rest written over it, each sample written once.
+    out = [np.empty((n, steps, 2)) for _ in range(3)]
+    team_arrays = (ref.positions, ref.velocities, ref.accelerations)
+    for i in range(n):
+        s0, *tail = sampled.get(i, (steps, None, None, None))
+        _put_held(out, i, 0, s0, [x[i] for x in team_arrays])
+        if tail[0] is not None:
+            _put_held(out, i, s0, steps, tail)
+    return Reference.sampled(t, *out, dt, "release", ref.max_path_deviation_m, ref.stretch)
+
+
+def _put_held(out, i, lo: int, hi: int, arrays) -> None:
+    """out[·][i, lo:hi] = held_at_rest(*arrays, hi - lo) (arrays: (S, 2) positions, velocities and
+    accelerations), or its first hi - lo samples where S is longer."""
+    m = min(hi - lo, len(arrays[0]))
+    for dst, src in zip(out, arrays):
+        dst[i, lo : lo + m] = src[:m]
+    if lo + m < hi:  # (then m is all of them: held at the last position, at rest)
+        out[0][i, lo + m : hi] = arrays[0][-1]
+        out[1][i, lo + m : hi] = 0.0
+        out[2][i, lo + m : hi] = 0.0
+
+
+def _stretch_bounds(ders, robots: list, start: float, end: float) -> list:
+    """Per derivative (q', q'', q'''): (k, len(robots)), the largest norm of each robot's over each of
+    the k stretches of its tail from `start` (one per TAIL_STRETCH_S), on 40 points a stretch, as
+    _Tail takes it on its own. The robots' columns of the team's derivatives are evaluated at once (a
+    column's values do not depend on the other columns), the largest as phase.stretch_max_norm2d
+    takes it (the same float as from every norm)."""
+    k = max(1, int(np.ceil((end - start) / TAIL_STRETCH_S - 1e-9)))
+    fine = np.linspace(start, end, 40 * k + 1)
+    cols = np.ravel([[2 * i, 2 * i + 1] for i in robots])
+    out = []
+    for d in ders:
+        c = np.ascontiguousarray(d.c[:, cols])
+        x = BSpline.construct_fast(d.t, c, d.k, extrapolate=False)(fine)
+        out.append(stretch_max_norm2d(x.reshape(len(fine), len(robots), 2), 40))
+    return out
 
 
 def _robot_spline(spline: BSpline, i: int) -> BSpline:  # (of a derivative too: splder works by column)
@@ -131,19 +178,24 @@ class _Tail:
     """One released robot: the team phase up to plan time `start` (head), then its own pieces to `end`
     from rate0 (τ̈ = 0 at the hand-over), at rest."""
 
-    def __init__(self, head: PhaseTable, own: list, start: float, end: float, rate0: float):
-        # own: the robot's spline and its first three derivatives
+    def __init__(self, head: PhaseTable, own: list, start: float, end: float, rate0: float, bounds=None):
+        # own: the robot's spline and its first three derivatives; bounds: _stretch_bounds' columns
+        # for it (made here, the plain way, if None)
         self.head, self.own, self.end, self.rate0 = head, own, end, rate0
         k = max(1, int(np.ceil((end - start) / TAIL_STRETCH_S - 1e-9)))
-        fine = np.linspace(start, end, 40 * k + 1)
-        norms = [norm2d(d(fine)) for d in own[1:]]
-        self.bounds = [
-            np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 40 * k, 40)), x[40::40]) for x in norms
-        ]
+        if bounds is None:
+            fine = np.linspace(start, end, 40 * k + 1)
+            norms = [norm2d(d(fine)) for d in own[1:]]
+            bounds = [np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 40 * k, 40)), x[40::40]) for x in norms]
+        self.bounds = bounds
         self.edges = np.linspace(start, end, k + 1)
+        self._merged = {}  # per lim: the merged stretches (fastest and timed ask for the same ones)
 
     def _table(self, lim, scale):
-        edges, local = _merge(self.edges, [phase_limits(b, *lim, TAIL_RATE_CAP) for b in zip(*self.bounds)])
+        if lim not in self._merged:
+            local = [phase_limits(b, *lim, TAIL_RATE_CAP) for b in zip(*self.bounds)]
+            self._merged[lim] = _merge(self.edges, local)
+        edges, local = self._merged[lim]
         lims = [(r * scale, ac * scale**2, j * scale**3) for r, ac, j in local]
         caps = [self.rate0] + [min(a[0], b[0]) for a, b in zip(lims[:-1], lims[1:])] + [0.0]
         v = edge_rates(np.array(caps), np.diff(edges), *np.array([x[1:] for x in lims]).T)
@@ -174,13 +226,19 @@ class _Tail:
 
 
 def _merge(edges, local):
+    """Neighbouring stretches merged while rate, acceleration and jerk are each within MERGE_RATIO of
+    the merged ones (their minima): (the edges kept, their limits)."""
     out_e, out_l = [edges[0]], [local[0]]
-    for e, lim in zip(edges[1:-1], local[1:]):
-        if all(min(x, y) >= MERGE_RATIO * max(x, y) for x, y in zip(out_l[-1], lim)):
-            out_l[-1] = tuple(min(x, y) for x, y in zip(out_l[-1], lim))
+    r0, a0, j0 = local[0]
+    ratio = MERGE_RATIO
+    for e, (r, a, j) in zip(edges[1:-1].tolist(), local[1:]):  # (the three tests written out)
+        if min(r0, r) >= ratio * max(r0, r) and min(a0, a) >= ratio * max(a0, a) and min(j0, j) >= ratio * max(j0, j):
+            r0, a0, j0 = min(r0, r), min(a0, a), min(j0, j)
+            out_l[-1] = (r0, a0, j0)
         else:
-            out_e.append(float(e))
-            out_l.append(lim)
+            r0, a0, j0 = r, a, j
+            out_e.append(e)
+            out_l.append((r, a, j))
     out_e.append(edges[-1])
     return np.array(out_e), out_l
 

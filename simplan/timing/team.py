@@ -332,10 +332,22 @@ def _time_pieces(spline, edges, local, rate0, dt, limits: Limits, sample: bool =
     return None
 
 
+# Floats of (samples × 2N) per block of PhaseSamples: each block's velocity, acceleration and their
+# largest norms made while its temporaries stay in cache (one pass over (S, 2N) arrays of tens of MB
+# per candidate was mostly page faults and memory traffic on the crowd plans).
+_BLOCK_VALUES = 65_536
+
+
 class PhaseSamples:
     """A phase sampled at `dt`: velocities and accelerations of every robot time-major ((S, N, 2), as
-    the spline gives them), enough to check the limits; positions and the robot-major (N, S, 2) arrays
-    of a Reference only for the phase that is kept (reference_arrays)."""
+    the spline gives them) in blocks of samples, with the largest norms of velocity, acceleration and
+    acceleration step over all of them (all the limit check needs); positions and the robot-major
+    (N, S, 2) arrays of a Reference only for the phase that is kept (reference_arrays).
+
+    The same floats as one pass: a spline's value at a point does not depend on the other points, the
+    products are element by element, a step across two blocks is the same difference, and each
+    block's largest norm is its exact largest hypot (phase.max_norm2d), so their largest is the
+    whole's (NaN kept: it propagates through both maxima)."""
 
     def __init__(self, spline: BSpline, table: PhaseTable, end: float, dt: float):
         steps = int(np.ceil(table.duration / dt - 1e-9)) + 1
@@ -345,24 +357,54 @@ class PhaseSamples:
         # Past the end of its domain (a fast hand-over that overshoots) the spline extrapolates smoothly.
         self.tau, rate, acc = s[:, 0], s[:, 1:2], s[:, 2:3]
         d1, d2 = derivatives(spline, 2)
-        d1, d2 = d1(self.tau), d2(self.tau)
-        vel, accel = d1 * rate, d2 * rate**2 + d1 * acc
-        # The last sample is the goal at rest exactly (ruckig lands there up to float noise).
-        vel[-1], accel[-1] = 0.0, 0.0
-        self.vel, self.accel = (x.reshape(steps, self.n, 2) for x in (vel, accel))
+        size = max(16, _BLOCK_VALUES // (2 * self.n))
+        self.blocks = []  # (first sample, vel (c, N, 2), accel (c, N, 2))
+        tops = ([], [], [])  # per block: the largest |v|, |a| and |Δa| (steps within the block and into it)
+        last = None
+        for lo in range(0, steps, size):
+            hi = min(steps, lo + size)
+            e1, e2 = d1(self.tau[lo:hi]), d2(self.tau[lo:hi])
+            r, ra = rate[lo:hi], acc[lo:hi]
+            vel, accel = e1 * r, e2 * r**2 + e1 * ra
+            if hi == steps:  # The last sample is the goal at rest exactly (ruckig lands there up to float noise).
+                vel[-1], accel[-1] = 0.0, 0.0
+            vel, accel = vel.reshape(hi - lo, self.n, 2), accel.reshape(hi - lo, self.n, 2)
+            self.blocks.append((lo, vel, accel))
+            tops[0].append(max_norm2d(vel))
+            tops[1].append(max_norm2d(accel))
+            if hi - lo > 1:
+                tops[2].append(max_norm2d(accel[1:] - accel[:-1]))
+            if last is not None:
+                tops[2].append(max_norm2d(accel[:1] - last))
+            last = accel[-1:]
+        self.tops = [np.max(x) if x else None for x in tops]
 
     def worst_ratio(self, limits: Limits) -> float:
-        return worst_ratio(
-            self.vel, self.accel, self.dt, limits.v_max, limits.a_max, limits.j_max, time_axis=0
-        )
+        """phase.worst_ratio(vel, accel, dt, v_max, a_max, j_max, time_axis=0) of all the samples."""
+        lim = [float(x) for x in (limits.v_max, limits.a_max, limits.j_max)]
+        if min(lim) <= 0 or any(math.isnan(x) for x in lim):  # (not the team's limits: the plain way)
+            vel, accel = (np.concatenate([b[k] for b in self.blocks]) for k in (1, 2))
+            return worst_ratio(vel, accel, self.dt, *lim, time_axis=0)
+        # worst_ratio's largest ratio with one limit for every robot (max_norm_ratio's), the same floats
+        v = float(self.tops[0] / 1.0 / np.float64(lim[0]))
+        a = float(self.tops[1] / 1.0 / np.float64(lim[1]))
+        j = 0.0 if self.tops[2] is None else float(self.tops[2] / self.dt / np.float64(lim[2]))
+        # ... and its slack on the largest, from worst_ratio itself (on one speed of exactly that value)
+        return worst_ratio(np.array([[[max(v, a, j), 0.0]]]), np.zeros((1, 1, 2)), 1.0, 1.0, 1.0, 1.0, time_axis=0)
 
     def reference_arrays(self):
         """(t, positions, velocities, accelerations), the last three (N, S, 2)."""
-
-        def shape(x):
-            return x.reshape(len(self.t), self.n, 2).transpose(1, 0, 2).copy()
-
-        return self.t, shape(self.spline(self.tau)), shape(self.vel), shape(self.accel)
+        steps = len(self.t)
+        out = [np.empty((self.n, steps, 2)) for _ in range(3)]
+        # each (x, y) pair moved as one 16-byte item (a complex view: the same bytes), so the transpose
+        # copies rows of items, not numpy's inner loops of two floats (3× faster)
+        pos, vel, acc = (x.view(np.complex128)[..., 0] for x in out)
+        for lo, v, a in self.blocks:
+            hi = lo + len(v)
+            p = np.ascontiguousarray(self.spline(self.tau[lo:hi])).reshape(hi - lo, self.n, 2)
+            for dst, src in ((pos, p), (vel, v), (acc, a)):
+                dst[:, lo:hi] = src.view(np.complex128)[..., 0].T
+        return (self.t, *out)
 
 
 def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int = 8) -> float:
