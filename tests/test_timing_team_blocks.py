@@ -131,7 +131,7 @@ def _plain_merge(edges, local):
 
 def test_merge_is_the_plain_merge():
     rng = np.random.default_rng(2)
-    for trial in range(300):
+    for _trial in range(300):
         k = int(rng.integers(1, 40))
         bounds = rng.choice([0.0, 0.5, 1.0, 1.2, 3.0], (3, k)) * rng.choice([1.0, 1.0, 1.3], (3, k))
         local = [phase_limits(b, 1.0, 2.0, 10.0, R.TAIL_RATE_CAP) for b in zip(*bounds)]
