@@ -184,3 +184,24 @@ def test_put_held_is_held_at_rest(lo, hi):
     for o, w in zip(out, want):
         assert np.array_equal(o[1, lo:hi], w[: hi - lo]) and np.isnan(o[0]).all()
         assert np.isnan(o[1, :lo]).all() and np.isnan(o[1, hi:]).all()
+
+
+def test_stretch_bounds_at_once_are_each_stretchs_own():
+    """DerivativeNorms.stretch_bounds (prefetch, stretches made before not made again, read off the
+    memo) against bounds() one stretch at a time on fresh norms (_largest), counts in any order."""
+    for plan in _plans():
+        _, tau, spline = T.team_spline(plan)
+        t = float(tau[-1])
+        edges = np.linspace(0.0, t, T.SEGMENTS + 1)
+        norms, plain = T.DerivativeNorms(spline, tau, edges), T.DerivativeNorms(spline, tau, edges)
+
+        def one_by_one(*args):
+            raise AssertionError("a stretch bound made one by one")
+
+        norms._largest = one_by_one  # (finite plans: every bound from prefetch's arrays, none made twice)
+        for count in (48, 12, 192, 48, 7, 1):
+            e = np.linspace(0.0, t, count + 1)
+            if count == 192:  # some of its stretches made before, the others not
+                norms.prefetch(e[3:9])
+                norms.prefetch(e[20:22])
+            assert norms.stretch_bounds(e) == [plain.bounds(a, b) for a, b in zip(e[:-1], e[1:])]

@@ -179,8 +179,8 @@ def _candidates(norms, t_plan: float, counts, shares, limits: Limits) -> list:
         for count in counts if t_plan > 0 else ():
             if count > 1:
                 e = np.linspace(0.0, t_plan, count + 1)
-                norms.prefetch(e)
-                out.append((e, [_limits_on(norms, a, b, limits, share) for a, b in zip(e[:-1], e[1:])]))
+                lim = (limits.v_max, limits.a_max, limits.j_max)
+                out.append((e, [phase_limits(b, *lim, 1.0, share) for b in norms.stretch_bounds(e)]))
     return out
 
 
@@ -251,10 +251,13 @@ class DerivativeNorms:
         192-stretch phase: 576 spline calls). The same floats: a spline's value at a point does not
         depend on the other points it is evaluated with, and each stretch's largest is taken over its
         own values as in _largest (phase.max_norm2d's rule; tests/test_timing_speed.py compares)."""
-        lo = np.searchsorted(self.grid, np.asarray(edges[:-1], float) - 1e-9)
-        hi = np.searchsorted(self.grid, np.asarray(edges[1:], float) + 1e-9)
+        lo, hi = self._indices(edges)
         if len(lo) == 0 or np.any(hi <= lo):
             return  # (an empty stretch: bounds() raises for it as before)
+        new = np.array([k not in self._memo for k in zip(lo.tolist(), hi.tolist())], bool)
+        lo, hi = lo[new], hi[new]  # (stretches made before, e.g. at the other share, are not made again)
+        if len(lo) == 0:
+            return
         counts = hi - lo
         owner = np.repeat(np.arange(len(lo)), counts)  # every stretch's grid indices, one after another
         idx = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts) + lo[owner]
@@ -282,6 +285,20 @@ class DerivativeNorms:
             found.append(np.maximum.reduceat(norms.max(axis=1), first).tolist())
         for k, key in enumerate(zip(lo.tolist(), hi.tolist())):
             self._memo.setdefault(key, (found[0][k], found[1][k], found[2][k]))
+
+    def stretch_bounds(self, edges: np.ndarray) -> list:
+        """[bounds(a, b) for each stretch between consecutive edges], made at once (prefetch) and read
+        off the memo by the grid indices (bounds' own, found for every edge at once)."""
+        self.prefetch(edges)
+        lo, hi = self._indices(edges)
+        memo = self._memo
+        return [memo[k] if k in memo else self.bounds(a, b) for k, a, b in zip(zip(lo.tolist(), hi.tolist()), edges[:-1], edges[1:])]
+
+    def _indices(self, edges: np.ndarray):
+        """(lo, hi) grid indices of every stretch between consecutive edges, as bounds() finds them."""
+        lo = np.searchsorted(self.grid, np.asarray(edges[:-1], float) - 1e-9)
+        hi = np.searchsorted(self.grid, np.asarray(edges[1:], float) + 1e-9)
+        return lo, hi
 
     def _largest(self, order: int, lo: int, hi: int) -> float:
         sq = self.sq[order][lo:hi]
