@@ -309,7 +309,12 @@ def worst_ratio(
     j = 0.0
     if accel.shape[time_axis] > 1:
         j = max_norm_ratio(np.diff(accel, axis=time_axis), time_axis, j_max, dt)
-    return float(max(v, a, j) / (1 + _TOL))
+    return within_tolerance(max(v, a, j))
+
+
+def within_tolerance(ratio: float) -> float:
+    """A measured / limit ratio as worst_ratio reports it: over the float noise its checks allow."""
+    return float(ratio / (1 + _TOL))
 
 
 def max_norm_ratio(x: np.ndarray, time_axis: int, limit: np.ndarray, per: float = 1.0) -> float:

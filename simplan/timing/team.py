@@ -54,6 +54,7 @@ from simplan.timing.phase import (
     norm2d,
     phase_limits,
     top_threshold,
+    within_tolerance,
     worst_ratio,
 )
 from simplan.timing.reference import Reference
@@ -406,8 +407,7 @@ class PhaseSamples:
         v = float(self.tops[0] / 1.0 / np.float64(lim[0]))
         a = float(self.tops[1] / 1.0 / np.float64(lim[1]))
         j = 0.0 if self.tops[2] is None else float(self.tops[2] / self.dt / np.float64(lim[2]))
-        # ... and its slack on the largest, from worst_ratio itself (on one speed of exactly that value)
-        return worst_ratio(np.array([[[max(v, a, j), 0.0]]]), np.zeros((1, 1, 2)), 1.0, 1.0, 1.0, 1.0, time_axis=0)
+        return within_tolerance(max(v, a, j))  # (and worst_ratio's slack on the largest)
 
     def reference_arrays(self):
         """(t, positions, velocities, accelerations), the last three (N, S, 2)."""
