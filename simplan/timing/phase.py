@@ -33,7 +33,8 @@ def max_norm2d(x: np.ndarray, axis=None) -> np.ndarray:
     x² + y² comes near the largest of their reduction (about one each); the rest is cheap arithmetic."""
     a, b = x[..., 0], x[..., 1]
     with np.errstate(over="ignore", invalid="ignore"):  # (overflow: the plain way below)
-        sq = a * a + b * b
+        w = x * x  # (one contiguous pass; then the same sums as a * a + b * b)
+        sq = w[..., 0] + w[..., 1]
     top = sq.max(axis=axis, keepdims=True)
     if not np.isfinite(top).all():  # NaN or overflow: the plain way
         return norm2d(x).max(axis=axis)
@@ -57,7 +58,8 @@ def stretch_max_norm2d(x: np.ndarray, per: int) -> np.ndarray:
     the first axis (both ends included: neighbours share one), the same floats as from every norm2d."""
     a, b = x[..., 0], x[..., 1]
     with np.errstate(over="ignore", invalid="ignore"):  # (overflow: the plain way below)
-        sq = a * a + b * b
+        w = x * x  # (max_norm2d's sums)
+        sq = w[..., 0] + w[..., 1]
     k = (len(sq) - 1) // per
     starts = np.arange(0, k * per, per)
     top = np.maximum(np.maximum.reduceat(sq[:-1], starts, axis=0), sq[per::per])
