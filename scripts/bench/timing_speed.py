@@ -19,6 +19,9 @@ differ, the largest difference of positions, velocities and accelerations).
 cache unless `--plans` names one, runs/timing_speed/crowd_plans.npz), and any plan files
 `--add-plans` names (`simplan plan -o` files named <scenario>.<planner>.npz, the scenario in
 scripts/maps/scenarios/): 100-robot plans cost seconds a call.
+
+`--plan-set heldout`: maps no session tuned on (make_heldout_plans: 49 generated files, orca-bias and
+prioritized-astar, 98 plans; runs/timing_speed/heldout_plans.npz).
 """
 
 from __future__ import annotations
@@ -82,7 +85,31 @@ def make_map_plans(path: Path) -> None:
     """The map benchmark's plan set: every scenario file of scripts/maps/scenarios planned once (seed 0)
     with each of diffusion, prioritized-astar and orca-bias; the same cache keys as make_plans."""
     specs = sorted(str(f.relative_to(ROOT)) for f in (ROOT / MAPS).glob("*.yaml"))
-    save_plans(path, plan_cells({}, [(sc, pl, 0) for sc in specs for pl in ("diffusion", "prioritized-astar", "orca-bias")]))
+    save_plans(
+        path,
+        plan_cells(
+            {}, [(sc, pl, 0) for sc in specs for pl in ("diffusion", "prioritized-astar", "orca-bias")]
+        ),
+    )
+
+
+def make_heldout_plans(path: Path) -> None:
+    """A held-out plan set (twelfth session): the map benchmark's families drawn from other seeds (the
+    41 files of ≤ 16 robots of `make_map_bench.py --seed-offset 1000 --max-robots 16`) and the 8 files
+    of families the benchmark lacks (`make_unseen_families.py`), written next to the cache, each planned
+    once (seed 0) by orca-bias and prioritized-astar; the same cache keys as make_plans."""
+    files = path.parent / "heldout_maps"
+    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    for module, extra in (
+        ("make_map_bench", ["--seed-offset", "1000", "--max-robots", "16"]),
+        ("make_unseen_families", []),
+    ):
+        cmd = [sys.executable, "-m", f"scripts.maps.{module}", *extra, "--out", str(files)]
+        subprocess.run(cmd, cwd=ROOT, env=env, check=True)
+    specs = sorted(str(f) for f in files.glob("*.yaml"))
+    save_plans(
+        path, plan_cells({}, [(sc, pl, 0) for sc in specs for pl in ("orca-bias", "prioritized-astar")])
+    )
 
 
 def make_crowd_plans(path: Path, planners: list[str], files: list[str]) -> None:
@@ -103,7 +130,9 @@ def make_crowd_plans(path: Path, planners: list[str], files: list[str]) -> None:
         out[f"{MAPS}/{sc}.yaml|{pl}|file|{plan.dt}"] = plan.positions
     cells = [(f"{MAPS}/{sc}.yaml", pl, 0) for sc in CROWDS for pl in planners]
     # a (scenario, planner) with a plan file or a cached plan of any seed is not planned again
-    save_plans(path, plan_cells(out, [c for c in cells if not any(k.startswith(f"{c[0]}|{c[1]}|") for k in out)]))
+    save_plans(
+        path, plan_cells(out, [c for c in cells if not any(k.startswith(f"{c[0]}|{c[1]}|") for k in out)])
+    )
 
 
 def worker(plans_path: str, timings: list[str], only: str = "", dump: str = "") -> list[dict]:
@@ -225,7 +254,9 @@ def markdown(table: list[dict], baseline: str) -> str:
     for r in table:
         if "samples_max_diff" in r:
             d = r["samples_max_diff"]
-            what = "different lengths" if d is None else "at most {:.1e} m, {:.1e} m/s, {:.1e} m/s²".format(*d)
+            what = (
+                "different lengths" if d is None else "at most {:.1e} m, {:.1e} m/s, {:.1e} m/s²".format(*d)
+            )
             lines.append(f"- {r['plan']} {r['timing']}: samples not bitwise equal, {what}")
     return "\n".join(lines)
 
@@ -235,9 +266,9 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline", default="main", help="git commit or branch to compare against")
     ap.add_argument("--plans", default="", help="plan cache (made if missing)")
     ap.add_argument("--seeds", default="0-4", help="diffusion seeds on the swaps (when making the cache)")
-    ap.add_argument("--plan-set", choices=("suite", "maps", "crowd"), default="suite",
+    ap.add_argument("--plan-set", choices=("suite", "maps", "crowd", "heldout"), default="suite",
                     help="when making the cache: the suite's plans, or every map file with each planner; "
-                         "crowd: the crowd maps (module docstring)")  # fmt: skip
+                         "crowd: the crowd maps; heldout: held-out map files (module docstring)")  # fmt: skip
     ap.add_argument("--crowd-planners", default="prioritized-astar", help="the crowd set's planners (commas)")
     ap.add_argument("--add-plans", default="", help="crowd set: plan files <scenario>.<planner>.npz (commas)")
     ap.add_argument("--timings", default="team,robots")
@@ -256,7 +287,9 @@ def main(argv=None) -> int:
         return 0
     crowd = args.plan_set == "crowd"
     # each set its own cache by default (the suite's keeps its old name)
-    plans = Path(args.plans or f"runs/timing_speed/{'' if args.plan_set == 'suite' else args.plan_set + '_'}plans.npz")
+    plans = Path(
+        args.plans or f"runs/timing_speed/{'' if args.plan_set == 'suite' else args.plan_set + '_'}plans.npz"
+    )
     if crowd:
         from simplan.errors import UserError
 
@@ -268,6 +301,8 @@ def main(argv=None) -> int:
             return 2
     elif not plans.exists() and args.plan_set == "maps":
         make_map_plans(plans)
+    elif not plans.exists() and args.plan_set == "heldout":
+        make_heldout_plans(plans)
     elif not plans.exists():
         a, b = (int(x) for x in args.seeds.split("-"))
         make_plans(plans, range(a, b + 1))
