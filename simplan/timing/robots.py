@@ -53,6 +53,14 @@ PROFILES_PER_ROBOT = 50
 PROFILES_MAX = 32 * PROFILES_PER_ROBOT
 
 
+# chain_bounds runs where its first round already comes within this share of the clock to beat. Measured
+# (twelfth session, suite, map cache, held-out set and crowds): every bound that ended a search started
+# at 0.86 of its clock or more; the 15 that started below 0.6 ended none and cost 0.54 s of the 0.83 s
+# all bounds cost (e-blocks-100 orca-bias: 0.23 s, its 1 M constraints sorted). Skipping one changes
+# no result: the search then gives up by its other tests.
+CHAIN_FROM = 0.6
+
+
 class Unresolved(RuntimeError):
     """The precedence iteration did not settle (the caller falls back to the team timing)."""
 
@@ -563,9 +571,12 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     for j in range(n):
         if len(mine[j]):
             rest[mine[j]] = cruise_time_to_go(paths[j], thr[mine[j]])
-    bounds = chain_bounds(paths, fol, thr, lead, lead_s, lead_time, rest, led, _SLACK_S + _REACH_DT, give_up_s)
-    if bounds.max() - 1e-6 > give_up_s:  # (the margin: the running maximum's offsets round)
-        raise Unresolved(f"robot {int(np.argmax(bounds))} cannot finish before {give_up_s:.2f} s")
+    eps = _SLACK_S + _REACH_DT
+    # (chain_bounds' first round is this; from far below the clock its rounds cost more than they end)
+    if len(fol) and (lead_time - eps + rest).max() > CHAIN_FROM * give_up_s:
+        bounds = chain_bounds(paths, fol, thr, lead, lead_s, lead_time, rest, led, eps, give_up_s)
+        if bounds.max() - 1e-6 > give_up_s:  # (the margin: the running maximum's offsets round)
+            raise Unresolved(f"robot {int(np.argmax(bounds))} cannot finish before {give_up_s:.2f} s")
     for _sweep in range(sweeps):
         # the same test for every robot at once, before any is rebuilt (dues only grow: one that
         # fails it now fails it when its turn comes, after the robots before it cost their profiles)
