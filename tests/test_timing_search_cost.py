@@ -10,16 +10,17 @@ from simplan import pipeline
 from simplan.loaders import load_scenario
 from simplan.timing import meetings
 from simplan.timing import robots as R
+from simplan.timing import scale_search as S
 from simplan.timing.paths import PathFits
 from tests.test_timing_crowdtime import _setup
 
 
 def _bisection(arrival, due):
     """The repair's scale as the eleventh session found it: arrival(SCALE_MIN) first, then five halvings."""
-    lo, hi = R.SCALE_MIN, 1.0
+    lo, hi = S.SCALE_MIN, 1.0
     if arrival(lo) < due:
         return None
-    for _ in range(R.SCALE_BITS):
+    for _ in range(S.SCALE_BITS):
         mid = 0.5 * (lo + hi)
         if arrival(mid) >= due:
             lo = mid
@@ -39,7 +40,7 @@ def _bisection(arrival, due):
 )
 def test_the_largest_scale_is_the_bisections_on_any_monotone_arrival(steps, cruise, due, t0, t1):
     """On any arrival that grows as the scale falls, with estimates as wrong as they come,
-    _largest_scale ends on the plain bisection's scale, testing at most twice its six scales."""
+    largest_scale ends on the plain bisection's scale, testing at most twice its six scales."""
 
     def arrival(f):
         return 5.0 + cruise / f + sum(h for c, h in steps if f <= c)
@@ -50,8 +51,8 @@ def test_the_largest_scale_is_the_bisections_on_any_monotone_arrival(steps, crui
         calls.append(f)
         return arrival(f)
 
-    assert R._largest_scale(counted, due, t0, t1) == _bisection(arrival, due)
-    assert len(calls) <= 2 * (R.SCALE_BITS + 1)
+    assert S.largest_scale(counted, due, t0, t1) == _bisection(arrival, due)
+    assert len(calls) <= 2 * (S.SCALE_BITS + 1)
 
 
 def _time_robots_plain(paths, c, give_up_s):
@@ -101,7 +102,7 @@ def test_the_sweeps_shortcuts_rebuild_what_testing_every_robot_rebuilds(monkeypa
         c = meetings.precedence_arrays(paths, gp, distance)
         fast = R.time_robots(paths, c, give_up_s=1e9)
         with monkeypatch.context() as m:
-            m.setattr(R, "_largest_scale", lambda arrival, due, t0, t1: _bisection(arrival, due))
+            m.setattr(S, "largest_scale", lambda arrival, due, t0, t1: _bisection(arrival, due))
             plain = _time_robots_plain(paths, c, 1e9)
         for a, b in zip(fast, plain):
             assert (a is None) == (b is None)

@@ -3,7 +3,7 @@
     python scripts/bench/search_knobs.py --plans runs/timing_speed/plans.npz,runs/timing_speed/maps_plans.npz,runs/timing_speed/heldout_plans.npz
     python scripts/bench/search_knobs.py --variants 'per25:25/800,per100:100/3200,bits3:50/1600/3' --skip e-blocks-100,e-blocks-64
 
-Each variant sets robots.PROFILES_PER_ROBOT / PROFILES_MAX [/ SCALE_BITS] ("defaults" = the module's own),
+Each variant sets robots.PROFILES_PER_ROBOT / PROFILES_MAX [/ scale_search.SCALE_BITS] ("defaults" = the module's own),
 times every cached plan (the caches of scripts/bench/timing_speed.py, keys 'scenario|planner|seed|dt')
 with the default timing in this process, and prints per variant: the plans where the search won,
 how many got faster / slower than with the defaults, the geometric mean and the extremes of makespan /
@@ -48,7 +48,7 @@ def main(argv=None) -> int:
 
     from simplan.loaders import load_scenario
     from simplan.plan import Plan
-    from simplan.timing import phase, robots, time_plan
+    from simplan.timing import phase, robots, scale_search, time_plan
 
     plans = []
     for path in args.plans.split(","):
@@ -61,11 +61,11 @@ def main(argv=None) -> int:
                 continue
             sc, _pl, _seed, dt = key.split("|")
             plans.append((key, Plan(positions=z[key], dt=float(dt)), load_scenario(sc).limits))
-    defaults = (robots.PROFILES_PER_ROBOT, robots.PROFILES_MAX, robots.SCALE_BITS)
+    defaults = (robots.PROFILES_PER_ROBOT, robots.PROFILES_MAX, scale_search.SCALE_BITS)
     results = {}
     for name, (per, top, bits) in {"defaults": defaults, **variants}.items():
         robots.PROFILES_PER_ROBOT, robots.PROFILES_MAX = per, top
-        robots.SCALE_BITS = defaults[2] if bits is None else bits
+        scale_search.SCALE_BITS = defaults[2] if bits is None else bits
         rows = {}
         for key, plan, limits in plans:
             phase.clear_piece_cache()
@@ -74,7 +74,7 @@ def main(argv=None) -> int:
             rows[key] = (ref.method == "robots", float(ref.finish_times().max()), time.process_time() - c)
         results[name] = rows
         print(f"{name} done", file=sys.stderr, flush=True)
-    robots.PROFILES_PER_ROBOT, robots.PROFILES_MAX, robots.SCALE_BITS = defaults
+    robots.PROFILES_PER_ROBOT, robots.PROFILES_MAX, scale_search.SCALE_BITS = defaults
     base = results["defaults"]
     print("| variant | wins | faster / slower | geo-mean makespan / defaults' | best / worst | CPU / defaults' |")
     print("|---|---|---|---|---|---|")

@@ -19,7 +19,7 @@ its own path, coupled to the others only where the plan has them interact.
    close pair (meetings.meeting_records: a crowd has ~60 close pairs per record).
 3. Release times R = W_leader(S_leader) (first time the leader's phase reaches it) are met by the
    follower: a delayed start when it is still at rest at its start, else a slower cruise over the stretch
-   before the threshold (the largest of a bisection's scales, _largest_scale), else a stop at the
+   before the threshold (the largest of a bisection's scales, scale_search.py), else a stop at the
    threshold and a wait; a threshold that a later repair made early again is repaired again
    (build_profile). Robots are rebuilt Gauss–Seidel until every constraint holds (releases only grow,
    so this ends) or give up: within a budget of profiles (also as soon as a sweep's rebuilds, at their
@@ -35,6 +35,7 @@ import math
 
 import numpy as np
 
+from simplan.timing import scale_search
 from simplan.timing.bounds import chain_bounds, cruise_time_to_go
 from simplan.timing.meetings import Constraints
 from simplan.timing.paths import ROBOTS_PER_PASS, PathFits, RobotPath, pieces_of
@@ -427,7 +428,7 @@ def build_profile(
 
 def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float, prof: Profile) -> Profile:
     """Arrive at edge k no earlier than `due`: the largest cruise scale f on stretches w0..k that does
-    it (_largest_scale; prof: the profile before this repair, for its first guess), else stop at edge
+    it (scale_search.largest_scale; prof: the profile before this repair, for its first guess), else stop at edge
     k and wait there. Updates st (caps, holds)."""
     if k <= w0:
         w0 = k - 1
@@ -442,7 +443,7 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
         return st.arrival(k, start_hold, sl, c)
 
     t0, t1 = (float(x) for x in prof.reach([st.edges[w0], st.edges[k]]))
-    f = _largest_scale(arrival, due, t0, t1)
+    f = scale_search.largest_scale(arrival, due, t0, t1)
     if f is not None:
         st.caps, st.lims = scaled(f)
         return st.built(start_hold)  # (counted: its arrival test)
@@ -455,58 +456,6 @@ def _slow_or_stop(st: _Stretches, start_hold: float, w0: int, k: int, due: float
     st.caps[h] = 0.0
     st.holds[h] = st.holds.get(h, 0.0) + max(0.0, due - st.arrival(k, start_hold))
     return st.profile(start_hold)
-
-
-# _largest_scale's scales: those a bisection of SCALE_BITS steps on [SCALE_MIN, 1] can end on
-SCALE_MIN = 0.05
-SCALE_BITS = 5
-
-
-def _grid_scale(m: int) -> float:
-    """The m-th scale of the grid (0 ≤ m < 2**SCALE_BITS): the lower end a bisection of [SCALE_MIN, 1]
-    ends on when its tests go as m's bits say, in the very floats that bisection computes."""
-    lo, hi = SCALE_MIN, 1.0
-    for bit in range(SCALE_BITS - 1, -1, -1):
-        mid = 0.5 * (lo + hi)
-        if m >> bit & 1:
-            lo = mid
-        else:
-            hi = mid
-    return lo
-
-
-def _largest_scale(arrival, due: float, t0: float, t1: float) -> float | None:
-    """The largest grid scale f (_grid_scale) with arrival(f) ≥ due, None if not even SCALE_MIN's:
-    what bisecting [SCALE_MIN, 1] finds where arrival is monotone (a slower cruise arrives no earlier),
-    in fewer tests. Slowing the cruise over the stretches before the threshold by f stretches their
-    time by about 1/f, so arrival ≈ t0 + (t1 − t0)/f, t0 and t1 being when the profile before the repair
-    reaches the first slowed edge and the threshold; each test is the grid scale the secant in 1/f
-    through the last two points predicts (at first those two estimates), kept inside the bracket of
-    tested scales, or its middle where the last test did not halve the bracket. Measured: 4.6 tests a
-    repair on average where bisection takes 6 (docs/makespan.md, twelfth session)."""
-    top = 1 << SCALE_BITS
-    lo, hi = -1, top  # the largest index known to arrive in time (−1: none yet), the smallest known not to
-    pts = [(0.0, t0), (1.0, t1)]  # (1/f, arrival): two estimates, then the tests
-    halved = True
-    while hi - lo > 1:
-        m = None
-        (u1, a1), (u2, a2) = pts[-2:]
-        if halved and a2 != a1 and (a2 - a1) * (u2 - u1) > 0:
-            u = u2 + (due - a2) * (u2 - u1) / (a2 - a1)
-            if u > 0:
-                m = int(np.floor((1.0 / u - SCALE_MIN) / (1.0 - SCALE_MIN) * top))
-        if m is None or not lo < m < hi:
-            m = min(max(m if m is not None else (lo + hi) // 2, lo + 1), hi - 1) if halved else (lo + hi) // 2
-        width = hi - lo
-        f = _grid_scale(m)
-        a = arrival(f)
-        if a >= due:
-            lo = m
-        else:
-            hi = m
-        halved = 2 * (hi - lo) <= width
-        pts.append((1.0 / f, a))
-    return None if lo < 0 else _grid_scale(lo)
 
 
 # alone_too_slow: on teams of ALONE_FROM robots or more (where fitting every path costs 0.1 s and more),
