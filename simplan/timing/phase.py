@@ -311,12 +311,20 @@ def worst_ratio(
     j = 0.0
     if accel.shape[time_axis] > 1:
         j = max_norm_ratio(np.diff(accel, axis=time_axis), time_axis, j_max, dt)
-    return within_tolerance(max(v, a, j))
+    return float(max(v, a, j) / (1 + _TOL))
 
 
-def within_tolerance(ratio: float) -> float:
-    """A measured / limit ratio as worst_ratio reports it: over the float noise its checks allow."""
-    return float(ratio / (1 + _TOL))
+def worst_ratio_of_tops(tops, dt: float, v_max: float, a_max: float, j_max: float) -> float:
+    """worst_ratio from the largest norms of the speed, the acceleration and the acceleration step
+    (tops; the last None without a step), one positive limit for every robot: the same float (each
+    ratio is max_norm_ratio's one-limit case, _top_ratio)."""
+    v, a = _top_ratio(tops[0], 1.0, v_max), _top_ratio(tops[1], 1.0, a_max)
+    j = 0.0 if tops[2] is None else _top_ratio(tops[2], dt, j_max)
+    return float(max(v, a, j) / (1 + _TOL))
+
+
+def _top_ratio(top, per: float, limit) -> float:
+    return float(top / per / limit)
 
 
 def max_norm_ratio(x: np.ndarray, time_axis: int, limit: np.ndarray, per: float = 1.0) -> float:
@@ -326,5 +334,5 @@ def max_norm_ratio(x: np.ndarray, time_axis: int, limit: np.ndarray, per: float 
     ratio is the largest norm's; and one reduction has no per-robot scatter (np.maximum.at), which
     costs most where many samples tie near the top (robots cruising at one speed)."""
     if len(limit) and np.all(limit == limit[0]) and limit[0] > 0:
-        return float(max_norm2d(x) / per / limit[0])
+        return _top_ratio(max_norm2d(x), per, limit[0])
     return float((max_norm2d(x, time_axis) / per / limit).max())

@@ -54,8 +54,8 @@ from simplan.timing.phase import (
     norm2d,
     phase_limits,
     top_threshold,
-    within_tolerance,
     worst_ratio,
+    worst_ratio_of_tops,
 )
 from simplan.timing.reference import Reference
 
@@ -403,11 +403,7 @@ class PhaseSamples:
         if min(lim) <= 0 or any(math.isnan(x) for x in lim):  # (not the team's limits: the plain way)
             vel, accel = (np.concatenate([b[k] for b in self.blocks]) for k in (1, 2))
             return worst_ratio(vel, accel, self.dt, *lim, time_axis=0)
-        # worst_ratio's largest ratio with one limit for every robot (max_norm_ratio's), the same floats
-        v = float(self.tops[0] / 1.0 / np.float64(lim[0]))
-        a = float(self.tops[1] / 1.0 / np.float64(lim[1]))
-        j = 0.0 if self.tops[2] is None else float(self.tops[2] / self.dt / np.float64(lim[2]))
-        return within_tolerance(max(v, a, j))  # (and worst_ratio's slack on the largest)
+        return worst_ratio_of_tops(self.tops, self.dt, *(np.float64(x) for x in lim))
 
     def reference_arrays(self):
         """(t, positions, velocities, accelerations), the last three (N, S, 2)."""
