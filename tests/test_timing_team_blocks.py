@@ -11,7 +11,7 @@ from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing import release as R
 from simplan.timing import team as T
-from simplan.timing.phase import derivatives, phase_limits, worst_ratio
+from simplan.timing.phase import derivatives, norm2d, phase_limits, worst_ratio
 from simplan.timing.reference import held_at_rest
 
 LIMITS = Limits(v_max=1.0, a_max=2.0, j_max=10.0)
@@ -112,9 +112,18 @@ def test_tail_bounds_of_robots_at_once_are_each_robots_own():
         got = R._stretch_bounds(ders, robots, start, end)
         for r, i in enumerate(robots):
             own = [R._robot_spline(x, i) for x in [spline, *ders]]
-            plain = R._Tail(None, own, start, end, 0.0).bounds
+            plain = _plain_tail_bounds(own, start, end)
             for g, p in zip(got, plain):
                 assert np.array_equal(g[:, r], p)
+
+
+def _plain_tail_bounds(own, start, end):
+    """A released robot's stretch bounds from its own spline (own: it and its three derivatives),
+    a hypot at every one of 40 points a stretch (what _Tail made itself before _stretch_bounds)."""
+    k = max(1, int(np.ceil((end - start) / R.TAIL_STRETCH_S - 1e-9)))
+    fine = np.linspace(start, end, 40 * k + 1)
+    norms = [norm2d(d(fine)) for d in own[1:]]
+    return [np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 40 * k, 40)), x[40::40]) for x in norms]
 
 
 def _plain_merge(edges, local):

@@ -28,7 +28,6 @@ from simplan.timing.phase import (
     PhaseTable,
     derivatives,
     edge_rates,
-    norm2d,
     phase_limits,
     stretch_max_norm2d,
     worst_ratio,
@@ -178,17 +177,11 @@ class _Tail:
     """One released robot: the team phase up to plan time `start` (head), then its own pieces to `end`
     from rate0 (τ̈ = 0 at the hand-over), at rest."""
 
-    def __init__(self, head: PhaseTable, own: list, start: float, end: float, rate0: float, bounds=None):
-        # own: the robot's spline and its first three derivatives; bounds: _stretch_bounds' columns
-        # for it (made here, the plain way, if None)
+    def __init__(self, head: PhaseTable, own: list, start: float, end: float, rate0: float, bounds: list):
+        # own: the robot's spline and its first three derivatives; bounds: _stretch_bounds' columns for it
         self.head, self.own, self.end, self.rate0 = head, own, end, rate0
-        k = max(1, int(np.ceil((end - start) / TAIL_STRETCH_S - 1e-9)))
-        if bounds is None:
-            fine = np.linspace(start, end, 40 * k + 1)
-            norms = [norm2d(d(fine)) for d in own[1:]]
-            bounds = [np.maximum(np.maximum.reduceat(x[:-1], np.arange(0, 40 * k, 40)), x[40::40]) for x in norms]
         self.bounds = bounds
-        self.edges = np.linspace(start, end, k + 1)
+        self.edges = np.linspace(start, end, len(bounds[0]) + 1)  # (_stretch_bounds' stretches)
         self._merged = {}  # per lim: the merged stretches (fastest and timed ask for the same ones)
 
     def _table(self, lim, scale):
