@@ -12,6 +12,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from simplan.timing.paths import RobotPath
+from simplan.timing.phase import bounding_circles
 
 
 class Meetings(NamedTuple):
@@ -100,14 +101,10 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
         # meeting there (index ≥ g, after all real samples) is one it also has at g − 1 and is never read
         pts = np.concatenate([pts, np.repeat(pts[:, -1:], nc * chunk - g, axis=1)], axis=1)
     bx, by = pts[..., 0].reshape(n * nc, chunk), pts[..., 1].reshape(n * nc, chunk)  # (copies)
-    # each chunk's circle (the reductions over its samples one array operation per sample: numpy
-    # reduces a short inner axis slowly)
-    cx = 0.5 * (np.minimum.reduce(bx.T) + np.maximum.reduce(bx.T))
-    cy = 0.5 * (np.minimum.reduce(by.T) + np.maximum.reduce(by.T))
-    centre = np.c_[cx, cy]
-    # radii a little larger than measured: rounding may not drop a chunk pair that holds a meeting
-    margin = 1e-9 * (1.0 + float(max(np.abs(cx).max(), np.abs(cy).max())))
-    rad = np.sqrt(np.maximum.reduce(((bx - cx[:, None]) ** 2 + (by - cy[:, None]) ** 2).T)) * (1 + 1e-9) + margin
+    # each chunk's circle, a little larger than measured: rounding may not drop a chunk pair that
+    # holds a meeting
+    centre, rad, _ = bounding_circles(np.stack([bx.T, by.T], axis=-1))
+    cx, cy = centre[:, 0].copy(), centre[:, 1].copy()
     robot_of = np.repeat(np.arange(n), nc)
     near = []  # the chunk pairs of two robots whose circles come within the distance
     for c1, c2 in _chunk_pairs(centre, rad, distance):  # (filtered query by query: smaller temporaries)

@@ -53,6 +53,19 @@ def max_norm2d(x: np.ndarray, axis=None) -> np.ndarray:
     return out.squeeze(axis)
 
 
+def bounding_circles(points: np.ndarray):
+    """(centre (…, 2), radius (…), margin) of groups of 2D points given member by member, points
+    (M, …, 2): each group's box centre and its largest distance from it, made larger by margin (1e-9
+    of the largest coordinate, plus 1e-9) and a relative 1e-9, so that rounding never leaves a
+    member outside; the chunk circles of meetings.meeting_records and proof.swept_min_distance."""
+    lo, hi = np.minimum.reduce(points), np.maximum.reduce(points)  # (one array operation per member:
+    centre = 0.5 * (lo + hi)  # numpy reduces a short inner axis slowly)
+    margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
+    d = points - centre
+    rad = np.sqrt(np.maximum.reduce(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])) * (1 + 1e-9) + margin
+    return centre, rad, margin
+
+
 def stretch_max_norm2d(x: np.ndarray, per: int) -> np.ndarray:
     """(K, …): the largest norm2d of (K·per + 1, …, 2) samples over each stretch of per + 1 of them along
     the first axis (both ends included: neighbours share one), the same floats as from every norm2d."""

@@ -16,7 +16,7 @@ from ruckig import InputParameter, Ruckig, Trajectory
 from scipy.spatial import cKDTree
 
 from simplan.plan import segment_distances
-from simplan.timing.phase import max_norm_ratio
+from simplan.timing.phase import bounding_circles, max_norm_ratio
 
 DISTANCE_TOLERANCE_M = 0.05
 INTERACTION_M = 1.5  # robots farther apart than this never interact: a plan minimum above it counts as it
@@ -126,14 +126,9 @@ def _block_pairs(coarse, reach, guess=None):
     # block k's marks: k·size … k·size + size (both ends of its windows), the last mark repeated
     at = np.minimum(np.arange(nb)[:, None] * size + np.arange(size + 1), c - 1)  # (nb, size + 1)
     blk = coarse[:, at]  # (N, nb, size + 1, 2)
-    # each robot's circle around its marks of each block (the reductions over size + 1 marks one
-    # array operation per mark: numpy reduces a short inner axis slowly)
-    cols = [blk[:, :, m] for m in range(size + 1)]  # (N, nb, 2) each
-    lo, hi = np.minimum.reduce(cols), np.maximum.reduce(cols)
-    centre = 0.5 * (lo + hi)  # (N, nb, 2)
-    # radii a little larger than measured: rounding may not drop a block that holds a close mark
-    margin = 1e-9 * (1.0 + float(np.abs(centre).max()))
-    rad = np.maximum.reduce([_norm(col - centre) for col in cols]) * (1 + 1e-9) + margin  # (N, nb)
+    # each robot's circle around its marks of each block, (N, nb, 2) and (N, nb), a little larger than
+    # measured: rounding may not drop a block that holds a close mark
+    centre, rad, margin = bounding_circles(np.moveaxis(blk, 2, 0))
     x, y = coarse[..., 0], coarse[..., 1]
     diagonal = float(np.hypot(x.max() - x.min(), y.max() - y.min()))  # no two robots are farther apart
     both = 2.0 * float(reach.max())  # the most two robots' reaches take off a window's bound
