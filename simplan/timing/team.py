@@ -180,8 +180,7 @@ def _candidates(norms, t_plan: float, counts, shares, limits: Limits) -> list:
         for count in counts if t_plan > 0 else ():
             if count > 1:
                 e = np.linspace(0.0, t_plan, count + 1)
-                lim = (limits.v_max, limits.a_max, limits.j_max)
-                out.append((e, [phase_limits(b, *lim, 1.0, share) for b in norms.stretch_bounds(e)]))
+                out.append((e, [_limits_of(b, limits, share) for b in norms.stretch_bounds(e)]))
     return out
 
 
@@ -313,7 +312,12 @@ class DerivativeNorms:
 
 def _limits_on(norms: DerivativeNorms, a: float, b: float, limits: Limits, share: float = 0.5):
     """Phase limits on the plan clock over [a, b]: never faster than the plan (rate at most 1)."""
-    return phase_limits(norms.bounds(a, b), limits.v_max, limits.a_max, limits.j_max, 1.0, share)
+    return _limits_of(norms.bounds(a, b), limits, share)
+
+
+def _limits_of(bounds, limits: Limits, share: float):
+    """_limits_on's phase limits from a stretch's derivative bounds."""
+    return phase_limits(bounds, limits.v_max, limits.a_max, limits.j_max, 1.0, share)
 
 
 def _time_pieces(spline, edges, local, rate0, dt, limits: Limits, sample: bool = True):
