@@ -223,12 +223,12 @@ def execute(
     """Validate any plan (a Plan or a plan.npz path) in physics: time it, execute it, report.
 
     label: the report's `planner` when the plan's own info names none (default: `file:PATH` or `plan`)."""
-    from simplan.plan import load_plan
+    from simplan.plan import coordinate_bound, load_plan
 
     scenario = load_scenario(scenario)
     if isinstance(plan, (str, Path)):
         label = label or f"file:{plan}"
-        plan = load_plan(plan, n_robots=scenario.n_robots)
+        plan = load_plan(plan, n_robots=scenario.n_robots, coord_max=coordinate_bound(scenario))
     if not isinstance(plan, Plan):
         raise UserError(f"plan: expected a simplan Plan or a .npz path, got {type(plan).__name__}")
     if plan.n_robots != scenario.n_robots:

@@ -12,6 +12,7 @@ The table (CSV + markdown) and the plots are recomputed from the saved cell repo
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import itertools
 import json
 import os
@@ -113,7 +114,7 @@ SPEC_NAME = "bench.json"  # what a bench folder holds: its tables belong to this
 def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) -> None:
     """Everything a bench needs, checked before any cell runs: non-empty lists, known scenarios, planners
     that accept their options, an output folder that is a folder, writable, and not another bench's."""
-    from simplan.limits import short
+    from simplan.limits import check_path, short
     from simplan.loaders import load_scenario
     from simplan.outputs import check_writable
     from simplan.registry import make_planner
@@ -130,6 +131,7 @@ def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) 
             make_planner(v.planner, **v.options)  # a bad option is bad input, not a failed cell
         except UserError as e:
             raise UserError(f"--planners {short(v.name)}: {e}") from None
+    out_dir = check_path(out_dir, "--out")
     if out_dir.exists() and not out_dir.is_dir():
         raise UserError(f"--out {short(out_dir)} is a file, not a folder")
     check_writable(out_dir / "cells" / "x.json", "--out")
@@ -154,9 +156,18 @@ def write_spec(scenarios: list[str], variants: list[Variant], out_dir: Path) -> 
     os.replace(tmp, out_dir / SPEC_NAME)
 
 
+CELL_KEY_MAX = 200  # characters of a cell file's name before `.json` (file names stop at 255 bytes)
+
+
 def cell_key(scenario: str, variant: Variant, seed: int) -> str:
+    """The cell's file name: scenario, variant and seed made file-name-safe. A longer key (a scenario
+    named by a long path) is cut and ends in a hash of the whole, so it still names one cell only."""
     raw = f"{scenario}__{variant.name}__seed{seed}"
-    return re.sub(r"[^A-Za-z0-9_.=+-]+", "_", raw)
+    key = re.sub(r"[^A-Za-z0-9_.=+-]+", "_", raw)
+    if len(key) <= CELL_KEY_MAX:
+        return key
+    digest = hashlib.sha256(raw.encode("utf-8", "surrogateescape")).hexdigest()[:16]
+    return f"{key[: CELL_KEY_MAX - 17]}-{digest}"
 
 
 class _Timeout(Exception):
@@ -252,6 +263,7 @@ def run_bench(
 ) -> list[dict]:
     """Run every missing cell on `executor` (default: a local pool of `workers`), then return all rows
     (finished cells from earlier runs, by any executor, included)."""
+    from simplan.limits import short
     from simplan.loaders import load_scenario
 
     check_request(scenarios, variants, out_dir)  # bad input fails before any work starts
@@ -265,6 +277,14 @@ def run_bench(
     }
     if len({cell_key("", v, 0) for v in variants}) < len(variants):
         raise UserError("two planner variants give the same cell file name: give them distinct labels")
+    owner: dict[Path, str] = {}
+    for (s, _, _), path in paths.items():  # 'maps/a.yaml' and 'maps_a.yaml' would share cells: one's results twice
+        other = owner.setdefault(path, s)
+        if other != s:
+            raise UserError(
+                f"--scenarios {short(other)} and {short(s)} give the same cell file names; "
+                "name one of them differently (another folder or file name)"
+            )
     write_spec(scenarios, variants, out_dir)
     cells_dir.mkdir(parents=True, exist_ok=True)
     todo = [

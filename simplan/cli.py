@@ -197,14 +197,14 @@ def cmd_execute(args) -> int:
     import simplan
     from simplan.formats.options import is_solution_file, scenario_and_solution_plan, scenario_from_args
     from simplan.outputs import fresh_out_dir
-    from simplan.plan import load_plan
+    from simplan.plan import coordinate_bound, load_plan
 
     if is_solution_file(args.plan):
         scenario, plan = scenario_and_solution_plan(args)
         _checked_scale(scenario)
     else:
         scenario = _checked_scale(scenario_from_args(args))
-        plan = load_plan(args.plan, n_robots=scenario.n_robots)
+        plan = load_plan(args.plan, n_robots=scenario.n_robots, coord_max=coordinate_bound(scenario))
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
     plot = _prepare_plot(args.plot)
     run = simplan.execute(scenario, plan, safety_filter=bool(args.safety_filter), timing=args.timing, video=args.video,

@@ -28,10 +28,16 @@ OBSTACLES_MAX = 1000  # MuJoCo geoms and SDF terms per query point
 EVENTS_MAX = 1000
 NAME_MAX = 200  # characters of a scenario name (it is data: printed and stored, never markup or path)
 FILE_MAX_BYTES = 4 * 1024 * 1024  # a scenario file or a weights record is read only up to this size
+NAME_BYTES_MAX = 255  # bytes of one component of a path the user names (Linux NAME_MAX): longer ones make
+#                       the OS raise ENAMETOOLONG from every exists()/open(), not answer "no such file"
+PATH_BYTES_MAX = 4095  # bytes of a whole path (PATH_MAX less the NUL)
 
 # ---- grid maps (MovingAI .map/.scen, grid solutions)
 GRID_SIDE_MAX = 4096  # cells per map side (the largest MovingAI MAPF map, orz900d, is 1491 × 656)
 GRID_TASKS_MAX = 100_000  # lines of a .scen file read (benchmark files have at most a few thousand)
+GRID_BOXES_MAX = 50_000  # boxes a map's blocked cells merge into (Berlin_1_256: 1158): each is a MuJoCo geom,
+#                          a term of the plan check and a patch in the pictures (~0.45 ms and ~15 kB each in
+#                          `simplan execute`); a 2000 × 2000 checkerboard, within the file cap, made 2 M
 # Grid maps may span more than ARENA_MAX (a 256 × 256 map at 0.7 m cells is 179 m), so the planners' own
 # grids are bounded where they are made, before anything is allocated:
 PLANNING_GRID_CELLS_MAX = 25_000_000  # cells of one continuous-space planning grid (float64 SDF: 200 MB)
@@ -63,6 +69,27 @@ def short(value, limit: int = REPR_MAX) -> str:
     except Exception:  # repr can fail (ints of over 4300 digits raise ValueError)
         text = f"<{type(value).__name__}>"
     return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def check_path(path, what: str):
+    """`path` as a Path, or a one-line UserError if no file system could hold that name (a component over
+    NAME_BYTES_MAX bytes, the whole over PATH_BYTES_MAX, a NUL): checked before exists()/open(), which raise
+    OSError or ValueError for such names instead of answering."""
+    from pathlib import Path
+
+    from simplan.errors import UserError
+
+    p = Path(path)
+    raw = str(p).encode("utf-8", "surrogateescape")
+    if b"\0" in raw:
+        raise UserError(f"{what} {short(p)}: a path may not contain a NUL character")
+    if len(raw) > PATH_BYTES_MAX:
+        raise UserError(f"{what} {short(p)}: path of {len(raw)} bytes, at most {PATH_BYTES_MAX}")
+    for part in p.parts:
+        n = len(part.encode("utf-8", "surrogateescape"))
+        if n > NAME_BYTES_MAX:
+            raise UserError(f"{what} {short(p)}: a file or folder name of {n} bytes, at most {NAME_BYTES_MAX}")
+    return p
 
 
 def one_line(message: str, limit: int = 500) -> str:

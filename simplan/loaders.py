@@ -10,7 +10,7 @@ from pathlib import Path
 
 from simplan.errors import UserError
 from simplan.formats.gridworld import is_map_spec, load_map_spec
-from simplan.limits import short
+from simplan.limits import check_path, short
 from simplan.safe_yaml import load_yaml_file
 from simplan.scenario import Scenario, builtin, scenario_from_dict
 
@@ -23,7 +23,7 @@ def load_scenario(spec: str | Path) -> Scenario:
         raise UserError("scenario: empty name (a builtin name or a .yaml file)")
     if is_map_spec(spec):
         return load_map_spec(spec)
-    path = Path(spec)
+    path = check_path(spec, "scenario")
     if not (spec.endswith((".yaml", ".yml")) or path.exists()):
         return builtin(spec)
     if not path.is_file():

@@ -19,7 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from simplan.errors import UserError
-from simplan.limits import short
+from simplan.limits import check_path, short
 
 RUNS_ROOT = Path("runs")
 SLUG_MAX = 80  # characters of a default folder name (file systems allow 255 bytes; paths stay readable)
@@ -35,6 +35,7 @@ def slug(text: str, limit: int = SLUG_MAX) -> str:
 def check_writable(path: Path, what: str) -> None:
     """Refuse, before any work, an output whose folder cannot be created or written (a real probe:
     permission bits say nothing for root, read-only mounts or pseudo file systems)."""
+    path = check_path(path, what)
     parent = path.parent
     while not parent.exists():
         if parent == parent.parent:
@@ -63,7 +64,7 @@ def fresh_out_dir(requested: str | None, default_name: str, root: Path = RUNS_RO
     if requested is not None:
         if not requested.strip():
             raise UserError("--out: empty folder name")
-        out = Path(requested)
+        out = check_path(requested, "--out")
         if _holds_files(out):
             raise UserError(f"output folder {short(out)} already holds files; refusing to overwrite (pick another)")
         check_writable(out / "report.json", "--out")
@@ -174,7 +175,7 @@ class StagedFile:
 
 def check_new_file(path: str, what: str, suffixes: tuple[str, ...]) -> Path:
     """An output file name the user gave: right suffix, not there yet (never overwritten), writable."""
-    out = Path(path)
+    out = check_path(path, what)
     if out.suffix.lower() not in suffixes:
         raise UserError(f"{what} {short(out)}: use a {' or '.join(suffixes)} file name")
     if os.path.lexists(out):

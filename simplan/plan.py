@@ -104,13 +104,13 @@ def _check_header(path: Path, zf: zipfile.ZipFile, keys: set[str]) -> None:
             raise UserError(f"{short(path)}: info must be one JSON text of at most 1 MiB")
 
 
-def _check_motion(path: Path, positions: np.ndarray) -> None:
+def _check_motion(path: Path, positions: np.ndarray, coord_max: float) -> None:
     """Waypoints inside the coordinate bound; no robot jumps more than PLAN_STEP_MAX between two."""
     if not np.isfinite(positions).all():
         raise UserError(f"{short(path)}: positions contain NaN or infinite values")
     big = float(np.abs(positions).max())
-    if big > limits.COORD_MAX:
-        raise UserError(f"{short(path)}: a waypoint lies {big:.3g} m from the origin; at most {limits.COORD_MAX:g} m")
+    if big > coord_max:
+        raise UserError(f"{short(path)}: a waypoint lies {big:.3g} m from the origin; at most {coord_max:g} m")
     step = np.linalg.norm(np.diff(positions, axis=1), axis=-1)
     i, k = np.unravel_index(int(np.argmax(step)), step.shape)
     if step[i, k] > limits.PLAN_STEP_MAX:
@@ -135,13 +135,21 @@ def _parse_info(path: Path, text: str) -> dict:
     return info
 
 
-def load_plan(path: str | Path, n_robots: int | None = None) -> Plan:
-    """Read and validate a plan file; `n_robots` (from the scenario) must match when given.
+def coordinate_bound(scenario) -> float:
+    """How far from the origin a plan's waypoints may lie for `scenario`: limits.COORD_MAX, or farther for
+    a grid map that itself reaches farther (a 600 × 600 map at 1 m cells), plus one plan step."""
+    (x0, y0), (x1, y1) = scenario.bounds(margin=limits.PLAN_STEP_MAX)
+    return max(limits.COORD_MAX, abs(x0), abs(y0), abs(x1), abs(y1))
+
+
+def load_plan(path: str | Path, n_robots: int | None = None, coord_max: float = limits.COORD_MAX) -> Plan:
+    """Read and validate a plan file; `n_robots` (from the scenario) must match when given; waypoints
+    within `coord_max` of the origin (`coordinate_bound(scenario)` for a scenario's plan).
 
     Never unpickles; shapes, dtypes and sizes are checked from the array headers before anything is
     loaded, then dt, waypoint bounds, jumps and the info mapping — all before any simulation.
     """
-    path = Path(path)
+    path = limits.check_path(path, "plan file")
     if not path.is_file():
         raise UserError(f"plan file not found: {short(path)}")
     try:
@@ -162,7 +170,7 @@ def load_plan(path: str | Path, n_robots: int | None = None) -> Plan:
     lo, hi = limits.PLAN_DT_RANGE
     if not (math.isfinite(dt) and lo <= dt <= hi):
         raise UserError(f"{short(path)}: dt must be in [{lo:g}, {hi:g}] s, got {short(dt)}")
-    _check_motion(path, positions)
+    _check_motion(path, positions, coord_max)
     info = _parse_info(path, info_text)
     plan = Plan(positions=positions, dt=dt, info=info)
     if n_robots is not None and plan.n_robots != n_robots:
@@ -174,7 +182,7 @@ def safe_output_path(path: str | Path) -> Path:
     """Refuse to overwrite a user's file; its folder must exist and be writable (a real probe)."""
     from simplan.outputs import check_writable
 
-    path = Path(path)
+    path = limits.check_path(path, "output")
     if os.path.lexists(path):
         raise UserError(f"{short(path)} exists; refusing to overwrite it (choose another name or delete it)")
     if not path.parent.is_dir():

@@ -239,7 +239,9 @@ def write_chunk(folder: Path, index: int, arrays: dict) -> None:
 
 def check_output(out: Path) -> Path:
     """Refuse an existing output (no silent overwrite) or a folder we cannot create or write."""
-    out = Path(out)
+    from simplan.limits import check_path
+
+    out = check_path(out, "--out")
     if os.path.lexists(out):
         raise UserError(f"{short(out)} exists; refusing to overwrite it (choose another --out or delete it)")
     if out.suffix != ".npz":
@@ -332,7 +334,9 @@ def build_dataset(
 
 def load_dataset(path: str | Path) -> tuple[dict[str, np.ndarray], DatasetConfig]:
     """Arrays and generation config of a dataset file (validated format)."""
-    path = Path(path)
+    from simplan.limits import check_path
+
+    path = check_path(path, "dataset file")
     if not path.is_file():
         raise UserError(f"dataset file not found: {path}")
     try:

@@ -145,7 +145,9 @@ class TrainConfig:
 
 def load_dataset(path, horizon: int) -> tuple[np.ndarray, str]:
     """trajectories (M, T, 2) float32 in the data frame, and the file's sha256."""
-    p = Path(path)
+    from simplan.limits import check_path
+
+    p = check_path(path, "dataset")
     if not p.is_file():
         raise UserError(f"dataset {p} not found")
     raw = p.read_bytes()
@@ -342,7 +344,9 @@ def train(data_path, out_dir, config: TrainConfig | None = None, resume=False, p
     cfg = config or TrainConfig()
     cfg.validate()
     data_np, sha = load_dataset(data_path, cfg.model.horizon)
-    out = Path(out_dir)
+    from simplan.limits import check_path
+
+    out = check_path(out_dir, "--out")
     if out.exists() and not out.is_dir():
         raise UserError(f"output {out} exists and is not a directory")
     ckpt = out / CHECKPOINT

@@ -27,7 +27,9 @@ DEFAULT_DIR = Path(__file__).resolve().parent / "weights"
 
 def shipped_or_path(path) -> Path:
     """A bare name that is no weights file here but a shipped model's ("v2") means the shipped one."""
-    p = Path(path)
+    from simplan.limits import check_path
+
+    p = check_path(path, "weights")
     if len(p.parts) == 1 and not p.with_name(p.name + ".json").exists() and (DEFAULT_DIR / f"{p.name}.json").is_file():
         return DEFAULT_DIR / p.name
     return p

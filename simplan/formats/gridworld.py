@@ -26,6 +26,7 @@ from simplan.errors import UserError
 from simplan.formats.movingai import GridMap, Task, read_map, read_scen
 from simplan.geometry import Box
 from simplan.grid_frame import GridFrame
+from simplan.limits import GRID_BOXES_MAX, PLAN_STEP_MAX, SIM_SECONDS_MAX
 from simplan.scenario import Scenario, validate_layout
 
 GRID_MARGIN_M = 0.1  # clearance kept between two robots in the tightest legal grid move (corner follow)
@@ -36,18 +37,20 @@ def default_cell_size(robot_radius: float, margin: float = GRID_MARGIN_M) -> flo
     return math.ceil(round(math.sqrt(2.0) * (2 * robot_radius + margin) / 0.05, 6)) * 0.05
 
 
-def blocked_rectangles(blocked: np.ndarray) -> list[tuple[int, int, int, int]]:
+def blocked_rectangles(blocked: np.ndarray, limit: int | None = None) -> list[tuple[int, int, int, int]]:
     """Disjoint rectangles (row, col, rows, cols) whose union is exactly the True cells of `blocked`.
 
     Greedy: at the first uncovered blocked cell in reading order take the longest run to the right, then
     grow it down while the whole run stays blocked and uncovered. Done along rows and along columns;
-    the shorter list wins (corridor maps merge better one way or the other)."""
-    by_rows = _greedy_rectangles(np.asarray(blocked, bool))
-    by_cols = [(c, r, w, h) for r, c, h, w in _greedy_rectangles(np.asarray(blocked, bool).T)]
+    the shorter list wins (corridor maps merge better one way or the other). `limit`: each pass stops
+    after limit + 1 rectangles, so a result longer than `limit` means "more than limit" (the work stays
+    bounded on a checkerboard of millions of cells)."""
+    by_rows = _greedy_rectangles(np.asarray(blocked, bool), limit)
+    by_cols = [(c, r, w, h) for r, c, h, w in _greedy_rectangles(np.asarray(blocked, bool).T, limit)]
     return by_rows if len(by_rows) <= len(by_cols) else by_cols
 
 
-def _greedy_rectangles(blocked: np.ndarray) -> list[tuple[int, int, int, int]]:
+def _greedy_rectangles(blocked: np.ndarray, limit: int | None = None) -> list[tuple[int, int, int, int]]:
     left = blocked.copy()
     height, width = left.shape
     rects = []
@@ -66,6 +69,8 @@ def _greedy_rectangles(blocked: np.ndarray) -> list[tuple[int, int, int, int]]:
                 r1 += 1
             left[r:r1, c0:c1] = False
             rects.append((r, c0, r1 - r, c1 - c0))
+            if limit is not None and len(rects) > limit:
+                return rects
             c = c1
     return rects
 
@@ -77,8 +82,14 @@ def grid_boxes(grid: GridMap, cell: float) -> tuple[Box, ...]:
     already blocked (warehouses) needs no extra boxes for its border."""
     h = grid.height
     ring = np.pad(grid.blocked, 1, constant_values=True)
+    rects = blocked_rectangles(ring, limit=GRID_BOXES_MAX)
+    if len(rects) > GRID_BOXES_MAX:
+        raise UserError(
+            f"{grid.name}: its blocked cells make more than {GRID_BOXES_MAX} boxes (obstacles in MuJoCo, the "
+            "plan check and the pictures); simplify the map or crop it"
+        )
     boxes = []
-    for r, c, nr, nc in blocked_rectangles(ring):  # padded (r, c) is map row r − 1, column c − 1
+    for r, c, nr, nc in rects:  # padded (r, c) is map row r − 1, column c − 1
         centre = ((c - 1 + nc / 2) * cell, (h - (r - 1) - nr / 2) * cell)
         boxes.append(Box(center=centre, size=(nc * cell, nr * cell)))
     return tuple(boxes)
@@ -119,6 +130,8 @@ def grid_scenario(
             f"--cell {cell}: must be > 2·robot_radius = {2 * robot_radius:.2f} m (robots in neighbouring "
             f"cells or beside a wall would touch); default {default_cell_size(robot_radius):.2f} m"
         )
+    if cell > PLAN_STEP_MAX:  # one grid step is one plan step, and a plan may not jump farther
+        raise UserError(f"--cell {cell:g}: at most {PLAN_STEP_MAX:g} m (one grid step is one plan step)")
     for label in ("start", "goal"):
         seen: dict[tuple[int, int], int] = {}
         for i, t in enumerate(tasks):
@@ -138,6 +151,13 @@ def grid_scenario(
         grid=frame,
     )
     validate_layout(scenario, scenario.name)
+    far = np.linalg.norm(scenario.goals - scenario.starts, axis=1)
+    i = int(np.argmax(far))
+    if far[i] / scenario.limits.v_max > SIM_SECONDS_MAX:  # no plan of it could be executed: refuse before planning
+        raise UserError(
+            f"{scen_name or grid.name}: agent {i} is {far[i]:.4g} m from its goal as the crow flies, more than "
+            f"{SIM_SECONDS_MAX:g} s at v_max {scenario.limits.v_max:g} m/s (the longest execution); use a smaller --cell"
+        )
     return scenario
 
 

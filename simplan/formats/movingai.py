@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from simplan.errors import UserError
-from simplan.limits import FILE_MAX_BYTES, GRID_SIDE_MAX, GRID_TASKS_MAX
+from simplan.limits import FILE_MAX_BYTES, GRID_SIDE_MAX, GRID_TASKS_MAX, check_path
 
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW")
@@ -59,6 +59,7 @@ class Task:
 
 
 def read_text_lines(path: Path, what: str) -> list[str]:
+    path = check_path(path, f"{what} file")
     if not path.is_file():
         raise UserError(f"{what} file not found: {path}")
     size = path.stat().st_size

@@ -1,0 +1,143 @@
+"""A new user's own inputs (QA pass of 2026-12-24, docs/qa.md): each case here failed before its fix —
+a traceback, a run that never ended, or a bench that silently reported one scenario's results twice."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import simplan
+from simplan.cli import main
+
+LONG = "x" * 300  # one file name longer than any file system allows (255 bytes)
+
+
+def _error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("simplan: error: "), err
+    return err[0]
+
+
+def _swap2(folder: Path, name: str = "s.yaml", head_on: bool = False) -> Path:
+    goal_y = 0 if head_on else 2
+    spec = {"robots": [{"start": [-3, 0], "goal": [3, 0]}, {"start": [3, goal_y], "goal": [-3, goal_y]}]}
+    path = folder / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def _grid_files(folder: Path, rows: list[str], tasks: list[tuple[int, int, int, int]], name: str = "m"):
+    h, w = len(rows), len(rows[0])
+    (folder / f"{name}.map").write_text(f"type octile\nheight {h}\nwidth {w}\nmap\n" + "\n".join(rows) + "\n")
+    lines = ["version 1"] + [f"0\t{name}.map\t{w}\t{h}\t{sx}\t{sy}\t{gx}\t{gy}\t0" for sx, sy, gx, gy in tasks]
+    (folder / f"{name}.scen").write_text("\n".join(lines) + "\n")
+    return folder / f"{name}.map", folder / f"{name}.scen"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", f"{LONG}.yaml", "--planner", "straight"],
+        ["run", LONG, "--planner", "straight"],
+        ["run", f"{LONG}.map@a.scen:2"],
+        ["execute", "swap-2", f"{LONG}.npz"],
+        ["execute", "swap-2", f"{LONG}.txt"],
+        ["plan", "swap-2", "--planner", "straight", "-o", f"{LONG}.npz"],
+        ["run", "swap-2", "--planner", "straight", "--out", LONG],
+        ["run", "swap-2", "--planner", "straight", "--out", f"o/{LONG}/x"],
+        ["run", "swap-2", "--planner", "straight", "--video", f"{LONG}.mp4"],
+        ["run", "swap-2", "--planner", "straight", "--plot", f"{LONG}.png"],
+        ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--out", LONG],
+    ],
+)
+def test_a_file_name_too_long_for_the_file_system_is_one_line(tmp_path, monkeypatch, capsys, argv):
+    """Each used to end in `OSError: [Errno 36] File name too long` (exit 1), --video and --plot only
+    after the whole run; now exit 2 before any work, and nothing is written."""
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    assert "at most 255" in _error_line(capsys)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_python_api_raises_user_error_for_a_too_long_name():
+    with pytest.raises(simplan.UserError, match="at most 255"):
+        simplan.load_scenario(f"{LONG}.yaml")
+
+
+def test_a_cell_larger_than_a_plan_step_is_refused_before_planning(tmp_path, capsys):
+    """`--cell 1e6` on empty-16-16 used to plan for over 10 minutes (ORCA prior over 16,000 km, 2.8 GB)."""
+    m = Path(__file__).parent / "data" / "movingai"
+    argv = ["run", str(m / "empty-16-16.map"), "--scen", str(m / "empty-16-16-random-1.scen"), "--agents", "2"]
+    assert main([*argv, "--cell", "1e6", "--out", str(tmp_path / "o")]) == 2
+    assert "--cell 1e+06: at most 50 m" in _error_line(capsys)
+
+
+def test_a_goal_beyond_the_longest_execution_is_refused_before_planning(tmp_path, capsys):
+    """200 cells of 20 m: 3980 m to go at 1 m/s is more than the 3600 s any execution may last."""
+    map_path, scen = _grid_files(tmp_path, ["." * 200], [(0, 0, 199, 0)])
+    argv = ["run", str(map_path), "--scen", str(scen), "--cell", "20", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    assert "3980 m from its goal" in _error_line(capsys)
+
+
+def test_a_map_of_too_many_boxes_is_refused_in_one_line(tmp_path, capsys):
+    """A 330 × 330 checkerboard (109 kB) merges into 54,000 boxes: MuJoCo ran out of its arena at 87,000
+    (ValueError traceback) and 51,000 took 23 s of CPU and 0.8 GB; the merge itself is cut short."""
+    from simplan.formats.gridworld import blocked_rectangles
+
+    n = 330
+    rows = ["".join("@" if (r + c) % 2 and r > 1 else "." for c in range(n)) for r in range(n)]
+    map_path, scen = _grid_files(tmp_path, rows, [(0, 0, 5, 0)])
+    argv = ["run", str(map_path), "--scen", str(scen), "--planner", "straight", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    assert "more than 50000 boxes" in _error_line(capsys)
+    assert not (tmp_path / "o").exists()
+    blocked = np.add.outer(np.arange(n), np.arange(n)) % 2 == 1
+    assert len(blocked_rectangles(blocked, limit=100)) == 101
+
+
+def test_a_plan_that_simplan_wrote_for_a_wide_map_executes(tmp_path, capsys):
+    """A 600-cell-wide map at 1 m cells reaches 600 m: `plan -o p.npz` wrote a plan that `execute` then
+    refused ('a waypoint lies 596 m from the origin; at most 500 m')."""
+    map_path, scen = _grid_files(tmp_path, ["." * 600] * 3, [(590, 0, 595, 0), (590, 2, 595, 2)])
+    grid = [str(map_path), "--scen", str(scen)]
+    plan = tmp_path / "p.npz"
+    assert main(["plan", *grid, "--planner", "grid-prioritized", "-o", str(plan)]) == 0
+    assert main(["execute", *grid, str(plan), "--out", str(tmp_path / "run")]) == 0
+    assert json.loads((tmp_path / "run" / "report.json").read_text())["success"] is True
+    capsys.readouterr()
+    far = tmp_path / "far.npz"  # still bounded: farther than the map reaches is refused
+    np.savez(far, positions=np.load(plan)["positions"] + [700.0, 0.0], dt=1.0)
+    assert main(["execute", *grid, str(far), "--out", str(tmp_path / "run2")]) == 2
+    assert "at most" in _error_line(capsys)
+
+
+def test_bench_refuses_two_scenarios_that_would_share_cell_files(tmp_path, capsys):
+    """'d/s.yaml' and 'd_s.yaml' had the same cell file: the second overwrote the first, and the table
+    showed one scenario's results on both rows (exit 0)."""
+    a, b = _swap2(tmp_path / "d"), _swap2(tmp_path, "d_s.yaml", head_on=True)
+    out = tmp_path / "bench"
+    argv = ["bench", "--scenarios", f"{a},{b}", "--planners", "straight", "--seeds", "0", "--out", str(out)]
+    assert main(argv) == 2
+    assert "give the same cell file names" in _error_line(capsys)
+    assert not out.exists()
+
+
+def test_bench_of_a_scenario_under_a_long_path_keeps_its_cells(tmp_path):
+    """A scenario 260 characters deep used to crash the bench after its first cell (ENAMETOOLONG)."""
+    from simplan.bench import CELL_KEY_MAX
+
+    deep = tmp_path.joinpath(*[f"folder_with_a_long_name_{i}" for i in range(10)])
+    scenario = _swap2(deep)
+    assert len(str(scenario)) > 260
+    out = tmp_path / "bench"
+    argv = ["bench", "--scenarios", str(scenario), "--planners", "straight", "--seeds", "0,1", "--workers", "1"]
+    assert main([*argv, "--out", str(out)]) == 0
+    cells = sorted((out / "cells").glob("*.json"))
+    assert len(cells) == 2 and all(len(c.stem) <= CELL_KEY_MAX for c in cells)
+    assert {json.loads(c.read_text())["seed"] for c in cells} == {0, 1}
