@@ -80,6 +80,18 @@ def fresh_out_dir(requested: str | None, default_name: str, root: Path = RUNS_RO
     return out
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)  # reading the umask means setting it: put it straight back
+    os.umask(mask)
+    return mask
+
+
+def _as_if_created(path: Path, mode: int) -> None:
+    """mkdtemp/mkstemp make private (0700/0600) entries; give the published one the mode an ordinary
+    mkdir/open would have under the user's umask (0755/0644 at umask 022)."""
+    os.chmod(path, mode & ~_umask())
+
+
 def _free_sibling(path: Path) -> Path:
     k = 2
     while os.path.lexists(path.with_name(f"{path.name}-{k}")):
@@ -96,6 +108,7 @@ def publish_dir(out_dir: Path, write: Callable[[Path], None]) -> Path:
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name[:40]}.tmp-", dir=out_dir.parent))
     try:
+        _as_if_created(tmp, 0o777)
         write(tmp)
         target = out_dir
         for _ in range(100):
@@ -119,6 +132,7 @@ def temp_path(final: Path) -> Path:
     """A fresh temporary name in `final`'s folder with the same suffix (encoders look at it)."""
     fd, name = tempfile.mkstemp(prefix=f".{final.stem[:40]}.tmp-", suffix=final.suffix, dir=final.parent)
     os.close(fd)
+    _as_if_created(Path(name), 0o666)
     return Path(name)
 
 

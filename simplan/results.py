@@ -99,7 +99,10 @@ class Run:
         if path is None:
             import tempfile
 
-            path = Path(tempfile.mkdtemp(prefix="simplan-")) / f"{self.scenario.name}.mp4"
+            from simplan.outputs import slug
+
+            # the name is data, never a path: '../x' or 'a/b' must not pick the folder
+            path = Path(tempfile.mkdtemp(prefix="simplan-")) / f"{slug(self.scenario.name)}.mp4"
         path = safe_output_path(path)
         animator = MatplotlibAnimator(self.scenario, self.execution, size_px=size_px, plan=self.plan)
         frames = []

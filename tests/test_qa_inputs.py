@@ -141,3 +141,31 @@ def test_bench_of_a_scenario_under_a_long_path_keeps_its_cells(tmp_path):
     cells = sorted((out / "cells").glob("*.json"))
     assert len(cells) == 2 and all(len(c.stem) <= CELL_KEY_MAX for c in cells)
     assert {json.loads(c.read_text())["seed"] for c in cells} == {0, 1}
+
+
+def test_outputs_get_the_mode_of_the_users_umask(tmp_path):
+    """Run folders were 0700 and staged files (plan -o, --video, --plot) 0600 — the private modes of
+    mkdtemp/mkstemp — so a colleague could not read them; now what mkdir/open give at the umask."""
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        out, plan, scene = tmp_path / "run", tmp_path / "p.npz", str(_swap2(tmp_path))
+        assert main(["run", scene, "--planner", "straight", "--out", str(out), "--plot", str(tmp_path / "r.png")]) == 0
+        assert main(["plan", scene, "--planner", "straight", "-o", str(plan)]) == 0
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o755
+    for f in (plan, tmp_path / "r.png", out / "report.json"):
+        assert stat.S_IMODE(f.stat().st_mode) == 0o644, f
+
+
+def test_the_default_animation_path_never_takes_the_scenario_name_as_a_path(tmp_path):
+    """Run.animate() without a path wrote `<tmp>/<scenario name>.mp4`: a name '../…' left the temporary
+    folder, and 'a/b' was refused (its folder does not exist)."""
+    spec = {"name": f"../../{tmp_path.name}/escaped", "robots": [{"start": [-1, 0], "goal": [1, 0]}]}
+    run = simplan.run(spec, "straight", progress=False)
+    anim = run.animate(fps=2)
+    assert anim.path.name.endswith("escaped.mp4") and anim.path.parent.name.startswith("simplan-")
+    assert anim.path.is_file() and not (tmp_path / "escaped.mp4").exists()
