@@ -36,3 +36,14 @@ def number_option(planner: str, option: str, value, default, lo: float, hi: floa
             raise UserError(f"planner '{planner}': option '{option}' must be an integer, got {value!r}")
         return int(v)
     return v
+
+
+def bool_option(name: str, option: str, value, default: bool) -> bool:
+    """A yes/no planner option: None → default; a bool, or true/false, 1/0, yes/no, on/off (bench and CLI
+    pass strings: `bool("no")` is True, so never plain bool())."""
+    if value is None:
+        return default
+    text = str(value).strip().lower()
+    if isinstance(value, bool) or text in ("true", "false", "1", "0", "yes", "no", "on", "off"):
+        return text in ("true", "1", "yes", "on")
+    raise UserError(f"planner '{name}': option '{option}' must be true or false, got {value!r}")

@@ -29,8 +29,7 @@ import numpy as np
 import pyrvo
 from scipy.sparse.csgraph import shortest_path
 
-from planners.base import number_option, reject_options
-from simplan.errors import UserError
+from planners.base import bool_option, number_option, reject_options
 from simplan.feasibility import MARGINS
 from simplan.geometry import Box, Circle
 from simplan.plan import Plan
@@ -70,15 +69,6 @@ def obstacle_polygon(obstacle) -> np.ndarray:
         cy, sy = math.cos(obstacle.yaw), math.sin(obstacle.yaw)
         return c + local @ np.array([[cy, sy], [-sy, cy]])  # rotation keeps the order counter-clockwise
     raise TypeError(f"unsupported obstacle {obstacle!r}")
-
-
-def _to_bool(name: str, option: str, value, default: bool) -> bool:
-    if value is None:
-        return default
-    text = str(value).strip().lower()
-    if isinstance(value, bool) or text in ("true", "false", "1", "0", "yes", "no", "on", "off"):
-        return text in ("true", "1", "yes", "on")
-    raise UserError(f"planner '{name}': option '{option}' must be true or false, got {value!r}")
 
 
 class Roadmap:
@@ -183,8 +173,8 @@ class OrcaPlanner:
         self.time_limit = number_option(self.name, "time_limit", time_limit, None, DT, 3600.0)
         self.bias_distance = number_option(self.name, "bias_distance", bias_distance, 1.0, 0.0, 1e6)
         self.margin = number_option(self.name, "margin", margin, MARGIN, 0.0, 1.0)
-        self.roadmap = _to_bool(self.name, "roadmap", roadmap, True)
-        self.unstick = _to_bool(self.name, "unstick", unstick, self.default_unstick)
+        self.roadmap = bool_option(self.name, "roadmap", roadmap, True)
+        self.unstick = bool_option(self.name, "unstick", unstick, self.default_unstick)
 
     def plan(self, scenario: Scenario, seed: int = 0, prior=None) -> Plan:
         # ORCA is deterministic and takes no randomness: `seed` is accepted for the protocol, unused.

@@ -55,6 +55,8 @@ class Variant:
             key, sep, value = item.partition("=")
             if not sep:
                 raise UserError(f"planner variant '{text}': options are key=value, got '{item}'")
+            if key in options:  # the last one used to win silently (as duplicate YAML keys did)
+                raise UserError(f"planner variant '{text}': option '{key}' given twice")
             options[key] = _number(value)
         return Variant(planner, options, label)
 

@@ -169,3 +169,30 @@ def test_the_default_animation_path_never_takes_the_scenario_name_as_a_path(tmp_
     anim = run.animate(fps=2)
     assert anim.path.name.endswith("escaped.mp4") and anim.path.parent.name.startswith("simplan-")
     assert anim.path.is_file() and not (tmp_path / "escaped.mp4").exists()
+
+
+@pytest.mark.parametrize(
+    "variant, message",
+    [
+        ("diffusion:steps=abc", "option 'steps' must be a number"),  # ValueError traceback, exit 1
+        ("diffusion:steps=5,steps=6", "option 'steps' given twice"),  # the last one won silently
+        ("diffusion:pin_goal=maybe", "option 'pin_goal' must be true or false"),  # bool('maybe') ran
+        ("diffusion:method=bogus", "option 'method' must be ddim or ddpm"),  # failed every cell, exit 0
+        ("diffusion:device=bogus", "option 'device' must be a torch device"),  # RuntimeError traceback
+        ("diffusion:cost=x", "option 'cost' must be a CostConfig"),  # failed every cell, exit 0
+    ],
+)
+def test_bench_refuses_a_bad_diffusion_option_in_one_line(tmp_path, capsys, variant, message):
+    argv = ["bench", "--scenarios", "swap-2", "--planners", variant, "--seeds", "0", "--out", str(tmp_path / "b")]
+    assert main(argv) == 2
+    assert message in _error_line(capsys)
+    assert not (tmp_path / "b").exists()
+
+
+def test_pin_goal_no_means_no():
+    """`diffusion:pin_goal=no` (or false, 0, off) was bool('no') = True: the opposite of what was asked."""
+    from simplan.registry import make_planner
+
+    assert [make_planner("diffusion", pin_goal=v).config.pin_goal for v in ("no", "false", "0", "off", False)] == [False] * 5
+    assert make_planner("diffusion", pin_goal="yes", preset="paper").config.pin_goal is True
+    assert make_planner("orca", roadmap="off").roadmap is False

@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import torch
 
-from planners.base import number_option, reject_options
+from planners.base import bool_option, number_option, reject_options
 from planners.diffusion.choose import Choice, choose, violation_summary
 from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
@@ -170,15 +170,20 @@ class DiffusionPlanner:
             raise UserError(f"unknown preset '{preset}' (choices: {', '.join(PRESETS)})")
         config = PRESETS[preset]
         changes = {"record_steps": tuple(record_steps)}
+        steps = number_option(self.name, "steps", steps, None, 1, integer=True)  # ≤ the schedule's K: below
         if steps is not None:
-            changes["steps"] = int(steps)
+            changes["steps"] = steps
             if config.start_level is not None:  # keep the warm start at the same noise level
-                changes["start_level"] = round(config.start_level * int(steps) / config.steps)
+                changes["start_level"] = round(config.start_level * steps / config.steps)
         if method is not None:
+            if method not in ("ddim", "ddpm"):
+                raise UserError(f"planner '{self.name}': option 'method' must be ddim or ddpm, got {method!r}")
             changes["method"] = method
         if pin_goal is not None:
-            changes["pin_goal"] = bool(pin_goal)
+            changes["pin_goal"] = bool_option(self.name, "pin_goal", pin_goal, True)
         if cost is not None:
+            if not isinstance(cost, CostConfig):
+                raise UserError(f"planner '{self.name}': option 'cost' must be a CostConfig (Python only)")
             changes["cost"] = cost
         self.config = replace(config, **changes)
         self.preset = preset
@@ -196,7 +201,10 @@ class DiffusionPlanner:
             keep_clearance=bool(number_option(self.name, "keep_clearance", keep_clearance, 0, 0, 1, integer=True)),
             max_robots=number_option(self.name, "polish_robots", polish_robots, POLISH_ROBOTS, 1, integer=True),
         )
-        self.device = torch.device(device)
+        try:
+            self.device = torch.device(device)
+        except (RuntimeError, TypeError, ValueError):
+            raise UserError(f"planner '{self.name}': option 'device' must be a torch device (cpu, cuda, cuda:0), got {device!r}") from None
         self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)
         self.model.eval()
         self.schedule = DiffusionSchedule(
