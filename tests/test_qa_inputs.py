@@ -196,3 +196,22 @@ def test_pin_goal_no_means_no():
     assert [make_planner("diffusion", pin_goal=v).config.pin_goal for v in ("no", "false", "0", "off", False)] == [False] * 5
     assert make_planner("diffusion", pin_goal="yes", preset="paper").config.pin_goal is True
     assert make_planner("orca", roadmap="off").roadmap is False
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[" * 5000 + "]" * 5000 + "\n", "nested too deeply"),  # RecursionError traceback, exit 1
+        ("- &p [[8, 13, 0], [7, 13, 1]]\n- *p\n", "aliases"),  # aliases multiplied paths (5 GB, 30 s)
+        ("schedule:\n  agent0: [[8, 13, 0]]\n  agent0: [[2, 15, 0]]\n", "duplicate key"),  # kept the last
+    ],
+)
+def test_a_yaml_grid_solution_is_read_like_a_scenario_file(tmp_path, capsys, text, message):
+    """Solution YAML was read with plain yaml.safe_load: a 2.4 MB file of 200 references to one
+    150,000-point path took 30 s and 5.2 GB before the 5 M-cell check refused it."""
+    m = Path(__file__).parent / "data" / "movingai"
+    solution = tmp_path / "s.yaml"
+    solution.write_text(text)
+    argv = ["execute", str(m / "empty-16-16.map"), "--scen", str(m / "empty-16-16-random-1.scen"), str(solution)]
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    assert message in _error_line(capsys)

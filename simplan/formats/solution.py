@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from simplan.errors import UserError
 from simplan.formats.movingai import GridMap, Task, read_text_lines
@@ -161,10 +160,11 @@ def _parse_csv(text: str, path: Path) -> list[ParsedPath]:
 
 
 def _parse_yaml(text: str, path: Path) -> list[ParsedPath]:
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise UserError(f"{path}: not valid YAML ({str(e).strip().splitlines()[0]})") from None
+    from simplan.safe_yaml import load_yaml_text
+
+    # the scenario files' loader: no aliases (a 2.4 MB file of 200 references to one 150,000-point path
+    # took 5.2 GB and 30 s before the cell count refused it), no duplicate agents, nesting bounded
+    data = load_yaml_text(text, path)
     if isinstance(data, dict) and isinstance(data.get("schedule"), dict):
         named = data["schedule"]
         keys = []
