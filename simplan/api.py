@@ -58,7 +58,7 @@ def load_scenario(spec: str | Path | dict | Scenario) -> Scenario:
     if isinstance(spec, Scenario):
         return spec
     if isinstance(spec, dict):
-        return scenarios.scenario_from_dict(spec, source=str(spec.get("name", "scenario")))
+        return scenarios.scenario_from_dict(spec, source=_where(spec.get("name", "scenario")))
     if not isinstance(spec, (str, Path)):
         raise UserError(f"scenario: expected a name, a YAML path, a dict or a Scenario, got {type(spec).__name__}")
     from simplan.loaders import load_scenario as load_spec
@@ -82,12 +82,13 @@ def make_scenario(
     or `{"type": "box", "center": [x, y], "size": [w, h], "yaw": 0}` (or Circle/Box objects).
     limits: `{"v_max": 1.0, "a_max": 2.0, "j_max": 10.0}` (any subset). events: the YAML `events:` list.
     """
+    where = _where(name)
     try:
         s, g = np.asarray(starts, float), np.asarray(goals, float)
     except (TypeError, ValueError):
-        raise UserError(f"{name}: starts and goals must be (N, 2) numbers") from None
+        raise UserError(f"{where}: starts and goals must be (N, 2) numbers") from None
     if s.ndim != 2 or s.shape[-1] != 2 or s.shape != g.shape:
-        raise UserError(f"{name}: starts and goals must both be (N, 2), got {s.shape} and {g.shape}")
+        raise UserError(f"{where}: starts and goals must both be (N, 2), got {s.shape} and {g.shape}")
     data: dict[str, Any] = {
         "name": name,
         "robot_radius": robot_radius,
@@ -142,6 +143,27 @@ def _seed(seed) -> int:
     from simplan import fields, limits
 
     return fields.integer(int(seed) if isinstance(seed, np.integer) else seed, "seed", 0, limits.SEED_MAX)
+
+
+def _timing(timing) -> str:
+    """The timing method, checked before any planning (simplan.timing refused it only after the plan)."""
+    from simplan.timing import TIMINGS
+
+    if not isinstance(timing, str) or timing not in TIMINGS:
+        raise UserError(f"unknown timing {_short(timing)} (choices: {', '.join(TIMINGS)})")
+    return timing
+
+
+def _where(name) -> str:
+    """A scenario name as the prefix of its error messages: as it is when short and printable, else quoted
+    in bounded form (it is data: '<x>\n: name: contains control characters' spanned two lines)."""
+    return name if isinstance(name, str) and name.isprintable() and 0 < len(name) <= 60 else _short(name)
+
+
+def _short(value) -> str:
+    from simplan.limits import short
+
+    return short(value)
 
 
 def make_plan(scenario: Scenario | str | dict, planner: str | Any = None, *, seed: int = 0, **options) -> Plan:
@@ -199,7 +221,7 @@ def run(
     log: called with one line per closed-loop replan (default: printed to stderr when `progress`).
     """
     scenario = load_scenario(scenario)
-    seed = _seed(seed)
+    seed, timing = _seed(seed), _timing(timing)
     video_path, renderer = _prepare_video(video, video_renderer)
     if closed_loop:
         log = log if log is not None else _progress_log(progress)
@@ -225,7 +247,7 @@ def execute(
     label: the report's `planner` when the plan's own info names none (default: `file:PATH` or `plan`)."""
     from simplan.plan import coordinate_bound, load_plan
 
-    scenario = load_scenario(scenario)
+    scenario, timing = load_scenario(scenario), _timing(timing)
     if isinstance(plan, (str, Path)):
         label = label or f"file:{plan}"
         plan = load_plan(plan, n_robots=scenario.n_robots, coord_max=coordinate_bound(scenario))

@@ -215,3 +215,30 @@ def test_a_yaml_grid_solution_is_read_like_a_scenario_file(tmp_path, capsys, tex
     argv = ["execute", str(m / "empty-16-16.map"), "--scen", str(m / "empty-16-16-random-1.scen"), str(solution)]
     assert main([*argv, "--out", str(tmp_path / "o")]) == 2
     assert message in _error_line(capsys)
+
+
+@pytest.mark.parametrize("name", ["<x>\nsecond line", "y" * 5000])
+def test_a_bad_scenario_name_in_python_gives_a_one_line_bounded_error(name):
+    """The name prefixed every message raw: a newline split UserError over two lines, and a 5000-character
+    name made a 5000-character message (docs/api.md: the same one-line message as the CLI's)."""
+    for make in (lambda: simplan.make_scenario([[0, 0]], [[1, 1]], name=name),
+                 lambda: simplan.load_scenario({"name": name, "robots": [{"start": [0, 0], "goal": [1, 1]}]})):  # fmt: skip
+        with pytest.raises(simplan.UserError) as e:
+            make()
+        assert "\n" not in str(e.value) and len(str(e.value)) <= 500
+
+
+def test_an_unknown_timing_is_refused_before_planning(tmp_path):
+    """simplan.run(..., timing='bogus') planned (and printed the plan's verdict) before refusing it."""
+    class Planner:
+        called = False
+
+        def plan(self, scenario, seed=0):
+            Planner.called = True
+            raise AssertionError("planned before the timing was checked")
+
+    with pytest.raises(simplan.UserError, match="unknown timing 'bogus'"):
+        simplan.run("swap-2", Planner(), timing="bogus", progress=False)
+    assert not Planner.called
+    with pytest.raises(simplan.UserError, match="unknown timing"):
+        simplan.execute("swap-2", simplan.make_plan("swap-2", "straight"), timing=None, progress=False)
