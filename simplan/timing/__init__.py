@@ -26,6 +26,7 @@ from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, time_groups
+from simplan.timing.joint import Regroup
 from simplan.timing.meetings import close_pairs, meeting_records, precedence_arrays
 from simplan.timing.online import time_online
 from simplan.timing.paths import PathFits
@@ -250,10 +251,13 @@ def _time_robots(
     fits = PathFits(spline, grid)  # (the paths' fits do not depend on the limits: made once)
     alone_too_slow(fits, v_max, limits.a_max, limits.j_max, v0, give_up)
     for _attempt in range(4):
-        paths = fits.paths(v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3, v0)
+        v, a, j = v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3
+        paths = fits.paths(v, a, j, v0)
+        regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
-            paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up
+            paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up, regroup=regroup
         )
+        paths = regroup.sample_paths(paths)
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))
         worst = max(limit_ratios(ref, v_max, limits.a_max, limits.j_max).values())

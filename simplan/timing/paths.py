@@ -190,7 +190,7 @@ def _fit_errors(moving: dict, pieces: Pieces, cum: np.ndarray, x: np.ndarray, y:
     return out
 
 
-def _end_conditions(columns: int):
+def rest_free_ends(columns: int):
     """q'' = q''' = 0 at both ends (for `columns` values)."""
     side = [(2, np.zeros(columns)), (3, np.zeros(columns))]
     return side, side
@@ -198,7 +198,7 @@ def _end_conditions(columns: int):
 
 def _fit_one(knots: _Knots):
     """(q, q'/q''/q''', stretch bounds) of one robot: its quintic interpolant on its arc-length knots."""
-    q = make_interp_spline(knots.s_knots, knots.xy, k=5, bc_type=_end_conditions(2))
+    q = make_interp_spline(knots.s_knots, knots.xy, k=5, bc_type=rest_free_ends(2))
     ders = derivatives(q)
     k = max(1, int(math.ceil(knots.length / STRETCH_M)))
     fine = np.linspace(0.0, knots.length, _SAMPLES * k + 1)
@@ -214,7 +214,7 @@ def _fit_group(members):
     g = len(members)
     unit = np.arange(m, dtype=float)
     big = make_interp_spline(unit, np.concatenate([knots.xy for knots in members], axis=1), k=5,
-                             bc_type=_end_conditions(2 * g))  # fmt: skip
+                             bc_type=rest_free_ends(2 * g))  # fmt: skip
     fine = np.linspace(0.0, m - 1.0, _SAMPLES * k + 1)
     h = np.array([knots.length / (m - 1) for knots in members])
     # (K, g) per derivative: the largest |Q⁽ᵒ⁾| per stretch, over hᵒ (dividing by h > 0 keeps the order),
@@ -245,8 +245,15 @@ def _stretches_many(paths: dict, limits_v, a_max, j_max) -> dict:
     operation per stretch index, not one Python step per robot and stretch."""
     if not paths:
         return {}
+    lims = {i: phase_limits_many(*paths[i][1], limits_v[i], a_max, j_max) for i in paths}
+    return merge_stretches({i: (paths[i][0], lims[i]) for i in paths})
+
+
+def merge_stretches(paths: dict) -> dict:
+    """_stretches_many's merge: {key: (length, its equal stretches' (rate, acc, jerk) arrays)} →
+    {key: (stretch edges, per-stretch (rate, acc, jerk))}."""
     robots = list(paths)
-    lims = {i: phase_limits_many(*paths[i][1], limits_v[i], a_max, j_max) for i in robots}
+    lims = {i: paths[i][1] for i in robots}
     size = max(len(lims[i][0]) for i in robots)
     x = np.full((3, len(robots), size), np.nan)  # past a path's last stretch: NaN, never merges
     for r, i in enumerate(robots):

@@ -25,6 +25,8 @@ its own path, coupled to the others only where the plan has them interact.
    so this ends) or give up: within a budget of profiles (also as soon as a sweep's rebuilds, at their
    rate so far, would spend it), or at once where a lower bound shows some robot must finish after the
    clock to beat (each robot's remaining cruise time, and chain_bounds along the chains of constraints).
+   Robots that follow each other both ways for long (ladders: hundreds of constraints each way, where
+   this iteration creeps) are first searched as one path each (joint.py), then on their own paths too.
 4. Nothing here is trusted: `simplan.timing.proof` checks the sampled reference (limits in the 2D norm,
    swept pairwise distance ≥ plan minimum − tolerance) and time_plan falls back to the team timing.
 """
@@ -482,12 +484,13 @@ def alone_too_slow(fits: PathFits, limits_v, a_max: float, j_max: float, v0, giv
         raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
 
 
-def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60) -> list:
+def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60, regroup=None) -> list:
     """Profiles for every robot that satisfy every constraint (Gauss–Seidel over robots). constraints:
-    a list, or a function that makes it (called only once no robot alone is already too slow)."""
-    n = len(paths)
+    a list, or a function that makes it (called only once no robot alone is already too slow).
+    regroup(paths, constraints): a joint.Joint whose entities (ladder groups timed as one: joint.py)
+    are searched first, their profiles handed back per robot and `settled` set where they are the
+    result; or None (every robot on its own)."""
     profiles = [free_profile(p) if p.q is not None else None for p in paths]
-    free = list(profiles)
     slowest = max([p.finish for p in profiles if p is not None] + [0.0])
     if slowest > give_up_s:
         raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
@@ -495,12 +498,42 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     if not isinstance(constraints, Constraints):  # a list of (follower, threshold, leader, lead) tuples
         rows = list(constraints)
         constraints = Constraints(*(np.array([c[k] for c in rows], t) for k, t in enumerate((int, float) * 2)))
+
+    def budget():
+        return Budget(min(PROFILES_PER_ROBOT * len(paths), PROFILES_MAX))
+
+    joint = regroup(paths, constraints) if regroup is not None else None
+    if joint is None:
+        return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
+    # The groups' search first; where it gives up, the robots' own runs on the budget it left. Where it
+    # settles, the robots' own runs too, on a budget of its own, and is kept if it beats the groups'
+    # makespan (measured, thirteenth session: it did on 4 of 347 plans; docs/makespan.md).
+    spent = budget()
+    ahead = [profiles[i] for i in joint.singles] + [free_profile(p) for p in joint.entities[len(joint.singles) :]]
+    try:
+        found = joint.robot_profiles(_search(joint.entities, joint.constraints, give_up_s, sweeps, ahead, spent))
+    except Unresolved:
+        return _search(paths, constraints, give_up_s, sweeps, profiles, spent)
+    beat = max(p.finish for p in found if p is not None)
+    try:
+        return _search(paths, constraints, min(give_up_s, beat - 1e-3), sweeps, profiles, budget())
+    except Unresolved:
+        joint.settled = True
+        return found
+
+
+def _search(paths, constraints, give_up_s, sweeps, free, budget) -> list:
+    """time_robots' Gauss–Seidel search from the free profiles `free`, within `budget`."""
+    n = len(paths)
+    profiles = list(free)
+    slowest = max([p.finish for p in profiles if p is not None] + [0.0])
+    if slowest > give_up_s:
+        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
     moving = np.array([p.q is not None for p in paths], bool)
     keep = moving[constraints.fol] if len(constraints.fol) else np.zeros(0, bool)
     fol, thr, lead, lead_s = (np.asarray(x)[keep] for x in constraints)
     fol, lead, thr, lead_s = fol.astype(int), lead.astype(int), thr.astype(float), lead_s.astype(float)
     due = np.zeros(len(fol))
-    budget = Budget(min(PROFILES_PER_ROBOT * n, PROFILES_MAX))
     mine = _indices_by(fol, n)  # (np.flatnonzero(fol == j) for every j, in one sort)
     led = _indices_by(lead, n)
     leads = [lead_s[k] for k in led]

@@ -1,0 +1,150 @@
+"""Robots that follow each other both ways for long, timed as one in the per-robot search (robots.py).
+
+Where two robots move close together for a long time (side by side through a door, or passing each
+other slowly, as ORCA's plans do), each is the other's leader at one grid time and its follower at
+the next: hundreds of constraints each way (a "ladder"). The per-robot search then creeps: every
+rebuild of one moves the other's releases on by a grid step, a repair each, and it spends its budget.
+Such robots are joined (connected components of the pairs with at least LADDER_S seconds of plan time
+of constraints each way) and timed as ONE path: the members' smoothed plan paths as one path in the
+plane^m, resampled by its arc length and re-fitted (paths.py's fit, in 2m columns), with one phase.
+The group is then always in a configuration of the plan (its own clearance), so the constraints among
+its members hold by construction and are dropped. A constraint with a robot outside carries over, a
+member's arc length turned into the group's arc length where the member first is that far along (a
+follower must not even be there before its release; a leader has passed its point from then on).
+Nothing here is trusted either: the reference is proven like every other (proof.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.interpolate import BSpline, make_interp_spline
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
+
+from simplan.timing.meetings import Constraints
+from simplan.timing.paths import ARC_STEP_M, STRETCH_M, PathFits, RobotPath, merge_stretches, rest_free_ends
+from simplan.timing.phase import derivatives, phase_limits_many, stretch_max_norm2d
+from simplan.timing.pieces import power_series
+
+LADDER_S = 1.0  # s of plan time with constraints both ways that join two robots
+GROUP_MAX = 8  # larger components stay single robots
+_SAMPLES = 10  # derivative samples per stretch (both ends included)
+_BEHIND_M = 1e-9  # a member's arc length counts as reached this close below it
+
+
+def ladder_groups(cons: Constraints, n: int, grid_step: float) -> list[np.ndarray]:
+    """The groups (ascending robot indices, ≥ 2 robots each) of robots joined by ladders: pairs with
+    at least LADDER_S s (records × grid step) of constraints each way."""
+    if not math.isfinite(LADDER_S) or len(cons.fol) == 0 or n < 2:
+        return []
+    counts = np.bincount(np.asarray(cons.fol) * n + np.asarray(cons.lead), minlength=n * n).reshape(n, n)
+    ladder = np.minimum(counts, counts.T) * grid_step >= LADDER_S
+    if not ladder.any():
+        return []
+    _, label = connected_components(csr_matrix(ladder), directed=False)
+    sizes = np.bincount(label)
+    return [np.flatnonzero(label == c) for c in np.flatnonzero((sizes > 1) & (sizes <= GROUP_MAX))]
+
+
+class Joint:
+    """The search's entities (single robots' own paths, then one path per group), the constraints
+    between entities, and each robot's path for sampling the result."""
+
+    def __init__(self, fits: PathFits, paths: list[RobotPath], cons: Constraints, groups, v_max, a_max: float,
+                 j_max: float):  # fmt: skip
+        n = len(paths)
+        self.entity_of = np.arange(n)
+        in_group = np.zeros(n, bool)
+        for g in groups:
+            in_group[g] = True
+        singles = np.flatnonzero(~in_group)
+        self.singles = singles
+        self.entity_of[singles] = np.arange(len(singles))
+        self.entities = [paths[i] for i in singles]
+        self.sample_paths = list(paths)
+        self.along = {}  # member: (its dense arc lengths, its group's at the same samples)
+        for e, members in enumerate(groups, len(singles)):
+            self.entity_of[members] = e
+            path, own, combined = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max)
+            self.entities.append(path)
+            for m, p in zip(members, own):
+                self.sample_paths[m] = p
+                self.along[int(m)] = (fits.cum[m], combined)
+        self.constraints = self._carried(cons)
+        self.settled = False  # set by time_robots where the entities' profiles are its result
+
+    def _carried(self, cons: Constraints) -> Constraints:
+        fol, thr, lead, lead_s = (np.asarray(x) for x in cons)
+        ef, el = self.entity_of[fol], self.entity_of[lead]
+        keep = ef != el
+        fol, thr, lead, lead_s, ef, el = fol[keep], thr[keep], lead[keep], lead_s[keep], ef[keep], el[keep]
+        thr, lead_s = thr.astype(float), lead_s.astype(float)
+        for r, (own, combined) in self.along.items():
+            for sel, values in ((fol == r, thr), (lead == r, lead_s)):
+                k = np.searchsorted(own, values[sel] - _BEHIND_M, side="left")
+                values[sel] = combined[np.minimum(k, len(combined) - 1)]
+        return Constraints(ef, thr, el, lead_s)
+
+    def robot_profiles(self, profiles: list) -> list:
+        """Each robot's profile: its entity's."""
+        return [profiles[e] for e in self.entity_of]
+
+
+class Regroup:
+    """robots.time_robots' `regroup`: the Joint of the ladder groups (None where there are none, or
+    where robots start in motion: a group's path starts from rest), kept to sample the result."""
+
+    def __init__(self, fits: PathFits, grid, v_max, a_max: float, j_max: float, initial_velocity=None):
+        self.fits, self.grid_step = fits, float(grid[1] - grid[0]) if len(grid) > 1 else 1.0
+        self.limits = (v_max, a_max, j_max)
+        self.moving = initial_velocity is not None and bool(np.any(initial_velocity))
+        self.joint = None
+
+    def __call__(self, paths: list[RobotPath], cons: Constraints):
+        groups = [] if self.moving else ladder_groups(cons, len(paths), self.grid_step)
+        self.joint = Joint(self.fits, paths, cons, groups, *self.limits) if groups else None
+        return self.joint
+
+    def sample_paths(self, paths: list[RobotPath]) -> list[RobotPath]:
+        """The paths the search's profiles run along: the groups' where their search settled."""
+        return self.joint.sample_paths if self.joint is not None and self.joint.settled else paths
+
+
+def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: float):
+    """(the group's path for the search, each member's path for sampling, the group's arc length at
+    each dense sample). The phase limits per stretch are the smallest of the members' (phase_limits_many
+    of each member's largest |q'|, |q''|, |q'''| there: a phase within each member's limits is within
+    the smallest), merged as paths.py merges a robot's."""
+    x, y = fits.x[members], fits.y[members]
+    steps = np.sqrt((np.diff(x, axis=1) ** 2 + np.diff(y, axis=1) ** 2).sum(axis=0))
+    combined = np.r_[0.0, np.cumsum(steps)]
+    length = float(combined[-1])
+    keep = np.r_[True, np.diff(combined) > 1e-12]
+    at = combined[keep]
+    s_knots = np.linspace(0.0, length, max(6, int(math.ceil(length / ARC_STEP_M)) + 1))
+    g = len(members)
+    cols = []
+    for r in range(g):
+        cols += [np.interp(s_knots, at, x[r, keep]), np.interp(s_knots, at, y[r, keep])]
+    q = make_interp_spline(s_knots, np.stack(cols, axis=1), k=5, bc_type=rest_free_ends(2 * g))
+    k = max(1, int(math.ceil(length / STRETCH_M)))
+    fine = np.linspace(0.0, length, _SAMPLES * k + 1)
+    bounds = [stretch_max_norm2d(d(fine).reshape(len(fine), g, 2), _SAMPLES) for d in derivatives(q)]
+    # (the cap: no member faster than v_max, so the group's arc length grows at most √g·v_max; it keeps
+    # a member that hardly moves in a stretch from allowing a rate its acceleration bound cannot follow)
+    cap = v_max * math.sqrt(g)
+    lims = np.min([phase_limits_many(bounds[0][:, r], bounds[1][:, r], bounds[2][:, r], v_max, a_max, j_max, cap)
+                   for r in range(g)], axis=0)  # fmt: skip
+    edges, stretch_lims = merge_stretches({0: (length, lims)})[0]
+    path = RobotPath(q, length, np.zeros(2), edges, stretch_lims, combined[fits.grid_idx], 0.0)
+    h = length / (len(s_knots) - 1)
+    own = []
+    for r in range(g):
+        qm = BSpline.construct_fast(q.t, np.ascontiguousarray(q.c[:, 2 * r : 2 * r + 2]), 5)
+        off = qm(at) - np.stack([x[r, keep], y[r, keep]], axis=1)
+        error = float(np.sqrt((off**2).sum(axis=1)).max())
+        own.append(RobotPath(qm, length, qm(length), edges, stretch_lims, path.s_grid, 0.0, error, None,
+                             power_series(qm, s_knots, h), h))  # fmt: skip
+    return path, own, combined

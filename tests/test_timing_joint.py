@@ -1,0 +1,140 @@
+"""Robots that follow each other both ways timed as one (simplan/timing/joint.py), on real plans."""
+
+import numpy as np
+import pytest
+
+from simplan import pipeline
+from simplan.loaders import load_scenario
+from simplan.plan import Plan
+from simplan.timing import interaction_grid, joint, time_plan
+from simplan.timing.meetings import Constraints, meeting_records, precedence_arrays
+from simplan.timing.paths import PathFits
+from simplan.timing.proof import swept_min_distance
+from simplan.timing.team import team_spline
+
+ROOMS = "scripts/maps/scenarios/c-rooms-2x2-4.yaml"  # orca-bias: two robots pass a door side by side
+
+
+def _records(n_fol_lead: dict, n: int) -> Constraints:
+    """Constraints with the given number of records per (follower, leader) pair."""
+    fol, lead = [], []
+    for (f, lead_r), count in n_fol_lead.items():
+        fol += [f] * count
+        lead += [lead_r] * count
+    m = len(fol)
+    return Constraints(np.array(fol), np.arange(m, dtype=float), np.array(lead), np.arange(m, dtype=float))
+
+
+def test_ladder_groups_join_only_pairs_that_follow_each_other_both_ways_for_long():
+    step = 0.05  # s of plan time per record
+    need = int(np.ceil(joint.LADDER_S / step))
+    cons = _records({(0, 1): need, (1, 0): need, (2, 3): 10 * need, (4, 5): need, (5, 4): need - 1}, 6)
+    assert [g.tolist() for g in joint.ladder_groups(cons, 6, step)] == [[0, 1]]
+    # a chain of ladders longer than GROUP_MAX stays single robots; one of GROUP_MAX is one group
+    big = joint.GROUP_MAX + 1
+    chain = {}
+    for i in range(big - 1):
+        chain[(i, i + 1)] = chain[(i + 1, i)] = need
+    assert joint.ladder_groups(_records(chain, big), big, step) == []
+    small = {k: v for k, v in chain.items() if max(k) < joint.GROUP_MAX}
+    assert [g.tolist() for g in joint.ladder_groups(_records(small, big), big, step)] == [list(range(joint.GROUP_MAX))]
+
+
+@pytest.fixture(scope="module")
+def rooms():
+    scenario = load_scenario(ROOMS)
+    plan, _ = pipeline.make_plan(scenario, "orca-bias", seed=0)
+    return scenario, plan
+
+
+def _search_inputs(plan: Plan, limits):
+    fitted = team_spline(plan)
+    grid, grid_positions, distance = interaction_grid(fitted, swept_min_distance(plan.positions))
+    fits = PathFits(fitted[2], grid)
+    n = plan.n_robots
+    paths = fits.paths(np.full(n, limits.v_max), limits.a_max, limits.j_max)
+    cons = precedence_arrays(paths, grid_positions, distance, meeting_records(grid_positions, distance))
+    return fits, grid, paths, cons
+
+
+def test_carried_constraints_are_the_members_first_arrivals_on_the_group_path(rooms):
+    """Joint's constraints against a plain loop: those inside a group dropped, a member's arc length
+    turned into the group's arc length at the first dense sample where the member is that far along."""
+    scenario, plan = rooms
+    lim = scenario.limits
+    fits, grid, paths, cons = _search_inputs(plan, lim)
+    groups = joint.ladder_groups(cons, plan.n_robots, float(grid[1] - grid[0]))
+    assert groups, "the fixture's plan has a ladder"
+    j = joint.Joint(fits, paths, cons, groups, np.full(plan.n_robots, lim.v_max), lim.a_max, lim.j_max)
+    combined = {int(m): j.along[int(m)][1] for g in groups for m in g}
+
+    def carried(robot, s):
+        if robot not in combined:
+            return s
+        k = next(i for i, c in enumerate(fits.cum[robot]) if c >= s - 1e-9)
+        return combined[robot][k]
+
+    want = [
+        (j.entity_of[f], carried(f, t), j.entity_of[ld], carried(ld, s))
+        for f, t, ld, s in zip(*(np.asarray(x).tolist() for x in cons))
+        if j.entity_of[f] != j.entity_of[ld]
+    ]
+    got = list(zip(*(np.asarray(x).tolist() for x in j.constraints)))
+    assert got == want
+    assert len(got) < len(cons.fol)
+
+
+def test_group_path_limits_stay_positive_where_a_member_stands_still():
+    """One robot crosses while the other creeps (a micrometre a step), then the other goes: in the
+    group's arc length the creeping robot's |q'| is ~1e-5 over a stretch, and its limits alone would
+    allow a rate that its own acceleration bound cannot follow (before the rate cap: negative
+    acceleration and jerk limits, measured down to -2e11)."""
+    t = np.linspace(0.0, 1.0, 40)
+    first = np.stack([np.r_[4 * t, np.full(40, 4.0)], np.zeros(80)], axis=-1)
+    creep = -2.0 + 1e-6 * np.arange(40)
+    second = np.stack([np.full(80, 2.0), np.r_[creep, creep[-1] + (2.0 - creep[-1]) * t]], axis=-1)
+    plan = Plan(positions=np.stack([first, second]), dt=0.1)
+    fitted = team_spline(plan)
+    grid, _, _ = interaction_grid(fitted, swept_min_distance(plan.positions))
+    fits = PathFits(fitted[2], grid)
+    path, own, _ = joint.group_paths(fits, np.array([0, 1]), 1.0, 2.0, 10.0)
+    lims = np.array(path.lims)
+    assert np.isfinite(lims).all() and (lims > 0).all()
+    assert len(own) == 2 and max(p.fit_error for p in own) < 0.02
+
+
+def test_a_ladder_timed_as_one_is_faster_proven_and_contact_free_in_physics(rooms, monkeypatch):
+    scenario, plan = rooms
+    grouped = time_plan(plan, scenario.limits, timing="robots")
+    monkeypatch.setattr(joint, "LADDER_S", float("inf"))  # no groups: the robots' own search
+    alone = time_plan(plan, scenario.limits, timing="robots")
+    monkeypatch.undo()
+    assert grouped.method == "robots" and grouped.info["proof"]["ok"]
+    assert grouped.finish_times().max() < alone.finish_times().max()
+    from simplan.sim import execute
+
+    run = execute(scenario, grouped, goal_tolerance=0.1)
+    assert run.contacts == [] and all(run.reached)
+
+
+def test_where_the_groups_search_gives_up_the_robots_own_search_runs(monkeypatch):
+    """swap-8, orca-bias: all eight robots cross the centre together, one ladder group, which alone on
+    its path needs longer than the clock to beat; the robots' own search then settles, with the very
+    reference it makes without groups."""
+    scenario = load_scenario("swap-8")
+    plan, _ = pipeline.make_plan(scenario, "orca-bias", seed=0)
+    made = []
+    real = joint.Joint.__init__
+
+    def spy(self, fits, paths, cons, groups, *rest):
+        made.append([g.tolist() for g in groups])
+        real(self, fits, paths, cons, groups, *rest)
+
+    monkeypatch.setattr(joint.Joint, "__init__", spy)
+    grouped = time_plan(plan, scenario.limits, timing="robots")
+    assert made and made[0] == [list(range(8))]
+    monkeypatch.setattr(joint, "LADDER_S", float("inf"))
+    alone = time_plan(plan, scenario.limits, timing="robots")
+    assert grouped.method == alone.method == "robots"
+    for a, b in ((grouped.t, alone.t), (grouped.positions, alone.positions), (grouped.velocities, alone.velocities)):
+        assert np.array_equal(a, b)
