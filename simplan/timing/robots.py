@@ -506,8 +506,8 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     if joint is None:
         return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
     # The groups' search first; where it gives up, the robots' own runs on the budget it left. Where it
-    # settles, the robots' own runs too, on a budget of its own, and is kept if it beats the groups'
-    # makespan (measured, thirteenth session: it did on 4 of 347 plans; docs/makespan.md).
+    # settles, the robots' own runs too, on a budget of its own, and is kept unless the groups' makespan
+    # is shorter (measured, thirteenth session: it was longer on 4 of 347 plans; docs/makespan.md).
     spent = budget()
     ahead = [profiles[i] for i in joint.singles] + [free_profile(p) for p in joint.entities[len(joint.singles) :]]
     try:
@@ -516,7 +516,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
         return _search(paths, constraints, give_up_s, sweeps, profiles, spent)
     beat = max(p.finish for p in found if p is not None)
     try:
-        return _search(paths, constraints, min(give_up_s, beat - 1e-3), sweeps, profiles, budget())
+        return _search(paths, constraints, min(give_up_s, beat), sweeps, profiles, budget())
     except Unresolved:
         joint.settled = True
         return found
