@@ -31,6 +31,10 @@ from simplan.timing.pieces import power_series
 LADDER_S = 1.0  # s of plan time with constraints both ways that join two robots
 GROUP_MAX = 8  # larger components stay single robots
 _SAMPLES = 10  # derivative samples per stretch (both ends included)
+# A member's |q'| varies along the group's path (a robot's own has |q'| ≈ 1), so the largest of 10 samples
+# a stretch can miss its peak: by up to 1.4e-5 of it (measured, 3 of 45 grouped results, which then
+# overshot the limits and were timed again 2 % slower); the bounds are raised by this share.
+_MARGIN = 1e-4
 _BEHIND_M = 1e-9  # a member's arc length counts as reached this close below it
 
 
@@ -131,7 +135,7 @@ def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: floa
     q = make_interp_spline(s_knots, np.stack(cols, axis=1), k=5, bc_type=rest_free_ends(2 * g))
     k = max(1, int(math.ceil(length / STRETCH_M)))
     fine = np.linspace(0.0, length, _SAMPLES * k + 1)
-    bounds = [stretch_max_norm2d(d(fine).reshape(len(fine), g, 2), _SAMPLES) for d in derivatives(q)]
+    bounds = [stretch_max_norm2d(d(fine).reshape(len(fine), g, 2), _SAMPLES) * (1 + _MARGIN) for d in derivatives(q)]
     # (the cap: no member faster than v_max, so the group's arc length grows at most √g·v_max; it keeps
     # a member that hardly moves in a stretch from allowing a rate its acceleration bound cannot follow)
     cap = v_max * math.sqrt(g)
