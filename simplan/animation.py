@@ -9,17 +9,22 @@ is what makes it fast enough (docs/api.md quotes the frame rate).
 
 from __future__ import annotations
 
+import numbers
 from pathlib import Path
 
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.limits import short
 from simplan.scenario import Scenario
 
 
 def frame_times(sim_seconds: float, fps: float) -> np.ndarray:
     """Sim instants of the frames: 0, 1/fps, ... up to the end of the execution (at least one frame)."""
     return np.arange(0.0, max(float(sim_seconds), 0.0) + 1e-9, 1.0 / fps)
+
+
+SIZE_PX_MAX = 1920  # the GL renderer's largest frame side (mjcf/arena.xml offwidth)
 
 
 class MatplotlibAnimator:
@@ -35,9 +40,10 @@ class MatplotlibAnimator:
 
         self.scenario, self.execution = scenario, execution
         self.trail_s, self.flash_s = float(trail_s), float(flash_s)
+        if isinstance(size_px, bool) or not isinstance(size_px, numbers.Real) or not 64 <= size_px <= SIZE_PX_MAX:
+            # 100,000 px asked matplotlib for a 40 GB canvas (std::bad_alloc); NaN was a ValueError
+            raise UserError(f"animation size {short(size_px)} px: use 64 to {SIZE_PX_MAX}")
         size_px = int(size_px) // 16 * 16  # H.264 macro blocks: no resize warnings, no odd sizes
-        if size_px < 64:
-            raise UserError(f"animation size {size_px} px: use at least 64")
         dpi = 80
         self.fig = Figure(figsize=(size_px / dpi, size_px / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)

@@ -3,11 +3,13 @@ display) and `Animation` (a written animation file that a notebook shows inline)
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from simplan.errors import UserError
+from simplan.limits import short
 from simplan.plan import Plan
 from simplan.scenario import Scenario
 
@@ -17,6 +19,7 @@ if TYPE_CHECKING:  # matplotlib loads only when a figure is drawn
     from simplan.execution import Execution
     from simplan.timing import Reference
 
+DPI_MAX = 600  # the run picture at 600 dpi is ~8400 × 5400 px (~180 MB of RGBA while drawn)
 FIGURE_NAME = "run.png"
 PAGE_NAME = "report.html"
 
@@ -87,6 +90,9 @@ class Run:
         path = safe_output_path(path)
         if path.suffix.lower() not in (".png", ".svg", ".pdf"):
             raise UserError(f"plot {path}: use a .png, .svg or .pdf file name")
+        if isinstance(dpi, bool) or not isinstance(dpi, numbers.Real) or not 10 <= dpi <= DPI_MAX:
+            # dpi 100,000 was std::bad_alloc from matplotlib; 0 and NaN were ValueErrors
+            raise UserError(f"plot dpi {short(dpi)}: use 10 to {DPI_MAX}")
         return _publish(path, lambda tmp: save_figure(self.figure(), tmp, dpi=dpi))
 
     def animate(self, path: str | Path | None = None, *, fps: float = 20.0, size_px: int = 480,
@@ -104,6 +110,8 @@ class Run:
             # the name is data, never a path: '../x' or 'a/b' must not pick the folder
             path = Path(tempfile.mkdtemp(prefix="simplan-")) / f"{slug(self.scenario.name)}.mp4"
         path = safe_output_path(path)
+        if path.suffix.lower() not in (".mp4", ".gif"):  # here: the animator would name the temporary file
+            raise UserError(f"animation {short(path)}: use a .mp4 or .gif file name")
         animator = MatplotlibAnimator(self.scenario, self.execution, size_px=size_px, plan=self.plan)
         frames = []
         path = _publish(path, lambda tmp: frames.append(animator.write(tmp, fps=fps, progress=progress)))
@@ -126,6 +134,8 @@ class Run:
         from simplan.outputs import fresh_out_dir
         from simplan.run_page import write_run_page
 
+        if if_taken not in ("refuse", "sibling"):
+            raise UserError(f"save: if_taken must be 'refuse' or 'sibling', got {short(if_taken)}")
         out = Path(folder) if if_taken == "sibling" else fresh_out_dir(str(folder), "")
         png = self._png() if picture or page else None
 

@@ -242,3 +242,28 @@ def test_an_unknown_timing_is_refused_before_planning(tmp_path):
     assert not Planner.called
     with pytest.raises(simplan.UserError, match="unknown timing"):
         simplan.execute("swap-2", simplan.make_plan("swap-2", "straight"), timing=None, progress=False)
+
+
+@pytest.fixture(scope="module")
+def parallel_run():
+    scenario = simplan.make_scenario([[-3, 0], [-3, 2]], [[3, 0], [3, 2]], name="parallel")
+    return simplan.run(scenario, "straight", progress=False)
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda run, d: run.plot(d / "a.png", dpi=100_000), "plot dpi 100000: use 10 to 600"),  # std::bad_alloc
+        (lambda run, d: run.plot(d / "a.png", dpi=0), "plot dpi 0"),  # ValueError
+        (lambda run, d: run.plot(d / "a.png", dpi=float("nan")), "plot dpi nan"),  # ValueError
+        (lambda run, d: run.animate(d / "a.gif", size_px=100_000), "use 64 to 1920"),  # std::bad_alloc
+        (lambda run, d: run.animate(d / "a.gif", size_px=float("nan")), "use 64 to 1920"),  # ValueError
+        (lambda run, d: run.animate(d / "a.avi"), "use a .mp4 or .gif"),  # named '.a.tmp-….avi', the temp file
+        (lambda run, d: run.save(d / "out", if_taken="overwrite"), "if_taken must be"),  # ran as 'refuse'
+    ],
+)
+def test_run_outputs_refuse_bad_arguments_in_one_line(parallel_run, tmp_path, call, message):
+    with pytest.raises(simplan.UserError) as e:
+        call(parallel_run, tmp_path)
+    assert message in str(e.value) and "\n" not in str(e.value) and ".tmp-" not in str(e.value)
+    assert list(tmp_path.iterdir()) == []
