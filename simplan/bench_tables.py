@@ -156,7 +156,7 @@ def write_plots(rows: list[dict], out_dir: Path) -> list[Path]:
                 if a["planner"] == p and (key == "success_rate" or a[key][0] is not None)
             )
             if pts:
-                ax.plot(*zip(*pts), "o-", label=p)
+                ax.plot(*zip(*pts), "o-", label=p.replace("$", r"\$"))  # a name is data, not mathtext
         ax.set_xlabel("robots (swap-N)")
         ax.set_ylabel(label)
         if key == "plan_wall_s":

@@ -166,7 +166,8 @@ def run_figure(
     _legend(ax_map, legend, bool(contacts))
     _distance_timeline(ax_dist, scenario, plan, execution, contacts)
     _tracking_timeline(ax_err, execution, colors)
-    fig.suptitle(title or _default_title(scenario, execution, contacts), fontsize=10)
+    # the name is data: never matplotlib mathtext ('$\\undefined$' raised after the whole run, '$x^2$' drew math)
+    fig.suptitle(title or _default_title(scenario, execution, contacts), fontsize=10, parse_math=False)
     return fig
 
 

@@ -267,3 +267,23 @@ def test_run_outputs_refuse_bad_arguments_in_one_line(parallel_run, tmp_path, ca
         call(parallel_run, tmp_path)
     assert message in str(e.value) and "\n" not in str(e.value) and ".tmp-" not in str(e.value)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("name", ["$\\undefined$", "$$", "a $x^2$ b"])
+def test_a_scenario_name_is_never_mathtext_in_the_run_picture(tmp_path, name):
+    """The picture's title passed the name to matplotlib as mathtext: '$\\undefined$' and '$$' raised
+    (ParseException, exit 1) after the whole run, '$x^2$' was drawn as math."""
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(yaml.safe_dump({"name": name, "robots": [{"start": [-3, 0], "goal": [3, 0]}]}))
+    assert main(["run", str(scenario), "--planner", "straight", "--out", str(tmp_path / "o")]) == 0
+    run = simplan.run(str(scenario), "straight", progress=False)
+    title = run.figure()._suptitle
+    assert title.get_text().startswith(name) and title.get_parse_math() is False
+
+
+def test_a_bench_label_is_never_mathtext_in_the_plots(tmp_path):
+    """A variant label '$$' (LABEL=NAME) made write_plots raise ParseException after every cell had run."""
+    out = tmp_path / "b"
+    argv = ["bench", "--scenarios", "swap-2,swap-3", "--planners", "$$=straight", "--seeds", "0", "--workers", "1"]
+    assert main([*argv, "--out", str(out)]) == 0
+    assert (out / "bench.html").is_file()
