@@ -287,3 +287,15 @@ def test_a_bench_label_is_never_mathtext_in_the_plots(tmp_path):
     argv = ["bench", "--scenarios", "swap-2,swap-3", "--planners", "$$=straight", "--seeds", "0", "--workers", "1"]
     assert main([*argv, "--out", str(out)]) == 0
     assert (out / "bench.html").is_file()
+
+
+def test_a_grid_map_named_with_control_characters_gives_a_printable_scenario_name(tmp_path, capsys):
+    """The scenario name of a map is its file's stem: '\\x1b[31mred\\x07.map' printed an ANSI escape and
+    a bell to the terminal and stored them in report.json (a YAML name with them is refused)."""
+    name = "\x1b[31mred\x07"
+    map_path, scen = _grid_files(tmp_path, ["...."] * 2, [(0, 0, 3, 0)], name=name)
+    assert main(["run", str(map_path), "--scen", str(scen), "--planner", "grid-prioritized", "--out", str(tmp_path / "o")]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "\x07" not in out
+    report = json.loads((tmp_path / "o" / "report.json").read_text())
+    assert report["scenario"].isprintable() and "red" in report["scenario"]

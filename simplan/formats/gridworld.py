@@ -26,7 +26,7 @@ from simplan.errors import UserError
 from simplan.formats.movingai import GridMap, Task, read_map, read_scen
 from simplan.geometry import Box
 from simplan.grid_frame import GridFrame
-from simplan.limits import GRID_BOXES_MAX, PLAN_STEP_MAX, SIM_SECONDS_MAX
+from simplan.limits import GRID_BOXES_MAX, NAME_MAX, PLAN_STEP_MAX, SIM_SECONDS_MAX
 from simplan.scenario import Scenario, validate_layout
 
 GRID_MARGIN_M = 0.1  # clearance kept between two robots in the tightest legal grid move (corner follow)
@@ -142,8 +142,11 @@ def grid_scenario(
                 )
             seen[p] = i
     frame = GridFrame(grid.name, grid.width, grid.height, float(cell), scen_name, len(tasks))
+    # the name comes from file names, which may hold control characters (an ANSI escape reached the
+    # terminal as is): printable, bounded, like a YAML scenario's name
+    name = "".join(c if c.isprintable() else "_" for c in (name or Path(grid.name).stem))[:NAME_MAX] or "grid"
     scenario = Scenario(
-        name=name or Path(grid.name).stem,
+        name=name,
         starts=frame.centres([t.start for t in tasks]),
         goals=frame.centres([t.goal for t in tasks]),
         robot_radius=robot_radius,
