@@ -21,7 +21,8 @@ cache unless `--plans` names one, runs/timing_speed/crowd_plans.npz), and any pl
 scripts/maps/scenarios/): 100-robot plans cost seconds a call.
 
 `--plan-set heldout`: maps no session tuned on (make_heldout_plans: 49 generated files, orca-bias and
-prioritized-astar, 98 plans; runs/timing_speed/heldout_plans.npz).
+prioritized-astar, 98 plans; runs/timing_speed/heldout_plans.npz); `--heldout-offset 3000 --no-unseen`: the
+thirteenth session's second such set (41 files, 82 plans; runs/timing_speed/heldout3000_plans.npz).
 """
 
 from __future__ import annotations
@@ -93,17 +94,16 @@ def make_map_plans(path: Path) -> None:
     )
 
 
-def make_heldout_plans(path: Path) -> None:
+def make_heldout_plans(path: Path, offset: int = 1000, unseen: bool = True) -> None:
     """A held-out plan set (twelfth session): the map benchmark's families drawn from other seeds (the
-    41 files of ≤ 16 robots of `make_map_bench.py --seed-offset 1000 --max-robots 16`) and the 8 files
-    of families the benchmark lacks (`make_unseen_families.py`), written next to the cache, each planned
-    once (seed 0) by orca-bias and prioritized-astar; the same cache keys as make_plans."""
-    files = path.parent / "heldout_maps"
+    41 files of ≤ 16 robots of `make_map_bench.py --seed-offset <offset> --max-robots 16`) and, with
+    `unseen`, the 8 files of families the benchmark lacks (`make_unseen_families.py`), written next to the
+    cache, each planned once (seed 0) by orca-bias and prioritized-astar; the same cache keys as
+    make_plans. The thirteenth session's second set: offset 3000, without the unseen families."""
+    files = path.parent / ("heldout_maps" if offset == 1000 else f"heldout_maps_{offset}")
     env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    for module, extra in (
-        ("make_map_bench", ["--seed-offset", "1000", "--max-robots", "16"]),
-        ("make_unseen_families", []),
-    ):
+    steps = [("make_map_bench", ["--seed-offset", str(offset), "--max-robots", "16"])]
+    for module, extra in steps + ([("make_unseen_families", [])] if unseen else []):
         cmd = [sys.executable, "-m", f"scripts.maps.{module}", *extra, "--out", str(files)]
         subprocess.run(cmd, cwd=ROOT, env=env, check=True)
     specs = sorted(str(f) for f in files.glob("*.yaml"))
@@ -269,6 +269,8 @@ def main(argv=None) -> int:
     ap.add_argument("--plan-set", choices=("suite", "maps", "crowd", "heldout"), default="suite",
                     help="when making the cache: the suite's plans, or every map file with each planner; "
                          "crowd: the crowd maps; heldout: held-out map files (module docstring)")  # fmt: skip
+    ap.add_argument("--heldout-offset", type=int, default=1000, help="heldout set: make_map_bench's --seed-offset")
+    ap.add_argument("--no-unseen", action="store_true", help="heldout set: without make_unseen_families' files")
     ap.add_argument("--crowd-planners", default="prioritized-astar", help="the crowd set's planners (commas)")
     ap.add_argument("--add-plans", default="", help="crowd set: plan files <scenario>.<planner>.npz (commas)")
     ap.add_argument("--timings", default="team,robots")
@@ -287,9 +289,8 @@ def main(argv=None) -> int:
         return 0
     crowd = args.plan_set == "crowd"
     # each set its own cache by default (the suite's keeps its old name)
-    plans = Path(
-        args.plans or f"runs/timing_speed/{'' if args.plan_set == 'suite' else args.plan_set + '_'}plans.npz"
-    )
+    name = {"suite": "", "heldout": "heldout_" if args.heldout_offset == 1000 else f"heldout{args.heldout_offset}_"}
+    plans = Path(args.plans or f"runs/timing_speed/{name.get(args.plan_set, args.plan_set + '_')}plans.npz")
     if crowd:
         from simplan.errors import UserError
 
@@ -302,7 +303,7 @@ def main(argv=None) -> int:
     elif not plans.exists() and args.plan_set == "maps":
         make_map_plans(plans)
     elif not plans.exists() and args.plan_set == "heldout":
-        make_heldout_plans(plans)
+        make_heldout_plans(plans, args.heldout_offset, not args.no_unseen)
     elif not plans.exists():
         a, b = (int(x) for x in args.seeds.split("-"))
         make_plans(plans, range(a, b + 1))
