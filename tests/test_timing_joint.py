@@ -138,3 +138,13 @@ def test_where_the_groups_search_gives_up_the_robots_own_search_runs(monkeypatch
     assert grouped.method == alone.method == "robots"
     for a, b in ((grouped.t, alone.t), (grouped.positions, alone.positions), (grouped.velocities, alone.velocities)):
         assert np.array_equal(a, b)
+
+
+def test_no_groups_in_teams_over_team_max():
+    """A ladder in a crowd (more than TEAM_MAX robots) forms no group: the search is the robots' own."""
+    n = joint.TEAM_MAX + 1
+    cons = _records({(0, 1): 100, (1, 0): 100}, n)
+    grid = np.arange(0.0, 10.0, 0.05)
+    assert [g.tolist() for g in joint.ladder_groups(cons, n, 0.05)] == [[0, 1]]
+    regroup = joint.Regroup(None, grid, np.ones(n), 2.0, 10.0)  # (no fits: none is made)
+    assert regroup([None] * n, cons) is None and regroup.sample_paths("own") == "own"

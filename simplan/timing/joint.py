@@ -30,6 +30,10 @@ from simplan.timing.pieces import power_series
 
 LADDER_S = 1.0  # s of plan time with constraints both ways that join two robots
 GROUP_MAX = 8  # larger components stay single robots
+# No groups in teams of more robots (where robots.PROFILES_MAX caps the search's budget): on the 24 crowd
+# plans of 36-100 robots measured, no search settled with groups or without, and the groups' attempt cost
+# up to 0.3 s more (e-blocks-100, unpolished diffusion: 0.94 → 1.13 s).
+TEAM_MAX = 32
 _SAMPLES = 10  # derivative samples per stretch (both ends included)
 # A member's |q'| varies along the group's path (a robot's own has |q'| ≈ 1), so the largest of 10 samples
 # a stretch can miss its peak: by up to 1.4e-5 of it (measured, 3 of 45 grouped results, which then
@@ -97,8 +101,9 @@ class Joint:
 
 
 class Regroup:
-    """robots.time_robots' `regroup`: the Joint of the ladder groups (None where there are none, or
-    where robots start in motion: a group's path starts from rest), kept to sample the result."""
+    """robots.time_robots' `regroup`: the Joint of the ladder groups (None where there are none, where
+    robots start in motion: a group's path starts from rest, or in teams over TEAM_MAX), kept to sample
+    the result."""
 
     def __init__(self, fits: PathFits, grid, v_max, a_max: float, j_max: float, initial_velocity=None):
         self.fits, self.grid_step = fits, float(grid[1] - grid[0]) if len(grid) > 1 else 1.0
@@ -107,7 +112,8 @@ class Regroup:
         self.joint = None
 
     def __call__(self, paths: list[RobotPath], cons: Constraints):
-        groups = [] if self.moving else ladder_groups(cons, len(paths), self.grid_step)
+        crowd = len(paths) > TEAM_MAX
+        groups = [] if self.moving or crowd else ladder_groups(cons, len(paths), self.grid_step)
         self.joint = Joint(self.fits, paths, cons, groups, *self.limits) if groups else None
         return self.joint
 
