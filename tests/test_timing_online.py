@@ -80,3 +80,36 @@ def test_stops_and_bounds_are_what_the_limits_allow():
     # the distance is the integral of the rate (the parts join continuously)
     covered = np.r_[[np.zeros(len(v))], np.cumsum((rate[1:] + rate[:-1]) / 2 * np.diff(t, axis=0), 0)]
     np.testing.assert_allclose(x, covered, atol=1e-6)
+
+
+def test_a_long_single_robot_plan_is_timed_by_the_pair_listing_timings():
+    """QA report (thirteenth session): one robot, 100 000 waypoints 0.001 s apart (a legal plan file)
+    ended in MemoryError under --timing online / groups: the sample-pair listing held ~10⁹ pairs of the
+    robot's own samples. One robot meets nobody: no pairs are listed, and both timings are proven."""
+    from simplan.plan import Plan
+
+    plan = Plan(positions=np.linspace([-3.0, 0.0], [3.0, 0.0], 100_000)[None], dt=0.001)
+    limits = load_scenario("swap-4").limits
+    for name in ("online", "groups"):
+        ref = time_plan(plan, limits, timing=name)
+        assert ref.info["proof"]["ok"] and ref.n_robots == 1
+
+
+def test_too_many_sample_pairs_are_refused_in_one_line(monkeypatch):
+    """The pairs are counted before they are listed: past PAIRS_MAX, a UserError (exit 2), not an
+    allocation of tens of GB (two robots of 20 000 waypoints 0.001 s apart made 720 M pairs)."""
+    from simplan.errors import UserError
+    from simplan.plan import Plan
+    from simplan.timing import meetings
+
+    scenario = load_scenario("swap-4")
+    plan, _ = pipeline.make_plan(scenario, "straight")
+    fitted = team_spline(plan)
+    _, gp, distance = interaction_grid(fitted, swept_min_distance(plan.positions))
+    listed = close_pairs(gp, distance)
+    monkeypatch.setattr(meetings, "PAIRS_MAX", 10)
+    with pytest.raises(UserError, match="close pairs, more than the 10 the groups and online timings list"):
+        close_pairs(gp, distance)
+    with pytest.raises(UserError):
+        time_plan(Plan(positions=plan.positions, dt=plan.dt), scenario.limits, timing="online")
+    assert len(listed.ri) > 0

@@ -11,6 +11,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
+from simplan.errors import UserError
 from simplan.timing.paths import RobotPath
 from simplan.timing.phase import bounding_circles
 
@@ -25,11 +26,27 @@ class Meetings(NamedTuple):
     gj: np.ndarray
 
 
+# close_pairs lists at most this many sample pairs, one robot's own included (~50 bytes each at the peak;
+# e-blocks-100 orca-bias's plan makes 208 M, 102 M of two robots): two robots of 20 000 waypoints 0.001 s
+# apart made 720 M and ran out of memory (one robot alone makes none: it meets nobody)
+PAIRS_MAX = 250_000_000
+
+
 def close_pairs(grid_positions: np.ndarray, distance: float) -> Meetings:
     """The Meetings of plan samples (N, G, 2) closer than `distance` (one k-d tree over all samples;
-    pairs of one robot's own samples are dropped here, once, for every user)."""
-    g = grid_positions.shape[1]
-    flat = cKDTree(grid_positions.reshape(-1, 2)).query_pairs(distance, output_type="ndarray")
+    pairs of one robot's own samples are dropped here, once, for every user). UserError where the
+    tree would list more than PAIRS_MAX pairs (counted first, without listing them)."""
+    n, g, _ = grid_positions.shape
+    if n < 2:  # (no two robots: no meeting, and nothing to list)
+        return Meetings(*(np.zeros(0, np.int64) for _ in range(4)))
+    tree = cKDTree(grid_positions.reshape(-1, 2))
+    count = (int(tree.count_neighbors(tree, distance)) - n * g) // 2  # (each pair twice, each point itself)
+    if count > PAIRS_MAX:
+        raise UserError(
+            f"the plan's {n} × {g} samples make {count:,} close pairs, more than the {PAIRS_MAX:,} the groups and "
+            "online timings list: use the default timing (robots), or a coarser plan"
+        )
+    flat = tree.query_pairs(distance, output_type="ndarray")
     ri, gi = np.divmod(flat[:, 0], g)
     rj, gj = np.divmod(flat[:, 1], g)
     cross = ri != rj
