@@ -148,3 +148,21 @@ def test_no_groups_in_teams_over_team_max():
     assert [g.tolist() for g in joint.ladder_groups(cons, n, 0.05)] == [[0, 1]]
     regroup = joint.Regroup(None, grid, np.ones(n), 2.0, 10.0)  # (no fits: none is made)
     assert regroup([None] * n, cons) is None and regroup.sample_paths("own") == "own"
+
+
+def test_a_robot_that_stays_put_joins_no_group():
+    """A robot passing slowly by one that stays put meets it both ways (each leads the other at some
+    grid times: a ladder by the counts), but the still robot's constraints as a follower bind nothing,
+    and in a group they would hold the group at its start: no group."""
+    steps = 301
+    x = np.linspace(-3.0, 3.0, steps)
+    plan = Plan(positions=np.stack([np.tile([0.0, 0.8], (steps, 1)), np.stack([x, np.zeros(steps)], 1)]), dt=0.1)
+    limits = load_scenario("swap-4").limits
+    fits, grid, paths, cons = _search_inputs(plan, limits)
+    step = float(grid[1] - grid[0])
+    assert [g.tolist() for g in joint.ladder_groups(cons, 2, step)] == [[0, 1]]  # by the counts alone
+    assert paths[0].q is None
+    regroup = joint.Regroup(fits, grid, np.full(2, limits.v_max), limits.a_max, limits.j_max)
+    assert regroup(paths, cons) is None
+    ref = time_plan(plan, limits, timing="robots")
+    assert ref.method == "robots" and ref.info["proof"]["ok"]

@@ -42,13 +42,18 @@ _MARGIN = 1e-4
 _BEHIND_M = 1e-9  # a member's arc length counts as reached this close below it
 
 
-def ladder_groups(cons: Constraints, n: int, grid_step: float) -> list[np.ndarray]:
+def ladder_groups(cons: Constraints, n: int, grid_step: float, moving=None) -> list[np.ndarray]:
     """The groups (ascending robot indices, ≥ 2 robots each) of robots joined by ladders: pairs with
-    at least LADDER_S s (records × grid step) of constraints each way."""
+    at least LADDER_S s (records × grid step) of constraints each way, both robots moving (moving: (n,)
+    bools, None: all). A robot that stays put meets a passing one both ways at once, but its constraints
+    as a follower bind nothing (it never reaches a threshold), and in a group they would hold the group
+    at its start."""
     if not math.isfinite(LADDER_S) or len(cons.fol) == 0 or n < 2:
         return []
     counts = np.bincount(np.asarray(cons.fol) * n + np.asarray(cons.lead), minlength=n * n).reshape(n, n)
     ladder = np.minimum(counts, counts.T) * grid_step >= LADDER_S
+    if moving is not None:
+        ladder &= np.outer(moving, moving)
     if not ladder.any():
         return []
     _, label = connected_components(csr_matrix(ladder), directed=False)
@@ -113,7 +118,8 @@ class Regroup:
 
     def __call__(self, paths: list[RobotPath], cons: Constraints):
         crowd = len(paths) > TEAM_MAX
-        groups = [] if self.moving or crowd else ladder_groups(cons, len(paths), self.grid_step)
+        moving = np.array([p is not None and p.q is not None for p in paths], bool)
+        groups = [] if self.moving or crowd else ladder_groups(cons, len(paths), self.grid_step, moving)
         self.joint = Joint(self.fits, paths, cons, groups, *self.limits) if groups else None
         return self.joint
 
