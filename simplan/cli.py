@@ -29,7 +29,9 @@ class _Parser(argparse.ArgumentParser):
 
 def _add_planner_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--planner", type=option_text, default=None, help="registered planner name (default: diffusion if installed)"
+        "--planner", type=option_text, default=None,
+        help="registered planner name, or NAME:key=value,... with its options, e.g. diffusion:keep_clearance=1 "
+             "(default: diffusion if installed)",
     )
     p.add_argument(
         "--prior",
@@ -59,6 +61,26 @@ def _planner_options(args) -> dict:
         "weights": args.weights,
         "pin_goal": args.pin_goal,
     }
+
+
+def _planner_spec(args) -> tuple[str, dict]:
+    """(planner name, options) of --planner, a name or NAME:key=value,... (bench's variant syntax,
+    e.g. diffusion:keep_clearance=1), with the planner flags (--prior, --steps, ...) added; a flag may
+    not give an option the spec gives too."""
+    from simplan.api import default_planner
+    from simplan.bench import Variant
+
+    options = _planner_options(args)
+    if not args.planner:
+        return default_planner(), options
+    variant = Variant.parse(args.planner)
+    if variant.label is not None:
+        raise UserError(f"--planner {limits.short(args.planner)}: a label (LABEL=NAME:...) names bench variants only")
+    for key, value in variant.options.items():
+        if options.get(key) is not None:
+            raise UserError(f"--planner {limits.short(args.planner)}: option '{key}' is given by a flag too")
+        options[key] = value
+    return variant.planner, options
 
 
 def _prepare_plot(path: str | None) -> Path | None:
@@ -129,12 +151,11 @@ def _add_timing_arg(p: argparse.ArgumentParser) -> None:
 
 def cmd_run(args) -> int:
     import simplan
-    from simplan.api import default_planner
     from simplan.formats.options import scenario_from_args
     from simplan.outputs import fresh_out_dir
 
     scenario = _checked_scale(scenario_from_args(args))
-    planner = args.planner or default_planner()
+    planner, options = _planner_spec(args)
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
     plot = _prepare_plot(args.plot)
     run = simplan.run(
@@ -150,7 +171,7 @@ def cmd_run(args) -> int:
         time_limit=args.time_limit,
         replan_on_events=args.replan_on_events,
         log=print,
-        **_planner_options(args),
+        **options,
     )
     out_dir = _write_run(run, out_dir, plot)
     (print_closed_loop_summary if run.closed_loop else print_run_summary)(run.report, out_dir)
@@ -161,7 +182,6 @@ def cmd_plan(args) -> int:
     import time
 
     import simplan
-    from simplan.api import default_planner
     from simplan.formats.options import scenario_from_args
     from simplan.outputs import StagedFile, check_new_file
     from simplan.plan import plan_metrics, save_plan
@@ -170,9 +190,9 @@ def cmd_plan(args) -> int:
     out = check_new_file(args.output, "-o", (".npz", ".txt"))
     if out.suffix == ".txt" and scenario.grid is None:
         raise UserError(f"-o {limits.short(args.output)}: a .txt grid solution needs a grid map scenario")
-    planner = args.planner or default_planner()
+    planner, options = _planner_spec(args)
     t0 = time.perf_counter()
-    plan = simplan.make_plan(scenario, planner, seed=args.seed, **_planner_options(args))
+    plan = simplan.make_plan(scenario, planner, seed=args.seed, **options)
     wall = time.perf_counter() - t0
     with StagedFile(out) as staged:
         if out.suffix == ".txt":

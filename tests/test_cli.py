@@ -66,6 +66,10 @@ def test_help_shows_commands():
         (["run", "swap-4", "--seed", "x"], "--seed: expected a whole number"),
         (["execute", "swap-4", "missing.npz"], "plan file not found"),
         (["plan", "swap-4", "-o", "nodir/p.npz", "--planner", "straight"], "does not exist"),
+        (["plan", "swap-4", "-o", "p.npz", "--planner", "orca-bias:bogus=1"], "takes no option 'bogus'"),
+        (["plan", "swap-4", "-o", "p.npz", "--planner", "orca-bias:bias"], "options are key=value, got 'bias'"),
+        (["run", "swap-4", "--planner", "diffusion:preset=fast", "--preset", "fast"], "option 'preset' is given by a flag too"),
+        (["run", "swap-4", "--planner", "x=orca-bias"], "a label (LABEL=NAME:...) names bench variants only"),
         (["frobnicate"], "invalid choice"),
     ],
 )
@@ -85,6 +89,20 @@ def test_plan_refuses_to_overwrite(tmp_path):
     out.write_bytes(b"precious")
     assert_bad_input(simplan("plan", "swap-4", "--planner", "straight", "-o", out), "refusing to overwrite")
     assert out.read_bytes() == b"precious"
+
+
+def test_planner_options_in_the_planner_spec(tmp_path):
+    """run and plan take bench's NAME:key=value spec (the README's diffusion:keep_clearance=1): the
+    options reach the planner (orca-bias's bias changes its plan)."""
+    plans = {}
+    for spec in ("orca-bias", "orca-bias:bias=0.9"):
+        out = tmp_path / f"{spec.replace(':', '_').replace('=', '_')}.npz"
+        r = simplan("plan", "swap-4", "--planner", spec, "-o", out)
+        assert r.returncode == 0, r.stderr
+        with np.load(out) as f:
+            plans[spec] = f["positions"]
+    a, b = plans.values()
+    assert a.shape != b.shape or not np.array_equal(a, b)
 
 
 def test_plan_writes_a_loadable_file(tmp_path):
