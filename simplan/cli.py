@@ -24,7 +24,8 @@ class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (and exit 2) like every other bad input."""
 
     def error(self, message):
-        raise UserError(f"{self.prog}: {message} (see --help)")
+        where = "" if self.prog == "simplan" else f"{self.prog}: "  # (main prints "simplan: error: " first)
+        raise UserError(f"{where}{message} (see --help)")
 
 
 def _add_planner_args(p: argparse.ArgumentParser) -> None:

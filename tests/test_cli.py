@@ -77,6 +77,15 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, fragment):
     assert_bad_input(simplan(*args, cwd=tmp_path), fragment)
 
 
+def test_usage_errors_name_the_command_once(tmp_path):
+    top = simplan("frobnicate", cwd=tmp_path)
+    assert_bad_input(top, "invalid choice")
+    assert top.stderr.startswith("simplan: error: argument COMMAND"), top.stderr
+    sub = simplan("run", "swap-4", "--seed", cwd=tmp_path)
+    assert_bad_input(sub, "expected one argument")
+    assert sub.stderr.startswith("simplan: error: simplan run: argument --seed"), sub.stderr
+
+
 def test_bad_yaml_and_wrong_robot_count(tmp_path, plan_file):
     bad = tmp_path / "bad.yaml"
     bad.write_text("robots:\n  - {start: [0, 0], goal: [1, oops]}\n")
