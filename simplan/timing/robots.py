@@ -491,9 +491,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     are searched first, their profiles handed back per robot and `settled` set where they are the
     result; or None (every robot on its own)."""
     profiles = [free_profile(p) if p.q is not None else None for p in paths]
-    slowest = max([p.finish for p in profiles if p is not None] + [0.0])
-    if slowest > give_up_s:
-        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
+    _none_alone_too_slow(profiles, give_up_s)  # (before the constraints are made)
     constraints = constraints() if callable(constraints) else constraints
     if not isinstance(constraints, Constraints):  # a list of (follower, threshold, leader, lead) tuples
         rows = list(constraints)
@@ -522,13 +520,17 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
         return found
 
 
+def _none_alone_too_slow(profiles, give_up_s: float) -> None:
+    slowest = max([p.finish for p in profiles if p is not None] + [0.0])
+    if slowest > give_up_s:
+        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
+
+
 def _search(paths, constraints, give_up_s, sweeps, free, budget) -> list:
     """time_robots' Gauss–Seidel search from the free profiles `free`, within `budget`."""
     n = len(paths)
     profiles = list(free)
-    slowest = max([p.finish for p in profiles if p is not None] + [0.0])
-    if slowest > give_up_s:
-        raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
+    _none_alone_too_slow(profiles, give_up_s)
     moving = np.array([p.q is not None for p in paths], bool)
     keep = moving[constraints.fol] if len(constraints.fol) else np.zeros(0, bool)
     fol, thr, lead, lead_s = (np.asarray(x)[keep] for x in constraints)
