@@ -24,7 +24,15 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from simplan.timing.meetings import Constraints
-from simplan.timing.paths import ARC_STEP_M, STRETCH_M, PathFits, RobotPath, merge_stretches, rest_free_ends
+from simplan.timing.paths import (
+    SAMPLES,
+    PathFits,
+    RobotPath,
+    knot_count,
+    merge_stretches,
+    rest_free_ends,
+    stretch_count,
+)
 from simplan.timing.phase import derivatives, phase_limits_many, stretch_max_norm2d
 from simplan.timing.pieces import power_series
 
@@ -34,7 +42,6 @@ GROUP_MAX = 8  # larger components stay single robots
 # plans of 36-100 robots measured, no search settled with groups or without, and the groups' attempt cost
 # up to 0.3 s more (e-blocks-100, unpolished diffusion: 0.94 → 1.13 s).
 TEAM_MAX = 32
-_SAMPLES = 10  # derivative samples per stretch (both ends included)
 # A member's |q'| varies along the group's path (a robot's own has |q'| ≈ 1), so the largest of 10 samples
 # a stretch can miss its peak: by up to 1.4e-5 of it (measured, 3 of 45 grouped results, which then
 # overshot the limits and were timed again 2 % slower); the bounds are raised by this share.
@@ -100,6 +107,12 @@ class Joint:
                 values[sel] = combined[np.minimum(k, len(combined) - 1)]
         return Constraints(ef, thr, el, lead_s)
 
+    def entity_profiles(self, robot_profiles: list, free_profile) -> list:
+        """The entities' first profiles: the single robots' from robot_profiles, each group's
+        free_profile(its path)."""
+        groups = self.entities[len(self.singles) :]
+        return [robot_profiles[i] for i in self.singles] + [free_profile(p) for p in groups]
+
     def robot_profiles(self, profiles: list) -> list:
         """Each robot's profile: its entity's."""
         return [profiles[e] for e in self.entity_of]
@@ -113,13 +126,15 @@ class Regroup:
     def __init__(self, fits: PathFits, grid, v_max, a_max: float, j_max: float, initial_velocity=None):
         self.fits, self.grid_step = fits, float(grid[1] - grid[0]) if len(grid) > 1 else 1.0
         self.limits = (v_max, a_max, j_max)
-        self.moving = initial_velocity is not None and bool(np.any(initial_velocity))
+        self.in_motion = initial_velocity is not None and bool(np.any(initial_velocity))
         self.joint = None
 
     def __call__(self, paths: list[RobotPath], cons: Constraints):
-        crowd = len(paths) > TEAM_MAX
-        moving = np.array([p is not None and p.q is not None for p in paths], bool)
-        groups = [] if self.moving or crowd else ladder_groups(cons, len(paths), self.grid_step, moving)
+        self.joint = None
+        if self.in_motion or len(paths) > TEAM_MAX:
+            return None
+        moving = np.array([p.q is not None for p in paths], bool)
+        groups = ladder_groups(cons, len(paths), self.grid_step, moving)
         self.joint = Joint(self.fits, paths, cons, groups, *self.limits) if groups else None
         return self.joint
 
@@ -139,15 +154,14 @@ def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: floa
     length = float(combined[-1])
     keep = np.r_[True, np.diff(combined) > 1e-12]
     at = combined[keep]
-    s_knots = np.linspace(0.0, length, max(6, int(math.ceil(length / ARC_STEP_M)) + 1))
+    s_knots = np.linspace(0.0, length, knot_count(length))  # (paths.py's resampling, in 2g columns)
     g = len(members)
     cols = []
     for r in range(g):
         cols += [np.interp(s_knots, at, x[r, keep]), np.interp(s_knots, at, y[r, keep])]
     q = make_interp_spline(s_knots, np.stack(cols, axis=1), k=5, bc_type=rest_free_ends(2 * g))
-    k = max(1, int(math.ceil(length / STRETCH_M)))
-    fine = np.linspace(0.0, length, _SAMPLES * k + 1)
-    bounds = [stretch_max_norm2d(d(fine).reshape(len(fine), g, 2), _SAMPLES) * (1 + _MARGIN) for d in derivatives(q)]
+    fine = np.linspace(0.0, length, SAMPLES * stretch_count(length) + 1)
+    bounds = [stretch_max_norm2d(d(fine).reshape(len(fine), g, 2), SAMPLES) * (1 + _MARGIN) for d in derivatives(q)]
     # (the cap: no member faster than v_max, so the group's arc length grows at most √g·v_max; it keeps
     # a member that hardly moves in a stretch from allowing a rate its acceleration bound cannot follow)
     cap = v_max * math.sqrt(g)

@@ -26,9 +26,19 @@ from simplan.timing.pieces import Pieces, power_series
 ARC_STEP_M = 0.05  # arc-length spacing of the re-fitted path's knots
 STRETCH_M = 0.1  # resolution of the per-stretch limits before merging
 MERGE_RATIO = 0.8  # neighbouring stretches merge while their cruise rates are within this ratio
-_SAMPLES = 10  # derivative samples per stretch (both ends included)
+SAMPLES = 10  # derivative samples per stretch (both ends included)
 ROBOTS_PER_PASS = 32  # × 4096 samples: how much one array pass of pieces.py evaluates at most
 _POINTS_PER_PASS = 1 << 18  # spline values made at once for the dense samples
+
+
+def knot_count(length: float) -> int:
+    """Knots of a path of this arc length re-fitted every ARC_STEP_M (at least 6: a quintic's)."""
+    return max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
+
+
+def stretch_count(length: float) -> int:
+    """STRETCH_M stretches of a path of this arc length (at least one)."""
+    return max(1, int(math.ceil(length / STRETCH_M)))
 
 
 @dataclass
@@ -98,8 +108,7 @@ class PathFits:
             length = float(self.lengths[i])
             if length < 1e-4:
                 continue
-            m = max(6, int(math.ceil(length / ARC_STEP_M)) + 1)
-            key = (m, max(1, int(math.ceil(length / STRETCH_M)))) if batched else (i,)
+            key = (knot_count(length), stretch_count(length)) if batched else (i,)
             self.group_of[i] = key
             self.groups.setdefault(key, []).append(i)
         self._fits: dict = {}  # robot: (its _Knots, (q, its first three derivatives, bounds, series))
@@ -110,7 +119,7 @@ class PathFits:
 
     def _knots(self, i: int) -> _Knots:
         length = float(self.lengths[i])
-        s_knots = np.linspace(0.0, length, max(6, int(math.ceil(length / ARC_STEP_M)) + 1))
+        s_knots = np.linspace(0.0, length, knot_count(length))
         keep = np.r_[True, np.diff(self.cum[i]) > 1e-12]  # the dense samples that advance
         cum = self.cum[i, keep]
         xy = np.stack([np.interp(s_knots, cum, p[i, keep]) for p in (self.x, self.y)], axis=-1)
@@ -200,33 +209,32 @@ def _fit_one(knots: _Knots):
     """(q, q'/q''/q''', stretch bounds) of one robot: its quintic interpolant on its arc-length knots."""
     q = make_interp_spline(knots.s_knots, knots.xy, k=5, bc_type=rest_free_ends(2))
     ders = derivatives(q)
-    k = max(1, int(math.ceil(knots.length / STRETCH_M)))
-    fine = np.linspace(0.0, knots.length, _SAMPLES * k + 1)
+    fine = np.linspace(0.0, knots.length, SAMPLES * stretch_count(knots.length) + 1)
     series = power_series(q, knots.s_knots, _spacing(knots), ders)
-    return q, ders, [stretch_max_norm2d(d(fine), _SAMPLES) for d in ders], series
+    return q, ders, [stretch_max_norm2d(d(fine), SAMPLES) for d in ders], series
 
 
 def _fit_group(members):
     """_fit_one for robots with the same knot and stretch counts, in one solve and one evaluation per
     derivative: the interpolant Q on the knots 0..m−1 (module docstring), then per robot q(s) = Q(s/h)."""
     m = len(members[0].s_knots)
-    k = max(1, int(math.ceil(members[0].length / STRETCH_M)))
+    k = stretch_count(members[0].length)
     g = len(members)
     unit = np.arange(m, dtype=float)
     big = make_interp_spline(unit, np.concatenate([knots.xy for knots in members], axis=1), k=5,
                              bc_type=rest_free_ends(2 * g))  # fmt: skip
-    fine = np.linspace(0.0, m - 1.0, _SAMPLES * k + 1)
+    fine = np.linspace(0.0, m - 1.0, SAMPLES * k + 1)
     h = np.array([knots.length / (m - 1) for knots in members])
     # (K, g) per derivative: the largest |Q⁽ᵒ⁾| per stretch, over hᵒ (dividing by h > 0 keeps the order),
     # evaluated a few stretches at a time (arrays that stay in cache; chunks share their end sample)
-    per_chunk = max(1, 8192 // (g * _SAMPLES))
+    per_chunk = max(1, 8192 // (g * SAMPLES))
     bounds = []
     big_ders = derivatives(big)
     for o, d in enumerate(big_ders, 1):
         chunks = []
         for a in range(0, k, per_chunk):
-            x = fine[a * _SAMPLES : min(k, a + per_chunk) * _SAMPLES + 1]
-            chunks.append(stretch_max_norm2d(d(x).reshape(len(x), g, 2), _SAMPLES))
+            x = fine[a * SAMPLES : min(k, a + per_chunk) * SAMPLES + 1]
+            chunks.append(stretch_max_norm2d(d(x).reshape(len(x), g, 2), SAMPLES))
         bounds.append(np.concatenate(chunks) / h**o)
     series = power_series(big, unit, 1.0, big_ders)  # Q's, in x = s/h − i: the same for q(s) = Q(s/h)
     out = []

@@ -507,7 +507,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
     # settles, the robots' own runs too, on a budget of its own, and is kept unless the groups' makespan
     # is shorter (measured, thirteenth session: it was longer on 4 of 347 plans; docs/makespan.md).
     spent = budget()
-    ahead = [profiles[i] for i in joint.singles] + [free_profile(p) for p in joint.entities[len(joint.singles) :]]
+    ahead = joint.entity_profiles(profiles, free_profile)
     try:
         found = joint.robot_profiles(_search(joint.entities, joint.constraints, give_up_s, sweeps, ahead, spent))
     except Unresolved:
