@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.limits import short
 from simplan.plan import Plan
 from simplan.results import Animation, Run
 from simplan.scenario import Scenario
@@ -150,20 +151,14 @@ def _timing(timing) -> str:
     from simplan.timing import TIMINGS
 
     if not isinstance(timing, str) or timing not in TIMINGS:
-        raise UserError(f"unknown timing {_short(timing)} (choices: {', '.join(TIMINGS)})")
+        raise UserError(f"unknown timing {short(timing)} (choices: {', '.join(TIMINGS)})")
     return timing
 
 
 def _where(name) -> str:
     """A scenario name as the prefix of its error messages: as it is when short and printable, else quoted
     in bounded form (it is data: '<x>\n: name: contains control characters' spanned two lines)."""
-    return name if isinstance(name, str) and name.isprintable() and 0 < len(name) <= 60 else _short(name)
-
-
-def _short(value) -> str:
-    from simplan.limits import short
-
-    return short(value)
+    return name if isinstance(name, str) and name.isprintable() and 0 < len(name) <= 60 else short(name)
 
 
 def make_plan(scenario: Scenario | str | dict, planner: str | Any = None, *, seed: int = 0, **options) -> Plan:

@@ -29,7 +29,7 @@ from planners.data.astar import GridGraph, inflated_free
 from planners.data.trajopt import TrajoptConfig, arc_length, clearance, optimize, resample
 from planners.data.worlds import WorldConfig, make_world
 from simplan.errors import UserError
-from simplan.limits import short
+from simplan.limits import check_path, short
 from simplan.outputs import check_writable
 
 FORMAT_VERSION = 1
@@ -239,8 +239,6 @@ def write_chunk(folder: Path, index: int, arrays: dict) -> None:
 
 def check_output(out: Path) -> Path:
     """Refuse an existing output (no silent overwrite) or a folder we cannot create or write."""
-    from simplan.limits import check_path
-
     out = check_path(out, "--out")
     if os.path.lexists(out):
         raise UserError(f"{short(out)} exists; refusing to overwrite it (choose another --out or delete it)")
@@ -334,8 +332,6 @@ def build_dataset(
 
 def load_dataset(path: str | Path) -> tuple[dict[str, np.ndarray], DatasetConfig]:
     """Arrays and generation config of a dataset file (validated format)."""
-    from simplan.limits import check_path
-
     path = check_path(path, "dataset file")
     if not path.is_file():
         raise UserError(f"dataset file not found: {path}")

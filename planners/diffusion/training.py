@@ -37,6 +37,7 @@ from planners.diffusion.training_plots import plot_loss, plot_samples
 from planners.diffusion.unet import UNet, UNetConfig
 from planners.diffusion.weights import atomic_save_tensors, load_weights, save_weights
 from simplan.errors import UserError
+from simplan.limits import check_path
 
 SCALE_M = 10.0  # data frame: start at the origin, divided by 10 m
 DT = 0.1
@@ -145,8 +146,6 @@ class TrainConfig:
 
 def load_dataset(path, horizon: int) -> tuple[np.ndarray, str]:
     """trajectories (M, T, 2) float32 in the data frame, and the file's sha256."""
-    from simplan.limits import check_path
-
     p = check_path(path, "dataset")
     if not p.is_file():
         raise UserError(f"dataset {p} not found")
@@ -344,8 +343,6 @@ def train(data_path, out_dir, config: TrainConfig | None = None, resume=False, p
     cfg = config or TrainConfig()
     cfg.validate()
     data_np, sha = load_dataset(data_path, cfg.model.horizon)
-    from simplan.limits import check_path
-
     out = check_path(out_dir, "--out")
     if out.exists() and not out.is_dir():
         raise UserError(f"output {out} exists and is not a directory")

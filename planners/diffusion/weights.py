@@ -18,7 +18,7 @@ from planners.diffusion.objective import PREDICTIONS, as_eps_model
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.unet import UNet, UNetConfig
 from simplan.errors import UserError
-from simplan.limits import short
+from simplan.limits import check_path, short
 
 FORMAT = "simplan-diffusion-weights"
 FORMAT_VERSION = 1
@@ -27,8 +27,6 @@ DEFAULT_DIR = Path(__file__).resolve().parent / "weights"
 
 def shipped_or_path(path) -> Path:
     """A bare name that is no weights file here but a shipped model's ("v2") means the shipped one."""
-    from simplan.limits import check_path
-
     p = check_path(path, "weights")
     if len(p.parts) == 1 and not p.with_name(p.name + ".json").exists() and (DEFAULT_DIR / f"{p.name}.json").is_file():
         return DEFAULT_DIR / p.name
