@@ -94,16 +94,24 @@ def make_map_plans(path: Path) -> None:
     )
 
 
-def make_heldout_plans(path: Path, offset: int = 1000, unseen: bool = True) -> None:
+HELDOUT_OFFSET = 1000  # the twelfth session's held-out set: its files and cache keep their first names
+
+
+def heldout_tag(offset: int) -> str:
+    """What names a held-out set's map folder and cache: '' for HELDOUT_OFFSET, else the offset."""
+    return "" if offset == HELDOUT_OFFSET else str(offset)
+
+
+def make_heldout_plans(path: Path, offset: int = HELDOUT_OFFSET, unseen: bool = True) -> None:
     """A held-out plan set (twelfth session): the map benchmark's families drawn from other seeds (the
     41 files of ≤ 16 robots of `make_map_bench.py --seed-offset <offset> --max-robots 16`) and, with
     `unseen`, the 8 files of families the benchmark lacks (`make_unseen_families.py`), written next to the
     cache, each planned once (seed 0) by orca-bias and prioritized-astar; the same cache keys as
     make_plans. The thirteenth session's second set: offset 3000, without the unseen families."""
-    files = path.parent / ("heldout_maps" if offset == 1000 else f"heldout_maps_{offset}")
+    files = path.parent / "_".join(filter(None, ("heldout_maps", heldout_tag(offset))))
     env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    steps = [("make_map_bench", ["--seed-offset", str(offset), "--max-robots", "16"])]
-    for module, extra in steps + ([("make_unseen_families", [])] if unseen else []):
+    makers = [("make_map_bench", ["--seed-offset", str(offset), "--max-robots", "16"])]
+    for module, extra in makers + ([("make_unseen_families", [])] if unseen else []):
         cmd = [sys.executable, "-m", f"scripts.maps.{module}", *extra, "--out", str(files)]
         subprocess.run(cmd, cwd=ROOT, env=env, check=True)
     specs = sorted(str(f) for f in files.glob("*.yaml"))
@@ -269,7 +277,7 @@ def main(argv=None) -> int:
     ap.add_argument("--plan-set", choices=("suite", "maps", "crowd", "heldout"), default="suite",
                     help="when making the cache: the suite's plans, or every map file with each planner; "
                          "crowd: the crowd maps; heldout: held-out map files (module docstring)")  # fmt: skip
-    ap.add_argument("--heldout-offset", type=int, default=1000, help="heldout set: make_map_bench's --seed-offset")
+    ap.add_argument("--heldout-offset", type=int, default=HELDOUT_OFFSET, help="heldout set: make_map_bench's --seed-offset")
     ap.add_argument("--no-unseen", action="store_true", help="heldout set: without make_unseen_families' files")
     ap.add_argument("--crowd-planners", default="prioritized-astar", help="the crowd set's planners (commas)")
     ap.add_argument("--add-plans", default="", help="crowd set: plan files <scenario>.<planner>.npz (commas)")
@@ -289,7 +297,7 @@ def main(argv=None) -> int:
         return 0
     crowd = args.plan_set == "crowd"
     # each set its own cache by default (the suite's keeps its old name)
-    name = {"suite": "", "heldout": "heldout_" if args.heldout_offset == 1000 else f"heldout{args.heldout_offset}_"}
+    name = {"suite": "", "heldout": f"heldout{heldout_tag(args.heldout_offset)}_"}
     plans = Path(args.plans or f"runs/timing_speed/{name.get(args.plan_set, args.plan_set + '_')}plans.npz")
     if crowd:
         from simplan.errors import UserError
