@@ -35,7 +35,8 @@ from simplan.timing.planned import time_planned
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
 from simplan.timing.release import never_released_last, release_points, time_release
-from simplan.timing.robots import Unresolved, alone_too_slow, sample_robots, time_robots
+from simplan.timing.robots import Unresolved, alone_too_slow, time_robots
+from simplan.timing.sampling import sample_robots
 from simplan.timing.team import path_deviation, team_phase, team_spline, time_team
 
 TIMINGS = ("team", "groups", "release", "robots", "planned", "online")

@@ -36,7 +36,8 @@ from simplan.timing.meetings import Constraints
 from simplan.timing.paths import robot_paths
 from simplan.timing.proof import limit_ratios
 from simplan.timing.reference import Reference
-from simplan.timing.robots import Unresolved, sample_phases
+from simplan.timing.robots import Unresolved
+from simplan.timing.sampling import sample_phases
 
 STOP_MARGIN_M = 0.003  # a follower stays this far before a threshold its leader has not passed
 REACH_TOL_M = 0.03  # a leader within this of its point has passed it (> the margin: no standoff)
