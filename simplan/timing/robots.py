@@ -93,10 +93,11 @@ class Profile:
             self._base = None
         t, st = self._reach[:2]
         s = np.asarray(s, float)
-        k = np.clip(np.searchsorted(st, s - 1e-9, side="left"), 0, len(t) - 1)
+        # (np.minimum/np.maximum: np.clip's values, without its dispatch cost on these short arrays)
+        k = np.minimum(np.searchsorted(st, s - 1e-9, side="left"), len(t) - 1)
         k0 = np.maximum(k - 1, 0)
         ds = st[k] - st[k0]
-        f = np.clip(np.where(ds > 0, (s - st[k0]) / np.where(ds > 0, ds, 1.0), 1.0), 0.0, 1.0)
+        f = np.minimum(np.maximum(np.where(ds > 0, (s - st[k0]) / np.where(ds > 0, ds, 1.0), 1.0), 0.0), 1.0)
         return t[k0] + f * (t[k] - t[k0])
 
 
@@ -141,7 +142,7 @@ def _phase_at(cols: np.ndarray, starts: np.ndarray, duration: float, end: float,
     `duration`: PhaseTable.sample(t, end, rates=False)'s arithmetic."""
     out = np.full(len(t), float(end))
     inside = t < duration
-    i = np.clip(np.searchsorted(starts, t[inside], side="right") - 1, 0, len(starts) - 1)
+    i = np.maximum(np.searchsorted(starts, t[inside], side="right") - 1, 0)  # (≤ len − 1 already)
     dt = t[inside] - starts[i]
     out[inside] = cols[1, i] + cols[2, i] * dt + cols[3, i] * dt**2 / 2 + cols[4, i] * dt**3 / 6
     return out
@@ -366,12 +367,20 @@ class _Stretches:
         if s - self.edges[k] <= 1e-3:
             return k
         k += 1
-        self.edges = np.insert(self.edges, k, s)
+        self.edges = _inserted(self.edges, k, s)
         self.lims.insert(k, self.lims[k - 1])
-        self.acc_jerk = np.insert(self.acc_jerk, k, self.acc_jerk[:, k - 1], axis=1)
-        self.caps = np.insert(self.caps, k, self.lims[k][0])
+        self.acc_jerk = np.concatenate((self.acc_jerk[:, :k], self.acc_jerk[:, k - 1 : k], self.acc_jerk[:, k:]), axis=1)
+        self.caps = _inserted(self.caps, k, self.lims[k][0])
         self.holds = {(e if e < k else e + 1): h for e, h in self.holds.items()}
         return k
+
+
+def _inserted(values: np.ndarray, k: int, x: float) -> np.ndarray:
+    """np.insert(values, k, x) for a 1D float array (without its generic dispatch: a search splits
+    stretches thousands of times)."""
+    out = np.empty(len(values) + 1)
+    out[:k], out[k], out[k + 1 :] = values[:k], x, values[k:]
+    return out
 
 
 def build_profile(
