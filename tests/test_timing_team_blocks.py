@@ -9,6 +9,7 @@ import pytest
 
 from simplan.plan import Plan
 from simplan.scenario import Limits
+from simplan.timing import paths as P
 from simplan.timing import release as R
 from simplan.timing import team as T
 from simplan.timing.phase import derivatives, norm2d, phase_limits, worst_ratio
@@ -129,7 +130,7 @@ def _plain_tail_bounds(own, start, end):
 def _plain_merge(edges, local):
     out_e, out_l = [edges[0]], [local[0]]
     for e, lim in zip(edges[1:-1], local[1:]):
-        if all(min(x, y) >= R.MERGE_RATIO * max(x, y) for x, y in zip(out_l[-1], lim)):
+        if all(min(x, y) >= P.MERGE_RATIO * max(x, y) for x, y in zip(out_l[-1], lim)):
             out_l[-1] = tuple(min(x, y) for x, y in zip(out_l[-1], lim))
         else:
             out_e.append(float(e))
@@ -145,12 +146,31 @@ def test_merge_is_the_plain_merge():
         bounds = rng.choice([0.0, 0.5, 1.0, 1.2, 3.0], (3, k)) * rng.choice([1.0, 1.0, 1.3], (3, k))
         local = [phase_limits(b, 1.0, 2.0, 10.0, R.TAIL_RATE_CAP) for b in zip(*bounds)]
         edges = np.linspace(0.3, 0.3 + 0.25 * k, k + 1)
-        (ge, gl), (pe, pl) = R._merge(edges, local), _plain_merge(edges, local)
+        (ge, gl), (pe, pl) = P.merge_run(edges, local), _plain_merge(edges, local)
         assert np.array_equal(ge, pe) and gl == pl and all(type(x) is float for lim in gl for x in lim)
         # limits exactly MERGE_RATIO apart (0.8 × 1.0, 1.0 × 1.25) and equal ones
         local = [tuple(x) for x in rng.choice([0.5, 0.8, 1.0, 1.25, 2.0], (k, 3)).tolist()]
-        (ge, gl), (pe, pl) = R._merge(edges, local), _plain_merge(edges, local)
+        (ge, gl), (pe, pl) = P.merge_run(edges, local), _plain_merge(edges, local)
         assert np.array_equal(ge, pe) and gl == pl
+
+
+def test_all_paths_in_step_merge_is_the_plain_merge():
+    """paths.merge_stretches scans more than MERGE_ONE_BY_ONE paths in step (one array operation per
+    stretch index, paths of different lengths padded): each path's edges and limits are the plain
+    merge's (_plain_merge), floats and all; a few paths go through merge_run itself."""
+    rng = np.random.default_rng(5)
+    for count in (1, P.MERGE_ONE_BY_ONE, P.MERGE_ONE_BY_ONE + 1, 12):
+        for _trial in range(40):
+            paths = {}
+            for i in range(count):
+                k = int(rng.integers(1, 30))
+                lims = rng.choice([0.5, 0.8, 1.0, 1.25, 2.0], (3, k)) * rng.choice([1.0, 1.0, 1.1], (3, k))
+                paths[i] = (float(rng.uniform(0.1, 5.0)), tuple(lims))
+            got = P.merge_stretches(paths)
+            for i, (length, lims) in paths.items():
+                edges = np.linspace(0.0, length, len(lims[0]) + 1)
+                pe, pl = _plain_merge(edges, list(zip(*(x.tolist() for x in lims))))
+                assert np.array_equal(got[i][0], pe) and got[i][1] == pl
 
 
 def test_release_rows_are_held_at_rest_written_over(monkeypatch):

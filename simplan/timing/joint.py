@@ -83,17 +83,29 @@ class Joint:
         self.singles = singles
         self.entity_of[singles] = np.arange(len(singles))
         self.entities = [paths[i] for i in singles]
-        self.sample_paths = list(paths)
+        self._paths, self._members_paths, self._sample_paths = paths, [], None
         self.along = {}  # member: (its dense arc lengths, its group's at the same samples)
         for e, members in enumerate(groups, len(singles)):
             self.entity_of[members] = e
-            path, own, combined = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max)
+            path, combined, dense = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max)
             self.entities.append(path)
-            for m, p in zip(members, own):
-                self.sample_paths[m] = p
+            self._members_paths.append((fits, members, path, dense))
+            for m in members:
                 self.along[int(m)] = (fits.cum[m], combined)
         self.constraints = self._carried(cons)
         self.settled = False  # set by time_robots where the entities' profiles are its result
+
+    @property
+    def sample_paths(self) -> list[RobotPath]:
+        """Each robot's path for sampling the result: a member's own columns of its group's path (made
+        when first asked for: only where the groups' search settled)."""
+        if self._sample_paths is None:
+            out = list(self._paths)
+            for fits, members, path, dense in self._members_paths:
+                for m, p in zip(members, member_paths(fits, members, path, *dense)):
+                    out[m] = p
+            self._sample_paths = out
+        return self._sample_paths
 
     def _carried(self, cons: Constraints) -> Constraints:
         fol, thr, lead, lead_s = (np.asarray(x) for x in cons)
@@ -144,8 +156,8 @@ class Regroup:
 
 
 def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: float):
-    """(the group's path for the search, each member's path for sampling, the group's arc length at
-    each dense sample). The phase limits per stretch are the smallest of the members' (phase_limits_many
+    """(the group's path for the search, the group's arc length at each dense sample, (its knots, the
+    dense samples that advance and its arc length there): what member_paths needs). The phase limits per stretch are the smallest of the members' (phase_limits_many
     of each member's largest |q'|, |q''|, |q'''| there: a phase within each member's limits is within
     the smallest), merged as paths.py merges a robot's."""
     x, y = fits.x[members], fits.y[members]
@@ -169,12 +181,20 @@ def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: floa
                    for r in range(g)], axis=0)  # fmt: skip
     edges, stretch_lims = merge_stretches({0: (length, lims)})[0]
     path = RobotPath(q, length, np.zeros(2), edges, stretch_lims, combined[fits.grid_idx], 0.0)
+    return path, combined, (s_knots, keep, at)
+
+
+def member_paths(fits: PathFits, members, path: RobotPath, s_knots, keep, at) -> list[RobotPath]:
+    """Each member's path for sampling: its own two columns of the group's path `path` (group_paths',
+    with its knots, dense samples that advance and arc length there), with the group's edges, limits and
+    arc lengths, and its largest distance from its dense samples."""
+    q, length = path.q, path.length
     h = length / (len(s_knots) - 1)
     own = []
-    for r in range(g):
+    for r, m in enumerate(members):
         qm = BSpline.construct_fast(q.t, np.ascontiguousarray(q.c[:, 2 * r : 2 * r + 2]), 5)
-        off = qm(at) - np.stack([x[r, keep], y[r, keep]], axis=1)
+        off = qm(at) - np.stack([fits.x[m, keep], fits.y[m, keep]], axis=1)
         error = float(np.sqrt((off**2).sum(axis=1)).max())
-        own.append(RobotPath(qm, length, qm(length), edges, stretch_lims, path.s_grid, 0.0, error, None,
+        own.append(RobotPath(qm, length, qm(length), path.edges, path.lims, path.s_grid, 0.0, error, None,
                              power_series(qm, s_knots, h), h))  # fmt: skip
-    return path, own, combined
+    return own

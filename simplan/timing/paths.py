@@ -257,9 +257,20 @@ def _stretches_many(paths: dict, limits_v, a_max, j_max) -> dict:
     return merge_stretches({i: (paths[i][0], lims[i]) for i in paths})
 
 
+# merge_stretches scans paths one at a time up to this many (a Python step per stretch costs less than
+# the all-robots-in-step scan's array operations there: a ladder group's one path, 500 stretches)
+MERGE_ONE_BY_ONE = 4
+
+
 def merge_stretches(paths: dict) -> dict:
     """_stretches_many's merge: {key: (length, its equal stretches' (rate, acc, jerk) arrays)} →
     {key: (stretch edges, per-stretch (rate, acc, jerk))}."""
+    if len(paths) <= MERGE_ONE_BY_ONE:
+        out = {}
+        for i, (length, lims) in paths.items():
+            local = list(zip(*(np.asarray(x, float).tolist() for x in lims)))
+            out[i] = merge_run(np.linspace(0.0, length, len(local) + 1), local)
+        return out
     robots = list(paths)
     lims = {i: paths[i][1] for i in robots}
     size = max(len(lims[i][0]) for i in robots)
@@ -286,3 +297,23 @@ def merge_stretches(paths: dict) -> dict:
         edges = np.linspace(0.0, length, count + 1)
         out[i] = (np.r_[edges[begin], length], [tuple(v) for v in value[:, r, last].T.tolist()])
     return out
+
+
+def merge_run(edges, local):
+    """Neighbouring stretches merged while rate, acceleration and jerk are each within MERGE_RATIO of
+    the merged ones (their minima): (the edges kept, their limits). edges (K+1,), local: K (rate, acc,
+    jerk) tuples. One Python step a stretch: the plain scan merge_stretches' all-paths-in-step scan is
+    tested against, and what it runs for a few paths."""
+    out_e, out_l = [edges[0]], [local[0]]
+    r0, a0, j0 = local[0]
+    ratio = MERGE_RATIO
+    for e, (r, a, j) in zip(edges[1:-1].tolist(), local[1:]):  # (the three tests written out)
+        if min(r0, r) >= ratio * max(r0, r) and min(a0, a) >= ratio * max(a0, a) and min(j0, j) >= ratio * max(j0, j):
+            r0, a0, j0 = min(r0, r), min(a0, a), min(j0, j)
+            out_l[-1] = (r0, a0, j0)
+        else:
+            r0, a0, j0 = r, a, j
+            out_e.append(e)
+            out_l.append((r, a, j))
+    out_e.append(edges[-1])
+    return np.array(out_e), out_l

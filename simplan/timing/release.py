@@ -24,6 +24,7 @@ import numpy as np
 from scipy.interpolate import BSpline
 
 from simplan.timing.meetings import Records, meeting_records
+from simplan.timing.paths import merge_run
 from simplan.timing.phase import (
     PhaseTable,
     derivatives,
@@ -37,7 +38,6 @@ from simplan.timing.team import TeamPhase
 
 TAIL_RATE_CAP = 4.0  # a released robot may run up to 4× the plan's own pace (still within its limits)
 TAIL_STRETCH_S = 0.25  # plan seconds per stretch of a released robot's own phase (before merging)
-MERGE_RATIO = 0.8  # neighbouring stretches merge while their limits are within this ratio
 END_WINDOW = 32  # grid samples at the plan's end where never_released_last looks first (then 4×, …)
 
 
@@ -187,7 +187,7 @@ class _Tail:
     def _table(self, lim, scale):
         if lim not in self._merged:
             local = [phase_limits(b, *lim, TAIL_RATE_CAP) for b in zip(*self.bounds)]
-            self._merged[lim] = _merge(self.edges, local)
+            self._merged[lim] = merge_run(self.edges, local)
         edges, local = self._merged[lim]
         lims = [(r * scale, ac * scale**2, j * scale**3) for r, ac, j in local]
         caps = [self.rate0] + [min(a[0], b[0]) for a, b in zip(lims[:-1], lims[1:])] + [0.0]
@@ -216,24 +216,6 @@ class _Tail:
                 return s0, pos, vel, acc
             scale *= worst ** (-1.0 / 3.0) * 0.98
         raise RuntimeError("a released robot's tail exceeds its limits")
-
-
-def _merge(edges, local):
-    """Neighbouring stretches merged while rate, acceleration and jerk are each within MERGE_RATIO of
-    the merged ones (their minima): (the edges kept, their limits)."""
-    out_e, out_l = [edges[0]], [local[0]]
-    r0, a0, j0 = local[0]
-    ratio = MERGE_RATIO
-    for e, (r, a, j) in zip(edges[1:-1].tolist(), local[1:]):  # (the three tests written out)
-        if min(r0, r) >= ratio * max(r0, r) and min(a0, a) >= ratio * max(a0, a) and min(j0, j) >= ratio * max(j0, j):
-            r0, a0, j0 = min(r0, r), min(a0, a), min(j0, j)
-            out_l[-1] = (r0, a0, j0)
-        else:
-            r0, a0, j0 = r, a, j
-            out_e.append(e)
-            out_l.append((r, a, j))
-    out_e.append(edges[-1])
-    return np.array(out_e), out_l
 
 
 def _sample_robot(own: list, table: PhaseTable, end: float, t: np.ndarray):
