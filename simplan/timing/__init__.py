@@ -253,12 +253,12 @@ def _time_robots(
     alone_too_slow(fits, v_max, limits.a_max, limits.j_max, v0, give_up)
     for _attempt in range(4):
         v, a, j = v_max * scale, limits.a_max * scale**2, limits.j_max * scale**3
-        paths = fits.paths(v, a, j, v0)
+        paths = fits.paths(v, a, j, v0, sampled=False)  # (sampled below, where the search settles)
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
             paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up, regroup=regroup
         )
-        paths = regroup.sample_paths(paths)
+        paths = regroup.sample_paths(fits.sampled(paths))
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))
         worst = max(limit_ratios(ref, v_max, limits.a_max, limits.j_max).values())

@@ -83,29 +83,26 @@ class Joint:
         self.singles = singles
         self.entity_of[singles] = np.arange(len(singles))
         self.entities = [paths[i] for i in singles]
-        self._paths, self._members_paths, self._sample_paths = paths, [], None
+        self._groups, self._member_paths = [], None  # (fits, members, path, dense) per group; member: path
         self.along = {}  # member: (its dense arc lengths, its group's at the same samples)
         for e, members in enumerate(groups, len(singles)):
             self.entity_of[members] = e
             path, combined, dense = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max)
             self.entities.append(path)
-            self._members_paths.append((fits, members, path, dense))
+            self._groups.append((fits, members, path, dense))
             for m in members:
                 self.along[int(m)] = (fits.cum[m], combined)
         self.constraints = self._carried(cons)
         self.settled = False  # set by time_robots where the entities' profiles are its result
 
-    @property
-    def sample_paths(self) -> list[RobotPath]:
+    def sample_paths(self, paths: list[RobotPath]) -> list[RobotPath]:
         """Each robot's path for sampling the result: a member's own columns of its group's path (made
-        when first asked for: only where the groups' search settled)."""
-        if self._sample_paths is None:
-            out = list(self._paths)
-            for fits, members, path, dense in self._members_paths:
-                for m, p in zip(members, member_paths(fits, members, path, *dense)):
-                    out[m] = p
-            self._sample_paths = out
-        return self._sample_paths
+        when first asked for: only where the groups' search settled), the others' from `paths`."""
+        if self._member_paths is None:
+            self._member_paths = {}
+            for fits, members, path, dense in self._groups:
+                self._member_paths.update(zip((int(m) for m in members), member_paths(fits, members, path, *dense)))
+        return [self._member_paths.get(i, p) for i, p in enumerate(paths)]
 
     def _carried(self, cons: Constraints) -> Constraints:
         fol, thr, lead, lead_s = (np.asarray(x) for x in cons)
@@ -152,7 +149,7 @@ class Regroup:
 
     def sample_paths(self, paths: list[RobotPath]) -> list[RobotPath]:
         """The paths the search's profiles run along: the groups' where their search settled."""
-        return self.joint.sample_paths if self.joint is not None and self.joint.settled else paths
+        return self.joint.sample_paths(paths) if self.joint is not None and self.joint.settled else paths
 
 
 def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: float):

@@ -14,7 +14,7 @@ q⁽ᵒ⁾ = Q⁽ᵒ⁾/hᵒ. Exact in real numbers; in floats within rounding o
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -112,6 +112,7 @@ class PathFits:
             self.group_of[i] = key
             self.groups.setdefault(key, []).append(i)
         self._fits: dict = {}  # robot: (its _Knots, (q, its first three derivatives, bounds, series))
+        self._sampled: dict = {}  # robots: _sampling's (Pieces, fit errors)
 
     def end(self, i: int) -> np.ndarray:
         """(2,): robot i's last dense sample (where it stays)."""
@@ -143,10 +144,7 @@ class PathFits:
             {i: (knots.length, fit[2]) for i, (knots, fit) in moving.items()}, limits_v, a_max, j_max
         )
         rows = sorted(moving)
-        pieces, errors = None, dict.fromkeys(rows, math.nan)
-        if sampled:
-            pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
-            errors = _fit_errors(moving, pieces, self.cum, self.x, self.y)
+        pieces, errors = self._sampling(moving) if sampled else (None, dict.fromkeys(rows, math.nan))
         row_of = {i: r for r, i in enumerate(rows)}
         out = []
         for i in robots:
@@ -165,6 +163,25 @@ class PathFits:
             out.append(RobotPath(q, knots.length, self.end(i), edges, lims, s_grid, rate0, errors[i], ders,
                                  series, _spacing(knots), (pieces, row_of[i]) if sampled else None))  # fmt: skip
         return out
+
+    def sampled(self, paths: list[RobotPath]) -> list[RobotPath]:
+        """paths(..., sampled=False)' list of every robot, in robot order, as paths(...) makes it: with
+        the Pieces to sample them and their fit errors, made now (a search that gives up needs neither:
+        on the default planner's plans it mostly does, and the fit errors cost a quarter of paths())."""
+        moving = self.fit([i for i, p in enumerate(paths) if p.q is not None])
+        pieces, errors = self._sampling(moving)
+        row_of = {i: r for r, i in enumerate(sorted(moving))}
+        return [p if i not in moving else replace(p, fit_error=errors[i], pieces=(pieces, row_of[i]))
+                for i, p in enumerate(paths)]  # fmt: skip
+
+    def _sampling(self, moving: dict) -> tuple:
+        """(the moving robots' Pieces, in robot order; {robot: its fit error}), made once per set of
+        robots (neither depends on the limits, which the timing may shrink and redo)."""
+        rows = tuple(sorted(moving))
+        if rows not in self._sampled:
+            pieces = Pieces([moving[i][1][3] for i in rows], [_spacing(moving[i][0]) for i in rows])
+            self._sampled[rows] = pieces, _fit_errors(moving, pieces, self.cum, self.x, self.y)
+        return self._sampled[rows]
 
 
 def _spacing(knots: _Knots) -> float:
