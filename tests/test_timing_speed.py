@@ -533,3 +533,28 @@ def test_derivative_bounds_equal_every_hypot_on_the_grid():
     broken.sq[1][5] = np.nan  # as if a value were NaN: the plain way, which gives NaN
     broken.ders[1] = type(spline).construct_fast(spline.t, spline.c * np.nan, spline.k)
     assert np.isnan(broken.bounds(tau[0], tau[-1])[1])
+
+
+def test_paths_sampled_later_are_the_paths_sampled_at_once():
+    """time_plan's per-robot timing fits its paths without the Pieces and fit errors (sampled=False)
+    and adds them only where the search settles (PathFits.sampled): the same fit errors and the same
+    samples of every robot as paths() made at once, the static robot untouched."""
+    from simplan.timing.paths import PathFits
+    from simplan.timing.team import team_spline
+
+    for plan in _real_plan():
+        _, tau, spline = team_spline(plan)
+        grid = np.linspace(0.0, float(tau[-1]), 2 * (len(tau) - 1) + 1)
+        v = np.full(plan.n_robots, 1.0)
+        at_once = PathFits(spline, grid).paths(v, 2.0, 10.0)
+        fits = PathFits(spline, grid)
+        bare = fits.paths(v, 2.0, 10.0, sampled=False)
+        assert all(np.isnan(p.fit_error) for p in bare if p.q is not None)
+        later = fits.sampled(bare)
+        assert fits.sampled(bare)[0].pieces[0] is later[0].pieces[0]  # (made once)
+        for a, b in zip(at_once, later):
+            assert (a.q is None) == (b.q is None) and a.fit_error == b.fit_error
+            if a.q is not None:
+                s = np.linspace(0.0, a.length, 97)
+                pa, pb = a.pieces[0](np.array([a.pieces[1]]), s[None])[0], b.pieces[0](np.array([b.pieces[1]]), s[None])[0]
+                assert np.array_equal(pa, pb) and 0.0 < b.fit_error < 0.02
