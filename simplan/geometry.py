@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simplan import limits
+from simplan import limits, obstacle_tiles
 from simplan.errors import UserError
 
 
@@ -162,30 +162,75 @@ class ObstacleField:
             )
         return self._torch_cache[key]
 
-    def sdf_torch(self, points):
+    def sdf_torch(self, points, below: float | None = None):
         """Differentiable signed distance of a torch tensor of points (..., 2), batched over all points.
 
         Same formula as `sdf`; the norm of the outside part is smoothed by 1e-12 m² so its gradient is
         finite exactly on a box edge (the value changes by at most 1e-6 m).
+        below: only where the SDF is below this matters (the clearance hinges): there the very floats
+        (and gradients) of the full SDF, elsewhere some value ≥ it; a field of many obstacles then
+        measures each point against the obstacles of its tile only (obstacle_tiles.py).
         """
         import torch
 
         cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
+        if below is not None and len(self) >= obstacle_tiles.TILES_FROM and points.numel():
+            return self._sdf_torch_tiled(points, float(below))
         out = torch.full(points.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)
         if cr.numel():
-            diff = points[..., None, :] - cc
-            d = torch.sqrt((diff * diff).sum(-1) + 1e-12) - cr
-            out = torch.minimum(out, d.min(dim=-1).values)
+            out = torch.minimum(out, _circle_distances(points[..., None, :], cc, cr).min(dim=-1).values)
         if bh.numel():
-            rel = points[..., None, :] - bc
-            lx = bcos * rel[..., 0] + bsin * rel[..., 1]
-            ly = -bsin * rel[..., 0] + bcos * rel[..., 1]
-            qx = lx.abs() - bh[:, 0]
-            qy = ly.abs() - bh[:, 1]
-            outside = torch.sqrt(qx.clamp(min=0) ** 2 + qy.clamp(min=0) ** 2 + 1e-12)
-            inside = torch.maximum(qx, qy).clamp(max=0)
-            out = torch.minimum(out, (outside + inside).min(dim=-1).values)
+            out = torch.minimum(out, _box_distances_torch(points[..., None, :], bc, bh, bcos, bsin).min(dim=-1).values)
         return out
+
+    def _sdf_torch_tiled(self, points, below: float):
+        """sdf_torch(points, below) of a field of many obstacles: each point against its tile's."""
+        import torch
+
+        key = ("tiles", below, str(points.device), points.dtype)
+        if key not in self._torch_cache:
+            tiles = obstacle_tiles.ObstacleTiles(self.circle_centers, self.circle_radii, self.box_centers,
+                                                 self.box_half, self.box_cos, self.box_sin, below)  # fmt: skip
+            far = obstacle_tiles.SENTINEL_M
+            cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
+            pad = obstacle_tiles.padded
+            self._torch_cache[key] = (tiles, torch.as_tensor(tiles.circles), torch.as_tensor(tiles.boxes),
+                                      (pad(cc, far), pad(cr, 0.0)),
+                                      (pad(bc, far), pad(bh, 0.0), pad(bcos, 1.0), pad(bsin, 0.0)))  # fmt: skip
+        tiles, circle_lists, box_lists, circles, boxes = self._torch_cache[key]
+        flat = points.reshape(-1, 2)
+        tile = tiles.tile_of(flat)
+        out = torch.full(flat.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)
+        if len(self.circle_radii):
+            idx = circle_lists[tile]  # (P, K): this point's tile's circles
+            out = torch.minimum(out, _circle_distances(flat[:, None, :], *(x[idx] for x in circles)).min(dim=-1).values)
+        if len(self.box_half):
+            idx = box_lists[tile]
+            out = torch.minimum(out, _box_distances_torch(flat[:, None, :], *(x[idx] for x in boxes)).min(dim=-1).values)
+        return out.reshape(points.shape[:-1])
+
+
+def _circle_distances(p, cc, cr):
+    """Signed distance of points p (..., 1, 2) to circles (centres (..., C, 2), radii (..., C))."""
+    import torch
+
+    diff = p - cc
+    return torch.sqrt((diff * diff).sum(-1) + 1e-12) - cr
+
+
+def _box_distances_torch(p, bc, bh, bcos, bsin):
+    """Signed distance of points p (..., 1, 2) to boxes (centres (..., B, 2), half sizes (..., B, 2),
+    the cosine and sine of their yaw (..., B)): ObstacleField._box_distances' expression, smoothed."""
+    import torch
+
+    rel = p - bc
+    lx = bcos * rel[..., 0] + bsin * rel[..., 1]
+    ly = -bsin * rel[..., 0] + bcos * rel[..., 1]
+    qx = lx.abs() - bh[..., 0]
+    qy = ly.abs() - bh[..., 1]
+    outside = torch.sqrt(qx.clamp(min=0) ** 2 + qy.clamp(min=0) ** 2 + 1e-12)
+    inside = torch.maximum(qx, qy).clamp(max=0)
+    return outside + inside
 
 
 @dataclass(frozen=True)

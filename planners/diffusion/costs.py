@@ -66,7 +66,7 @@ def sdf_costs(x: torch.Tensor, field: ObstacleField, distances) -> list[torch.Te
     """sdf_cost at each of `distances`, the field evaluated once."""
     if len(field) == 0:
         return [x.new_zeros(()) for _ in distances]
-    d = field.sdf_torch(x)
+    d = field.sdf_torch(x, below=max(distances))  # (the hinges are 0 from there on)
     return [(torch.relu(ds - d) ** 2).sum() for ds in distances]
 
 

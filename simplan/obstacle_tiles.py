@@ -1,0 +1,87 @@
+"""Which obstacles can come within a distance of each tile of the plane: the torch SDF below a cap.
+
+The planner's clearance costs are hinges, max(0, d_safe − D(x))², so where D(x) ≥ d_safe its value does
+not matter: only obstacles within d_safe of a point can change the cost there. On a grid map of a
+thousand boxes the full SDF (every point against every box, forwards and backwards) was most of the
+default planner's time (Berlin_1_256, 1158 boxes: 52 of 90 s, docs/qa.md). Here the plane is cut into
+square tiles and each tile lists the obstacles whose bounding box, grown by the cap and a margin,
+meets it; a point is measured against its tile's obstacles only.
+
+Exact where it matters: an obstacle within the cap of a point has its grown bounding box around that
+point, so it is in the point's tile list, and the smallest of the listed distances is the very float the
+full SDF gives (the same elementwise expression per obstacle, in the same order; min is exact). Where
+the full SDF is ≥ the cap the value here is ≥ the cap too (a min over fewer obstacles, or a far
+sentinel where a tile lists none). Points outside the tiled area take the nearest border tile: they are
+farther than the cap from every obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TILES_FROM = 64  # obstacles: fewer are measured all at once (the tiles' gathers cost more there)
+MARGIN_M = 0.01  # the bounding boxes are grown by the cap and this (float rounding of the test itself)
+TILES_MAX = 1 << 16  # tiles at most: a larger map gets larger tiles
+SENTINEL_M = 1e9  # where the padded entries of a tile's list sit (farther than any cap)
+
+
+class ObstacleTiles:
+    """The tile lists of one obstacle field for one cap: per tile the indices (ascending) of its
+    circles and of its boxes, padded with the index of a far sentinel."""
+
+    def __init__(self, circle_centers, circle_radii, box_centers, box_half, box_cos, box_sin, cap: float):
+        reach = float(cap) + MARGIN_M
+        lo_c, hi_c = circle_centers - circle_radii[:, None], circle_centers + circle_radii[:, None]
+        ext = np.stack([np.abs(box_cos) * box_half[:, 0] + np.abs(box_sin) * box_half[:, 1],
+                        np.abs(box_sin) * box_half[:, 0] + np.abs(box_cos) * box_half[:, 1]], axis=-1)  # fmt: skip
+        lo_b, hi_b = box_centers - ext, box_centers + ext
+        lo = np.concatenate([lo_c, lo_b]) - reach
+        hi = np.concatenate([hi_c, hi_b]) + reach
+        self.origin = lo.min(axis=0)
+        span = np.maximum(hi.max(axis=0) - self.origin, 1e-9)
+        side = max(2.0 * reach, 0.5)
+        if math.ceil(span[0] / side) * math.ceil(span[1] / side) > TILES_MAX:
+            side = math.sqrt(span[0] * span[1] / TILES_MAX) * 1.01
+        self.side = side
+        self.shape = (max(1, math.ceil(span[0] / side)), max(1, math.ceil(span[1] / side)))
+        first = np.floor((lo - self.origin) / side).astype(np.int64)
+        last = np.floor((hi - self.origin) / side).astype(np.int64)
+        first = np.clip(first, 0, np.array(self.shape) - 1)
+        last = np.clip(last, 0, np.array(self.shape) - 1)
+        nc = len(circle_radii)
+        self.circles = self._lists(first[:nc], last[:nc])
+        self.boxes = self._lists(first[nc:], last[nc:])
+
+    def _lists(self, first: np.ndarray, last: np.ndarray) -> np.ndarray:
+        """(tiles, K) obstacle indices per tile, ascending, padded with len(obstacles) (the sentinel)."""
+        tiles = self.shape[0] * self.shape[1]
+        count = len(first)
+        per_tile: list[list[int]] = [[] for _ in range(tiles)]
+        for k in range(count):  # (obstacles in index order: each tile's list comes out ascending)
+            for ix in range(first[k, 0], last[k, 0] + 1):
+                for iy in range(first[k, 1], last[k, 1] + 1):
+                    per_tile[ix * self.shape[1] + iy].append(k)
+        width = max([len(x) for x in per_tile] + [1])
+        out = np.full((tiles, width), count, np.int64)
+        for t, x in enumerate(per_tile):
+            out[t, : len(x)] = x
+        return out
+
+    def tile_of(self, points):
+        """Tile index of each point (P, 2) (a torch tensor; outside: the nearest border tile)."""
+        import torch
+
+        cell = torch.floor((points.detach() - torch.as_tensor(self.origin, dtype=points.dtype)) / self.side)
+        ix = cell[:, 0].clamp(0, self.shape[0] - 1).long()
+        iy = cell[:, 1].clamp(0, self.shape[1] - 1).long()
+        return ix * self.shape[1] + iy
+
+
+def padded(values, fill: float):
+    """values (M, ...) with one sentinel row `fill` appended (what a tile list's padding points at)."""
+    import torch
+
+    return torch.cat([values, torch.full((1,) + tuple(values.shape[1:]), fill, dtype=values.dtype)])
+
