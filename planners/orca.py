@@ -30,6 +30,7 @@ import pyrvo
 from scipy.sparse.csgraph import shortest_path
 
 from planners.base import bool_option, number_option, reject_options
+from planners.interior_raster import DEEP_M, InteriorRaster
 from simplan.feasibility import MARGINS
 from simplan.geometry import Box, Circle
 from simplan.plan import Plan
@@ -71,6 +72,17 @@ def obstacle_polygon(obstacle) -> np.ndarray:
     raise TypeError(f"unsupported obstacle {obstacle!r}")
 
 
+PAIRS_PER_CHUNK = 1 << 20  # roadmap pairs tested against the interior raster at once
+
+
+def _upper_rows(first: int, stop: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(i, j) of rows first..stop−1 of the strict upper triangle of a k × k matrix, row-major."""
+    rows = np.arange(first, stop)
+    counts = np.maximum(k - 1 - rows, 0)
+    i = np.repeat(rows, counts)
+    return i, i + 1 + np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
+
+
 class Roadmap:
     """Visibility roadmap around the obstacle polygons, with each goal's shortest-path distance."""
 
@@ -91,13 +103,27 @@ class Roadmap:
         pts = np.concatenate([self.nodes, goals])
         k = len(pts)
         graph = np.zeros((k, k))
-        for i in range(k):
-            for j in range(i + 1, k):
-                if i < len(self.nodes) and self.visible(pts[i], pts[j]):
-                    graph[i, j] = graph[j, i] = np.linalg.norm(pts[i] - pts[j])
+        for i, j in self._candidate_pairs(pts, field):
+            if self.visible(pts[i], pts[j]):
+                graph[i, j] = graph[j, i] = np.linalg.norm(pts[i] - pts[j])
         # remaining path length from node m to goal g (inf where unreachable), (N, M)
         to_goal = shortest_path(graph, directed=False, indices=np.arange(len(self.nodes), k))
         self.dist = to_goal[:, : len(self.nodes)]
+
+    def _candidate_pairs(self, pts: np.ndarray, field):
+        """The pairs (i < j, i a node) RVO2 is asked about, in the order of the plain double loop:
+        all but those whose segment certainly runs through an obstacle, both ends outside every
+        polygon (interior_raster.py)."""
+        nodes, k = len(self.nodes), len(pts)
+        raster = InteriorRaster(field)
+        # outside every polygon: a box's is the box, a circle's lies within 2 % of its radius of it
+        top = float(field.circle_radii.max()) if len(field.circle_radii) else 0.0
+        outside = field.sdf(pts) > 0.02 * top + DEEP_M
+        per_chunk = max(1, PAIRS_PER_CHUNK // max(k, 1))
+        for a in range(0, nodes, per_chunk):  # rows a.. of the upper triangle, a chunk at a time
+            i, j = _upper_rows(a, min(a + per_chunk, nodes), k)
+            skip = raster.blocked(pts[i], pts[j]) & outside[i] & outside[j]
+            yield from zip(i[~skip].tolist(), j[~skip].tolist())
 
     def visible(self, p, q) -> bool:
         return self.sim.query_visibility((float(p[0]), float(p[1])), (float(q[0]), float(q[1])), self.radius)

@@ -1,0 +1,111 @@
+"""Big maps (a thousand boxes): the planner's tiled SDF and ORCA's roadmap against their plain forms.
+
+Both are exact reductions of work, so each is compared with the computation it replaces: the torch SDF
+below a cap (simplan/obstacle_tiles.py) gives the full SDF's floats and the clearance hinges' gradients
+bitwise; ORCA's roadmap asks RVO2 only about segments that do not certainly run through an obstacle
+(planners/interior_raster.py) and is the roadmap of asking about every pair."""
+
+from pathlib import Path
+
+import numpy as np
+import pyrvo
+import pytest
+import torch
+
+from planners import orca
+from planners.interior_raster import InteriorRaster
+from simplan.geometry import Box, Circle, ObstacleField
+from simplan.loaders import load_scenario
+from simplan.obstacle_tiles import TILES_FROM
+
+M = Path(__file__).parent / "data" / "movingai"
+ROOM = f"{M}/room-32-32-4.map@{M}/room-32-32-4-random-1.scen:8"
+
+
+def _mixed_field(seed=0, count=120):
+    """Circles, axis-aligned and rotated boxes, overlapping, in a 40 m square."""
+    rng = np.random.default_rng(seed)
+    obs = []
+    for _ in range(count):
+        c = (float(rng.uniform(0, 40)), float(rng.uniform(0, 40)))
+        if rng.random() < 0.3:
+            obs.append(Circle(c, float(rng.uniform(0.1, 1.5))))
+        else:
+            yaw = float(rng.choice([0.0, rng.uniform(-1.5, 1.5)]))
+            obs.append(Box(c, (float(rng.uniform(0.2, 4)), float(rng.uniform(0.2, 4))), yaw))
+    return ObstacleField(obs)
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+def test_tiled_sdf_is_the_full_sdf_below_the_cap_and_its_hinges_gradients(dtype):
+    rng = np.random.default_rng(1)
+    fields = [(_mixed_field(), 45.0), (load_scenario(ROOM).obstacle_field, 34.0)]
+    for field, size in fields:
+        assert len(field) >= TILES_FROM
+        for cap in (0.35, 0.9):
+            x = torch.as_tensor(rng.uniform(-3, size + 3, (4, 300, 2)), dtype=dtype).requires_grad_(True)
+            full, tiled = field.sdf_torch(x), field.sdf_torch(x, below=cap)
+            near = full < cap
+            assert 100 < int(near.sum()) < x.shape[0] * x.shape[1]  # (both kinds of point present)
+            assert torch.equal(full[near], tiled[near]) and bool((tiled[~near] >= cap).all())
+            grads = []
+            for d in (full, tiled):
+                cost = sum((torch.relu(ds - d) ** 2).sum() for ds in (cap, 0.6 * cap))
+                grads.append((cost, *torch.autograd.grad(cost, x, retain_graph=True)))
+            assert torch.equal(grads[0][0], grads[1][0]) and torch.equal(grads[0][1], grads[1][1])
+
+
+def test_a_small_field_is_measured_whole():
+    """Under TILES_FROM obstacles `below` changes nothing: the full SDF everywhere."""
+    field = ObstacleField([Circle((0.0, 0.0), 1.0), Box((3.0, 0.0), (1.0, 2.0), 0.3)])
+    x = torch.as_tensor(np.random.default_rng(2).uniform(-5, 8, (50, 2)))
+    assert torch.equal(field.sdf_torch(x), field.sdf_torch(x, below=0.3))
+
+
+def _roadmap(scenario, ask_all: bool, monkeypatch):
+    radius = scenario.robot_radius + orca.MARGIN
+    sim = pyrvo.RVOSimulator(orca.DT, orca.NEIGHBOR_DIST, 1, orca.TIME_HORIZON, orca.TIME_HORIZON_OBST, radius, 1.0)
+    polygons = [orca.obstacle_polygon(o) for o in scenario.obstacles]
+    for poly in polygons:
+        sim.add_obstacle([tuple(map(float, v)) for v in poly])
+    sim.process_obstacles()
+    asked = []
+    visible = orca.Roadmap.visible
+
+    def counted(self, p, q):
+        asked.append(1)
+        return visible(self, p, q)
+
+    with monkeypatch.context() as m:
+        m.setattr(orca.Roadmap, "visible", counted)
+        if ask_all:  # the plain double loop the raster replaces
+            m.setattr(orca.Roadmap, "_candidate_pairs",
+                      lambda self, pts, field: ((i, j) for i in range(len(self.nodes)) for j in range(i + 1, len(pts))))  # fmt: skip
+        road = orca.Roadmap(sim, polygons, scenario.goals, radius, scenario.obstacle_field)
+    return road, len(asked)
+
+
+def test_roadmap_asks_fewer_pairs_and_is_the_roadmap_of_asking_all(monkeypatch, tmp_path):
+    """room-32-32-4 (130 boxes) and a field of circles, axis-aligned and rotated boxes (the raster marks
+    only the first two) with four robots: the same nodes and shortest distances, far fewer queries."""
+    import yaml
+
+    field = _mixed_field(seed=3, count=60)
+    robots = [{"start": [-2.0, 2.0 + 9 * i], "goal": [42.0, 38.0 - 9 * i]} for i in range(4)]
+    spec = {"name": "mixed", "robot_radius": 0.3, "robots": robots, "obstacles": [o.to_dict() for o in field.obstacles]}
+    (tmp_path / "mixed.yaml").write_text(yaml.safe_dump(spec))
+    for name in (ROOM, str(tmp_path / "mixed.yaml")):
+        scenario = load_scenario(name)
+        plain, asked_all = _roadmap(scenario, True, monkeypatch)
+        road, asked = _roadmap(scenario, False, monkeypatch)
+        assert np.array_equal(plain.nodes, road.nodes) and np.array_equal(plain.dist, road.dist)
+        assert np.isfinite(road.dist).any() and asked < 0.5 * asked_all
+
+
+def test_raster_marks_only_points_deep_inside():
+    field = _mixed_field(seed=4)
+    raster = InteriorRaster(field)
+    p = np.random.default_rng(5).uniform(-2, 42, (20000, 2))
+    inside = raster.inside(p)
+    assert inside.sum() > 1000
+    assert (field.sdf(p[inside]) <= -0.01 + 1e-9).all()  # (DEEP_M inside, every marked sample)
