@@ -111,6 +111,37 @@ class ObstacleField:
             out[..., nc:] = self._box_distances(p[..., nc:, :] - self.box_centers)
         return out
 
+    def distances_to(self, points: np.ndarray, which: np.ndarray) -> np.ndarray:
+        """Signed distance of point k to obstacle which[k] (indices as in distances_each: circles
+        first, then boxes): points (K, 2) → (K,), each the float distances_each gives that pair."""
+        p = np.asarray(points, float)
+        which = np.asarray(which, np.int64)
+        nc = len(self.circle_radii)
+        out = np.empty(len(p))
+        c = which < nc
+        if c.any():
+            q = p[c] - self.circle_centers[which[c]]
+            out[c] = np.hypot(q[:, 0], q[:, 1]) - self.circle_radii[which[c]]
+        if (~c).any():
+            k = which[~c] - nc
+            rel = p[~c] - self.box_centers[k]
+            lx = self.box_cos[k] * rel[:, 0] + self.box_sin[k] * rel[:, 1]
+            ly = -self.box_sin[k] * rel[:, 0] + self.box_cos[k] * rel[:, 1]
+            qx = np.abs(lx) - self.box_half[k, 0]
+            qy = np.abs(ly) - self.box_half[k, 1]
+            out[~c] = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0)
+        return out
+
+    def bounding_boxes(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) corners (M, 2) of each obstacle's axis-aligned bounding box, circles first."""
+        ext = np.stack([np.abs(self.box_cos) * self.box_half[:, 0] + np.abs(self.box_sin) * self.box_half[:, 1],
+                        np.abs(self.box_sin) * self.box_half[:, 0] + np.abs(self.box_cos) * self.box_half[:, 1]],
+                       axis=-1).reshape(-1, 2)  # fmt: skip
+        r = self.circle_radii[:, None]
+        lo = np.concatenate([self.circle_centers - r, self.box_centers - ext])
+        hi = np.concatenate([self.circle_centers + r, self.box_centers + ext])
+        return lo, hi
+
     def distances_and_normals(self, points) -> tuple[np.ndarray, np.ndarray]:
         """Per-obstacle signed distance (N, M) of points (N, 2) and its unit gradient (N, M, 2), circles
         first, then boxes; the min over M is `sdf`. Inside a box the gradient is the nearest face's normal.
@@ -189,8 +220,7 @@ class ObstacleField:
 
         key = ("tiles", below, str(points.device), points.dtype)
         if key not in self._torch_cache:
-            tiles = obstacle_tiles.ObstacleTiles(self.circle_centers, self.circle_radii, self.box_centers,
-                                                 self.box_half, self.box_cos, self.box_sin, below)  # fmt: skip
+            tiles = obstacle_tiles.ObstacleTiles(self, below)
             far = obstacle_tiles.SENTINEL_M
             cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
             pad = obstacle_tiles.padded

@@ -31,14 +31,10 @@ class ObstacleTiles:
     """The tile lists of one obstacle field for one cap: per tile the indices (ascending) of its
     circles and of its boxes, padded with the index of a far sentinel."""
 
-    def __init__(self, circle_centers, circle_radii, box_centers, box_half, box_cos, box_sin, cap: float):
+    def __init__(self, field, cap: float):
         reach = float(cap) + MARGIN_M
-        lo_c, hi_c = circle_centers - circle_radii[:, None], circle_centers + circle_radii[:, None]
-        ext = np.stack([np.abs(box_cos) * box_half[:, 0] + np.abs(box_sin) * box_half[:, 1],
-                        np.abs(box_sin) * box_half[:, 0] + np.abs(box_cos) * box_half[:, 1]], axis=-1)  # fmt: skip
-        lo_b, hi_b = box_centers - ext, box_centers + ext
-        lo = np.concatenate([lo_c, lo_b]) - reach
-        hi = np.concatenate([hi_c, hi_b]) + reach
+        lo, hi = field.bounding_boxes()
+        lo, hi = lo - reach, hi + reach
         self.origin = lo.min(axis=0)
         span = np.maximum(hi.max(axis=0) - self.origin, 1e-9)
         side = max(2.0 * reach, 0.5)
@@ -50,7 +46,7 @@ class ObstacleTiles:
         last = np.floor((hi - self.origin) / side).astype(np.int64)
         first = np.clip(first, 0, np.array(self.shape) - 1)
         last = np.clip(last, 0, np.array(self.shape) - 1)
-        nc = len(circle_radii)
+        nc = len(field.circle_radii)
         self.circles = self._lists(first[:nc], last[:nc])
         self.boxes = self._lists(first[nc:], last[nc:])
 

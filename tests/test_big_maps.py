@@ -109,3 +109,35 @@ def test_raster_marks_only_points_deep_inside():
     inside = raster.inside(p)
     assert inside.sum() > 1000
     assert (field.sdf(p[inside]) <= -0.01 + 1e-9).all()  # (DEEP_M inside, every marked sample)
+
+
+def test_segment_clearance_within_is_the_full_search_below_it():
+    """feasibility.segment_obstacle_clearance(..., within=w) searches only the segment-obstacle pairs
+    whose bounding boxes come within w: below w the very values and fractions of searching every pair,
+    +inf elsewhere; and check_plan (which asks within its clearance) reports the same violations as
+    with every pair searched."""
+    from simplan import feasibility
+
+    field = _mixed_field(seed=6)
+    rng = np.random.default_rng(7)
+    a = rng.uniform(-2, 42, (300, 2))
+    b = a + rng.normal(0, 1.5, (300, 2))
+    full_v, full_f = feasibility.segment_obstacle_clearance(a, b, field)
+    for w in (0.35, 1.0):
+        v, f = feasibility.segment_obstacle_clearance(a, b, field, within=w)
+        below = full_v < w
+        assert 50 < below.sum() and np.array_equal(v[below], full_v[below]) and np.array_equal(f[below], full_f[below])
+        assert (v[~below] >= w).all()
+
+
+def test_check_plan_on_a_grid_map_is_the_check_with_every_pair_searched(monkeypatch):
+    from simplan import feasibility
+
+    scenario = load_scenario(ROOM)
+    rng = np.random.default_rng(8)
+    walk = scenario.starts[:, None] + np.cumsum(rng.normal(0, 0.4, (scenario.n_robots, 60, 2)), axis=1)
+    plan = np.concatenate([scenario.starts[:, None], walk], axis=1)
+    got = feasibility.check_plan(plan, scenario, dt=0.5)
+    full = feasibility.segment_obstacle_clearance
+    monkeypatch.setattr(feasibility, "segment_obstacle_clearance", lambda a, b, field, within=None: full(a, b, field))
+    assert got["violation_count"] > 3 and got == feasibility.check_plan(plan, scenario, dt=0.5)
