@@ -88,49 +88,30 @@ def segment_obstacle_clearance(a: np.ndarray, b: np.ndarray, field, within: floa
     """Smallest signed distance to each obstacle along segments a → b (S, 2): (S, M) values and the
     (S, M) segment fractions where they fall (golden section: the SDF of a convex set is convex).
     within: only values below it are wanted; a pair whose bounding boxes are farther apart than that
-    is not searched (value +inf, fraction 0): on a grid map of a thousand boxes most pairs are."""
-    if within is not None:
-        return _near_pairs_clearance(a, b, field, float(within))
-    m = len(field)
-    a3 = np.broadcast_to(a[:, None, :], (len(a), m, 2))
-    e3 = np.broadcast_to((b - a)[:, None, :], (len(a), m, 2))
-    lo, hi = np.zeros((len(a), m)), np.ones((len(a), m))
-    g = (math.sqrt(5.0) - 1.0) / 2.0
-
-    def f(s):
-        return field.distances_each(a3 + s[..., None] * e3)
-
-    for _ in range(44):  # the bracket shrinks by 0.618 per step: 0.618^44 < 1e-9
-        x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
-        left = f(x1) <= f(x2)  # convex: the minimum lies in [lo, x2], else in [x1, hi]
-        hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
-    s = 0.5 * (lo + hi)
-    ends = np.stack([field.distances_each(a3), field.distances_each(a3 + e3), f(s)])
-    k = ends.argmin(0)
-    return np.take_along_axis(ends, k[None], 0)[0], np.choose(k, [np.zeros_like(s), np.ones_like(s), s])
-
-
-def _near_pairs_clearance(a: np.ndarray, b: np.ndarray, field, within: float):
-    """segment_obstacle_clearance(a, b, field) where the value can be below `within` (each searched
-    pair the same floats: the same golden section, one pair at a time elementwise), +inf elsewhere."""
-    lo, hi = field.bounding_boxes()
-    reach = within + _BOX_MARGIN_M
-    s_lo, s_hi = np.minimum(a, b) - reach, np.maximum(a, b) + reach
+    is not searched (value +inf, fraction 0): on a grid map of a thousand boxes most pairs are. Each
+    pair searched is the same floats either way (the search runs pair by pair, elementwise)."""
     out, frac = np.full((len(a), len(field)), np.inf), np.zeros((len(a), len(field)))
-    for k in range(0, len(a), _SEGMENTS_PER_CHUNK):  # (S × M booleans a chunk at a time)
+    lo, hi = field.bounding_boxes()
+    reach = math.inf if within is None else float(within) + _BOX_MARGIN_M
+    s_lo, s_hi = np.minimum(a, b) - reach, np.maximum(a, b) + reach
+    for k in range(0, len(a), _SEGMENTS_PER_CHUNK):  # (S × M pairs a chunk at a time)
         sl = slice(k, k + _SEGMENTS_PER_CHUNK)
         near = ((lo[None] <= s_hi[sl, None]) & (hi[None] >= s_lo[sl, None])).all(axis=-1)
         seg, obs = np.nonzero(near)
         seg += k
-        if not len(seg):
-            continue
-        out[seg, obs], frac[seg, obs] = _pairs_clearance(a[seg], b[seg] - a[seg], obs, field)
+        if len(seg):
+            out[seg, obs], frac[seg, obs] = _pairs_clearance(a[seg], b[seg] - a[seg], obs, field)
     return out, frac
+
+
+_BOX_MARGIN_M = 0.01  # the bounding-box test's slack (float rounding of the test itself)
+_SEGMENTS_PER_CHUNK = 4096
 
 
 def _pairs_clearance(a: np.ndarray, e: np.ndarray, obs: np.ndarray, field):
     """(value, fraction) of segment k (a[k] + t·e[k]) against obstacle obs[k]: segment_obstacle_clearance's
     golden section and ends, pair by pair."""
+
     def f(t):
         return field.distances_to(a + t[:, None] * e, obs)
 
@@ -144,10 +125,6 @@ def _pairs_clearance(a: np.ndarray, e: np.ndarray, obs: np.ndarray, field):
     ends = np.stack([field.distances_to(a, obs), field.distances_to(a + e, obs), f(t)])
     pick = ends.argmin(0)
     return np.take_along_axis(ends, pick[None], 0)[0], np.choose(pick, [np.zeros_like(t), np.ones_like(t), t])
-
-
-_BOX_MARGIN_M = 0.01  # the bounding-box test's slack (float rounding of the test itself)
-_SEGMENTS_PER_CHUNK = 4096
 
 
 def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_listed: int = 20) -> dict:
