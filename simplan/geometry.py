@@ -146,34 +146,56 @@ class ObstacleField:
         """Per-obstacle signed distance (N, M) of points (N, 2) and its unit gradient (N, M, 2), circles
         first, then boxes; the min over M is `sdf`. Inside a box the gradient is the nearest face's normal.
         The safety filter's obstacle barriers need every obstacle's distance and normal, not just the min."""
-        pos = np.asarray(points, float)
+        pos = np.asarray(points, float)[:, None, :]
         ds, gs = [], []
         if len(self.circle_radii):
-            rel = pos[:, None, :] - self.circle_centers  # (N, C, 2)
-            norm = np.hypot(rel[..., 0], rel[..., 1])
-            safe = np.where(norm > 1e-12, norm, 1.0)
-            g = np.where((norm > 1e-12)[..., None], rel / safe[..., None], np.array([1.0, 0.0]))
-            ds.append(norm - self.circle_radii)
+            d, g = _circle_distances_normals(pos, self.circle_centers, self.circle_radii)
+            ds.append(d)
             gs.append(g)
         if len(self.box_half):
-            cos, sin = self.box_cos, self.box_sin
-            rel = pos[:, None, :] - self.box_centers
-            lx = cos * rel[..., 0] + sin * rel[..., 1]
-            ly = -sin * rel[..., 0] + cos * rel[..., 1]
-            sx = np.where(lx >= 0, 1.0, -1.0)
-            sy = np.where(ly >= 0, 1.0, -1.0)
-            qx, qy = np.abs(lx) - self.box_half[:, 0], np.abs(ly) - self.box_half[:, 1]
-            ox, oy = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
-            outside = np.hypot(ox, oy)
-            safe = np.where(outside > 0, outside, 1.0)
-            # outside: toward the point from the nearest surface point; inside: the nearest face's normal
-            gx = np.where(outside > 0, sx * ox / safe, np.where(qx >= qy, sx, 0.0))
-            gy = np.where(outside > 0, sy * oy / safe, np.where(qx >= qy, 0.0, sy))
-            ds.append(outside + np.minimum(np.maximum(qx, qy), 0.0))
-            gs.append(np.stack([cos * gx - sin * gy, sin * gx + cos * gy], axis=-1))  # back to the world
+            d, g = _box_distances_normals(pos, self.box_centers, self.box_half, self.box_cos, self.box_sin)
+            ds.append(d)
+            gs.append(g)
         if not ds:
             return np.zeros((len(pos), 0)), np.zeros((len(pos), 0, 2))
         return np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
+
+    def nearest(self, points, below: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(signed distance (N,), its unit gradient (N, 2)) of the nearest obstacle of each point (N, 2):
+        distances_and_normals at the first obstacle of least distance. below: only where the distance
+        is below this matters (a clearance hinge): there the very floats, elsewhere a distance ≥ it; a
+        field of many obstacles then measures each point against its tile's only (obstacle_tiles.py)."""
+        pos = np.asarray(points, float)
+        if below is None or len(self) < obstacle_tiles.TILES_FROM or not len(pos):
+            d, normals = self.distances_and_normals(pos)
+            k = d.argmin(1)
+            rows = np.arange(len(d))
+            return d[rows, k], normals[rows, k]
+        key = ("tiles", float(below), "numpy")
+        if key not in self._torch_cache:
+            tiles = obstacle_tiles.ObstacleTiles(self, float(below))
+            pad = obstacle_tiles.padded_array
+            far = obstacle_tiles.SENTINEL_M
+            self._torch_cache[key] = (tiles, (pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
+                                      (pad(self.box_centers, far), pad(self.box_half, 0.0), pad(self.box_cos, 1.0),
+                                       pad(self.box_sin, 0.0)))  # fmt: skip
+        tiles, circles, boxes = self._torch_cache[key]
+        tile = tiles.tile_index(pos)
+        ds, gs = [], []
+        if len(self.circle_radii):  # (circles first, then boxes, each list ascending: the full order)
+            idx = tiles.circles[tile]
+            d, g = _circle_distances_normals(pos[:, None, :], *(x[idx] for x in circles))
+            ds.append(d)
+            gs.append(g)
+        if len(self.box_half):
+            idx = tiles.boxes[tile]
+            d, g = _box_distances_normals(pos[:, None, :], *(x[idx] for x in boxes))
+            ds.append(d)
+            gs.append(g)
+        d, normals = np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
+        k = d.argmin(1)
+        rows = np.arange(len(d))
+        return d[rows, k], normals[rows, k]
 
     def _tensors(self, device, dtype):
         key = (str(device), dtype)
@@ -246,6 +268,35 @@ def _circle_distances(p, cc, cr):
 
     diff = p - cc
     return torch.sqrt((diff * diff).sum(-1) + 1e-12) - cr
+
+
+def _circle_distances_normals(pos, centers, radii):
+    """(signed distance, unit gradient) of points pos (N, 1, 2) to circles (centres (.., C, 2), radii
+    (.., C)), as distances_and_normals gives them."""
+    rel = pos - centers  # (N, C, 2)
+    norm = np.hypot(rel[..., 0], rel[..., 1])
+    safe = np.where(norm > 1e-12, norm, 1.0)
+    g = np.where((norm > 1e-12)[..., None], rel / safe[..., None], np.array([1.0, 0.0]))
+    return norm - radii, g
+
+
+def _box_distances_normals(pos, centers, half, cos, sin):
+    """(signed distance, unit gradient) of points pos (N, 1, 2) to boxes (centres (.., B, 2), half sizes
+    (.., B, 2), cosine and sine of their yaw (.., B)), as distances_and_normals gives them."""
+    rel = pos - centers
+    lx = cos * rel[..., 0] + sin * rel[..., 1]
+    ly = -sin * rel[..., 0] + cos * rel[..., 1]
+    sx = np.where(lx >= 0, 1.0, -1.0)
+    sy = np.where(ly >= 0, 1.0, -1.0)
+    qx, qy = np.abs(lx) - half[..., 0], np.abs(ly) - half[..., 1]
+    ox, oy = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
+    outside = np.hypot(ox, oy)
+    safe = np.where(outside > 0, outside, 1.0)
+    # outside: toward the point from the nearest surface point; inside: the nearest face's normal
+    gx = np.where(outside > 0, sx * ox / safe, np.where(qx >= qy, sx, 0.0))
+    gy = np.where(outside > 0, sy * oy / safe, np.where(qx >= qy, 0.0, sy))
+    d = outside + np.minimum(np.maximum(qx, qy), 0.0)
+    return d, np.stack([cos * gx - sin * gy, sin * gx + cos * gy], axis=-1)  # back to the world
 
 
 def _box_distances_torch(p, bc, bh, bcos, bsin):

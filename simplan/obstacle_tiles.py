@@ -74,6 +74,13 @@ class ObstacleTiles:
         iy = cell[:, 1].clamp(0, self.shape[1] - 1).long()
         return ix * self.shape[1] + iy
 
+    def tile_index(self, points: np.ndarray) -> np.ndarray:
+        """tile_of for a numpy array of points (P, 2)."""
+        cell = np.floor((points - self.origin) / self.side)
+        ix = np.clip(cell[:, 0], 0, self.shape[0] - 1).astype(np.int64)
+        iy = np.clip(cell[:, 1], 0, self.shape[1] - 1).astype(np.int64)
+        return ix * self.shape[1] + iy
+
 
 def padded(values, fill: float):
     """values (M, ...) with one sentinel row `fill` appended (what a tile list's padding points at)."""
@@ -81,3 +88,8 @@ def padded(values, fill: float):
 
     return torch.cat([values, torch.full((1,) + tuple(values.shape[1:]), fill, dtype=values.dtype)])
 
+
+
+def padded_array(values: np.ndarray, fill: float) -> np.ndarray:
+    """padded for numpy arrays."""
+    return np.concatenate([values, np.full((1,) + values.shape[1:], fill)])

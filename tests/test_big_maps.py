@@ -141,3 +141,36 @@ def test_check_plan_on_a_grid_map_is_the_check_with_every_pair_searched(monkeypa
     full = feasibility.segment_obstacle_clearance
     monkeypatch.setattr(feasibility, "segment_obstacle_clearance", lambda a, b, field, within=None: full(a, b, field))
     assert got["violation_count"] > 3 and got == feasibility.check_plan(plan, scenario, dt=0.5)
+
+
+def test_nearest_obstacle_below_a_cap_and_the_polish_hinges():
+    """ObstacleField.nearest(points, below) (the time polish's obstacle hinges): where the nearest
+    obstacle is closer than `below`, the very distance and normal of measuring every obstacle; and the
+    hinges' value and gradient bitwise the same as with every obstacle measured."""
+    from planners.diffusion.time_polish import obstacle_hinges
+
+    rng = np.random.default_rng(10)
+    for field, size in ((_mixed_field(seed=11), 45.0), (load_scenario(ROOM).obstacle_field, 34.0)):
+        p = rng.uniform(-3, size + 3, (3000, 2))
+        d_all, n_all = field.nearest(p)
+        for below in (0.4, 1.0):
+            d, n = field.nearest(p, below=below)
+            near = d_all < below
+            assert 200 < near.sum() < len(p)
+            assert np.array_equal(d[near], d_all[near]) and np.array_equal(n[near], n_all[near])
+            assert (d[~near] >= below).all()
+        x = p.reshape(30, 100, 2)
+        tiled = obstacle_hinges(x, field, (0.45, 0.35), (1.0, 30.0))
+
+        whole = obstacle_hinges(x, _Whole(field), (0.45, 0.35), (1.0, 30.0))
+        assert tiled[0] == whole[0] > 0 and np.array_equal(tiled[1], whole[1])
+
+
+class _Whole:
+    """A field whose nearest obstacle is always found by measuring every obstacle."""
+
+    def __init__(self, field):
+        self.field = field
+
+    def nearest(self, points, below=None):
+        return self.field.nearest(points)

@@ -167,10 +167,7 @@ def pair_hinges_blocks(x: np.ndarray, distances, weights, window: int) -> tuple[
 
 def obstacle_hinges(x: np.ndarray, field, distances, weights) -> tuple[float, np.ndarray]:
     """Σ Σ_k w_k max(0, d_k − D(x))² with D the field's signed distance (costs.sdf_costs) and its gradient."""
-    d, normals = field.distances_and_normals(x.reshape(-1, 2))
-    k = d.argmin(1)
-    rows = np.arange(len(d))
-    sdf, normal = d[rows, k], normals[rows, k]
+    sdf, normal = field.nearest(x.reshape(-1, 2), below=max(distances))  # (the hinges are 0 from there)
     value, slope = 0.0, np.zeros_like(sdf)
     for dd, w in zip(distances, weights):
         short = np.maximum(dd - sdf, 0.0)
