@@ -62,7 +62,8 @@ def clearance(radius: float, margin: float) -> float:
 def check_starts(scenario, margins: Margins = MARGINS) -> None:
     """Starts that already break the check's separation or clearance: one-line UserError naming robots
     (no plan can be feasible from them; a goal that does is a scene without solution, reported by the
-    plan check instead)."""
+    plan check instead). Short by at most TOLERANCE_M is no violation, as in the plan check (a robot at
+    a cell centre of a grid map's smallest cell is cell/2 from the wall up to float rounding)."""
     s = scenario.starts
     sep, clr = (
         separation(scenario.robot_radius, margins.check),
@@ -70,7 +71,7 @@ def check_starts(scenario, margins: Margins = MARGINS) -> None:
     )
     if len(s) > 1:
         i, j, d = closest_pair(s)
-        if d < sep:
+        if d < sep - TOLERANCE_M:
             raise UserError(
                 f"robots {i} and {j} start {d:.3f} m apart, closer than 2·radius + margin "
                 f"= {sep:.3f} m (robot_radius {scenario.robot_radius}, check margin {margins.check})"
@@ -78,7 +79,7 @@ def check_starts(scenario, margins: Margins = MARGINS) -> None:
     if len(scenario.obstacles):
         c = scenario.obstacle_field.sdf(s)
         i = int(np.argmin(c))
-        if c[i] < clr:
+        if c[i] < clr - TOLERANCE_M:
             raise UserError(
                 f"robot {i} starts {c[i]:.3f} m from an obstacle, closer than radius + margin = {clr:.3f} m"
             )

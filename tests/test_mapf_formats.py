@@ -123,7 +123,7 @@ def test_cell_size_default_is_recorded_and_checked():
     assert default_cell_size(0.5) == pytest.approx(1.6)  # √2·1.1 = 1.556 → 1.60
     s = load_scenario(f"{DATA}/empty-16-16.map@{DATA}/empty-16-16-random-1.scen:2:cell=1.5")
     assert s.grid.cell == 1.5 and s.to_dict()["grid"]["cell_m"] == 1.5
-    with pytest.raises(UserError, match="must be > 2·robot_radius"):
+    with pytest.raises(UserError, match="the smallest that works is 0.7 m"):
         load_map_scenario(DATA / "empty-16-16.map", DATA / "empty-16-16-random-1.scen", 2, cell=0.6)
 
 

@@ -299,3 +299,23 @@ def test_a_grid_map_named_with_control_characters_gives_a_printable_scenario_nam
     assert "\x1b" not in out and "\x07" not in out
     report = json.loads((tmp_path / "o" / "report.json").read_text())
     assert report["scenario"].isprintable() and "red" in report["scenario"]
+
+
+# ---- second pass (docs/qa.md, "Fourteenth session"): the first pass's leftovers and what a new user found
+
+MOVINGAI = Path(__file__).parent / "data" / "movingai"
+ROOM = [str(MOVINGAI / "room-32-32-4.map"), "--scen", str(MOVINGAI / "room-32-32-4-random-1.scen")]
+
+
+def test_a_cell_too_small_for_the_plan_check_names_the_cell_and_the_smallest_that_works(tmp_path, capsys):
+    """`--cell 0.61` (> 2r) passed the cell check, then failed on the starts' obstacle margin ('robot 3 starts
+    0.305 m from an obstacle …') without a word about --cell; and 0.7 m, the smallest cell that keeps the
+    check's clearance r + 0.05 m beside a wall, was refused by float rounding (0.350 m < 0.350 m)."""
+    argv = ["run", *ROOM, "--agents", "4", "--planner", "grid-prioritized", "--out", str(tmp_path / "o")]
+    assert main([*argv, "--cell", "0.61"]) == 2
+    line = _error_line(capsys)
+    assert "--cell 0.61: too small, the smallest that works is 0.7 m" in line
+    assert not (tmp_path / "o").exists()
+    plan = tmp_path / "p.npz"
+    assert main(["plan", *ROOM, "--agents", "4", "--planner", "grid-prioritized", "--cell", "0.7", "-o", str(plan)]) == 0
+    assert plan.is_file()

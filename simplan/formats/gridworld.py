@@ -12,6 +12,10 @@ corner (A leaves a cell as B enters it at right angles): their centres are then 
 mid-step. The default is the smallest cell, on a 5 cm grid, in which that is still 2r + margin:
     cell = ⌈√2·(2r + margin) / 5 cm⌉·5 cm      (r = 0.3 m, margin 0.1 m → 1.0 m)
 which also leaves every robot at a cell centre (cell/2 − r) from the walls of its cell.
+
+Smallest cell: a robot at a cell centre beside a wall is cell/2 from it, and every plan must keep
+r + the plan check's margin (simplan.feasibility.MARGINS.check) from obstacles, so `--cell` must be at
+least 2·(r + check margin) (0.70 m at r = 0.3); smaller cells are refused before anything is planned.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.feasibility import MARGINS, clearance
 from simplan.formats.movingai import GridMap, Task, read_map, read_scen
 from simplan.geometry import Box
 from simplan.grid_frame import GridFrame
@@ -35,6 +40,11 @@ GRID_MARGIN_M = 0.1  # clearance kept between two robots in the tightest legal g
 def default_cell_size(robot_radius: float, margin: float = GRID_MARGIN_M) -> float:
     """See the module doc: the smallest 5 cm multiple with √2/2·cell ≥ 2r + margin."""
     return math.ceil(round(math.sqrt(2.0) * (2 * robot_radius + margin) / 0.05, 6)) * 0.05
+
+
+def smallest_cell_size(robot_radius: float) -> float:
+    """See the module doc: a robot at a cell centre beside a wall keeps the plan check's clearance."""
+    return 2.0 * clearance(robot_radius, MARGINS.check)
 
 
 def blocked_rectangles(blocked: np.ndarray, limit: int | None = None) -> list[tuple[int, int, int, int]]:
@@ -125,10 +135,12 @@ def grid_scenario(
         raise UserError(f"{grid.name}: no tasks to turn into robots")
     if cell is None:
         cell = default_cell_size(robot_radius)
-    if not (math.isfinite(cell) and cell > 2 * robot_radius):
+    smallest = smallest_cell_size(robot_radius)
+    if not (math.isfinite(cell) and cell >= smallest):
         raise UserError(
-            f"--cell {cell}: must be > 2·robot_radius = {2 * robot_radius:.2f} m (robots in neighbouring "
-            f"cells or beside a wall would touch); default {default_cell_size(robot_radius):.2f} m"
+            f"--cell {cell:g}: too small, the smallest that works is {math.ceil(smallest * 1000 - 1e-6) / 1000:g} m = 2·(robot_radius "
+            f"{robot_radius:g} + check margin {MARGINS.check:g}) (a robot at a cell centre beside a wall would "
+            f"be closer to it than the plan check allows); default {default_cell_size(robot_radius):.2f} m"
         )
     if cell > PLAN_STEP_MAX:  # one grid step is one plan step, and a plan may not jump farther
         raise UserError(f"--cell {cell:g}: at most {PLAN_STEP_MAX:g} m (one grid step is one plan step)")

@@ -29,7 +29,8 @@ def add_map_args(p: argparse.ArgumentParser, solution: bool = False) -> None:
         "--cell",
         type=float,
         default=None,
-        help="metres per grid cell (default: √2·(2·robot_radius + 0.1 m) rounded up to 5 cm = 1.0 m)",
+        help="metres per grid cell (default: √2·(2·robot_radius + 0.1 m) rounded up to 5 cm = 1.0 m; "
+        "at least 2·(robot_radius + 0.05 m) = 0.7 m)",
     )
     if solution:
         g.add_argument(
