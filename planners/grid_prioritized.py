@@ -31,6 +31,7 @@ _MOVES = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))
 
 class GridPrioritizedPlanner:
     name = "grid-prioritized"
+    grid_solutions = True  # cell centres, one cell per step (simplan.protocol)
 
     def __init__(self, step_s=None, horizon=None, **options):
         reject_options(self.name, options, ("step_s", "horizon"))

@@ -23,6 +23,7 @@ ALGORITHMS = ("lacam", "pibt", "cbs", "wcbs", "prioritized", "lns")
 
 class PymapfPlanner:
     name = "pymapf"
+    grid_solutions = True  # cell centres, one cell per step (simplan.protocol)
 
     def __init__(self, algorithm=None, step_s=None, **options):
         reject_options(self.name, options, ("algorithm", "step_s"))

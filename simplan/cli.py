@@ -192,6 +192,15 @@ def cmd_plan(args) -> int:
     if out.suffix == ".txt" and scenario.grid is None:
         raise UserError(f"-o {limits.short(args.output)}: a .txt grid solution needs a grid map scenario")
     planner, options = _planner_spec(args)
+    if out.suffix == ".txt":  # known from the planner's class: refused before any planning
+        from simplan.protocol import plans_grid_solutions
+        from simplan.registry import planner_class
+
+        if not plans_grid_solutions(planner_class(planner)):
+            raise UserError(
+                f"-o {limits.short(args.output)}: planner '{planner}' does not plan on cell centres (its plan is "
+                "not grid-aligned), so it cannot be written as a grid solution; use -o PLAN.npz or a grid planner"
+            )
     t0 = time.perf_counter()
     plan = simplan.make_plan(scenario, planner, seed=args.seed, **options)
     wall = time.perf_counter() - t0

@@ -39,13 +39,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from simplan.errors import UserError
 from simplan.execution import Execution
 from simplan.feasibility import check_plan, describe
 from simplan.geometry import Circle
 from simplan.outcome import build_report
 from simplan.plan import Plan
 from simplan.prior import Prior, straight_line, uniform_sparse_mask
-from simplan.protocol import LoopHints, loop_hints
+from simplan.protocol import LoopHints, loop_hints, plans_grid_solutions
 from simplan.scenario import Scenario
 from simplan.timing import Reference, time_plan
 
@@ -187,6 +188,12 @@ def run_closed_loop(
     from simplan.render import recording
     from simplan.sim import Simulation
 
+    if plans_grid_solutions(planner):  # the replanning problems are off-cell states: refused before the sim
+        raise UserError(
+            f"closed loop: planner '{getattr(planner, 'name', type(planner).__name__)}' plans on grid cells and "
+            "cannot replan from the robots' simulated states, which lie off the cell centres; run it open "
+            "loop (without --closed-loop)"
+        )
     hints = loop_hints(planner)
     sim = Simulation(scenario, safety=SafetyFilter() if config.safety_filter else None)
     n = scenario.n_robots

@@ -5,6 +5,10 @@ option it does not take) and called as `planner.plan(scenario, seed=..., prior=N
 a given seed. `prior` is the closed loop's warm start (an object with `trajectory` (N, T, 2) and `mask`
 (N, T)); a planner that has no use for it accepts and ignores it. How the closed loop should treat a
 planner's plans is the planner's business: it may set a `loop_hints` class attribute (LoopHints).
+A planner whose plans are grid solutions (every waypoint a cell centre of `scenario.grid`, one cell per
+step: it plans only grid map scenarios) says so with a class attribute `grid_solutions = True`; the
+core then knows before planning that its plan can be written as a `.txt` solution, and that it cannot
+replan in the closed loop (the robots' simulated states lie off the cell centres).
 """
 
 from __future__ import annotations
@@ -38,6 +42,11 @@ class LoopHints:
 def loop_hints(planner) -> LoopHints:
     hints = getattr(planner, "loop_hints", None)
     return hints if isinstance(hints, LoopHints) else LoopHints()
+
+
+def plans_grid_solutions(planner) -> bool:
+    """Whether a planner (class or object) declares `grid_solutions = True` (see the module doc)."""
+    return getattr(planner, "grid_solutions", False) is True
 
 
 def check_planner(name: str, cls) -> None:

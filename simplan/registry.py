@@ -17,14 +17,20 @@ def planner_names() -> list[str]:
     return sorted({ep.name for ep in entry_points(group="simplan.planners")})
 
 
-def make_planner(name: str, **options):
-    """Construct the planner registered as `name` with keyword options (None values mean 'default')."""
+def planner_class(name: str):
+    """The planner class registered as `name`, checked against the contract (not constructed: its class
+    attributes, such as `grid_solutions`, can be read before any option is)."""
     eps = {ep.name: ep for ep in entry_points(group="simplan.planners")}
     if name not in eps:
         raise UserError(f"unknown planner '{name}' (choices: {', '.join(sorted(eps)) or 'none installed'})")
     cls = eps[name].load()
     check_planner(name, cls)
-    return cls(**options)
+    return cls
+
+
+def make_planner(name: str, **options):
+    """Construct the planner registered as `name` with keyword options (None values mean 'default')."""
+    return planner_class(name)(**options)
 
 
 def command_names() -> list[str]:

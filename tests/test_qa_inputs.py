@@ -319,3 +319,31 @@ def test_a_cell_too_small_for_the_plan_check_names_the_cell_and_the_smallest_tha
     plan = tmp_path / "p.npz"
     assert main(["plan", *ROOM, "--agents", "4", "--planner", "grid-prioritized", "--cell", "0.7", "-o", str(plan)]) == 0
     assert plan.is_file()
+
+
+def test_a_grid_solution_from_a_continuous_planner_is_refused_before_planning(tmp_path, monkeypatch, capsys):
+    """`plan MAP.map … -o sol.txt --planner straight` planned first, then refused the plan as not grid-aligned."""
+    from planners.straight import StraightPlanner
+
+    def never(self, scenario, seed=0, prior=None):
+        raise AssertionError("planned before the output was checked")
+
+    monkeypatch.setattr(StraightPlanner, "plan", never)
+    out = tmp_path / "sol.txt"
+    assert main(["plan", *ROOM, "--agents", "2", "--planner", "straight", "-o", str(out)]) == 2
+    assert "planner 'straight' does not plan on cell centres" in _error_line(capsys)
+    assert not out.exists()
+    assert main(["plan", *ROOM, "--agents", "2", "--planner", "grid-prioritized", "-o", str(out)]) == 0
+    assert out.read_text().startswith("Agent 0:")
+
+
+def test_a_grid_planner_in_the_closed_loop_says_why_it_cannot_replan(tmp_path, capsys):
+    """`run MAP.map --scen … --planner grid-prioritized --closed-loop` said the planner 'needs a grid map
+    scenario' though one was given: the loop's replanning problems are the robots' off-cell states."""
+    argv = ["run", *ROOM, "--agents", "3", "--planner", "grid-prioritized", "--closed-loop", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    line = _error_line(capsys)
+    assert "cannot replan from the robots' simulated states" in line and "needs a grid map" not in line
+    assert not (tmp_path / "o").exists()
+    with pytest.raises(simplan.UserError, match="plans on grid cells"):
+        simplan.run(simplan.load_scenario(f"{ROOM[0]}@{ROOM[2]}:2"), "pymapf", closed_loop=True, progress=False)
