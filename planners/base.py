@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 from simplan.errors import UserError
+from simplan.limits import short
 
 
 def reject_options(name: str, options: dict, accepted: tuple[str, ...] = ()) -> None:
@@ -17,7 +18,7 @@ def reject_options(name: str, options: dict, accepted: tuple[str, ...] = ()) -> 
     given = [k for k, v in options.items() if v is not None]
     if given:
         known = f" (options: {', '.join(accepted)})" if accepted else ""
-        raise UserError(f"planner '{name}' takes no option '{given[0]}'{known}")
+        raise UserError(f"planner '{name}' takes no option {short(given[0])}{known}")
 
 
 def number_option(planner: str, option: str, value, default, lo: float, hi: float = math.inf, integer=False):
@@ -28,12 +29,12 @@ def number_option(planner: str, option: str, value, default, lo: float, hi: floa
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise UserError(f"planner '{planner}': option '{option}' must be a number, got {value!r}") from None
+        raise UserError(f"planner '{planner}': option '{option}' must be a number, got {short(value)}") from None
     if not (math.isfinite(v) and lo <= v <= hi):
-        raise UserError(f"planner '{planner}': option '{option}' must be in [{lo}, {hi}], got {value!r}")
+        raise UserError(f"planner '{planner}': option '{option}' must be in [{lo}, {hi}], got {short(value)}")
     if integer:
         if v != int(v):
-            raise UserError(f"planner '{planner}': option '{option}' must be an integer, got {value!r}")
+            raise UserError(f"planner '{planner}': option '{option}' must be an integer, got {short(value)}")
         return int(v)
     return v
 
@@ -46,4 +47,4 @@ def bool_option(name: str, option: str, value, default: bool) -> bool:
     text = str(value).strip().lower()
     if isinstance(value, bool) or text in ("true", "false", "1", "0", "yes", "no", "on", "off"):
         return text in ("true", "1", "yes", "on")
-    raise UserError(f"planner '{name}': option '{option}' must be true or false, got {value!r}")
+    raise UserError(f"planner '{name}': option '{option}' must be true or false, got {short(value)}")

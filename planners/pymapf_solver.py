@@ -15,6 +15,7 @@ from planners.base import number_option, reject_options
 from simplan.errors import UserError
 from simplan.formats.gridworld import grid_problem_of
 from simplan.formats.solution import ParsedPath, check_solution, solution_plan
+from simplan.limits import short
 from simplan.plan import Plan
 from simplan.scenario import Scenario
 
@@ -30,7 +31,7 @@ class PymapfPlanner:
         self.algorithm = str(algorithm or "lacam")
         if self.algorithm not in ALGORITHMS:
             raise UserError(
-                f"planner 'pymapf': algorithm must be one of {', '.join(ALGORITHMS)}, got {self.algorithm!r}"
+                f"planner 'pymapf': algorithm must be one of {', '.join(ALGORITHMS)}, got {short(self.algorithm)}"
             )
         self.step_s = number_option(self.name, "step_s", step_s, None, 1e-3, 10.0)
 

@@ -27,6 +27,11 @@ class _Parser(argparse.ArgumentParser):
         where = "" if self.prog == "simplan" else f"{self.prog}: "  # (main prints "simplan: error: " first)
         raise UserError(f"{where}{message} (see --help)")
 
+    def _check_value(self, action, value):  # argparse's, with the value quoted as limits.short quotes it
+        if action.choices is not None and value not in action.choices:
+            choices = ", ".join(map(repr, action.choices))
+            raise argparse.ArgumentError(action, f"invalid choice: {limits.short(value)} (choose from {choices})")
+
 
 def _add_planner_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
@@ -268,7 +273,7 @@ def cmd_bench(args) -> int:
 
     for v in variants:
         if v.planner not in planner_names():
-            raise UserError(f"unknown planner '{v.planner}' (choices: {', '.join(planner_names())})")
+            raise UserError(f"unknown planner {limits.short(v.planner)} (choices: {', '.join(planner_names())})")
     out = Path(args.out)
     seeds = parse_seeds(args.seeds)
     check_request(scenarios, variants, out)  # before an executor (a Ray cluster) is started

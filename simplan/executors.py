@@ -24,6 +24,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 from simplan.errors import UserError
+from simplan.limits import short
 from simplan.startup import thread_env
 
 EXECUTORS = ("local", "ray")
@@ -297,7 +298,7 @@ def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
     except ValueError:
         host = port = None
     if not host or port is None:
-        raise UserError(f"--address {address!r}: expected HOST:PORT, ray://HOST:PORT or auto")
+        raise UserError(f"--address {short(address)}: expected HOST:PORT, ray://HOST:PORT or auto")
     try:
         socket.create_connection((host, port), timeout=timeout_s).close()
     except OSError as e:
@@ -312,7 +313,7 @@ def make_executor(kind: str = "local", workers: int | None = None, address: str 
         return LocalExecutor(2 if workers is None else workers)
     if kind == "ray":
         return RayExecutor(address=address, workers=workers)
-    raise UserError(f"--executor {kind!r}: choose one of {', '.join(EXECUTORS)}")
+    raise UserError(f"--executor {short(kind)}: choose one of {', '.join(EXECUTORS)}")
 
 
 def add_executor_args(parser, workers_help: str = "parallel workers (default 2)") -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from importlib.metadata import entry_points
 
 from simplan.errors import UserError
+from simplan.limits import short
 from simplan.protocol import check_planner
 
 
@@ -22,7 +23,7 @@ def planner_class(name: str):
     attributes, such as `grid_solutions`, can be read before any option is)."""
     eps = {ep.name: ep for ep in entry_points(group="simplan.planners")}
     if name not in eps:
-        raise UserError(f"unknown planner '{name}' (choices: {', '.join(sorted(eps)) or 'none installed'})")
+        raise UserError(f"unknown planner {short(name)} (choices: {', '.join(sorted(eps)) or 'none installed'})")
     cls = eps[name].load()
     check_planner(name, cls)
     return cls

@@ -347,3 +347,34 @@ def test_a_grid_planner_in_the_closed_loop_says_why_it_cannot_replan(tmp_path, c
     assert not (tmp_path / "o").exists()
     with pytest.raises(simplan.UserError, match="plans on grid cells"):
         simplan.run(simplan.load_scenario(f"{ROOM[0]}@{ROOM[2]}:2"), "pymapf", closed_loop=True, progress=False)
+
+
+X200 = "x" * 200
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", f"{X200}.map"],  # quoted whole (cut at 500 by one_line): docs/qa.md's cosmetic item
+        ["run", f"{X200}.map@a.scen"],
+        ["run", f"{MOVINGAI / 'empty-16-16.map'}@{MOVINGAI / 'empty-16-16-random-1.scen'}:2:cell=1.{'1.' * 100}"],
+        ["run", f"{X200}.yaml", "--scen", "a.scen"],
+        ["run", "swap-2", "--planner", X200],
+        ["bench", "--scenarios", "swap-2", "--planners", X200, "--seeds", "0"],
+        ["run", "swap-2", "--planner", f"straight:{X200}=1"],
+        ["run", "swap-2", "--planner", f"diffusion:steps={X200}"],
+        ["run", "swap-2", "--planner", f"diffusion:pin_goal={X200}"],
+        ["run", "swap-2", "--planner", f"prioritized-astar:order={X200}"],
+        ["run", "swap-2", "--planner", f"pymapf:algorithm={X200}"],
+        ["run", "swap-2", "--planner", "diffusion", "--prior", X200],
+        ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--executor", "ray", "--address", X200],
+        ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--executor", X200],
+        [X200],
+    ],
+)
+def test_a_value_quoted_in_an_error_is_cut_at_the_contracts_60_characters(tmp_path, capsys, argv):
+    """docs/input-contract.md: quoted values ≤ 60 characters (limits.short); these quoted the whole value."""
+    assert main([*argv, "--out", str(tmp_path / "o")] if argv[0] in ("run", "bench") else argv) == 2
+    line = _error_line(capsys)
+    assert "x" * 60 not in line and "1." * 40 not in line and "…" in line, line
+    assert not (tmp_path / "o").exists()

@@ -36,6 +36,7 @@ from planners.diffusion.time_polish import PolishConfig, polish_plan, team_makes
 from planners.diffusion.weights import load_default, load_weights
 from simplan.errors import UserError
 from simplan.feasibility import MARGINS, clearance, separation
+from simplan.limits import short
 from simplan.plan import Plan
 from simplan.protocol import LoopHints
 from simplan.scenario import Scenario
@@ -177,7 +178,7 @@ class DiffusionPlanner:
                 changes["start_level"] = round(config.start_level * steps / config.steps)
         if method is not None:
             if method not in ("ddim", "ddpm"):
-                raise UserError(f"planner '{self.name}': option 'method' must be ddim or ddpm, got {method!r}")
+                raise UserError(f"planner '{self.name}': option 'method' must be ddim or ddpm, got {short(method)}")
             changes["method"] = method
         if pin_goal is not None:
             changes["pin_goal"] = bool_option(self.name, "pin_goal", pin_goal, True)
@@ -204,7 +205,7 @@ class DiffusionPlanner:
         try:
             self.device = torch.device(device)
         except (RuntimeError, TypeError, ValueError):
-            raise UserError(f"planner '{self.name}': option 'device' must be a torch device (cpu, cuda, cuda:0), got {device!r}") from None
+            raise UserError(f"planner '{self.name}': option 'device' must be a torch device (cpu, cuda, cuda:0), got {short(device)}") from None
         self.model, self.meta = load_weights(weights, self.device) if weights else load_default(self.device)
         self.model.eval()
         self.schedule = DiffusionSchedule(

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from simplan.errors import UserError
+from simplan.limits import short
 from simplan.plan import load_plan
 from simplan.prior import (
     Prior,
@@ -63,7 +64,7 @@ def _planner_spec(name: str) -> tuple[str, dict]:
         except ValueError:
             number = None
         if not (key and eq) or number is None:
-            raise UserError(f"prior planner '{name}': expected NAME@option=NUMBER+option=NUMBER, got {item!r}")
+            raise UserError(f"prior planner {short(name)}: expected NAME@option=NUMBER+option=NUMBER, got {short(item)}")
         options[key] = int(number) if number.is_integer() and "." not in value else number
     return planner, options
 
@@ -175,7 +176,7 @@ def make_prior(
         try:
             value = int(arg) if kind == "uniform-sparse" else float(arg)
         except ValueError:
-            raise UserError(f"prior '{spec}': expected {kind}:<number>") from None
+            raise UserError(f"prior {short(spec)}: expected {kind}:<number>") from None
         mask = (
             uniform_sparse_mask(horizon, value)
             if kind == "uniform-sparse"
@@ -198,11 +199,11 @@ def make_prior(
         return plan_prior(plan, spec, horizon, _split_k(arg, spec, horizon)[1])
     if kind == "first-feasible":
         if not arg or "diffusion" in arg.split("|"):
-            raise UserError(f"prior '{spec}': expected first-feasible:NAME|NAME (not diffusion)")
+            raise UserError(f"prior {short(spec)}: expected first-feasible:NAME|NAME (not diffusion)")
         plan, used = first_feasible_plan(arg.split("|"), scenario, seed)
         return plan_prior(plan, f"{spec} (used {used})", _long(horizon, plan) if long_horizon else horizon)
     raise UserError(
-        f"unknown prior '{spec}' (choices: none, uniform-sparse:K, prefix-ratio:R, file:PATH, planner:NAME, "
+        f"unknown prior {short(spec)} (choices: none, uniform-sparse:K, prefix-ratio:R, file:PATH, planner:NAME, "
         "first-feasible:NAME|NAME)"
     )
 

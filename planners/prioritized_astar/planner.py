@@ -56,6 +56,7 @@ from planners.data.worlds import truncated_sdf_grid
 from simplan.errors import UserError
 from simplan.feasibility import MARGINS
 from simplan.geometry import grid_shape
+from simplan.limits import short
 from simplan.plan import Plan, min_pairwise_distance
 from simplan.scenario import Scenario
 from simplan.timing import proven_makespan_s
@@ -425,7 +426,7 @@ def _order_option(planner: str, order) -> str | tuple:
     except (TypeError, ValueError):
         indices = ()
     if not indices:
-        raise UserError(f"planner '{planner}': option 'order' must be one of {_ORDERS} or robot indices like 2-0-1, got {order!r}")
+        raise UserError(f"planner '{planner}': option 'order' must be one of {_ORDERS} or robot indices like 2-0-1, got {short(order)}")
     return indices
 
 

@@ -31,7 +31,7 @@ from simplan.feasibility import MARGINS, clearance
 from simplan.formats.movingai import GridMap, Task, read_map, read_scen
 from simplan.geometry import Box
 from simplan.grid_frame import GridFrame
-from simplan.limits import GRID_BOXES_MAX, NAME_MAX, PLAN_STEP_MAX, SIM_SECONDS_MAX
+from simplan.limits import GRID_BOXES_MAX, NAME_MAX, PLAN_STEP_MAX, SIM_SECONDS_MAX, short
 from simplan.scenario import Scenario, validate_layout
 
 GRID_MARGIN_M = 0.1  # clearance kept between two robots in the tightest legal grid move (corner follow)
@@ -227,14 +227,14 @@ def load_map_spec(spec: str) -> Scenario:
     m = _SPEC.match(spec)
     if not m:
         raise UserError(
-            f"map scenario {spec!r}: expected MAP.map@SCEN.scen:AGENTS[:cell=METRES], "
+            f"map scenario {short(spec)}: expected MAP.map@SCEN.scen:AGENTS[:cell=METRES], "
             "e.g. room-32-32-4.map@room-32-32-4-random-1.scen:8"
         )
     cell = m.group("cell")
     try:
         cell_m = float(cell) if cell is not None else None
     except ValueError:
-        raise UserError(f"map scenario {spec!r}: cell={cell} is not a number") from None
+        raise UserError(f"map scenario {short(spec)}: cell={short(cell)} is not a number") from None
     return load_map_scenario(m.group("map"), m.group("scen"), int(m.group("n")), cell=cell_m)
 
 
