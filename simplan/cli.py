@@ -89,10 +89,13 @@ def _planner_spec(args) -> tuple[str, dict]:
     return variant.planner, options
 
 
-def _prepare_plot(path: str | None) -> Path | None:
-    """--plot: checked before any work (a picture format, never overwrite, writable)."""
-    from simplan.outputs import check_new_file
+def _prepare_plot(path: str | None, video: str | None, out_dir: Path) -> Path | None:
+    """--plot: checked before any work (a picture format, never overwrite, writable); it and --video
+    outside the run folder (a --plot o/run.png collided with the folder's own run.png after the run)."""
+    from simplan.outputs import check_new_file, check_outside
 
+    check_outside(path, out_dir, "--plot")
+    check_outside(video, out_dir, "--video")
     return None if path is None else check_new_file(path, "--plot", (".png", ".svg", ".pdf"))
 
 
@@ -163,7 +166,7 @@ def cmd_run(args) -> int:
     scenario = _checked_scale(scenario_from_args(args))
     planner, options = _planner_spec(args)
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{planner}-seed{args.seed}")
-    plot = _prepare_plot(args.plot)
+    plot = _prepare_plot(args.plot, args.video, out_dir)
     run = simplan.run(
         scenario,
         planner,
@@ -241,7 +244,7 @@ def cmd_execute(args) -> int:
         scenario = _checked_scale(scenario_from_args(args))
         plan = load_plan(args.plan, n_robots=scenario.n_robots, coord_max=coordinate_bound(scenario))
     out_dir = fresh_out_dir(args.out, f"{scenario.name}-{Path(args.plan).stem}-execute")
-    plot = _prepare_plot(args.plot)
+    plot = _prepare_plot(args.plot, args.video, out_dir)
     run = simplan.execute(scenario, plan, safety_filter=bool(args.safety_filter), timing=args.timing, video=args.video,
                           video_renderer=args.video_renderer, label=f"file:{limits.short(args.plan)}")  # fmt: skip
     out_dir = _write_run(run, out_dir, plot)

@@ -200,6 +200,20 @@ def check_new_file(path: str, what: str, suffixes: tuple[str, ...]) -> Path:
     return out
 
 
+def check_outside(path: str | Path | None, folder: Path, what: str) -> None:
+    """A file the user asked for (--plot, --video) may not lie in the run folder: simplan writes that folder
+    whole (run.png, report.json, …), and a file put there first either collides with one of them or sends
+    the results to a sibling folder."""
+    if path is None:
+        return
+    inside = Path(path).absolute().parent
+    if inside == folder.absolute() or folder.absolute() in inside.parents:
+        raise UserError(
+            f"{what} {short(path)}: inside the run folder {short(folder)}, which simplan writes whole; "
+            "name a file outside it"
+        )
+
+
 def emit_row(row: dict, jsonl: str | Path | None = None) -> None:
     """Print one result row as a JSON line and, given `jsonl`, append the same line to that file (how
     the measurement scripts keep rows of a run that may be interrupted)."""

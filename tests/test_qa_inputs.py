@@ -378,3 +378,15 @@ def test_a_value_quoted_in_an_error_is_cut_at_the_contracts_60_characters(tmp_pa
     line = _error_line(capsys)
     assert "x" * 60 not in line and "1." * 40 not in line and "…" in line, line
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("flag, name", [("--plot", "run.png"), ("--video", "v.gif")])
+def test_a_plot_or_video_inside_the_run_folder_is_refused_before_the_run(tmp_path, capsys, flag, name):
+    """`--out o --plot o/run.png` (o an empty folder) ran the whole execution, wrote o/, then exit 2:
+    'o/run.png exists' (the folder's own picture), no --plot; `--video o/v.gif` sent the results to o-2."""
+    out = tmp_path / "o"
+    out.mkdir()
+    argv = ["run", str(_swap2(tmp_path)), "--planner", "straight", "--out", str(out), flag, str(out / name)]
+    assert main([*argv, "--video-renderer", "matplotlib"]) == 2
+    assert "inside the run folder" in _error_line(capsys)
+    assert list(out.iterdir()) == [] and not (tmp_path / "o-2").exists()
