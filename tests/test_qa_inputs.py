@@ -390,3 +390,15 @@ def test_a_plot_or_video_inside_the_run_folder_is_refused_before_the_run(tmp_pat
     assert main([*argv, "--video-renderer", "matplotlib"]) == 2
     assert "inside the run folder" in _error_line(capsys)
     assert list(out.iterdir()) == [] and not (tmp_path / "o-2").exists()
+
+
+def test_a_grid_problem_already_solved_plans_and_executes(tmp_path, capsys):
+    """Every agent's start its goal (allowed in a .scen, and in YAML, where it runs): grid-prioritized,
+    pymapf and a one-cell solution file made a one-waypoint plan, refused as 'expected shape (N, T≥2, 2)'."""
+    map_path, scen = _grid_files(tmp_path, ["...."] * 2, [(0, 0, 0, 0), (3, 1, 3, 1)])
+    grid = [str(map_path), "--scen", str(scen)]
+    assert main(["run", *grid, "--planner", "grid-prioritized", "--out", str(tmp_path / "a")]) == 0
+    solution = tmp_path / "s.txt"
+    solution.write_text("Agent 0:(0,0)->\nAgent 1:(3,1)->\n")
+    assert main(["execute", *grid, str(solution), "--out", str(tmp_path / "b")]) == 0
+    assert json.loads((tmp_path / "b" / "report.json").read_text())["success"] is True

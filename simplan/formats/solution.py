@@ -314,6 +314,8 @@ def solution_plan(solution: GridSolution, frame, step_s: float) -> Plan:
     if not (np.isfinite(step_s) and lo <= step_s <= hi):
         raise UserError(f"--step-seconds {step_s}: must be between {lo} and {hi} s")
     cells = solution.padded_cells()
+    if cells.shape[1] == 1:  # every agent already at its goal: one wait step (a plan has at least 2 waypoints)
+        cells = np.repeat(cells, 2, axis=1)
     info = {
         "planner": f"grid solution {Path(solution.source).name}",
         "grid_solution": {
