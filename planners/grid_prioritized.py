@@ -21,7 +21,7 @@ import numpy as np
 
 from planners.base import number_option, reject_options
 from simplan.errors import UserError
-from simplan.formats.gridworld import blocked_cells_of
+from simplan.formats.gridworld import grid_problem_of
 from simplan.formats.solution import GridSolution, solution_plan
 from simplan.plan import Plan
 from simplan.scenario import Scenario
@@ -43,9 +43,9 @@ class GridPrioritizedPlanner:
         frame = scenario.grid
         if frame is None:
             raise UserError(f"planner '{self.name}' needs a grid map scenario (MAP.map --scen FILE.scen)")
-        blocked = blocked_cells_of(scenario)
-        starts = [tuple(c) for c in frame.cells(scenario.starts).tolist()]
-        goals = [tuple(c) for c in frame.cells(scenario.goals).tolist()]
+        grid, tasks = grid_problem_of(scenario)  # cells on the map and free, or a one-line UserError
+        blocked = grid.blocked
+        starts, goals = [t.start for t in tasks], [t.goal for t in tasks]
         horizon = self.horizon or 4 * (frame.width + frame.height) + 2 * len(starts)
         vertex: set[tuple[int, int, int]] = set()  # (x, y, t) taken
         edge: set[tuple[int, int, int, int, int]] = set()  # (x0, y0, x1, y1, t): a move in step t-1 → t

@@ -402,3 +402,24 @@ def test_a_grid_problem_already_solved_plans_and_executes(tmp_path, capsys):
     solution.write_text("Agent 0:(0,0)->\nAgent 1:(3,1)->\n")
     assert main(["execute", *grid, str(solution), "--out", str(tmp_path / "b")]) == 0
     assert json.loads((tmp_path / "b" / "report.json").read_text())["success"] is True
+
+
+@pytest.mark.parametrize("planner", ["grid-prioritized", "pymapf"])
+@pytest.mark.parametrize(
+    "start, goal, message",
+    [
+        ([10.5, 0.5], [2.5, 0.5], "robot 0's start cell (10,0) is off the 4 × 1 map"),  # IndexError / ValueError
+        ([0.5, 0.5], [2.5, 5.5], "robot 0's goal cell (2,-5) is off the 4 × 1 map"),  # IndexError / ValueError
+        ([-2.5, 0.5], [2.5, 0.5], "robot 0's start cell (-3,0) is off"),  # 'no path' (a negative index wraps)
+        ([0, 0], [3, 0], "not all at cell centres"),  # grid-prioritized: AttributeError on None.tolist()
+    ],
+)
+def test_a_saved_grid_scenario_with_robots_moved_off_the_map_is_one_line(tmp_path, capsys, planner, start, goal, message):
+    """A scenario YAML keeps its grid frame (`grid:`); robots moved off the map or off the cell centres made
+    the grid planners index the map with them: tracebacks (exit 1), or a wrapped index."""
+    spec = {"robots": [{"start": start, "goal": goal}],
+            "grid": {"map": "m.map", "width_cells": 4, "height_cells": 1, "cell_m": 1}}  # fmt: skip
+    scenario = tmp_path / "g.yaml"
+    scenario.write_text(yaml.safe_dump(spec))
+    assert main(["run", str(scenario), "--planner", planner, "--out", str(tmp_path / "o")]) == 2
+    assert message in _error_line(capsys)

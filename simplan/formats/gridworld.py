@@ -211,6 +211,16 @@ def grid_problem_of(scenario: Scenario) -> tuple[GridMap, list[Task]]:
     if starts is None or goals is None:
         raise UserError(f"{scenario.name}: starts and goals are not all at cell centres")
     grid = GridMap(frame.map_name, blocked_cells_of(scenario))
+    # a saved scenario YAML's robots may have been moved off the map or onto a box (a .scen's tasks are
+    # checked like this when read): the grid planners index the map with these cells
+    for label, cells in (("start", starts), ("goal", goals)):
+        for i, (x, y) in enumerate(cells.tolist()):
+            if not (0 <= x < grid.width and 0 <= y < grid.height):
+                raise UserError(
+                    f"{scenario.name}: robot {i}'s {label} cell ({x},{y}) is off the {grid.width} × {grid.height} map"
+                )
+            if grid.blocked[y, x]:
+                raise UserError(f"{scenario.name}: robot {i}'s {label} cell ({x},{y}) is blocked")
     return grid, [Task(tuple(s), tuple(g)) for s, g in zip(starts.tolist(), goals.tolist())]
 
 
