@@ -125,6 +125,9 @@ def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) 
         raise UserError("--scenarios: empty list")
     if not variants:
         raise UserError("--planners: empty list")
+    twice = next((s for i, s in enumerate(scenarios) if s in scenarios[:i]), None)
+    if twice is not None:  # one set of cells, counted twice in the table ("seeds 2" for one seed)
+        raise UserError(f"--scenarios: {short(twice)} is listed twice")
     for s in scenarios:
         load_scenario(s)
     names = [v.name for v in variants]

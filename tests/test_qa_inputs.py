@@ -423,3 +423,14 @@ def test_a_saved_grid_scenario_with_robots_moved_off_the_map_is_one_line(tmp_pat
     scenario.write_text(yaml.safe_dump(spec))
     assert main(["run", str(scenario), "--planner", planner, "--out", str(tmp_path / "o")]) == 2
     assert message in _error_line(capsys)
+
+
+def test_bench_refuses_a_scenario_listed_twice(tmp_path, capsys):
+    """`--scenarios s.yaml,s.yaml --seeds 0` ran one cell and tabled it as 'seeds 2' (2 cells), exit 0;
+    a seed or a planner listed twice was already refused."""
+    scenario = str(_swap2(tmp_path))
+    out = tmp_path / "bench"
+    argv = ["bench", "--scenarios", f"{scenario},{scenario}", "--planners", "straight", "--seeds", "0"]
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "is listed twice" in _error_line(capsys)
+    assert not out.exists()
