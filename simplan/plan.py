@@ -129,6 +129,8 @@ def _parse_info(path: Path, text: str) -> dict:
         raise UserError(f"{short(path)}: info must be a JSON object (a mapping), got {type(info).__name__}")
     if "planner" in info and not (isinstance(info["planner"], str) and 0 < len(info["planner"]) <= 200):
         raise UserError(f"{short(path)}: info.planner must be a name of at most 200 characters")
+    if "planner" in info:  # printed on the terminal and in the report: an ANSI escape or a newline reached both
+        info["planner"] = "".join(c if c.isprintable() else "_" for c in info["planner"])
     seed = info.get("seed")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= limits.SEED_MAX):
         raise UserError(f"{short(path)}: info.seed must be a whole number in 0..{limits.SEED_MAX} or absent")

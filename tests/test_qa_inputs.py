@@ -434,3 +434,15 @@ def test_bench_refuses_a_scenario_listed_twice(tmp_path, capsys):
     assert main([*argv, "--out", str(out)]) == 2
     assert "is listed twice" in _error_line(capsys)
     assert not out.exists()
+
+
+def test_a_plan_files_planner_name_reaches_the_terminal_printable(tmp_path, capsys):
+    """info.planner of a plan file was the run's label as is: '\\x1b[31mred\\x07\\nline2' printed an ANSI
+    escape, a bell and a second line, and report.json stored them (a grid map's name is made printable)."""
+    positions = np.stack([np.linspace([-3, 0], [3, 0], 20), np.linspace([3, 2], [-3, 2], 20)])
+    plan = tmp_path / "p.npz"
+    np.savez(plan, positions=positions, dt=0.5, info=json.dumps({"planner": "\x1b[31mred\x07\nline2"}))
+    assert main(["execute", str(_swap2(tmp_path)), str(plan), "--out", str(tmp_path / "o")]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "\x07" not in out and "red__line2" in out
+    assert json.loads((tmp_path / "o" / "report.json").read_text())["planner"] == "_[31mred__line2"
