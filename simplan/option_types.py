@@ -24,14 +24,20 @@ def option_int(lo: int, hi: int):
     return parse
 
 
+def option_number(text: str) -> float:
+    """argparse `type=`: any number float() reads, its range checked where it is used (argparse's own
+    `type=float` quoted the whole argument in its error)."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {short(text)}") from None
+
+
 def option_float(lo: float, hi: float, open_lo: bool = False):
     """argparse `type=`: a finite number in [lo, hi] (or (lo, hi] with open_lo)."""
 
     def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {short(text)}") from None
+        value = option_number(text)
         if not math.isfinite(value) or value > hi or value < lo or (open_lo and value == lo):
             left = "(" if open_lo else "["
             raise argparse.ArgumentTypeError(f"must be a number in {left}{lo:g}, {hi:g}], got {short(text)}")

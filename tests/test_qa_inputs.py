@@ -370,6 +370,12 @@ X200 = "x" * 200
         ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--executor", "ray", "--address", X200],
         ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--executor", X200],
         [X200],
+        ["run", *ROOM, "--agents", X200],  # argparse's type=int / float quoted the whole argument
+        ["run", *ROOM, "--cell", X200],
+        ["execute", *ROOM, "s.txt", "--step-seconds", X200],
+        ["run", f"{X200}.map", "--scen", "a.scen"],  # map file not found: …
+        ["run", "swap-2", "--planner", "diffusion", "--preset", X200],
+        ["run", "swap-2", "--planner", "diffusion", "--weights", f"{X200}.safetensors"],
     ],
 )
 def test_a_value_quoted_in_an_error_is_cut_at_the_contracts_60_characters(tmp_path, capsys, argv):

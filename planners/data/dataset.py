@@ -334,7 +334,7 @@ def load_dataset(path: str | Path) -> tuple[dict[str, np.ndarray], DatasetConfig
     """Arrays and generation config of a dataset file (validated format)."""
     path = check_path(path, "dataset file")
     if not path.is_file():
-        raise UserError(f"dataset file not found: {path}")
+        raise UserError(f"dataset file not found: {short(path)}")
     try:
         with np.load(path, allow_pickle=False) as f:
             arrays = {k: f[k] for k in f.files}

@@ -168,7 +168,7 @@ class DiffusionPlanner:
         reject_options(self.name, options)
         preset = preset or "default"
         if preset not in PRESETS:
-            raise UserError(f"unknown preset '{preset}' (choices: {', '.join(PRESETS)})")
+            raise UserError(f"unknown preset {short(preset)} (choices: {', '.join(PRESETS)})")
         config = PRESETS[preset]
         changes = {"record_steps": tuple(record_steps)}
         steps = number_option(self.name, "steps", steps, None, 1, integer=True)  # ≤ the schedule's K: below

@@ -37,7 +37,7 @@ from planners.diffusion.training_plots import plot_loss, plot_samples
 from planners.diffusion.unet import UNet, UNetConfig
 from planners.diffusion.weights import atomic_save_tensors, load_weights, save_weights
 from simplan.errors import UserError
-from simplan.limits import check_path
+from simplan.limits import check_path, short
 
 SCALE_M = 10.0  # data frame: start at the origin, divided by 10 m
 DT = 0.1
@@ -148,7 +148,7 @@ def load_dataset(path, horizon: int) -> tuple[np.ndarray, str]:
     """trajectories (M, T, 2) float32 in the data frame, and the file's sha256."""
     p = check_path(path, "dataset")
     if not p.is_file():
-        raise UserError(f"dataset {p} not found")
+        raise UserError(f"dataset {short(p)} not found")
     raw = p.read_bytes()
     try:
         with np.load(p, allow_pickle=False) as z:

@@ -137,7 +137,7 @@ def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
     path = shipped_or_path(path)
     st_path, json_path = _paths(path)
     if not st_path.is_file():
-        raise UserError(f"weights file {st_path} not found")
+        raise UserError(f"weights file {short(st_path)} not found")
     meta = read_meta(path)
     model = UNet(UNetConfig.from_dict(meta["model"]))
     try:
@@ -157,7 +157,7 @@ def load_weights(path, device: str | torch.device = "cpu") -> tuple[UNet, dict]:
         raise
     except (SafetensorError, OSError, ValueError, RuntimeError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        raise UserError(f"weights file {st_path} is unreadable (truncated or corrupt?): {msg}") from None
+        raise UserError(f"weights file {short(st_path)} is unreadable (truncated or corrupt?): {msg}") from None
     expected = model.state_dict()
     missing = sorted(set(expected) - set(tensors))
     extra = sorted(set(tensors) - set(expected))

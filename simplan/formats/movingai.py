@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from simplan.errors import UserError
-from simplan.limits import FILE_MAX_BYTES, GRID_SIDE_MAX, GRID_TASKS_MAX, check_path
+from simplan.limits import FILE_MAX_BYTES, GRID_SIDE_MAX, GRID_TASKS_MAX, check_path, short
 
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW")
@@ -61,7 +61,7 @@ class Task:
 def read_text_lines(path: Path, what: str) -> list[str]:
     path = check_path(path, f"{what} file")
     if not path.is_file():
-        raise UserError(f"{what} file not found: {path}")
+        raise UserError(f"{what} file not found: {short(path)}")
     size = path.stat().st_size
     if size > FILE_MAX_BYTES:
         raise UserError(f"{path}: {size} bytes, more than the {FILE_MAX_BYTES} a {what} file may have")

@@ -11,7 +11,8 @@ import argparse
 from pathlib import Path
 
 from simplan.errors import UserError
-from simplan.limits import short
+from simplan.limits import GRID_TASKS_MAX, short
+from simplan.option_types import option_int, option_number
 
 SOLUTION_SUFFIXES = (".txt", ".csv", ".yaml", ".yml", ".log", ".out", ".sol")
 
@@ -21,14 +22,14 @@ def add_map_args(p: argparse.ArgumentParser, solution: bool = False) -> None:
     g.add_argument("--scen", default=None, help="MovingAI .scen file of the .map given as the scenario")
     g.add_argument(
         "--agents",
-        type=int,
+        type=option_int(1, GRID_TASKS_MAX),
         default=None,
         help="use the first N tasks of --scen (default: all"
         + (", or as many as the solution has paths)" if solution else ")"),
     )
     g.add_argument(
         "--cell",
-        type=float,
+        type=option_number,
         default=None,
         help="metres per grid cell (default: √2·(2·robot_radius + 0.1 m) rounded up to 5 cm = 1.0 m; "
         "at least 2·(robot_radius + 0.05 m) = 0.7 m)",
@@ -36,7 +37,7 @@ def add_map_args(p: argparse.ArgumentParser, solution: bool = False) -> None:
     if solution:
         g.add_argument(
             "--step-seconds",
-            type=float,
+            type=option_number,
             default=None,
             help="grid solution: seconds per time step (default: cell / v_max)",
         )
