@@ -452,3 +452,19 @@ def test_a_plan_files_planner_name_reaches_the_terminal_printable(tmp_path, caps
     out = capsys.readouterr().out
     assert "\x1b" not in out and "\x07" not in out and "red__line2" in out
     assert json.loads((tmp_path / "o" / "report.json").read_text())["planner"] == "_[31mred__line2"
+
+
+def test_a_scen_file_of_more_tasks_than_robots_allowed_is_refused(tmp_path, capsys):
+    """Without --agents every task became a robot: 300 tasks on a 64 × 64 map ran past the 256-robot bound
+    every YAML scenario keeps (grid-prioritized: simulated, then > 9 minutes of CPU and 5 GB, killed)."""
+    tasks = [(x, y, x, y) for y in range(20) for x in range(20)][:300]  # distinct cells, each at its goal
+    map_path, scen = _grid_files(tmp_path, ["." * 20] * 20, tasks)
+    plan = tmp_path / "p.npz"
+    assert main(["plan", str(map_path), "--scen", str(scen), "--planner", "straight", "-o", str(plan)]) == 2
+    assert "more than 256 tasks" in _error_line(capsys) and not plan.exists()
+    assert main(["plan", str(map_path), "--scen", str(scen), "--agents", "300", "--planner", "straight", "-o", str(plan)]) == 2
+    assert "--agents: must be in 1..256" in _error_line(capsys)
+    solution = tmp_path / "s.txt"
+    solution.write_text("".join(f"Agent {i}:({i % 20},{i // 20})->\n" for i in range(300)))
+    assert main(["execute", str(map_path), "--scen", str(scen), str(solution), "--out", str(tmp_path / "o")]) == 2
+    assert "300 agents' paths, at most 256 robots" in _error_line(capsys)

@@ -31,7 +31,7 @@ from simplan.feasibility import MARGINS, clearance
 from simplan.formats.movingai import GridMap, Task, read_map, read_scen
 from simplan.geometry import Box
 from simplan.grid_frame import GridFrame
-from simplan.limits import GRID_BOXES_MAX, NAME_MAX, PLAN_STEP_MAX, SIM_SECONDS_MAX, short
+from simplan.limits import GRID_BOXES_MAX, NAME_MAX, PLAN_STEP_MAX, ROBOTS_MAX, SIM_SECONDS_MAX, short
 from simplan.scenario import Scenario, validate_layout
 
 GRID_MARGIN_M = 0.1  # clearance kept between two robots in the tightest legal grid move (corner follow)
@@ -133,6 +133,11 @@ def grid_scenario(
     """Scenario of `tasks` on `grid`: starts and goals at cell centres, blocked cells and border as boxes."""
     if not tasks:
         raise UserError(f"{grid.name}: no tasks to turn into robots")
+    if len(tasks) > ROBOTS_MAX:  # a .scen holds up to GRID_TASKS_MAX tasks; a scenario as many robots as YAML's
+        raise UserError(
+            f"{scen_name or grid.name}: more than {ROBOTS_MAX} tasks, and a scenario has at most {ROBOTS_MAX} "
+            "robots; use --agents N (the first N tasks)"
+        )
     if cell is None:
         cell = default_cell_size(robot_radius)
     smallest = smallest_cell_size(robot_radius)
@@ -185,10 +190,10 @@ def load_map_problem(
     robot_radius: float = 0.3,
 ) -> tuple[GridMap, list[Task], Scenario]:
     """The first `agents` tasks of a .scen file on its .map (all tasks when None): grid, tasks, Scenario."""
-    if agents is not None and agents < 1:
-        raise UserError(f"--agents {agents}: must be ≥ 1")
+    if agents is not None and not 1 <= agents <= ROBOTS_MAX:
+        raise UserError(f"--agents {agents}: must be 1..{ROBOTS_MAX} (robots in one scenario)")
     grid = read_map(map_path)
-    tasks = read_scen(scen_path, grid, limit=agents)
+    tasks = read_scen(scen_path, grid, limit=agents if agents is not None else ROBOTS_MAX + 1)
     if agents is not None and len(tasks) < agents:
         raise UserError(f"--agents {agents}: {Path(scen_path).name} has only {len(tasks)} tasks")
     scen = Path(scen_path).name

@@ -11,7 +11,7 @@ import argparse
 from pathlib import Path
 
 from simplan.errors import UserError
-from simplan.limits import GRID_TASKS_MAX, short
+from simplan.limits import ROBOTS_MAX, short
 from simplan.option_types import option_int, option_number
 
 SOLUTION_SUFFIXES = (".txt", ".csv", ".yaml", ".yml", ".log", ".out", ".sol")
@@ -22,7 +22,7 @@ def add_map_args(p: argparse.ArgumentParser, solution: bool = False) -> None:
     g.add_argument("--scen", default=None, help="MovingAI .scen file of the .map given as the scenario")
     g.add_argument(
         "--agents",
-        type=option_int(1, GRID_TASKS_MAX),
+        type=option_int(1, ROBOTS_MAX),
         default=None,
         help="use the first N tasks of --scen (default: all"
         + (", or as many as the solution has paths)" if solution else ")"),
@@ -73,6 +73,8 @@ def scenario_and_solution_plan(args):
     from simplan.formats.solution import check_solution, read_solution_paths, solution_plan
 
     raw = read_solution_paths(args.plan)
+    if len(raw) > ROBOTS_MAX and args.agents is None:  # said of the file, not of an --agents never given
+        raise UserError(f"{short(args.plan)}: {len(raw)} agents' paths, at most {ROBOTS_MAX} robots in one scenario")
     scenario = scenario_from_args(args, agents=len(raw))
     grid, tasks = grid_problem_of(scenario)
     solution = check_solution(raw, grid, tasks, str(args.plan))
