@@ -23,6 +23,7 @@ from planners.base import number_option, reject_options
 from simplan.errors import UserError
 from simplan.formats.gridworld import grid_problem_of
 from simplan.formats.solution import GridSolution, solution_plan
+from simplan.limits import GRID_SEARCH_STATES_MAX
 from simplan.plan import Plan
 from simplan.scenario import Scenario
 
@@ -53,7 +54,7 @@ class GridPrioritizedPlanner:
         last_use: dict[tuple[int, int], int] = {}  # cell → last step any planned path occupies it
         paths = []
         for i, (s, g) in enumerate(zip(starts, goals)):
-            path = _space_time_astar(blocked, s, g, vertex, edge, parked, last_use, horizon)
+            path = _space_time_astar(blocked, s, g, vertex, edge, parked, last_use, horizon, i)
             if path is None:
                 raise UserError(
                     f"grid-prioritized: no path for agent {i} within {horizon} steps around agents 0..{i - 1} "
@@ -89,7 +90,7 @@ def _distances(blocked: np.ndarray, goal: tuple[int, int]) -> np.ndarray:
     return dist
 
 
-def _space_time_astar(blocked, start, goal, vertex, edge, parked, last_use, horizon):
+def _space_time_astar(blocked, start, goal, vertex, edge, parked, last_use, horizon, agent=0):
     h, w = blocked.shape
     dist = _distances(blocked, goal)
     if dist[start[1], start[0]] == np.inf:
@@ -109,6 +110,11 @@ def _space_time_astar(blocked, start, goal, vertex, edge, parked, last_use, hori
         if (c, t) in came:
             continue
         came[(c, t)] = parent
+        if len(came) > GRID_SEARCH_STATES_MAX:
+            raise UserError(
+                f"grid-prioritized: the search for agent {agent} gave up after {GRID_SEARCH_STATES_MAX:,} "
+                f"(cell, step) states (an earlier agent may park on its only way; prioritized planning is incomplete)"
+            )
         if c == goal and t > earliest_rest:
             path, node = [], (c, t)
             while node is not None:

@@ -43,6 +43,9 @@ GRID_BOXES_MAX = 50_000  # boxes a map's blocked cells merge into (Berlin_1_256:
 PLANNING_GRID_CELLS_MAX = 25_000_000  # cells of one continuous-space planning grid (float64 SDF: 200 MB)
 SEARCH_GRID_CELLS_MAX = 1_500_000  # prioritized-astar's grid: per-cell move lists in Python, ~1.4 kB a cell
 SPACETIME_BYTES_MAX = 2 * 1024**3  # prioritized-astar's space-time reservation tables, all steps together
+GRID_SEARCH_STATES_MAX = 2_000_000  # (cell, step) states one agent's space-time A* in grid-prioritized may
+#                                    expand (~240 B each in Python: 0.5 GB, ~45 s): an agent shut out by an
+#                                    earlier one parked in a door searched every cell of its side × every step
 
 # ---- time
 EVENT_TIME_MAX = 3600.0  # s

@@ -468,3 +468,19 @@ def test_a_scen_file_of_more_tasks_than_robots_allowed_is_refused(tmp_path, caps
     solution.write_text("".join(f"Agent {i}:({i % 20},{i // 20})->\n" for i in range(300)))
     assert main(["execute", str(map_path), "--scen", str(scen), str(solution), "--out", str(tmp_path / "o")]) == 2
     assert "300 agents' paths, at most 256 robots" in _error_line(capsys)
+
+
+def test_grid_prioritized_search_is_bounded_when_an_earlier_agent_parks_in_the_only_door(tmp_path, capsys, monkeypatch):
+    """Agent 0 parks in the one door of a wall, agent 1 must pass it: agent 1's space-time A* expanded every
+    cell of its side × every step to the horizon — 100 × 100 cells: 4 M states, 87 s and 0.98 GB before
+    'no path'; 200 × 200 would be ~32 M states (~8 GB). Now at most limits.GRID_SEARCH_STATES_MAX (2 M:
+    44 s, 0.52 GB on the 100 × 100 map); here the bound is lowered to keep the test fast."""
+    import planners.grid_prioritized as gp
+
+    n = 20
+    rows = ["".join("@" if x == n // 2 and y != n // 2 else "." for x in range(n)) for y in range(n)]
+    map_path, scen = _grid_files(tmp_path, rows, [(n // 2 + 1, n // 2, n // 2, n // 2), (0, 0, n - 1, n - 1)])
+    monkeypatch.setattr(gp, "GRID_SEARCH_STATES_MAX", 1000)
+    plan = tmp_path / "p.npz"
+    assert main(["plan", str(map_path), "--scen", str(scen), "--planner", "grid-prioritized", "-o", str(plan)]) == 2
+    assert "search for agent 1 gave up after 1,000 (cell, step) states" in _error_line(capsys)
