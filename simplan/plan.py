@@ -59,15 +59,18 @@ class Plan:
 
 
 def save_plan(plan: Plan, path: str | Path) -> None:
-    """Write plan.npz (positions, dt, info as JSON text, and any extra arrays). Never pickles."""
+    """Write plan.npz (positions, dt, info as JSON text, and any extra arrays). Never pickles. Through an
+    open file: given a name, np.savez appends '.npz' unless it ends so (case-sensitively: `-o p.NPZ` left
+    p.NPZ empty and the plan in a stray temporary file)."""
     extra = {f"extra_{k}": np.asarray(v) for k, v in plan.arrays.items()}
-    np.savez(
-        path,
-        positions=plan.positions,
-        dt=np.float64(plan.dt),
-        info=np.array(json.dumps(plan.info, default=float)),
-        **extra,
-    )
+    with open(path, "wb") as f:
+        np.savez(
+            f,
+            positions=plan.positions,
+            dt=np.float64(plan.dt),
+            info=np.array(json.dumps(plan.info, default=float)),
+            **extra,
+        )
 
 
 _INFO_MAX_BYTES = 1024 * 1024  # the planner's JSON facts; more is not facts

@@ -484,3 +484,18 @@ def test_grid_prioritized_search_is_bounded_when_an_earlier_agent_parks_in_the_o
     plan = tmp_path / "p.npz"
     assert main(["plan", str(map_path), "--scen", str(scen), "--planner", "grid-prioritized", "-o", str(plan)]) == 2
     assert "search for agent 1 gave up after 1,000 (cell, step) states" in _error_line(capsys)
+
+
+def test_plan_output_with_an_upper_case_suffix_holds_the_plan(tmp_path):
+    """`plan -o p.NPZ` (and a grid solution `-o s.TXT`) passed the suffix check, said '→ p.NPZ', exit 0 —
+    and left p.NPZ empty: np.savez appended '.npz' to the temporary name (a stray '.p.tmp-….NPZ.npz' beside
+    it), and '.TXT' was taken for a plan, not a solution."""
+    plan = tmp_path / "p.NPZ"
+    assert main(["plan", str(_swap2(tmp_path)), "--planner", "straight", "-o", str(plan)]) == 0
+    from simplan.plan import load_plan
+
+    assert load_plan(plan).n_robots == 2
+    solution = tmp_path / "s.TXT"
+    assert main(["plan", *ROOM, "--agents", "2", "--planner", "grid-prioritized", "-o", str(solution)]) == 0
+    assert solution.read_text().startswith("Agent 0:")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.NPZ", "s.TXT", "s.yaml"]
