@@ -499,3 +499,14 @@ def test_plan_output_with_an_upper_case_suffix_holds_the_plan(tmp_path):
     assert main(["plan", *ROOM, "--agents", "2", "--planner", "grid-prioritized", "-o", str(solution)]) == 0
     assert solution.read_text().startswith("Agent 0:")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.NPZ", "s.TXT", "s.yaml"]
+
+
+def test_a_map_file_with_an_upper_case_suffix_is_read_like_a_yaml_one(tmp_path, capsys):
+    """`run B.MAP --scen B.SCEN` said '--scen goes with a MovingAI .map scenario, got B.MAP', and
+    `B.MAP@B.SCEN:1` was an 'unknown scenario', though `S.YAML` runs."""
+    map_path, scen = _grid_files(tmp_path, ["...."] * 2, [(0, 0, 3, 1)], name="B")
+    upper_map, upper_scen = map_path.rename(tmp_path / "B.MAP"), scen.rename(tmp_path / "B.SCEN")
+    upper_scen.write_text(upper_scen.read_text().replace("B.map", "B.MAP"))
+    out = tmp_path / "o"
+    assert main(["run", str(upper_map), "--scen", str(upper_scen), "--planner", "grid-prioritized", "--out", str(out)]) == 0
+    assert main(["plan", f"{upper_map}@{upper_scen}:1", "--planner", "grid-prioritized", "-o", str(tmp_path / "p.npz")]) == 0

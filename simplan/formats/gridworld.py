@@ -230,11 +230,15 @@ def grid_problem_of(scenario: Scenario) -> tuple[GridMap, list[Task]]:
 
 
 # MAP.map@SCEN.scen:N[:cell=C] — one token (no commas), so it fits `simplan bench --scenarios a,b`.
-_SPEC = re.compile(r"^(?P<map>[^@]+\.map)@(?P<scen>[^@]+\.scen):(?P<n>\d{1,6})(?::cell=(?P<cell>[0-9.]+))?$")
+# Suffixes in any case (B.MAP@B.SCEN:1: files from Windows tools), as a .YAML scenario is read too.
+_SPEC = re.compile(
+    r"^(?P<map>[^@]+\.map)@(?P<scen>[^@]+\.scen):(?P<n>\d{1,6})(?::cell=(?P<cell>[0-9.]+))?$", re.IGNORECASE
+)
 
 
 def is_map_spec(spec: str) -> bool:
-    return spec.endswith(".map") or "@" in spec and ".map@" in spec
+    low = spec.lower()
+    return low.endswith(".map") or ".map@" in low
 
 
 def load_map_spec(spec: str) -> Scenario:

@@ -49,12 +49,12 @@ def scenario_from_args(args, agents: int | None = None):
 
     spec = str(args.scenario)
     if args.scen is None:
-        if spec.endswith(".map"):
+        if spec.lower().endswith(".map"):
             raise UserError(f"{short(spec)}: a grid map needs its tasks: add --scen FILE.scen [--agents N]")
         if args.agents is not None or args.cell is not None:
             raise UserError("--agents and --cell go with a MAP.map scenario and --scen FILE.scen")
         return load_scenario(spec)
-    if not spec.endswith(".map"):
+    if not spec.lower().endswith(".map"):
         raise UserError(f"--scen goes with a MovingAI .map scenario, got {short(spec)}")
     from simplan.formats.gridworld import load_map_scenario
 
