@@ -15,6 +15,7 @@ import contextlib
 import hashlib
 import itertools
 import json
+import math
 import os
 import re
 import signal
@@ -22,9 +23,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from simplan import limits
 from simplan.bench_tables import aggregate, row_from_report, write_plots, write_tables  # noqa: F401
 from simplan.errors import UserError
 from simplan.executors import ClusterBar, LocalExecutor, Lost
+from simplan.limits import short
 from simplan.pipeline import json_default
 
 
@@ -71,7 +74,12 @@ class Variant:
             return [base]
         for k, values in axes.items():
             if not all(values):
-                raise UserError(f"planner variant '{text}': empty value in {k}={'|'.join(values)}")
+                raise UserError(f"planner variant {short(text)}: empty value in {k}={short('|'.join(values))}")
+        count = math.prod(len(v) for v in axes.values())  # before any is made: 4 axes of 100 were 10⁸ (8 GB)
+        if count > limits.VARIANTS_MAX:
+            raise UserError(
+                f"planner variant {short(text)}: its sweeps make {count:,} variants; at most {limits.VARIANTS_MAX:,} in one bench"
+            )
         out = []
         for combo in itertools.product(*axes.values()):
             options = base.options | {k: _number(v) for k, v in zip(axes, combo)}
@@ -86,8 +94,6 @@ def _number(value: str):
 
 def parse_seeds(text: str) -> list[int]:
     """'0-9' or '0,3,5': non-negative, at most limits.SEED_MAX, at most limits.SEEDS_MAX of them."""
-    from simplan import limits
-    from simplan.limits import short
 
     bad = UserError(f"--seeds {short(text)}: expected A-B (A ≤ B) or a comma list of whole numbers ≥ 0")
     parts = text.split("-") if "-" in text else text.split(",")
@@ -116,7 +122,7 @@ SPEC_NAME = "bench.json"  # what a bench folder holds: its tables belong to this
 def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) -> None:
     """Everything a bench needs, checked before any cell runs: non-empty lists, known scenarios, planners
     that accept their options, an output folder that is a folder, writable, and not another bench's."""
-    from simplan.limits import check_path, short
+    from simplan.limits import check_path
     from simplan.loaders import load_scenario
     from simplan.outputs import check_writable
     from simplan.registry import make_planner
@@ -268,7 +274,6 @@ def run_bench(
 ) -> list[dict]:
     """Run every missing cell on `executor` (default: a local pool of `workers`), then return all rows
     (finished cells from earlier runs, by any executor, included)."""
-    from simplan.limits import short
     from simplan.loaders import load_scenario
 
     check_request(scenarios, variants, out_dir)  # bad input fails before any work starts

@@ -271,7 +271,11 @@ def cmd_bench(args) -> int:
     from simplan.run_page import write_bench_page
 
     scenarios = [s for s in args.scenarios.split(",") if s]
-    variants = [g for v in args.planners.split(";") if v for g in Variant.parse_grid(v)]
+    variants = []
+    for v in filter(None, args.planners.split(";")):
+        variants += Variant.parse_grid(v)  # each at most limits.VARIANTS_MAX
+        if len(variants) > limits.VARIANTS_MAX:
+            raise UserError(f"--planners: more than {limits.VARIANTS_MAX:,} variants in one bench")
     from simplan.registry import planner_names
 
     for v in variants:

@@ -59,6 +59,8 @@ SIM_SAMPLES_MAX = 20_000_000  # robots × control steps recorded (100 Hz): ~640 
 # ---- seeds and options
 SEED_MAX = 2**32 - 1  # numpy and torch both take it; seeds are ≥ 0
 SEEDS_MAX = 10_000  # seeds in one bench
+VARIANTS_MAX = 1000  # planner variants in one bench (a|b|c sweeps multiply: each variant is a planner
+#                      built to check its options, and a row of the table)
 REPR_MAX = 60  # characters of a value quoted in an error message
 
 

@@ -510,3 +510,16 @@ def test_a_map_file_with_an_upper_case_suffix_is_read_like_a_yaml_one(tmp_path, 
     out = tmp_path / "o"
     assert main(["run", str(upper_map), "--scen", str(upper_scen), "--planner", "grid-prioritized", "--out", str(out)]) == 0
     assert main(["plan", f"{upper_map}@{upper_scen}:1", "--planner", "grid-prioritized", "-o", str(tmp_path / "p.npz")]) == 0
+
+
+def test_bench_refuses_a_sweep_of_too_many_variants_before_making_them(tmp_path, capsys):
+    """`--planners 'orca:a=1|…|100,b=…,c=…,d=…'` (a 1.6 kB argument) made 10⁸ variants before any check:
+    7.9 GB in 98 s of CPU (killed); 3 such keys (10⁶) were still unchecked after 97 s."""
+    sweep = "|".join(str(i) for i in range(1, 101))
+    argv = ["bench", "--scenarios", "swap-2", "--planners", f"orca:a={sweep},b={sweep},c={sweep},d={sweep}"]
+    assert main([*argv, "--seeds", "0", "--out", str(tmp_path / "b")]) == 2
+    assert "make 100,000,000 variants; at most 1,000" in _error_line(capsys)
+    many = ";".join(f"v{i}=straight" for i in range(1001))
+    assert main(["bench", "--scenarios", "swap-2", "--planners", many, "--seeds", "0", "--out", str(tmp_path / "b")]) == 2
+    assert "more than 1,000 variants" in _error_line(capsys)
+    assert not (tmp_path / "b").exists()
