@@ -119,9 +119,10 @@ def parse_seeds(text: str) -> list[int]:
 SPEC_NAME = "bench.json"  # what a bench folder holds: its tables belong to this spec only
 
 
-def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) -> None:
-    """Everything a bench needs, checked before any cell runs: non-empty lists, known scenarios, planners
-    that accept their options, an output folder that is a folder, writable, and not another bench's."""
+def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path, n_seeds: int = 1) -> None:
+    """Everything a bench needs, checked before any cell runs: non-empty lists, at most BENCH_CELLS_MAX
+    cells, known scenarios, planners that accept their options, an output folder that is a folder,
+    writable, and not another bench's."""
     from simplan.limits import check_path
     from simplan.loaders import load_scenario
     from simplan.outputs import check_writable
@@ -131,6 +132,12 @@ def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path) 
         raise UserError("--scenarios: empty list")
     if not variants:
         raise UserError("--planners: empty list")
+    cells = len(scenarios) * len(variants) * n_seeds
+    if cells > limits.BENCH_CELLS_MAX:
+        raise UserError(
+            f"{len(scenarios)} scenarios × {len(variants)} planner variants × {n_seeds} seeds = {cells:,} cells; "
+            f"at most {limits.BENCH_CELLS_MAX:,} in one bench"
+        )
     twice = next((s for i, s in enumerate(scenarios) if s in scenarios[:i]), None)
     if twice is not None:  # one set of cells, counted twice in the table ("seeds 2" for one seed)
         raise UserError(f"--scenarios: {short(twice)} is listed twice")
@@ -276,7 +283,7 @@ def run_bench(
     (finished cells from earlier runs, by any executor, included)."""
     from simplan.loaders import load_scenario
 
-    check_request(scenarios, variants, out_dir)  # bad input fails before any work starts
+    check_request(scenarios, variants, out_dir, len(seeds))  # bad input fails before any work starts
     loaded = {s: load_scenario(s) for s in scenarios}
     cells_dir = out_dir / "cells"
     paths = {

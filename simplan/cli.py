@@ -278,12 +278,13 @@ def cmd_bench(args) -> int:
             raise UserError(f"--planners: more than {limits.VARIANTS_MAX:,} variants in one bench")
     from simplan.registry import planner_names
 
+    names = planner_names()
     for v in variants:
-        if v.planner not in planner_names():
-            raise UserError(f"unknown planner {limits.short(v.planner)} (choices: {', '.join(planner_names())})")
+        if v.planner not in names:
+            raise UserError(f"unknown planner {limits.short(v.planner)} (choices: {', '.join(names)})")
     out = Path(args.out)
     seeds = parse_seeds(args.seeds)
-    check_request(scenarios, variants, out)  # before an executor (a Ray cluster) is started
+    check_request(scenarios, variants, out, len(seeds))  # before an executor (a Ray cluster) is started
     with executor_from_args(args) as executor:
         rows = run_bench(scenarios, variants, seeds, out, timeout_s=args.timeout, executor=executor)
     csv_path, md_path = write_tables(rows, out)

@@ -61,6 +61,8 @@ SEED_MAX = 2**32 - 1  # numpy and torch both take it; seeds are ≥ 0
 SEEDS_MAX = 10_000  # seeds in one bench
 VARIANTS_MAX = 1000  # planner variants in one bench (a|b|c sweeps multiply: each variant is a planner
 #                      built to check its options, and a row of the table)
+BENCH_CELLS_MAX = 100_000  # scenarios × variants × seeds of one bench (a cell file each; 1000 variants ×
+#                            10,000 seeds would be 10 M cell paths in memory before the first ran)
 REPR_MAX = 60  # characters of a value quoted in an error message
 
 

@@ -523,3 +523,12 @@ def test_bench_refuses_a_sweep_of_too_many_variants_before_making_them(tmp_path,
     assert main(["bench", "--scenarios", "swap-2", "--planners", many, "--seeds", "0", "--out", str(tmp_path / "b")]) == 2
     assert "more than 1,000 variants" in _error_line(capsys)
     assert not (tmp_path / "b").exists()
+
+
+def test_bench_refuses_more_cells_than_its_bound_before_listing_them(tmp_path, capsys):
+    """1000 variants × 10,000 seeds (each within its own bound) listed 10 M cell paths before the first cell."""
+    sweep = "|".join(str(i) for i in range(1, 1001))
+    argv = ["bench", "--scenarios", "swap-2", "--planners", f"grid-prioritized:horizon={sweep}", "--seeds", "0-9999"]
+    assert main([*argv, "--out", str(tmp_path / "b")]) == 2
+    assert "= 10,000,000 cells; at most 100,000" in _error_line(capsys)
+    assert not (tmp_path / "b").exists()
