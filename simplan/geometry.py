@@ -59,7 +59,7 @@ class ObstacleField:
         self.box_half = np.array([b.size for b in boxes], float).reshape(-1, 2) / 2.0
         yaw = np.array([b.yaw for b in boxes], float)
         self.box_cos, self.box_sin = np.cos(yaw), np.sin(yaw)
-        self._torch_cache: dict = {}
+        self._cache: dict = {}
 
     def __len__(self) -> int:
         return len(self.obstacles)
@@ -89,13 +89,7 @@ class ObstacleField:
 
     def _box_distances(self, rel: np.ndarray) -> np.ndarray:
         """Signed distance to every box of offsets `rel` (..., B, 2) from the box centres."""
-        # rotate into each box's frame (inverse rotation)
-        lx = self.box_cos * rel[..., 0] + self.box_sin * rel[..., 1]
-        ly = -self.box_sin * rel[..., 0] + self.box_cos * rel[..., 1]
-        qx = np.abs(lx) - self.box_half[:, 0]
-        qy = np.abs(ly) - self.box_half[:, 1]
-        outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-        return outside + np.minimum(np.maximum(qx, qy), 0.0)
+        return _box_signed(rel, self.box_half, self.box_cos, self.box_sin)
 
     def distances_each(self, points: np.ndarray) -> np.ndarray:
         """Signed distance of point m to obstacle m: points (..., M, 2), one per obstacle (circles first,
@@ -124,12 +118,7 @@ class ObstacleField:
             out[c] = np.hypot(q[:, 0], q[:, 1]) - self.circle_radii[which[c]]
         if (~c).any():
             k = which[~c] - nc
-            rel = p[~c] - self.box_centers[k]
-            lx = self.box_cos[k] * rel[:, 0] + self.box_sin[k] * rel[:, 1]
-            ly = -self.box_sin[k] * rel[:, 0] + self.box_cos[k] * rel[:, 1]
-            qx = np.abs(lx) - self.box_half[k, 0]
-            qy = np.abs(ly) - self.box_half[k, 1]
-            out[~c] = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0)
+            out[~c] = _box_signed(p[~c] - self.box_centers[k], self.box_half[k], self.box_cos[k], self.box_sin[k])
         return out
 
     def bounding_boxes(self) -> tuple[np.ndarray, np.ndarray]:
@@ -172,14 +161,14 @@ class ObstacleField:
             rows = np.arange(len(d))
             return d[rows, k], normals[rows, k]
         key = ("tiles", float(below), "numpy")
-        if key not in self._torch_cache:
+        if key not in self._cache:
             tiles = obstacle_tiles.ObstacleTiles(self, float(below))
             pad = obstacle_tiles.padded_array
             far = obstacle_tiles.SENTINEL_M
-            self._torch_cache[key] = (tiles, (pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
+            self._cache[key] = (tiles, (pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
                                       (pad(self.box_centers, far), pad(self.box_half, 0.0), pad(self.box_cos, 1.0),
                                        pad(self.box_sin, 0.0)))  # fmt: skip
-        tiles, circles, boxes = self._torch_cache[key]
+        tiles, circles, boxes = self._cache[key]
         tile = tiles.tile_index(pos)
         ds, gs = [], []
         if len(self.circle_radii):  # (circles first, then boxes, each list ascending: the full order)
@@ -199,13 +188,13 @@ class ObstacleField:
 
     def _tensors(self, device, dtype):
         key = (str(device), dtype)
-        if key not in self._torch_cache:
+        if key not in self._cache:
             import torch
 
             def t(a):
                 return torch.as_tensor(a, device=device, dtype=dtype)
 
-            self._torch_cache[key] = (
+            self._cache[key] = (
                 t(self.circle_centers),
                 t(self.circle_radii),
                 t(self.box_centers),
@@ -213,7 +202,7 @@ class ObstacleField:
                 t(self.box_cos),
                 t(self.box_sin),
             )
-        return self._torch_cache[key]
+        return self._cache[key]
 
     def sdf_torch(self, points, below: float | None = None):
         """Differentiable signed distance of a torch tensor of points (..., 2), batched over all points.
@@ -241,15 +230,15 @@ class ObstacleField:
         import torch
 
         key = ("tiles", below, str(points.device), points.dtype)
-        if key not in self._torch_cache:
+        if key not in self._cache:
             tiles = obstacle_tiles.ObstacleTiles(self, below)
             far = obstacle_tiles.SENTINEL_M
             cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
             pad = obstacle_tiles.padded
-            self._torch_cache[key] = (tiles, torch.as_tensor(tiles.circles), torch.as_tensor(tiles.boxes),
+            self._cache[key] = (tiles, torch.as_tensor(tiles.circles), torch.as_tensor(tiles.boxes),
                                       (pad(cc, far), pad(cr, 0.0)),
                                       (pad(bc, far), pad(bh, 0.0), pad(bcos, 1.0), pad(bsin, 0.0)))  # fmt: skip
-        tiles, circle_lists, box_lists, circles, boxes = self._torch_cache[key]
+        tiles, circle_lists, box_lists, circles, boxes = self._cache[key]
         flat = points.reshape(-1, 2)
         tile = tiles.tile_of(flat)
         out = torch.full(flat.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)
@@ -268,6 +257,18 @@ def _circle_distances(p, cc, cr):
 
     diff = p - cc
     return torch.sqrt((diff * diff).sum(-1) + 1e-12) - cr
+
+
+def _box_signed(rel: np.ndarray, half: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
+    """Signed distance to boxes of offsets `rel` (..., B, 2) from their centres, the boxes' half sizes
+    (..., B, 2) and the cosine and sine of their yaw (..., B)."""
+    # rotate into each box's frame (inverse rotation)
+    lx = cos * rel[..., 0] + sin * rel[..., 1]
+    ly = -sin * rel[..., 0] + cos * rel[..., 1]
+    qx = np.abs(lx) - half[..., 0]
+    qy = np.abs(ly) - half[..., 1]
+    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+    return outside + np.minimum(np.maximum(qx, qy), 0.0)
 
 
 def _circle_distances_normals(pos, centers, radii):
