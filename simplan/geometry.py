@@ -155,20 +155,20 @@ class ObstacleField:
         is below this matters (a clearance hinge): there the very floats, elsewhere a distance ≥ it; a
         field of many obstacles then measures each point against its tile's only (obstacle_tiles.py)."""
         pos = np.asarray(points, float)
-        if below is None or len(self) < obstacle_tiles.TILES_FROM or not len(pos):
+        tiles = self._tiles(below) if len(pos) else None
+        if tiles is None:
             d, normals = self.distances_and_normals(pos)
             k = d.argmin(1)
             rows = np.arange(len(d))
             return d[rows, k], normals[rows, k]
-        key = ("tiles", float(below), "numpy")
+        key = ("tiles", tiles.cap, "numpy")
         if key not in self._cache:
-            tiles = obstacle_tiles.ObstacleTiles(self, float(below))
             pad = obstacle_tiles.padded_array
             far = obstacle_tiles.SENTINEL_M
-            self._cache[key] = (tiles, (pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
-                                      (pad(self.box_centers, far), pad(self.box_half, 0.0), pad(self.box_cos, 1.0),
-                                       pad(self.box_sin, 0.0)))  # fmt: skip
-        tiles, circles, boxes = self._cache[key]
+            self._cache[key] = ((pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
+                                (pad(self.box_centers, far), pad(self.box_half, 0.0), pad(self.box_cos, 1.0),
+                                 pad(self.box_sin, 0.0)))  # fmt: skip
+        circles, boxes = self._cache[key]
         tile = tiles.tile_index(pos)
         ds, gs = [], []
         if len(self.circle_radii):  # (circles first, then boxes, each list ascending: the full order)
@@ -216,8 +216,9 @@ class ObstacleField:
         import torch
 
         cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
-        if below is not None and len(self) >= obstacle_tiles.TILES_FROM and points.numel():
-            return self._sdf_torch_tiled(points, float(below))
+        tiles = self._tiles(below) if points.numel() else None
+        if tiles is not None:
+            return self._sdf_torch_tiled(points, tiles)
         out = torch.full(points.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)
         if cr.numel():
             out = torch.minimum(out, _circle_distances(points[..., None, :], cc, cr).min(dim=-1).values)
@@ -225,20 +226,30 @@ class ObstacleField:
             out = torch.minimum(out, _box_distances_torch(points[..., None, :], bc, bh, bcos, bsin).min(dim=-1).values)
         return out
 
-    def _sdf_torch_tiled(self, points, below: float):
-        """sdf_torch(points, below) of a field of many obstacles: each point against its tile's."""
+    def _tiles(self, below: float | None):
+        """The tile lists for this cap (obstacle_tiles.py), made once; None where the field is
+        measured whole (no cap, few obstacles, or big obstacles over too many tiles)."""
+        if below is None or len(self) < obstacle_tiles.TILES_FROM:
+            return None
+        key = ("tiles", float(below))
+        if key not in self._cache:
+            tiles = obstacle_tiles.ObstacleTiles(self, float(below))
+            self._cache[key] = tiles if tiles.boxes is not None else None
+        return self._cache[key]
+
+    def _sdf_torch_tiled(self, points, tiles: obstacle_tiles.ObstacleTiles):
+        """sdf_torch(points, below) of a field of many obstacles: each point against its tile's (tiles:
+        _tiles(below))."""
         import torch
 
-        key = ("tiles", below, str(points.device), points.dtype)
+        key = ("tiles", tiles.cap, str(points.device), points.dtype)
         if key not in self._cache:
-            tiles = obstacle_tiles.ObstacleTiles(self, below)
             far = obstacle_tiles.SENTINEL_M
             cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
             pad = obstacle_tiles.padded
-            self._cache[key] = (tiles, torch.as_tensor(tiles.circles), torch.as_tensor(tiles.boxes),
-                                      (pad(cc, far), pad(cr, 0.0)),
-                                      (pad(bc, far), pad(bh, 0.0), pad(bcos, 1.0), pad(bsin, 0.0)))  # fmt: skip
-        tiles, circle_lists, box_lists, circles, boxes = self._cache[key]
+            self._cache[key] = (torch.as_tensor(tiles.circles), torch.as_tensor(tiles.boxes),
+                                (pad(cc, far), pad(cr, 0.0)), (pad(bc, far), pad(bh, 0.0), pad(bcos, 1.0), pad(bsin, 0.0)))  # fmt: skip
+        circle_lists, box_lists, circles, boxes = self._cache[key]
         flat = points.reshape(-1, 2)
         tile = tiles.tile_of(flat)
         out = torch.full(flat.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)

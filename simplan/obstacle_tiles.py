@@ -24,15 +24,18 @@ import numpy as np
 TILES_FROM = 64  # obstacles: fewer are measured all at once (the tiles' gathers cost more there)
 MARGIN_M = 0.01  # the bounding boxes are grown by the cap and this (float rounding of the test itself)
 TILES_MAX = 1 << 16  # tiles at most: a larger map gets larger tiles
+ENTRIES_MAX = 1 << 22  # (obstacle, tile) entries at most (big obstacles overlapping): else measured whole
 SENTINEL_M = 1e9  # where the padded entries of a tile's list sit (farther than any cap)
 
 
 class ObstacleTiles:
     """The tile lists of one obstacle field for one cap: per tile the indices (ascending) of its
-    circles and of its boxes, padded with the index of a far sentinel."""
+    circles and of its boxes, padded with the index of a far sentinel (both None where the lists would
+    hold more than ENTRIES_MAX entries: big obstacles over many tiles; the field is then measured whole)."""
 
     def __init__(self, field, cap: float):
-        reach = float(cap) + MARGIN_M
+        self.cap = float(cap)
+        reach = self.cap + MARGIN_M
         lo, hi = field.bounding_boxes()
         lo, hi = lo - reach, hi + reach
         self.origin = lo.min(axis=0)
@@ -46,23 +49,28 @@ class ObstacleTiles:
         last = np.floor((hi - self.origin) / side).astype(np.int64)
         first = np.clip(first, 0, np.array(self.shape) - 1)
         last = np.clip(last, 0, np.array(self.shape) - 1)
+        self.entries = int(((last - first + 1)[:, 0] * (last - first + 1)[:, 1]).sum())
+        if self.entries > ENTRIES_MAX:
+            self.circles = self.boxes = None
+            return
         nc = len(field.circle_radii)
         self.circles = self._lists(first[:nc], last[:nc])
         self.boxes = self._lists(first[nc:], last[nc:])
 
     def _lists(self, first: np.ndarray, last: np.ndarray) -> np.ndarray:
-        """(tiles, K) obstacle indices per tile, ascending, padded with len(obstacles) (the sentinel)."""
-        tiles = self.shape[0] * self.shape[1]
-        count = len(first)
-        per_tile: list[list[int]] = [[] for _ in range(tiles)]
-        for k in range(count):  # (obstacles in index order: each tile's list comes out ascending)
-            for ix in range(first[k, 0], last[k, 0] + 1):
-                for iy in range(first[k, 1], last[k, 1] + 1):
-                    per_tile[ix * self.shape[1] + iy].append(k)
-        width = max([len(x) for x in per_tile] + [1])
-        out = np.full((tiles, width), count, np.int64)
-        for t, x in enumerate(per_tile):
-            out[t, : len(x)] = x
+        """(tiles, K) obstacle indices per tile, ascending, padded with len(obstacles) (the sentinel).
+        first/last: each obstacle's first and last tile (x, y), inclusive."""
+        tiles, count = self.shape[0] * self.shape[1], len(first)
+        size = last - first + 1  # (M, 2) tiles along x and y
+        per = size[:, 0] * size[:, 1]
+        k = np.repeat(np.arange(count), per)  # every (obstacle, tile) entry, obstacles ascending
+        r = np.arange(len(k)) - np.repeat(np.cumsum(per) - per, per)  # the entry's place in its rectangle
+        tile = (first[k, 0] + r // size[k, 1]) * self.shape[1] + first[k, 1] + r % size[k, 1]
+        order = np.argsort(tile, kind="stable")  # by tile, obstacles still ascending within one
+        tile, k = tile[order], k[order]
+        counts = np.bincount(tile, minlength=tiles)
+        out = np.full((tiles, max(int(counts.max(initial=0)), 1)), count, np.int64)
+        out[tile, np.arange(len(tile)) - np.repeat(np.cumsum(counts) - counts, counts)] = k
         return out
 
     def tile_of(self, points):

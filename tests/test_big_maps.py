@@ -174,3 +174,16 @@ class _Whole:
 
     def nearest(self, points, below=None):
         return self.field.nearest(points)
+
+
+def test_too_many_tile_entries_measure_the_field_whole(monkeypatch):
+    """Big obstacles over many tiles would make long lists (ENTRIES_MAX): then every point is measured
+    against every obstacle, as without a cap."""
+    from simplan import obstacle_tiles
+
+    monkeypatch.setattr(obstacle_tiles, "ENTRIES_MAX", 10)
+    field = _mixed_field(seed=12)
+    x = torch.as_tensor(np.random.default_rng(13).uniform(-3, 45, (500, 2)))
+    assert torch.equal(field.sdf_torch(x, below=0.4), field.sdf_torch(x))
+    d, n = field.nearest(x.numpy(), below=0.4)
+    assert np.array_equal(d, field.nearest(x.numpy())[0])
