@@ -163,10 +163,13 @@ def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_l
     field = scenario.obstacle_field
     if len(field) and t > 1:
         a, b = p[:, :-1].reshape(-1, 2), p[:, 1:].reshape(-1, 2)
-        need_all = np.minimum(clr, field.sdf(p[:, 0]) - 1e-9)  # (N,)
+        # (only SDF values below clr + margin, or below clr + the longest half segment, decide anything:
+        # the SDF is asked for those only, the very floats there)
+        need_all = np.minimum(clr, field.sdf(p[:, 0], below=clr + _BOX_MARGIN_M) - 1e-9)  # (N,)
         need = np.repeat(need_all, t - 1)
         half = 0.5 * np.linalg.norm(b - a, axis=-1)
-        near = np.minimum(field.sdf(a), field.sdf(b)) - half < need  # 1-Lipschitz: others stay clear
+        reach = clr + float(half.max(initial=0.0)) + _BOX_MARGIN_M
+        near = np.minimum(field.sdf(a, below=reach), field.sdf(b, below=reach)) - half < need  # 1-Lipschitz
         idx = np.flatnonzero(near)
         if len(idx):
             # (only depths > 0 count, so only values below the clearance: need ≤ clr)

@@ -44,6 +44,7 @@ Obstacle = Circle | Box
 
 
 _SDF_PAIRS_PER_CHUNK = 1_000_000  # point-obstacle pairs per vectorised SDF evaluation (~100 MB of temporaries)
+_TILED_POINTS_PER_CHUNK = 65_536  # points per tiled evaluation (times their tiles' list lengths)
 
 
 class ObstacleField:
@@ -64,12 +65,17 @@ class ObstacleField:
     def __len__(self) -> int:
         return len(self.obstacles)
 
-    def sdf(self, points: np.ndarray) -> np.ndarray:
+    def sdf(self, points: np.ndarray, below: float | None = None) -> np.ndarray:
         """Signed distance (..., ) of points (..., 2); +inf when there are no obstacles. Evaluated in
         chunks of points so that points × obstacles stays bounded (a 100 s execution among 2,500 grid-map
-        boxes asked for 12 GB at once); each value is the same elementwise expression either way."""
+        boxes asked for 12 GB at once); each value is the same elementwise expression either way.
+        below: only values below this are wanted: there the very floats, elsewhere a value ≥ it (a
+        field of many obstacles then measures each point against its tile's: obstacle_tiles.py)."""
         p = np.asarray(points, float)
         flat = p.reshape(-1, 2)
+        tiles = self._tiles(below) if len(flat) else None
+        if tiles is not None:
+            return self._sdf_tiled(flat, tiles).reshape(p.shape[:-1])
         step = max(1, _SDF_PAIRS_PER_CHUNK // max(1, len(self)))
         if len(flat) <= step:
             return self._sdf(p)
@@ -81,11 +87,38 @@ class ObstacleField:
     def _sdf(self, p: np.ndarray) -> np.ndarray:
         out = np.full(p.shape[:-1], np.inf)
         if len(self.circle_radii):
-            d = np.linalg.norm(p[..., None, :] - self.circle_centers, axis=-1) - self.circle_radii
-            out = np.minimum(out, d.min(axis=-1))
+            out = np.minimum(out, _circle_signed(p[..., None, :], self.circle_centers, self.circle_radii).min(axis=-1))
         if len(self.box_half):
             out = np.minimum(out, self._box_distances(p[..., None, :] - self.box_centers).min(axis=-1))
         return out
+
+    def _sdf_tiled(self, flat: np.ndarray, tiles) -> np.ndarray:
+        """sdf(flat, below) of points (P, 2) against their tiles' obstacles (tiles: _tiles(below))."""
+        circles, boxes = self._padded(tiles)
+        tile = tiles.tile_index(flat)
+        out = np.full(len(flat), np.inf)
+        for k in range(0, len(flat), _TILED_POINTS_PER_CHUNK):
+            sl, t = slice(k, k + _TILED_POINTS_PER_CHUNK), tile[k : k + _TILED_POINTS_PER_CHUNK]
+            p = flat[sl, None, :]
+            if len(self.circle_radii):
+                cc, cr = (x[tiles.circles[t]] for x in circles)
+                out[sl] = np.minimum(out[sl], _circle_signed(p, cc, cr).min(axis=-1))
+            if len(self.box_half):
+                bc, bh, bcos, bsin = (x[tiles.boxes[t]] for x in boxes)
+                out[sl] = np.minimum(out[sl], _box_signed(p - bc, bh, bcos, bsin).min(axis=-1))
+        return out
+
+    def _padded(self, tiles) -> tuple:
+        """(circle params, box params) with the far sentinel appended (what a tile list's padding
+        points at), made once per cap."""
+        key = ("tiles", tiles.cap, "numpy")
+        if key not in self._cache:
+            pad = obstacle_tiles.padded_array
+            far = obstacle_tiles.SENTINEL_M
+            self._cache[key] = ((pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
+                                (pad(self.box_centers, far), pad(self.box_half, 0.0), pad(self.box_cos, 1.0),
+                                 pad(self.box_sin, 0.0)))  # fmt: skip
+        return self._cache[key]
 
     def _box_distances(self, rel: np.ndarray) -> np.ndarray:
         """Signed distance to every box of offsets `rel` (..., B, 2) from the box centres."""
@@ -161,14 +194,7 @@ class ObstacleField:
             k = d.argmin(1)
             rows = np.arange(len(d))
             return d[rows, k], normals[rows, k]
-        key = ("tiles", tiles.cap, "numpy")
-        if key not in self._cache:
-            pad = obstacle_tiles.padded_array
-            far = obstacle_tiles.SENTINEL_M
-            self._cache[key] = ((pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
-                                (pad(self.box_centers, far), pad(self.box_half, 0.0), pad(self.box_cos, 1.0),
-                                 pad(self.box_sin, 0.0)))  # fmt: skip
-        circles, boxes = self._cache[key]
+        circles, boxes = self._padded(tiles)
         tile = tiles.tile_index(pos)
         ds, gs = [], []
         if len(self.circle_radii):  # (circles first, then boxes, each list ascending: the full order)
@@ -268,6 +294,12 @@ def _circle_distances(p, cc, cr):
 
     diff = p - cc
     return torch.sqrt((diff * diff).sum(-1) + 1e-12) - cr
+
+
+def _circle_signed(p: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """Signed distance (sdf's: the norm of the offset) of points p (..., 1, 2) to circles (centres
+    (..., C, 2), radii (..., C))."""
+    return np.linalg.norm(p - centers, axis=-1) - radii
 
 
 def _box_signed(rel: np.ndarray, half: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarray:

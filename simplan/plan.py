@@ -245,7 +245,14 @@ def min_obstacle_clearance(positions: np.ndarray, obstacle_field) -> float:
     """
     if len(obstacle_field) == 0:
         return float("inf")
-    return float(min(obstacle_field.sdf(segment_points(p)).min() for p in positions))
+    points = np.concatenate([segment_points(p) for p in positions])
+    # below NEAR_M the tiled SDF's minimum is the very float (every value is ≥ the true one, the
+    # nearest point's is the true one); only a path that never comes that near is measured whole
+    low = float(obstacle_field.sdf(points, below=_CLEARANCE_NEAR_M).min())
+    return low if low < _CLEARANCE_NEAR_M else float(obstacle_field.sdf(points).min())
+
+
+_CLEARANCE_NEAR_M = 2.0
 
 
 def plan_metrics(plan: Plan, scenario) -> dict:

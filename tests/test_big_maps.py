@@ -187,3 +187,26 @@ def test_too_many_tile_entries_measure_the_field_whole(monkeypatch):
     assert torch.equal(field.sdf_torch(x, below=0.4), field.sdf_torch(x))
     d, n = field.nearest(x.numpy(), below=0.4)
     assert np.array_equal(d, field.nearest(x.numpy())[0])
+
+
+def test_numpy_sdf_below_a_cap_and_the_plan_clearance():
+    """ObstacleField.sdf(points, below): the very floats of the full SDF below the cap, ≥ it elsewhere;
+    plan.min_obstacle_clearance (tiled below 2 m, whole where a plan never comes that near) is the
+    minimum over every robot's dense samples measured whole."""
+    from simplan.geometry import segment_points
+    from simplan.plan import min_obstacle_clearance
+
+    rng = np.random.default_rng(14)
+    for field, size in ((_mixed_field(seed=15), 45.0), (load_scenario(ROOM).obstacle_field, 34.0)):
+        p = rng.uniform(-3, size + 3, (4000, 2))
+        full = field.sdf(p)
+        for below in (0.4, 2.0):
+            tiled = field.sdf(p, below=below)
+            near = full < below
+            assert 200 < near.sum() < len(p)
+            assert np.array_equal(tiled[near], full[near]) and (tiled[~near] >= below).all()
+        paths = np.cumsum(rng.normal(0, 0.5, (3, 40, 2)), axis=1) + rng.uniform(5, size - 5, (3, 1, 2))
+        far = np.stack([np.linspace([-60.0, -60.0], [-50.0, -60.0], 40)])  # > 2 m from every obstacle
+        for plan in (paths, far):
+            whole = min(field.sdf(segment_points(q)).min() for q in plan)
+            assert min_obstacle_clearance(plan, field) == whole
