@@ -177,3 +177,19 @@ def test_first_true_of_each_row_equals_argmax():
         sliced = hit[::2]  # (a view that is not contiguous)
         found, idx = _first_true(chunk)(sliced)
         assert np.array_equal(idx, np.argmax(sliced, 1)[found])
+
+
+def test_meeting_records_on_a_dense_plan_with_its_larger_chunks():
+    """A dense plan (distance/step over DENSE_FROM: chunks of want/8 samples, not 16): the plain
+    records, with two robots that pass each other slowly and one that never moves."""
+    from simplan.timing import meetings
+
+    t = np.linspace(0.0, 1.0, 1500)[:, None]
+    walks = np.stack([np.c_[-3 + 6 * t, 0.3 * np.sin(7 * t)], np.c_[3 - 6 * t, 0.5 + 0 * t],
+                      np.zeros((1500, 2)) + [0.0, 1.2]])  # fmt: skip
+    step = np.linalg.norm(np.diff(walks, axis=1), axis=-1).max()
+    for d in (0.6, 1.0):
+        assert d / step > meetings.DENSE_FROM
+        want = _plain_records(walks, d)
+        assert len(want.fol) > 10  # (records: the first meetings, not every close pair)
+        assert _same(meeting_records(walks, d), want)

@@ -82,6 +82,12 @@ class Records(NamedTuple):
 # by one: orca-bias distance/step 13, chunks of 8/10/12/14/16 cost 0.41/0.38/0.36/0.35/0.33 s,
 # prioritized-astar (11) and diffusion (8) 0.12 s at all of them)
 CHUNKS = (4, 16)
+# ... except on dense plans (distance/step over DENSE_FROM: every cached plan has at most 56): there
+# chunks of 16 samples each have distance/(16·step) of their own robot's chunks within the distance, and
+# the k-d tree lists all those pairs before they are dropped (a 2-robot plan of 100 000 waypoints 0.001 s
+# apart: 1.2 GB). Chunks of want/8 samples (a power of two, at most DENSE_CHUNK_MAX) keep that to ~8.
+DENSE_FROM = 128
+DENSE_CHUNK_MAX = 1024
 _GROUPS_PER_PASS = 8192  # groups per pass of the loop at chunks of 8 (× 64 / chunk² at others): small temporaries
 
 
@@ -110,8 +116,11 @@ def meeting_records(grid_positions: np.ndarray, distance: float, chunk: int | No
     if chunk is None:
         dx, dy = np.diff(grid_positions[..., 0], axis=1), np.diff(grid_positions[..., 1], axis=1)
         step = float(np.sqrt((dx * dx + dy * dy).max())) if g > 1 else 0.0
-        want = distance / step if step > 0 else CHUNKS[1]  # (a power of two: rows of whole integers)
-        chunk = int(np.clip(2 ** int(np.ceil(np.log2(max(want, 1.0)))), *CHUNKS))
+        want = distance / step if step > 0 else DENSE_FROM + 1  # (nobody moves: every sample meets)
+        if want > DENSE_FROM:
+            chunk = int(min(2 ** int(np.ceil(np.log2(want / 8))), DENSE_CHUNK_MAX))
+        else:  # (a power of two: rows of whole integers)
+            chunk = int(np.clip(2 ** int(np.ceil(np.log2(max(want, 1.0)))), *CHUNKS))
     nc = -(-g // chunk)
     pts = grid_positions
     if nc * chunk > g:  # pad with the last sample: the circles stay the same, and a follower's first
