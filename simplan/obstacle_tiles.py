@@ -77,7 +77,9 @@ class ObstacleTiles:
         """Tile index of each point (P, 2) (a torch tensor; outside: the nearest border tile)."""
         import torch
 
-        cell = torch.floor((points.detach() - torch.as_tensor(self.origin, dtype=points.dtype)) / self.side)
+        # (in float64 whatever the points' dtype: far from the origin float32 rounding alone could reach the margin)
+        p = points.detach().to(torch.float64)
+        cell = torch.floor((p - torch.as_tensor(self.origin, dtype=torch.float64)) / self.side)
         ix = cell[:, 0].clamp(0, self.shape[0] - 1).long()
         iy = cell[:, 1].clamp(0, self.shape[1] - 1).long()
         return ix * self.shape[1] + iy

@@ -210,3 +210,18 @@ def test_numpy_sdf_below_a_cap_and_the_plan_clearance():
         for plan in (paths, far):
             whole = min(field.sdf(segment_points(q)).min() for q in plan)
             assert min_obstacle_clearance(plan, field) == whole
+
+
+def test_tiled_sdf_far_from_the_origin_in_float32():
+    """A map 1000 km from the origin and float32 points (their spacing there is 6 cm, past the tiles'
+    1 cm margin): the values below the cap are still the full SDF's (the tile of a point is found in
+    float64; a guard only: this sample passed with the float32 tile arithmetic too)."""
+    rng = np.random.default_rng(16)
+    shift = 1.0e6
+    base = _mixed_field(seed=17)
+    field = ObstacleField([Circle((o.center[0] + shift, o.center[1] + shift), o.radius) if isinstance(o, Circle)
+                           else Box((o.center[0] + shift, o.center[1] + shift), o.size, o.yaw) for o in base.obstacles])  # fmt: skip
+    x = torch.as_tensor(rng.uniform(-3, 45, (6000, 2)) + shift, dtype=torch.float32)
+    full, tiled = field.sdf_torch(x), field.sdf_torch(x, below=0.4)
+    near = full < 0.4
+    assert near.sum() > 300 and torch.equal(full[near], tiled[near]) and bool((tiled[~near] >= 0.4).all())
