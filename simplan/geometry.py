@@ -85,58 +85,48 @@ class ObstacleField:
         return out.reshape(p.shape[:-1])
 
     def _sdf(self, p: np.ndarray) -> np.ndarray:
-        out = np.full(p.shape[:-1], np.inf)
-        if len(self.circle_radii):
-            out = np.minimum(out, _circle_signed(p[..., None, :], self.circle_centers, self.circle_radii).min(axis=-1))
-        if len(self.box_half):
-            out = np.minimum(out, self._box_distances(p[..., None, :] - self.box_centers).min(axis=-1))
-        return out
+        return _sdf_of(p[..., None, :], *self._arrays())
+
+    def _arrays(self) -> tuple:
+        """(circles, boxes): (centres, radii) and (centres, half sizes, cos, sin) of the yaw, or None
+        for a kind the field has none of (the expressions below take these, or their tile lists')."""
+        circles = (self.circle_centers, self.circle_radii) if len(self.circle_radii) else None
+        boxes = (self.box_centers, self.box_half, self.box_cos, self.box_sin) if len(self.box_half) else None
+        return circles, boxes
 
     def _sdf_tiled(self, flat: np.ndarray, tiles) -> np.ndarray:
         """sdf(flat, below) of points (P, 2) against their tiles' obstacles (tiles: _tiles(below))."""
-        circles, boxes = self._padded(tiles)
         tile = tiles.tile_index(flat)
-        out = np.full(len(flat), np.inf)
+        out = np.empty(len(flat))
         for k in range(0, len(flat), _TILED_POINTS_PER_CHUNK):
-            sl, t = slice(k, k + _TILED_POINTS_PER_CHUNK), tile[k : k + _TILED_POINTS_PER_CHUNK]
-            p = flat[sl, None, :]
-            if len(self.circle_radii):
-                cc, cr = (x[tiles.circles[t]] for x in circles)
-                out[sl] = np.minimum(out[sl], _circle_signed(p, cc, cr).min(axis=-1))
-            if len(self.box_half):
-                bc, bh, bcos, bsin = (x[tiles.boxes[t]] for x in boxes)
-                out[sl] = np.minimum(out[sl], _box_signed(p - bc, bh, bcos, bsin).min(axis=-1))
+            sl = slice(k, k + _TILED_POINTS_PER_CHUNK)
+            out[sl] = _sdf_of(flat[sl, None, :], *self._gathered(tiles, tile[sl]))
         return out
 
-    def _padded(self, tiles) -> tuple:
-        """(circle params, box params) with the far sentinel appended (what a tile list's padding
-        points at), made once per cap."""
-        key = ("tiles", tiles.cap, "numpy")
-        if key not in self._cache:
-            pad = obstacle_tiles.padded_array
+    def _padded(self) -> tuple:
+        """_arrays() with a far sentinel appended to each (what a tile list's padding points at)."""
+        if "padded" not in self._cache:
             far = obstacle_tiles.SENTINEL_M
-            self._cache[key] = ((pad(self.circle_centers, far), pad(self.circle_radii, 0.0)),
-                                (pad(self.box_centers, far), pad(self.box_half, 0.0), pad(self.box_cos, 1.0),
-                                 pad(self.box_sin, 0.0)))  # fmt: skip
-        return self._cache[key]
+            fills = ((far, 0.0), (far, 0.0, 1.0, 0.0))  # (far away, no size, no yaw)
+            self._cache["padded"] = tuple(
+                None if arrays is None else tuple(np.concatenate([a, np.full((1,) + a.shape[1:], f)]) for a, f in zip(arrays, fill))
+                for arrays, fill in zip(self._arrays(), fills)
+            )  # fmt: skip
+        return self._cache["padded"]
 
-    def _box_distances(self, rel: np.ndarray) -> np.ndarray:
-        """Signed distance to every box of offsets `rel` (..., B, 2) from the box centres."""
-        return _box_signed(rel, self.box_half, self.box_cos, self.box_sin)
+    def _gathered(self, tiles, tile: np.ndarray) -> tuple:
+        """_arrays() of each point's tile list: (P, K, ...) arrays (tile: each point's tile index)."""
+        circles, boxes = self._padded()
+        return (None if circles is None else tuple(a[tiles.circles[tile]] for a in circles),
+                None if boxes is None else tuple(a[tiles.boxes[tile]] for a in boxes))  # fmt: skip
 
     def distances_each(self, points: np.ndarray) -> np.ndarray:
         """Signed distance of point m to obstacle m: points (..., M, 2), one per obstacle (circles first,
         then boxes) → (..., M). The swept plan check evaluates each obstacle at its own point along a
         segment; asking every point about every obstacle would cost M² there."""
         p = np.asarray(points, float)
-        nc = len(self.circle_radii)
-        out = np.empty(p.shape[:-1])
-        if nc:
-            q = p[..., :nc, :] - self.circle_centers
-            out[..., :nc] = np.hypot(q[..., 0], q[..., 1]) - self.circle_radii
-        if len(self.box_half):
-            out[..., nc:] = self._box_distances(p[..., nc:, :] - self.box_centers)
-        return out
+        which = np.broadcast_to(np.arange(len(self)), p.shape[:-1]).reshape(-1)
+        return self.distances_to(p.reshape(-1, 2), which).reshape(p.shape[:-1])
 
     def distances_to(self, points: np.ndarray, which: np.ndarray) -> np.ndarray:
         """Signed distance of point k to obstacle which[k] (indices as in distances_each: circles
@@ -168,19 +158,7 @@ class ObstacleField:
         """Per-obstacle signed distance (N, M) of points (N, 2) and its unit gradient (N, M, 2), circles
         first, then boxes; the min over M is `sdf`. Inside a box the gradient is the nearest face's normal.
         The safety filter's obstacle barriers need every obstacle's distance and normal, not just the min."""
-        pos = np.asarray(points, float)[:, None, :]
-        ds, gs = [], []
-        if len(self.circle_radii):
-            d, g = _circle_distances_normals(pos, self.circle_centers, self.circle_radii)
-            ds.append(d)
-            gs.append(g)
-        if len(self.box_half):
-            d, g = _box_distances_normals(pos, self.box_centers, self.box_half, self.box_cos, self.box_sin)
-            ds.append(d)
-            gs.append(g)
-        if not ds:
-            return np.zeros((len(pos), 0)), np.zeros((len(pos), 0, 2))
-        return np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
+        return _distances_normals_of(np.asarray(points, float)[:, None, :], *self._arrays())
 
     def nearest(self, points, below: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(signed distance (N,), its unit gradient (N, 2)) of the nearest obstacle of each point (N, 2):
@@ -189,44 +167,23 @@ class ObstacleField:
         field of many obstacles then measures each point against its tile's only (obstacle_tiles.py)."""
         pos = np.asarray(points, float)
         tiles = self._tiles(below) if len(pos) else None
-        if tiles is None:
-            d, normals = self.distances_and_normals(pos)
-            k = d.argmin(1)
-            rows = np.arange(len(d))
-            return d[rows, k], normals[rows, k]
-        circles, boxes = self._padded(tiles)
-        tile = tiles.tile_index(pos)
-        ds, gs = [], []
-        if len(self.circle_radii):  # (circles first, then boxes, each list ascending: the full order)
-            idx = tiles.circles[tile]
-            d, g = _circle_distances_normals(pos[:, None, :], *(x[idx] for x in circles))
-            ds.append(d)
-            gs.append(g)
-        if len(self.box_half):
-            idx = tiles.boxes[tile]
-            d, g = _box_distances_normals(pos[:, None, :], *(x[idx] for x in boxes))
-            ds.append(d)
-            gs.append(g)
-        d, normals = np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
+        # (a tile's lists keep the full order, circles first, then boxes, each ascending: the same first)
+        arrays = self._arrays() if tiles is None else self._gathered(tiles, tiles.tile_index(pos))
+        d, normals = _distances_normals_of(pos[:, None, :], *arrays)
         k = d.argmin(1)
         rows = np.arange(len(d))
         return d[rows, k], normals[rows, k]
 
-    def _tensors(self, device, dtype):
-        key = (str(device), dtype)
+    def _tensors(self, device, dtype, padded: bool = False):
+        """_arrays() (or _padded()) as torch tensors, made once per device and dtype."""
+        key = (str(device), dtype, padded)
         if key not in self._cache:
             import torch
 
-            def t(a):
-                return torch.as_tensor(a, device=device, dtype=dtype)
-
-            self._cache[key] = (
-                t(self.circle_centers),
-                t(self.circle_radii),
-                t(self.box_centers),
-                t(self.box_half),
-                t(self.box_cos),
-                t(self.box_sin),
+            arrays = self._padded() if padded else self._arrays()
+            self._cache[key] = tuple(
+                None if kind is None else tuple(torch.as_tensor(a, device=device, dtype=dtype) for a in kind)
+                for kind in arrays
             )
         return self._cache[key]
 
@@ -239,18 +196,10 @@ class ObstacleField:
         (and gradients) of the full SDF, elsewhere some value ≥ it; a field of many obstacles then
         measures each point against the obstacles of its tile only (obstacle_tiles.py).
         """
-        import torch
-
-        cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
         tiles = self._tiles(below) if points.numel() else None
         if tiles is not None:
             return self._sdf_torch_tiled(points, tiles)
-        out = torch.full(points.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)
-        if cr.numel():
-            out = torch.minimum(out, _circle_distances(points[..., None, :], cc, cr).min(dim=-1).values)
-        if bh.numel():
-            out = torch.minimum(out, _box_distances_torch(points[..., None, :], bc, bh, bcos, bsin).min(dim=-1).values)
-        return out
+        return _sdf_torch_of(points[..., None, :], *self._tensors(points.device, points.dtype))
 
     def _tiles(self, below: float | None):
         """The tile lists for this cap (obstacle_tiles.py), made once; None where the field is
@@ -268,24 +217,58 @@ class ObstacleField:
         _tiles(below))."""
         import torch
 
-        key = ("tiles", tiles.cap, str(points.device), points.dtype)
-        if key not in self._cache:
-            far = obstacle_tiles.SENTINEL_M
-            cc, cr, bc, bh, bcos, bsin = self._tensors(points.device, points.dtype)
-            pad = obstacle_tiles.padded
-            self._cache[key] = (torch.as_tensor(tiles.circles), torch.as_tensor(tiles.boxes),
-                                (pad(cc, far), pad(cr, 0.0)), (pad(bc, far), pad(bh, 0.0), pad(bcos, 1.0), pad(bsin, 0.0)))  # fmt: skip
-        circle_lists, box_lists, circles, boxes = self._cache[key]
         flat = points.reshape(-1, 2)
-        tile = tiles.tile_of(flat)
-        out = torch.full(flat.shape[:-1], float("inf"), device=points.device, dtype=points.dtype)
-        if len(self.circle_radii):
-            idx = circle_lists[tile]  # (P, K): this point's tile's circles
-            out = torch.minimum(out, _circle_distances(flat[:, None, :], *(x[idx] for x in circles)).min(dim=-1).values)
-        if len(self.box_half):
-            idx = box_lists[tile]
-            out = torch.minimum(out, _box_distances_torch(flat[:, None, :], *(x[idx] for x in boxes)).min(dim=-1).values)
-        return out.reshape(points.shape[:-1])
+        # (the tile of a point in float64 whatever its dtype: far from the origin float32 rounding alone
+        # could reach the tiles' margin)
+        tile = torch.as_tensor(tiles.tile_index(flat.detach().to(torch.float64).cpu().numpy()), device=points.device)
+        circles, boxes = self._tensors(points.device, points.dtype, padded=True)
+        lists = (tiles.circles, tiles.boxes)
+        gathered = []
+        for kind, rows in zip((circles, boxes), lists):
+            if kind is None:
+                gathered.append(None)
+                continue
+            idx = torch.as_tensor(rows, device=points.device)[tile]  # (P, K): each point's tile's list
+            gathered.append(tuple(a[idx] for a in kind))
+        return _sdf_torch_of(flat[:, None, :], *gathered).reshape(points.shape[:-1])
+
+
+def _sdf_of(p: np.ndarray, circles, boxes) -> np.ndarray:
+    """Signed distance of points p (..., 1, 2) to the nearest of the given obstacles (_arrays()'
+    layout, whole or a tile list's (..., K) gathers); +inf with none."""
+    out = np.full(p.shape[:-2], np.inf)
+    if circles is not None:
+        out = np.minimum(out, _circle_signed(p, *circles).min(axis=-1))
+    if boxes is not None:
+        centers, half, cos, sin = boxes
+        out = np.minimum(out, _box_signed(p - centers, half, cos, sin).min(axis=-1))
+    return out
+
+
+def _distances_normals_of(pos: np.ndarray, circles, boxes) -> tuple[np.ndarray, np.ndarray]:
+    """(signed distance (N, M), unit gradient (N, M, 2)) of points pos (N, 1, 2) to each given obstacle
+    (_arrays()' layout, whole or gathered), circles first, then boxes."""
+    ds, gs = [], []
+    for kind, of in ((circles, _circle_distances_normals), (boxes, _box_distances_normals)):
+        if kind is not None:
+            d, g = of(pos, *kind)
+            ds.append(d)
+            gs.append(g)
+    if not ds:
+        return np.zeros((len(pos), 0)), np.zeros((len(pos), 0, 2))
+    return np.concatenate(ds, axis=1), np.concatenate(gs, axis=1)
+
+
+def _sdf_torch_of(p, circles, boxes):
+    """_sdf_of in torch, smoothed (sdf_torch): p (..., 1, 2), the obstacles as tensors."""
+    import torch
+
+    out = torch.full(p.shape[:-2], float("inf"), device=p.device, dtype=p.dtype)
+    if circles is not None:
+        out = torch.minimum(out, _circle_distances(p, *circles).min(dim=-1).values)
+    if boxes is not None:
+        out = torch.minimum(out, _box_distances_torch(p, *boxes).min(dim=-1).values)
+    return out
 
 
 def _circle_distances(p, cc, cr):

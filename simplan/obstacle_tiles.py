@@ -73,33 +73,9 @@ class ObstacleTiles:
         out[tile, np.arange(len(tile)) - np.repeat(np.cumsum(counts) - counts, counts)] = k
         return out
 
-    def tile_of(self, points):
-        """Tile index of each point (P, 2) (a torch tensor; outside: the nearest border tile)."""
-        import torch
-
-        # (in float64 whatever the points' dtype: far from the origin float32 rounding alone could reach the margin)
-        p = points.detach().to(torch.float64)
-        cell = torch.floor((p - torch.as_tensor(self.origin, dtype=torch.float64)) / self.side)
-        ix = cell[:, 0].clamp(0, self.shape[0] - 1).long()
-        iy = cell[:, 1].clamp(0, self.shape[1] - 1).long()
-        return ix * self.shape[1] + iy
-
     def tile_index(self, points: np.ndarray) -> np.ndarray:
-        """tile_of for a numpy array of points (P, 2)."""
+        """Tile index of each point (P, 2) (outside the tiled area: the nearest border tile)."""
         cell = np.floor((points - self.origin) / self.side)
         ix = np.clip(cell[:, 0], 0, self.shape[0] - 1).astype(np.int64)
         iy = np.clip(cell[:, 1], 0, self.shape[1] - 1).astype(np.int64)
         return ix * self.shape[1] + iy
-
-
-def padded(values, fill: float):
-    """values (M, ...) with one sentinel row `fill` appended (what a tile list's padding points at)."""
-    import torch
-
-    return torch.cat([values, torch.full((1,) + tuple(values.shape[1:]), fill, dtype=values.dtype)])
-
-
-
-def padded_array(values: np.ndarray, fill: float) -> np.ndarray:
-    """padded for numpy arrays."""
-    return np.concatenate([values, np.full((1,) + values.shape[1:], fill)])
