@@ -41,6 +41,7 @@ DT = 0.1  # s, ORCA step and plan waypoint spacing
 MARGIN = MARGINS.orca
 GOAL_TOL = 0.05  # m, a robot within this of its goal has arrived
 CIRCLE_SIDES = 16  # sides of the polygon standing in for a circle
+CIRCUMRADIUS = 1.0 / math.cos(math.pi / CIRCLE_SIDES)  # that polygon's circumradius per unit of the circle's radius
 NEIGHBOR_DIST = 5.0  # m, agents farther than this are ignored
 TIME_HORIZON = 2.0  # s, horizon of agent-agent avoidance
 TIME_HORIZON_OBST = 1.0  # s, horizon of agent-obstacle avoidance
@@ -116,9 +117,9 @@ class Roadmap:
         polygon (interior_raster.py)."""
         nodes, k = len(self.nodes), len(pts)
         raster = InteriorRaster(field)
-        # outside every polygon: a box's is the box, a circle's lies within 2 % of its radius of it
+        # outside every polygon: a box's is the box, a circle's lies within (CIRCUMRADIUS − 1)·r of it
         top = float(field.circle_radii.max()) if len(field.circle_radii) else 0.0
-        outside = field.sdf(pts) > 0.02 * top + DEEP_M
+        outside = field.sdf(pts) > (CIRCUMRADIUS - 1.0) * top + DEEP_M
         per_chunk = max(1, PAIRS_PER_CHUNK // max(k, 1))
         for a in range(0, nodes, per_chunk):  # rows a.. of the upper triangle, a chunk at a time
             i, j = _upper_rows(a, min(a + per_chunk, nodes), k)

@@ -25,6 +25,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from simplan import obstacle_tiles
 from simplan.errors import UserError
 from simplan.geometry import closest_pair
 from simplan.plan import closest_approach
@@ -93,7 +94,7 @@ def segment_obstacle_clearance(a: np.ndarray, b: np.ndarray, field, within: floa
     pair searched is the same floats either way (the search runs pair by pair, elementwise)."""
     out, frac = np.full((len(a), len(field)), np.inf), np.zeros((len(a), len(field)))
     lo, hi = field.bounding_boxes()
-    reach = math.inf if within is None else float(within) + _BOX_MARGIN_M
+    reach = math.inf if within is None else float(within) + obstacle_tiles.MARGIN_M
     s_lo, s_hi = np.minimum(a, b) - reach, np.maximum(a, b) + reach
     for k in range(0, len(a), _SEGMENTS_PER_CHUNK):  # (S × M pairs a chunk at a time)
         sl = slice(k, k + _SEGMENTS_PER_CHUNK)
@@ -105,7 +106,6 @@ def segment_obstacle_clearance(a: np.ndarray, b: np.ndarray, field, within: floa
     return out, frac
 
 
-_BOX_MARGIN_M = 0.01  # the bounding-box test's slack (float rounding of the test itself)
 _SEGMENTS_PER_CHUNK = 4096
 
 
@@ -118,9 +118,9 @@ def _pairs_clearance(a: np.ndarray, e: np.ndarray, obs: np.ndarray, field):
 
     lo, hi = np.zeros(len(a)), np.ones(len(a))
     g = (math.sqrt(5.0) - 1.0) / 2.0
-    for _ in range(44):  # (segment_obstacle_clearance's steps)
+    for _ in range(44):  # the bracket shrinks by 0.618 per step: 0.618^44 < 1e-9
         x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
-        left = f(x1) <= f(x2)
+        left = f(x1) <= f(x2)  # convex: the minimum lies in [lo, x2], else in [x1, hi]
         hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
     t = 0.5 * (lo + hi)
     ends = np.stack([field.distances_to(a, obs), field.distances_to(a + e, obs), f(t)])
@@ -165,10 +165,10 @@ def check_plan(positions, scenario, dt: float, margins: Margins = MARGINS, max_l
         a, b = p[:, :-1].reshape(-1, 2), p[:, 1:].reshape(-1, 2)
         # (only SDF values below clr + margin, or below clr + the longest half segment, decide anything:
         # the SDF is asked for those only, the very floats there)
-        need_all = np.minimum(clr, field.sdf(p[:, 0], below=clr + _BOX_MARGIN_M) - 1e-9)  # (N,)
+        need_all = np.minimum(clr, field.sdf(p[:, 0], below=clr + obstacle_tiles.MARGIN_M) - 1e-9)  # (N,)
         need = np.repeat(need_all, t - 1)
         half = 0.5 * np.linalg.norm(b - a, axis=-1)
-        reach = clr + float(half.max(initial=0.0)) + _BOX_MARGIN_M
+        reach = clr + float(half.max(initial=0.0)) + obstacle_tiles.MARGIN_M
         near = np.minimum(field.sdf(a, below=reach), field.sdf(b, below=reach)) - half < need  # 1-Lipschitz
         idx = np.flatnonzero(near)
         if len(idx):

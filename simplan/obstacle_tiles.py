@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 TILES_FROM = 64  # obstacles: fewer are measured all at once (the tiles' gathers cost more there)
-MARGIN_M = 0.01  # the bounding boxes are grown by the cap and this (float rounding of the test itself)
+MARGIN_M = 0.01  # bounding boxes are grown by the cap and this (float rounding of the test itself; also the plan check's)
 TILES_MAX = 1 << 16  # tiles at most: a larger map gets larger tiles
 ENTRIES_MAX = 1 << 22  # (obstacle, tile) entries at most (big obstacles overlapping): else measured whole
 SENTINEL_M = 1e9  # where the padded entries of a tile's list sit (farther than any cap)

@@ -98,8 +98,8 @@ def test_group_path_limits_stay_positive_where_a_member_stands_still():
     grid, _, _ = interaction_grid(fitted, swept_min_distance(plan.positions))
     fits = PathFits(fitted[2], grid)
     members = np.array([0, 1])
-    path, _, dense = joint.group_paths(fits, members, 1.0, 2.0, 10.0)
-    own = joint.member_paths(fits, members, path, *dense)
+    path, combined = joint.group_paths(fits, members, 1.0, 2.0, 10.0)
+    own = joint.member_paths(fits, members, path, combined)
     lims = np.array(path.lims)
     assert np.isfinite(lims).all() and (lims > 0).all()
     assert len(own) == 2 and max(p.fit_error for p in own) < 0.02

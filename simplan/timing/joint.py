@@ -83,13 +83,13 @@ class Joint:
         self.singles = singles
         self.entity_of[singles] = np.arange(len(singles))
         self.entities = [paths[i] for i in singles]
-        self._groups, self._member_paths = [], None  # (fits, members, path, dense) per group; member: path
+        self._fits, self._groups, self._member_paths = fits, [], None  # groups: (members, path, combined)
         self.along = {}  # member: (its dense arc lengths, its group's at the same samples)
         for e, members in enumerate(groups, len(singles)):
             self.entity_of[members] = e
-            path, combined, dense = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max)
+            path, combined = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max)
             self.entities.append(path)
-            self._groups.append((fits, members, path, dense))
+            self._groups.append((members, path, combined))
             for m in members:
                 self.along[int(m)] = (fits.cum[m], combined)
         self.constraints = self._carried(cons)
@@ -100,8 +100,9 @@ class Joint:
         when first asked for: only where the groups' search settled), the others' from `paths`."""
         if self._member_paths is None:
             self._member_paths = {}
-            for fits, members, path, dense in self._groups:
-                self._member_paths.update(zip((int(m) for m in members), member_paths(fits, members, path, *dense)))
+            for members, path, combined in self._groups:
+                own = member_paths(self._fits, members, path, combined)
+                self._member_paths.update(zip((int(m) for m in members), own))
         return [self._member_paths.get(i, p) for i, p in enumerate(paths)]
 
     def _carried(self, cons: Constraints) -> Constraints:
@@ -153,17 +154,14 @@ class Regroup:
 
 
 def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: float):
-    """(the group's path for the search, the group's arc length at each dense sample, (its knots, the
-    dense samples that advance and its arc length there): what member_paths needs). The phase limits per stretch are the smallest of the members' (phase_limits_many
-    of each member's largest |q'|, |q''|, |q'''| there: a phase within each member's limits is within
+    """(the group's path for the search, the group's arc length at each dense sample). The phase limits
+    per stretch are the smallest of the members' (phase_limits_many of each member's largest |q'|, |q''|, |q'''| there: a phase within each member's limits is within
     the smallest), merged as paths.py merges a robot's."""
     x, y = fits.x[members], fits.y[members]
     steps = np.sqrt((np.diff(x, axis=1) ** 2 + np.diff(y, axis=1) ** 2).sum(axis=0))
     combined = np.r_[0.0, np.cumsum(steps)]
     length = float(combined[-1])
-    keep = np.r_[True, np.diff(combined) > 1e-12]
-    at = combined[keep]
-    s_knots = np.linspace(0.0, length, knot_count(length))  # (paths.py's resampling, in 2g columns)
+    keep, at, s_knots = _resampling(combined)
     g = len(members)
     cols = []
     for r in range(g):
@@ -178,14 +176,23 @@ def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: floa
                    for r in range(g)], axis=0)  # fmt: skip
     edges, stretch_lims = merge_stretches({0: (length, lims)})[0]
     path = RobotPath(q, length, np.zeros(2), edges, stretch_lims, combined[fits.grid_idx], 0.0)
-    return path, combined, (s_knots, keep, at)
+    return path, combined
 
 
-def member_paths(fits: PathFits, members, path: RobotPath, s_knots, keep, at) -> list[RobotPath]:
+def _resampling(combined: np.ndarray) -> tuple:
+    """(the dense samples that advance, the group's arc length there, the resampled knots) from the
+    group's arc length at each dense sample (paths.py's resampling, in 2g columns)."""
+    keep = np.r_[True, np.diff(combined) > 1e-12]
+    length = float(combined[-1])
+    return keep, combined[keep], np.linspace(0.0, length, knot_count(length))
+
+
+def member_paths(fits: PathFits, members, path: RobotPath, combined: np.ndarray) -> list[RobotPath]:
     """Each member's path for sampling: its own two columns of the group's path `path` (group_paths',
-    with its knots, dense samples that advance and arc length there), with the group's edges, limits and
-    arc lengths, and its largest distance from its dense samples."""
+    with the group's arc length at each dense sample), with the group's edges, limits and arc lengths,
+    and its largest distance from its dense samples."""
     q, length = path.q, path.length
+    keep, at, s_knots = _resampling(combined)
     h = length / (len(s_knots) - 1)
     own = []
     for r, m in enumerate(members):
