@@ -197,10 +197,11 @@ def cmd_plan(args) -> int:
 
     scenario = _checked_scale(scenario_from_args(args))
     out = check_new_file(args.output, "-o", (".npz", ".txt"))
-    if out.suffix.lower() == ".txt" and scenario.grid is None:
+    solution = out.suffix.lower() == ".txt"  # a grid solution, else a plan file
+    if solution and scenario.grid is None:
         raise UserError(f"-o {limits.short(args.output)}: a .txt grid solution needs a grid map scenario")
     planner, options = _planner_spec(args)
-    if out.suffix.lower() == ".txt":  # known from the planner's class: refused before any planning
+    if solution:  # whether the planner can make one is known from its class: refused before any planning
         from simplan.protocol import plans_grid_solutions
         from simplan.registry import planner_class
 
@@ -213,7 +214,7 @@ def cmd_plan(args) -> int:
     plan = simplan.make_plan(scenario, planner, seed=args.seed, **options)
     wall = time.perf_counter() - t0
     with StagedFile(out) as staged:
-        if out.suffix.lower() == ".txt":
+        if solution:
             from simplan.formats.solution import format_solution
 
             staged.tmp.write_text(format_solution(plan, scenario.grid))
