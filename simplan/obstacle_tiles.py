@@ -49,8 +49,8 @@ class ObstacleTiles:
         last = np.floor((hi - self.origin) / side).astype(np.int64)
         first = np.clip(first, 0, np.array(self.shape) - 1)
         last = np.clip(last, 0, np.array(self.shape) - 1)
-        self.entries = int(((last - first + 1)[:, 0] * (last - first + 1)[:, 1]).sum())
-        if self.entries > ENTRIES_MAX:
+        entries = int(((last - first + 1)[:, 0] * (last - first + 1)[:, 1]).sum())
+        if entries > ENTRIES_MAX:
             self.circles = self.boxes = None
             return
         nc = len(field.circle_radii)

@@ -238,6 +238,9 @@ def min_pairwise_distance(positions: np.ndarray) -> tuple[float, tuple[int, int]
     return best
 
 
+_CLEARANCE_NEAR_M = 2.0  # min_obstacle_clearance asks the SDF below this first (on big maps: the tiles)
+
+
 def min_obstacle_clearance(positions: np.ndarray, obstacle_field) -> float:
     """Smallest SDF of any robot centre along its path (sampled every 2 cm); inf with no obstacles.
 
@@ -250,9 +253,6 @@ def min_obstacle_clearance(positions: np.ndarray, obstacle_field) -> float:
     # nearest point's is the true one); only a path that never comes that near is measured whole
     low = float(obstacle_field.sdf(points, below=_CLEARANCE_NEAR_M).min())
     return low if low < _CLEARANCE_NEAR_M else float(obstacle_field.sdf(points).min())
-
-
-_CLEARANCE_NEAR_M = 2.0
 
 
 def plan_metrics(plan: Plan, scenario) -> dict:
