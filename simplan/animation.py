@@ -114,8 +114,8 @@ class MatplotlibAnimator:
         suffix = path.suffix.lower()
         if suffix not in (".mp4", ".gif"):
             raise UserError(f"animation {path}: use a .mp4 or .gif file name")
-        if not 1 <= fps <= 120:
-            raise UserError(f"animation fps {fps}: use 1 to 120")
+        if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not 1 <= fps <= 120:  # fps="20": TypeError
+            raise UserError(f"animation fps {short(fps)}: use 1 to 120")
         if suffix == ".gif":
             writer = imageio.get_writer(path, mode="I", duration=1000.0 / fps, loop=0)
         else:

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from simplan import limits
 from simplan.errors import UserError
 from simplan.limits import short
 from simplan.plan import Plan
@@ -59,6 +60,7 @@ def load_scenario(spec: str | Path | dict | Scenario) -> Scenario:
     if isinstance(spec, Scenario):
         return spec
     if isinstance(spec, dict):
+        spec = _plain(spec)
         return scenarios.scenario_from_dict(spec, source=_where(spec.get("name", "scenario")))
     if not isinstance(spec, (str, Path)):
         raise UserError(f"scenario: expected a name, a YAML path, a dict or a Scenario, got {type(spec).__name__}")
@@ -90,17 +92,37 @@ def make_scenario(
         raise UserError(f"{where}: starts and goals must be (N, 2) numbers") from None
     if s.ndim != 2 or s.shape[-1] != 2 or s.shape != g.shape:
         raise UserError(f"{where}: starts and goals must both be (N, 2), got {s.shape} and {g.shape}")
+    if isinstance(obstacles, (list, tuple)):  # anything else is refused by the schema ("must be a list")
+        obstacles = [o.to_dict() if hasattr(o, "to_dict") else o for o in obstacles]
     data: dict[str, Any] = {
         "name": name,
         "robot_radius": robot_radius,
         "robots": [{"start": a.tolist(), "goal": b.tolist()} for a, b in zip(s, g)],
-        "obstacles": [o.to_dict() if hasattr(o, "to_dict") else o for o in obstacles],
+        "obstacles": obstacles,
     }
-    if limits:
-        data["limits"] = dict(limits)
-    if events:
-        data["events"] = list(events)
+    if limits is not None:  # as given: limits=5 was dict()'s TypeError, the schema names the field
+        data["limits"] = limits
+    if events is not None:
+        data["events"] = events
     return load_scenario(data)
+
+
+def _plain(value, depth: int = 0):
+    """Numbers and arrays from numpy as the YAML schema's plain numbers and lists: a scenario computed in
+    code (robot_radius=np.float32(0.3), a center that is an array) was refused as "expected a number"."""
+    if depth > 50:
+        raise UserError("scenario: nested more than 50 levels deep")
+    if isinstance(value, dict):
+        return {k: _plain(v, depth + 1) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v, depth + 1) for v in value]
+    if isinstance(value, np.ndarray):
+        if value.size > 10 * limits.ROBOTS_MAX:  # no scenario field holds more numbers than robots' lists
+            return value  # left as is: the schema refuses it by its type, without listing it
+        return _plain(value.tolist(), depth + 1)
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
 def scenario_names() -> list[str]:
@@ -146,6 +168,14 @@ def _seed(seed) -> int:
     return fields.integer(int(seed) if isinstance(seed, np.integer) else seed, "seed", 0, limits.SEED_MAX)
 
 
+def _flag(value, name: str, none: bool = False):
+    """A yes/no argument: True or False (numpy's too; None where `none`). bool("no") is True: a
+    safety_filter="no" ran the filter."""
+    if isinstance(value, (bool, np.bool_)) or (none and value is None):
+        return None if value is None else bool(value)
+    raise UserError(f"{name}: expected True or False{' (or None)' if none else ''}, got {short(value)}")
+
+
 def _timing(timing) -> str:
     """The timing method, checked before any planning (simplan.timing refused it only after the plan)."""
     from simplan.timing import TIMINGS
@@ -179,8 +209,12 @@ def time_plan(plan: Plan, scenario: Scenario | str | dict, **options) -> Referen
     """The plan time-parameterised with ruckig within the scenario's limits: a `simplan.timing.Reference`
     on one team clock at the control rate (options go to `simplan.timing.time_plan`)."""
     from simplan import timing
+    from simplan.plan import check_bounds, coordinate_bound
 
-    return timing.time_plan(plan, load_scenario(scenario).limits, **options)
+    scenario = load_scenario(scenario)
+    if not isinstance(plan, Plan):
+        raise UserError(f"plan: expected a simplan Plan, got {type(plan).__name__}")
+    return timing.time_plan(check_bounds(plan, coordinate_bound(scenario)), scenario.limits, **options)
 
 
 # ---------------------------------------------------------------- running
@@ -217,6 +251,8 @@ def run(
     """
     scenario = load_scenario(scenario)
     seed, timing = _seed(seed), _timing(timing)
+    closed_loop, safety_filter = _flag(closed_loop, "closed_loop"), _flag(safety_filter, "safety_filter", none=True)
+    progress, replan_on_events = _flag(progress, "progress"), _flag(replan_on_events, "replan_on_events")
     video_path, renderer = _prepare_video(video, video_renderer)
     if closed_loop:
         log = log if log is not None else _progress_log(progress)
@@ -240,9 +276,12 @@ def execute(
     """Validate any plan (a Plan or a plan.npz path) in physics: time it, execute it, report.
 
     label: the report's `planner` when the plan's own info names none (default: `file:PATH` or `plan`)."""
-    from simplan.plan import coordinate_bound, load_plan
+    from simplan.plan import check_bounds, coordinate_bound, load_plan
 
     scenario, timing = load_scenario(scenario), _timing(timing)
+    safety_filter, progress = _flag(safety_filter, "safety_filter"), _flag(progress, "progress")
+    if label is not None and not (isinstance(label, str) and label.isprintable() and 0 < len(label) <= 200):
+        raise UserError(f"label: expected a printable name of at most 200 characters, got {short(label)}")
     if isinstance(plan, (str, Path)):
         label = label or f"file:{plan}"
         plan = load_plan(plan, n_robots=scenario.n_robots, coord_max=coordinate_bound(scenario))
@@ -250,6 +289,8 @@ def execute(
         raise UserError(f"plan: expected a simplan Plan or a .npz path, got {type(plan).__name__}")
     if plan.n_robots != scenario.n_robots:
         raise UserError(f"plan has {plan.n_robots} robots, the scenario has {scenario.n_robots}")
+    plan = check_bounds(plan, coordinate_bound(scenario))  # a Plan made in code: a plan file's bounds
+    _warn_off_start(plan, scenario)
     video_path, renderer = _prepare_video(video, video_renderer)
     label = plan.info.get("planner", label or "plan")
     return _execute(scenario, plan, label, plan.info.get("seed"), None, bool(safety_filter), video_path,
@@ -260,10 +301,13 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
     from simplan import pipeline
     from simplan.feasibility import check_plan, describe
     from simplan.outcome import build_report
+    from simplan.plan import check_bounds, coordinate_bound
 
+    plan = check_bounds(plan, coordinate_bound(scenario))  # a Plan made in code: a plan file's bounds
     check = check_plan(plan.positions, scenario, plan.dt)
     if not check["feasible"]:  # said before executing; execution still runs, for diagnosis
         print(f"{scenario.name}: {describe(check)}; executing it anyway for diagnosis", file=sys.stderr)
+
     with _gl_staged(video_path, renderer) as staged:
         reference, execution = pipeline.time_and_execute(
             scenario, plan, video=staged and staged.tmp, progress=progress, safety_filter=safety, timing=timing
@@ -275,6 +319,17 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
     if video_path is not None and renderer == "matplotlib":
         result.report["video"] = str(result.animate(video_path, progress=progress).path)
     return result
+
+
+def _warn_off_start(plan: Plan, scenario: Scenario, tolerance_m: float = 0.1) -> None:
+    """Say so when a plan does not start at the scenario's starts (beyond the goal tolerance): the robots
+    start there, so it is likely a plan for another scenario (it used to run silently, "goals reached 0/2")."""
+    err = np.linalg.norm(plan.positions[:, 0] - scenario.starts, axis=-1)
+    i = int(np.argmax(err))
+    if err[i] > tolerance_m:
+        print(f"{scenario.name}: warning: the plan starts {err[i]:.3g} m from robot {i}'s start "
+              f"({int((err > tolerance_m).sum())} of {len(err)} robots off); is it a plan for this scenario?",
+              file=sys.stderr)  # fmt: skip
 
 
 def _closed_loop(scenario, planner, seed, options, safety, video_path, renderer, progress, replan_period,

@@ -263,6 +263,25 @@ def load_cell(path: Path) -> dict | None:
     return rep if isinstance(rep, dict) and "error" in rep and "seed" in rep else None
 
 
+def _finished(path: Path, scenario: str, spec: dict) -> bool:
+    """Whether the cell at `path` holds a result to keep: finished (not lost) — and computed for the scenario
+    `scenario` names now. A YAML file edited between two runs of a bench kept its old cells: the table
+    showed the old scenario's results under the new one's name. Compared on the keys the cell recorded
+    (a later simplan may record more)."""
+    rep = load_cell(path)
+    if rep is None or rep.get("lost"):
+        return False
+    old = rep.get("scenario_spec")
+    if isinstance(old, dict):
+        changed = next((k for k in old if k != "name" and old[k] != spec.get(k)), None)
+        if changed is not None:
+            raise UserError(
+                f"--scenarios {short(scenario)}: its '{changed}' differs from what the cell {short(path.name)} was "
+                "computed for (the file changed since?); bench it into another folder, or delete its cells"
+            )
+    return True
+
+
 def _save_cell(path: Path, rep: dict) -> None:
     tmp = path.with_name(path.name + ".part")
     tmp.write_text(json.dumps(rep, indent=1, default=json_default))
@@ -304,12 +323,13 @@ def run_bench(
             )
     write_spec(scenarios, variants, out_dir)
     cells_dir.mkdir(parents=True, exist_ok=True)
+    specs = {s: json.loads(json.dumps(loaded[s].to_dict(), default=json_default)) for s in scenarios}
     todo = [
         (s, v, seed)
         for s in scenarios
         for v in variants
         for seed in seeds
-        if (load_cell(paths[s, v.name, seed]) or {"lost": True}).get("lost")
+        if not _finished(paths[s, v.name, seed], s, specs[s])
     ]
     if todo:
         bar = ClusterBar(len(todo), "bench cells", "cell", disable=not progress)

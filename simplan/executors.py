@@ -204,8 +204,12 @@ class RayExecutor:
         self.max_attempts = max_attempts
         self.env = ONE_THREAD_ENV if env is None else env
         self.started = not ray.is_initialized()  # an instance we start is ours to stop
+        where = "--address"
+        if address is None and os.environ.get("RAY_ADDRESS", "").strip():  # ray.init would join it anyway,
+            # and its errors named '--address None' (or "num_cpus must not be provided")
+            address, where = os.environ["RAY_ADDRESS"].strip(), "RAY_ADDRESS"
         if self.started and address not in (None, "auto"):
-            _check_reachable(address)  # ray.init would retry an address nobody listens on for minutes
+            _check_reachable(address, where)  # ray.init would retry an address nobody listens on for minutes
         if self.started:
             kwargs = dict(address=address, include_dashboard=False, logging_level="warning")
             if address is None:  # a small local instance: this machine is shared
@@ -215,7 +219,7 @@ class RayExecutor:
                     ray.init(**kwargs)  # a local instance's workers inherit the environment
             except (ConnectionError, ValueError, RuntimeError) as e:
                 first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-                raise UserError(f"--address {address}: cannot reach a Ray cluster ({first})") from None
+                raise UserError(f"{where} {short(address)}: cannot reach a Ray cluster ({first[:200]})") from None
         self.fixed_workers = workers
         self.local = self.started and address is None  # started here with self.env: prestarted workers
 
@@ -287,22 +291,22 @@ class RayExecutor:
                 bar.set_running(0)
 
 
-def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
+def _check_reachable(address: str, where: str = "--address", timeout_s: float = 5.0) -> None:
     """HOST:PORT or ray://HOST:PORT answers a TCP connection, else a one-line UserError."""
     import socket
     from urllib.parse import urlsplit
 
-    parts = urlsplit(address if "://" in address else f"ray://{address}")
-    try:
+    try:  # urlsplit itself raises for 'ray://[::1' ("Invalid IPv6 URL"), .port for a port over 65535
+        parts = urlsplit(address if "://" in address else f"ray://{address}")
         host, port = parts.hostname, parts.port
     except ValueError:
         host = port = None
     if not host or port is None:
-        raise UserError(f"--address {short(address)}: expected HOST:PORT, ray://HOST:PORT or auto")
+        raise UserError(f"{where} {short(address)}: expected HOST:PORT, ray://HOST:PORT or auto")
     try:
         socket.create_connection((host, port), timeout=timeout_s).close()
     except OSError as e:
-        raise UserError(f"--address {address}: no Ray cluster answers there ({e.strerror or e})") from None
+        raise UserError(f"{where} {short(address)}: no Ray cluster answers there ({e.strerror or e})") from None
 
 
 def make_executor(kind: str = "local", workers: int | None = None, address: str | None = None):

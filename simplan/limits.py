@@ -82,10 +82,13 @@ def check_path(path, what: str):
     """`path` as a Path, or a one-line UserError if no file system could hold that name (a component over
     NAME_BYTES_MAX bytes, the whole over PATH_BYTES_MAX, a NUL): checked before exists()/open(), which raise
     OSError or ValueError for such names instead of answering."""
+    import os
     from pathlib import Path
 
     from simplan.errors import UserError
 
+    if not isinstance(path, (str, os.PathLike)):  # run.save(None) wrote a folder named 'None'; plot(5) a TypeError
+        raise UserError(f"{what}: expected a file or folder name, got {short(path)}")
     p = Path(path)
     raw = str(p).encode("utf-8", "surrogateescape")
     if b"\0" in raw:

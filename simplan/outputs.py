@@ -65,6 +65,11 @@ def fresh_out_dir(requested: str | None, default_name: str, root: Path = RUNS_RO
         if not requested.strip():
             raise UserError("--out: empty folder name")
         out = check_path(requested, "--out")
+        if out.is_symlink():  # rename(2) replaces no link: results went to a sibling, "changed during the run"
+            target = Path(os.path.realpath(out))
+            if not target.is_dir():
+                raise UserError(f"--out {short(out)} is a symbolic link to {short(target)}, which is not a folder")
+            out = target  # the folder the link names
         if _holds_files(out):
             raise UserError(f"output folder {short(out)} already holds files; refusing to overwrite (pick another)")
         check_writable(out / "report.json", "--out")

@@ -14,7 +14,7 @@ from simplan import limits
 from simplan.errors import UserError
 from simplan.feasibility import check_starts
 from simplan.outputs import publish_dir
-from simplan.plan import Plan, path_lengths, save_plan
+from simplan.plan import Plan, check_bounds, coordinate_bound, path_lengths, save_plan
 from simplan.registry import make_planner
 from simplan.scenario import Scenario
 
@@ -80,6 +80,7 @@ def time_and_execute(
     from simplan.sim import execute  # imported late: MUJOCO_GL must be chosen before mujoco loads
     from simplan.timing import time_plan
 
+    plan = check_bounds(plan, coordinate_bound(scenario))  # a Plan made in code: a plan file's bounds
     _check_duration(plan.n_robots, float(path_lengths(plan.positions).max()) / scenario.limits.v_max, "at least")
     reference = time_plan(plan, scenario.limits, timing=timing)
     _check_duration(plan.n_robots, reference.duration_s, "")

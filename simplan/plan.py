@@ -32,13 +32,24 @@ class Plan:
     arrays: dict = field(default_factory=dict)  # extra numpy arrays saved beside positions in plan.npz
 
     def __post_init__(self):
-        p = np.asarray(self.positions, float)
+        try:  # Plan("abc", 0.5) was numpy's ValueError, a complex array lost its imaginary parts
+            p = np.asarray(self.positions)
+            if p.dtype.kind not in "fiu":
+                raise TypeError
+            p = p.astype(float, copy=False)
+        except (TypeError, ValueError):
+            raise UserError(f"plan positions: expected real numbers (N, T, 2), got {short(self.positions)}") from None
         if p.ndim != 3 or p.shape[2] != 2 or p.shape[1] < 2 or p.shape[0] < 1:
             raise UserError(f"plan positions: expected shape (N, T≥2, 2), got {tuple(p.shape)}")
         if not np.all(np.isfinite(p)):
             raise UserError("plan positions: contain NaN or infinite values")
-        if not (isinstance(self.dt, (int, float, np.floating)) and np.isfinite(self.dt) and self.dt > 0):
-            raise UserError(f"plan dt: must be a finite number > 0, got {self.dt!r}")
+        dt_ok = isinstance(self.dt, (int, float, np.integer, np.floating)) and not isinstance(self.dt, (bool, np.bool_))
+        if not (dt_ok and np.isfinite(self.dt) and self.dt > 0):
+            raise UserError(f"plan dt: must be a finite number > 0, got {short(self.dt)}")
+        if not isinstance(self.info, dict):  # info=5 was an AttributeError at the first .get()
+            raise UserError(f"plan info: expected a dict of the planner's facts, got {type(self.info).__name__}")
+        if not isinstance(self.arrays, dict):
+            raise UserError(f"plan arrays: expected a dict of numpy arrays, got {type(self.arrays).__name__}")
         object.__setattr__(self, "positions", p)
         object.__setattr__(self, "dt", float(self.dt))
 
@@ -92,12 +103,7 @@ def _check_header(path: Path, zf: zipfile.ZipFile, keys: set[str]) -> None:
         raise UserError(f"{short(path)}: positions must be real numbers, got dtype {short(str(dtype))}")
     if len(shape) != 3 or shape[2] != 2 or shape[1] < 2 or shape[0] < 1:
         raise UserError(f"{short(path)}: positions: expected shape (N, T≥2, 2), got {short(shape)}")
-    n, t = shape[0], shape[1]
-    if n > limits.ROBOTS_MAX or t > limits.WAYPOINTS_MAX or n * t > limits.PLAN_POINTS_MAX:
-        raise UserError(
-            f"{short(path)}: {n} robots × {t} waypoints; at most {limits.ROBOTS_MAX} robots, "
-            f"{limits.WAYPOINTS_MAX} waypoints and {limits.PLAN_POINTS_MAX} in all"
-        )
+    _check_size(short(path), shape[0], shape[1])
     shape, dtype = _member_header(zf, "dt")
     if dtype.kind not in "fiu" or math.prod(shape) != 1:
         raise UserError(f"{short(path)}: dt must be a single real number (seconds), got {short(str(dtype))} {short(shape)}")
@@ -107,37 +113,72 @@ def _check_header(path: Path, zf: zipfile.ZipFile, keys: set[str]) -> None:
             raise UserError(f"{short(path)}: info must be one JSON text of at most 1 MiB")
 
 
-def _check_motion(path: Path, positions: np.ndarray, coord_max: float) -> None:
+def _check_size(where: str, n: int, t: int) -> None:
+    if n > limits.ROBOTS_MAX or t > limits.WAYPOINTS_MAX or n * t > limits.PLAN_POINTS_MAX:
+        raise UserError(
+            f"{where}: {n} robots × {t} waypoints; at most {limits.ROBOTS_MAX} robots, "
+            f"{limits.WAYPOINTS_MAX} waypoints and {limits.PLAN_POINTS_MAX} in all"
+        )
+
+
+def _check_dt(where: str, dt: float) -> None:
+    lo, hi = limits.PLAN_DT_RANGE
+    if not (math.isfinite(dt) and lo <= dt <= hi):
+        raise UserError(f"{where}: dt must be in [{lo:g}, {hi:g}] s, got {short(dt)}")
+
+
+def _check_motion(where: str, positions: np.ndarray, coord_max: float) -> None:
     """Waypoints inside the coordinate bound; no robot jumps more than PLAN_STEP_MAX between two."""
     if not np.isfinite(positions).all():
-        raise UserError(f"{short(path)}: positions contain NaN or infinite values")
+        raise UserError(f"{where}: positions contain NaN or infinite values")
     big = float(np.abs(positions).max())
     if big > coord_max:
-        raise UserError(f"{short(path)}: a waypoint lies {big:.3g} m from the origin; at most {coord_max:g} m")
+        raise UserError(f"{where}: a waypoint lies {big:.3g} m from the origin; at most {coord_max:g} m")
     step = np.linalg.norm(np.diff(positions, axis=1), axis=-1)
     i, k = np.unravel_index(int(np.argmax(step)), step.shape)
     if step[i, k] > limits.PLAN_STEP_MAX:
         raise UserError(
-            f"{short(path)}: robot {i} jumps {step[i, k]:.3g} m between waypoints {k} and {k + 1}; "
+            f"{where}: robot {i} jumps {step[i, k]:.3g} m between waypoints {k} and {k + 1}; "
             f"at most {limits.PLAN_STEP_MAX:g} m"
         )
 
 
-def _parse_info(path: Path, text: str) -> dict:
-    try:
-        info = json.loads(text)
+def _parse_info(where: str, text: str) -> dict:
+    try:  # NaN and Infinity (Python's json writes them) are not JSON: null, or report.json carried them
+        info = json.loads(text, parse_constant=lambda name: None)
     except (ValueError, RecursionError):
-        raise UserError(f"{short(path)}: info is not valid JSON") from None
+        raise UserError(f"{where}: info is not valid JSON") from None
     if not isinstance(info, dict):
-        raise UserError(f"{short(path)}: info must be a JSON object (a mapping), got {type(info).__name__}")
+        raise UserError(f"{where}: info must be a JSON object (a mapping), got {type(info).__name__}")
+    return _check_info(where, info)
+
+
+def _check_info(where: str, info: dict) -> dict:
+    """The facts simplan reads from a plan's info: `planner` a short name (made printable), `seed` in range."""
     if "planner" in info and not (isinstance(info["planner"], str) and 0 < len(info["planner"]) <= 200):
-        raise UserError(f"{short(path)}: info.planner must be a name of at most 200 characters")
-    if "planner" in info:  # printed on the terminal and in the report: an ANSI escape or a newline reached both
-        info["planner"] = "".join(c if c.isprintable() else "_" for c in info["planner"])
+        raise UserError(f"{where}: info.planner must be a name of at most 200 characters")
+    if "planner" in info and not info["planner"].isprintable():  # printed on the terminal and in the
+        # report: an ANSI escape or a newline reached both
+        info = {**info, "planner": "".join(c if c.isprintable() else "_" for c in info["planner"])}
     seed = info.get("seed")
+    if isinstance(seed, np.integer):
+        seed = int(seed)
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= limits.SEED_MAX):
-        raise UserError(f"{short(path)}: info.seed must be a whole number in 0..{limits.SEED_MAX} or absent")
+        raise UserError(f"{where}: info.seed must be a whole number in 0..{limits.SEED_MAX} or absent")
     return info
+
+
+def check_bounds(plan: Plan, coord_max: float = limits.COORD_MAX, where: str = "plan") -> Plan:
+    """A Plan made in code (the Python API, a user's planner object) held to a plan file's bounds: size,
+    dt, coordinates, steps and info. `simplan.execute(scenario, Plan(p, dt=1e6))` grew a 24 GB timing
+    array; a file with that dt is refused by `load_plan`. Returns the plan (its info's planner printable)."""
+    _check_size(where, plan.n_robots, plan.horizon)
+    _check_dt(where, plan.dt)
+    _check_motion(where, plan.positions, coord_max)
+    info = _check_info(where, plan.info)
+    if info is plan.info:
+        return plan
+    return Plan(positions=plan.positions, dt=plan.dt, info=info, arrays=plan.arrays)
 
 
 def coordinate_bound(scenario) -> float:
@@ -172,11 +213,9 @@ def load_plan(path: str | Path, n_robots: int | None = None, coord_max: float = 
         raise
     except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError, NotImplementedError) as e:
         raise UserError(f"{short(path)}: not a readable .npz plan file ({type(e).__name__})") from None
-    lo, hi = limits.PLAN_DT_RANGE
-    if not (math.isfinite(dt) and lo <= dt <= hi):
-        raise UserError(f"{short(path)}: dt must be in [{lo:g}, {hi:g}] s, got {short(dt)}")
-    _check_motion(path, positions, coord_max)
-    info = _parse_info(path, info_text)
+    _check_dt(short(path), dt)
+    _check_motion(short(path), positions, coord_max)
+    info = _parse_info(short(path), info_text)
     plan = Plan(positions=positions, dt=dt, info=info)
     if n_robots is not None and plan.n_robots != n_robots:
         raise UserError(f"{short(path)}: plan has {plan.n_robots} robots, the scenario has {n_robots}")

@@ -131,12 +131,14 @@ class Run:
         (`if_taken="refuse"`), or — for a folder checked before the run that gained files during it —
         the results go to a fresh sibling (`"sibling"`, said on stderr). Returns the folder written."""
         from simplan import pipeline
+        from simplan.limits import check_path
         from simplan.outputs import fresh_out_dir
         from simplan.run_page import write_run_page
 
         if if_taken not in ("refuse", "sibling"):
             raise UserError(f"save: if_taken must be 'refuse' or 'sibling', got {short(if_taken)}")
-        out = Path(folder) if if_taken == "sibling" else fresh_out_dir(str(folder), "")
+        folder = check_path(folder, "save")  # str(None) was the folder 'None'
+        out = folder if if_taken == "sibling" else fresh_out_dir(str(folder), "")
         png = self._png() if picture or page else None
 
         def extra(tmp: Path) -> None:

@@ -54,10 +54,23 @@ def load_yaml_text(text: str, source: str):
     except UserError as e:
         raise UserError(f"{short(source)}: {e}") from None
     except yaml.YAMLError as e:
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise UserError(f"{short(source)}: not valid YAML ({short(first, 120)})") from None
+        raise UserError(f"{short(source)}: {_yaml_problem(e)}") from None
     except RecursionError:
         raise UserError(f"{short(source)}: YAML nested too deeply") from None
+
+
+def _yaml_problem(e: yaml.YAMLError) -> str:
+    """Where and what: the first line of PyYAML's message was its context ('while scanning for the next
+    token'), without the line, the column or the problem (a tab: 'found character '\\t' that cannot start
+    any token')."""
+    mark = getattr(e, "problem_mark", None)
+    problem = getattr(e, "problem", None) or (str(e).strip().splitlines() or [type(e).__name__])[0]
+    context = getattr(e, "context", None)
+    if context and problem.startswith("but "):  # 'expected a single document in the stream, but found …'
+        problem = f"{context}, {problem}"
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+    hint = "; YAML indents with spaces, not tabs" if "'\\t'" in problem else ""
+    return f"{where}not valid YAML ({problem[:120]}{hint})"
 
 
 def load_yaml_file(path: Path):

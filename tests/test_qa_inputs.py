@@ -532,3 +532,190 @@ def test_bench_refuses_more_cells_than_its_bound_before_listing_them(tmp_path, c
     assert main([*argv, "--out", str(tmp_path / "b")]) == 2
     assert "= 10,000,000 cells; at most 100,000" in _error_line(capsys)
     assert not (tmp_path / "b").exists()
+
+
+# ---------------------------------------------------------------- third pass (fifteenth session, qa3)
+
+
+def _scenario2():
+    return simplan.make_scenario([[-3, 0], [3, 2]], [[3, 0], [-3, 2]])
+
+
+def _positions2(t: int = 10) -> np.ndarray:
+    return np.linspace([[-3, 0], [3, 2]], [[3, 0], [-3, 2]], t).transpose(1, 0, 2)
+
+
+def _with(t: int = 10, **at) -> np.ndarray:
+    p = _positions2(t)
+    for key, value in at.items():  # w5=(x, y): robot 0's waypoint 5
+        p[0, int(key[1:])] = value
+    return p
+
+
+@pytest.mark.parametrize(
+    "positions, dt, message",
+    [
+        (_positions2(), 1e6, "plan: dt must be in [0.001, 10] s, got 1000000.0"),
+        (_positions2(), 1e-9, "plan: dt must be in [0.001, 10] s, got 1e-09"),
+        (_with(w5=(1e300, 0)), 0.5, "plan: a waypoint lies 1e+300 m from the origin; at most 500 m"),
+        (_with(w5=(300, 0)), 0.5, "plan: robot 0 jumps 300 m between waypoints 4 and 5; at most 50 m"),
+    ],
+)
+def test_a_plan_made_in_code_is_held_to_a_plan_files_bounds(positions, dt, message):
+    """`simplan.execute(scenario, simplan.Plan(positions, dt=1e6))` — the same plan as a file is refused
+    by load_plan — grew timing arrays until the kernel killed the process (24 GB RSS, 56 s); dt = 1e-9
+    ran. Now execute, time_plan and a user's planner object meet the bounds a plan file meets."""
+    scenario, plan = _scenario2(), simplan.Plan(positions, dt)
+    with pytest.raises(simplan.UserError) as e:
+        simplan.execute(scenario, plan, progress=False)
+    assert str(e.value) == message
+    with pytest.raises(simplan.UserError, match="plan: "):
+        simplan.time_plan(plan, scenario)
+
+    class Mine:  # a user's own planner, through simplan.run
+        def plan(self, scenario, seed=0):
+            return simplan.Plan(positions, dt)
+
+    with pytest.raises(simplan.UserError, match="plan: "):
+        simplan.run(scenario, Mine(), progress=False)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: simplan.Plan("abc", 0.5), "plan positions: expected real numbers (N, T, 2), got 'abc'"),
+        (lambda: simplan.Plan(_positions2(), True), "plan dt: must be a finite number > 0, got True"),
+        (lambda: simplan.Plan(_positions2(), 0.5, info=5), "plan info: expected a dict of the planner's facts, got int"),
+    ],
+)
+def test_a_plan_of_the_wrong_types_is_one_user_error(make, message):
+    """Plan("abc", 0.5) was numpy's ValueError, info=5 an AttributeError at execute, dt=True a 1 s plan."""
+    with pytest.raises(simplan.UserError) as e:
+        make()
+    assert str(e.value) == message
+
+
+def test_a_plans_info_with_nan_gives_a_report_that_is_json(tmp_path):
+    """Python's json writes NaN and Infinity; a plan file from such a tool put them into report.json as
+    they are (not JSON: a strict parser, a browser's JSON.parse, refuse the whole report). Now null."""
+    plan = tmp_path / "p.npz"
+    np.savez(plan, positions=_positions2(40), dt=0.25, info=np.array('{"planner": "theirs", "cost": NaN, "w": Infinity}'))
+    out = tmp_path / "o"
+    assert main(["execute", str(_swap2(tmp_path)), str(plan), "--out", str(out)]) == 0
+
+    def refuse(name):
+        raise ValueError(name)
+
+    report = json.loads((out / "report.json").read_text(), parse_constant=refuse)
+    assert report["plan"]["planner_info"] == {"planner": "theirs", "cost": None, "w": None}
+
+
+def test_a_plan_for_another_scenario_is_said_before_it_runs(tmp_path, capsys):
+    """A plan starting 20 m from the scenario's starts ran silently and ended 'goals reached 0/2'."""
+    plan = tmp_path / "p.npz"
+    np.savez(plan, positions=_positions2(40) + [20, 0], dt=0.25)
+    assert main(["execute", str(_swap2(tmp_path)), str(plan), "--out", str(tmp_path / "o")]) == 1
+    assert "warning: the plan starts 20 m from robot 0's start (2 of 2 robots off)" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def straight_run():
+    return simplan.run(_scenario2(), "straight", progress=False)
+
+
+def test_run_methods_refuse_values_of_the_wrong_type(straight_run, tmp_path, monkeypatch):
+    """run.save(None) wrote a run folder named 'None'; run.plot(5) and run.animate(fps="20") were TypeErrors."""
+    monkeypatch.chdir(tmp_path)
+    for call, message in [
+        (lambda: straight_run.save(None), "save: expected a file or folder name, got None"),
+        (lambda: straight_run.plot(5), "output: expected a file or folder name, got 5"),
+        (lambda: straight_run.animate("a.gif", fps="20"), "animation fps '20': use 1 to 120"),
+    ]:
+        with pytest.raises(simplan.UserError) as e:
+            call()
+        assert str(e.value) == message
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_make_scenario_refuses_wrong_types_by_field_and_takes_numpy_numbers():
+    """limits=5, events=5, obstacles=5 were dict()'s and list()'s TypeErrors; robot_radius=np.float32(0.3)
+    (a value computed with numpy) was refused as 'expected a number'."""
+    s, g = [[-3, 0], [3, 2]], [[3, 0], [-3, 2]]
+    for kwargs, message in [
+        ({"limits": 5}, "custom: limits: expected a mapping, got int"),
+        ({"limits": "fast"}, "custom: limits: expected a mapping, got str"),
+        ({"events": 5}, "custom: events: expected a list (or leave it out), got int"),
+        ({"obstacles": 5}, "custom: obstacles: expected a list (or leave it out), got int"),
+    ]:
+        with pytest.raises(simplan.UserError) as e:
+            simplan.make_scenario(s, g, **kwargs)
+        assert str(e.value) == message
+    scenario = simplan.make_scenario(
+        s, g, robot_radius=np.float32(0.25), limits={"v_max": np.float32(0.5)},
+        obstacles=[{"type": "circle", "center": np.array([0.0, 6.0]), "radius": np.float64(0.5)}],
+    )  # fmt: skip
+    assert (scenario.robot_radius, scenario.limits.v_max, scenario.obstacles[0].center) == (0.25, 0.5, (0.0, 6.0))
+
+
+def test_yes_no_arguments_of_the_api_refuse_strings():
+    """bool("no") is True: simplan.execute(..., safety_filter="no") ran the safety filter."""
+    scenario = _scenario2()
+    plan = simplan.Plan(_positions2(40), 0.25)
+    with pytest.raises(simplan.UserError, match="^safety_filter: expected True or False, got 'no'$"):
+        simplan.execute(scenario, plan, safety_filter="no", progress=False)
+    with pytest.raises(simplan.UserError, match="^closed_loop: expected True or False, got 'yes'$"):
+        simplan.run(scenario, "straight", closed_loop="yes")
+
+
+def test_an_out_folder_that_is_a_symbolic_link(tmp_path, capsys):
+    """--out LINK to an empty folder sent the results to LINK-2 with 'LINK changed during the run' (rename(2)
+    replaces no link); a link to a missing folder the same, after the whole run. Now the results go into
+    the folder the link names, and a dangling link is refused before the run."""
+    scenario = str(_swap2(tmp_path))
+    (tmp_path / "e").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "e")
+    assert main(["run", scenario, "--planner", "straight", "--out", str(tmp_path / "link")]) == 0
+    assert "changed during the run" not in capsys.readouterr().err
+    assert (tmp_path / "e" / "report.json").is_file() and not (tmp_path / "link-2").exists()
+    (tmp_path / "dangling").symlink_to(tmp_path / "nowhere")
+    assert main(["run", scenario, "--planner", "straight", "--out", str(tmp_path / "dangling")]) == 2
+    assert "--out" in _error_line(capsys) and not (tmp_path / "nowhere").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dangling", "e", "link", "s.yaml"]
+
+
+def test_ray_addresses_that_are_not_urls_and_ray_address_in_the_environment(tmp_path, capsys, monkeypatch):
+    """`--address 'ray://[::1'` was urlsplit's ValueError traceback; with RAY_ADDRESS set (and no
+    --address) every error named '--address None' — for a closed port "num_cpus must not be provided"."""
+    ray = pytest.importorskip("ray")
+    if ray.is_initialized():
+        pytest.skip("a Ray instance is already up in this process: no address is used")
+    argv = ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--executor", "ray",
+            "--out", str(tmp_path / "b")]  # fmt: skip
+    assert main([*argv, "--address", "ray://[::1"]) == 2
+    assert "--address 'ray://[::1': expected HOST:PORT, ray://HOST:PORT or auto" in _error_line(capsys)
+    monkeypatch.setenv("RAY_ADDRESS", "localhost:1")
+    assert main(argv) == 2
+    assert "RAY_ADDRESS 'localhost:1': no Ray cluster answers there" in _error_line(capsys)
+
+
+def test_a_resumed_bench_refuses_cells_of_a_scenario_file_that_changed(tmp_path, capsys):
+    """A bench rerun after its YAML scenario was edited kept the old cells: the table showed the old
+    scenario's results under the file's name, exit 0."""
+    scenario = _swap2(tmp_path)
+    argv = ["bench", "--scenarios", str(scenario), "--planners", "straight", "--seeds", "0", "--out", str(tmp_path / "b")]
+    assert main(argv) == 0
+    assert main(argv) == 0  # unchanged: resumes
+    capsys.readouterr()
+    scenario.write_text(scenario.read_text().replace("- -3\n  - 2", "- -3\n  - 1.5"))
+    assert main(argv) == 2
+    assert "its 'robots' differs from what the cell" in _error_line(capsys)
+
+
+def test_a_yaml_mistake_says_where_it_is(tmp_path, capsys):
+    """A scenario indented with tabs said only "not valid YAML ('while scanning for the next token')"."""
+    path = tmp_path / "t.yaml"
+    path.write_text("robots:\n  - start: [0, 0]\n\tgoal: [1, 1]\n")
+    assert main(["run", str(path), "--planner", "straight"]) == 2
+    line = _error_line(capsys)
+    assert "line 3, column 1: not valid YAML (found character '\\t' that cannot start any token" in line
+    assert "YAML indents with spaces, not tabs" in line
