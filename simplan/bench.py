@@ -28,7 +28,7 @@ from simplan.bench_tables import aggregate, row_from_report, write_plots, write_
 from simplan.errors import UserError
 from simplan.executors import ClusterBar, LocalExecutor, Lost
 from simplan.limits import short
-from simplan.pipeline import json_default
+from simplan.plan import json_default
 
 
 @dataclass(frozen=True)
@@ -154,6 +154,15 @@ def check_request(scenarios: list[str], variants: list[Variant], out_dir: Path, 
         raise UserError(f"--out {short(out_dir)} is a file, not a folder")
     check_writable(out_dir / "cells" / "x.json", "--out")
     stamp = out_dir / SPEC_NAME
+    if out_dir.is_dir() and not stamp.is_file() and not (out_dir / "cells").is_dir():
+        # not a bench's folder (a bench writes both first): its results.md, results.csv and bench.html
+        # were replaced by the bench's own tables
+        theirs = sorted(p.name for p in itertools.islice(out_dir.iterdir(), 100))
+        if theirs:
+            raise UserError(
+                f"--out {short(out_dir)} holds files that are not a bench's ({short(', '.join(theirs[:3]))}); "
+                "bench into a new or empty folder"
+            )
     spec = {"scenarios": scenarios, "planners": sorted(names)}
     if stamp.is_file():
         try:

@@ -14,7 +14,7 @@ from simplan import limits
 from simplan.errors import UserError
 from simplan.feasibility import check_starts
 from simplan.outputs import publish_dir
-from simplan.plan import Plan, check_bounds, coordinate_bound, path_lengths, save_plan
+from simplan.plan import Plan, check_bounds, coordinate_bound, json_default, path_lengths, save_plan
 from simplan.registry import make_planner
 from simplan.scenario import Scenario
 
@@ -135,11 +135,3 @@ def write_outputs(out_dir: Path, report: dict, plan: Plan, extra: Callable[[Path
 
     return publish_dir(Path(out_dir), write)
 
-
-def json_default(x):
-    """numpy scalars and arrays as JSON; anything else a planner put in its info as its string."""
-    if isinstance(x, (np.floating, np.integer, np.bool_)):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    return str(x)

@@ -69,6 +69,15 @@ class Plan:
         return (self.horizon - 1) * self.dt
 
 
+def json_default(x):
+    """numpy scalars and arrays as JSON; anything else a planner put in its info as its string."""
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    return str(x)
+
+
 def save_plan(plan: Plan, path: str | Path) -> None:
     """Write plan.npz (positions, dt, info as JSON text, and any extra arrays). Never pickles. Through an
     open file: given a name, np.savez appends '.npz' unless it ends so (case-sensitively: `-o p.NPZ` left
@@ -79,7 +88,8 @@ def save_plan(plan: Plan, path: str | Path) -> None:
             f,
             positions=plan.positions,
             dt=np.float64(plan.dt),
-            info=np.array(json.dumps(plan.info, default=float)),
+            # (default=float: an array in a user's planner's info was a TypeError after the whole run)
+            info=np.array(json.dumps(plan.info, default=json_default)),
             **extra,
         )
 

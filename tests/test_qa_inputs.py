@@ -719,3 +719,44 @@ def test_a_yaml_mistake_says_where_it_is(tmp_path, capsys):
     line = _error_line(capsys)
     assert "line 3, column 1: not valid YAML (found character '\\t' that cannot start any token" in line
     assert "YAML indents with spaces, not tabs" in line
+
+
+def test_grid_files_with_a_utf8_byte_order_mark_are_read(tmp_path):
+    """Windows editors and Excel's "CSV UTF-8" start a file with a byte-order mark: a .map, .scen or
+    solution with one was 'not an ASCII map file (byte 0)', though a YAML scenario with one runs."""
+    bom = b"\xef\xbb\xbf"
+    map_path, scen = _grid_files(tmp_path, ["...."] * 2, [(0, 0, 3, 1)])
+    for path in (map_path, scen):
+        path.write_bytes(bom + path.read_bytes().replace(b"\n", b"\r\n"))
+    solution = tmp_path / "sol.csv"
+    solution.write_bytes(bom + b"agent,x0,y0,t0\r\n0,0,0,0,1,0,1,2,0,2,3,0,3,3,1,4\r\n")
+    assert main(["execute", str(map_path), "--scen", str(scen), str(solution), "--out", str(tmp_path / "o")]) == 0
+
+
+def test_bench_refuses_a_folder_of_the_users_own_files(tmp_path, capsys):
+    """`bench --out mydocs`, a folder holding the user's results.md, results.csv and bench.html, replaced
+    all three with the bench's tables, exit 0. A folder that is not a bench's (no bench.json, no cells/)
+    and holds files is now refused; an empty one, a new one and a bench's own resume as before."""
+    mine = tmp_path / "mydocs"
+    mine.mkdir()
+    (mine / "results.md").write_text("my notes\n")
+    argv = ["bench", "--scenarios", "swap-2", "--planners", "straight", "--seeds", "0", "--out"]
+    assert main([*argv, str(mine)]) == 2
+    assert "holds files that are not a bench's ('results.md')" in _error_line(capsys)
+    assert sorted(p.name for p in mine.iterdir()) == ["results.md"] and (mine / "results.md").read_text() == "my notes\n"
+    assert main([*argv, str(tmp_path / "b")]) == 0 and main([*argv, str(tmp_path / "b")]) == 0
+
+
+def test_an_array_in_a_user_planners_info_is_saved(tmp_path):
+    """A user's planner object (or an entry-point plugin) with a numpy array in its plan's info ran, then
+    `run.save()` — and `simplan run` writing its folder — died in save_plan (`json.dumps(default=float)`:
+    'only 0-dimensional arrays can be converted'), after the whole run, nothing written."""
+
+    class Mine:
+        def plan(self, scenario, seed=0):
+            return simplan.Plan(_positions2(40), 0.25, info={"costs": np.arange(3.0)})
+
+    out = simplan.run(_scenario2(), Mine(), progress=False).save(tmp_path / "o")
+    from simplan.plan import load_plan
+
+    assert load_plan(out / "plan.npz").info == {"costs": [0.0, 1.0, 2.0]}

@@ -65,10 +65,12 @@ def read_text_lines(path: Path, what: str) -> list[str]:
     size = path.stat().st_size
     if size > FILE_MAX_BYTES:
         raise UserError(f"{path}: {size} bytes, more than the {FILE_MAX_BYTES} a {what} file may have")
+    bom = b"\xef\xbb\xbf"  # UTF-8's byte-order mark, which Windows editors and Excel's "CSV UTF-8" write
     try:
-        text = path.read_bytes().decode("ascii")
+        raw = path.read_bytes()
+        text = raw.removeprefix(bom).decode("ascii")  # (a YAML scenario with one was read; these were refused)
     except UnicodeDecodeError as e:
-        raise UserError(f"{path}: not an ASCII {what} file (byte {e.start})") from None
+        raise UserError(f"{path}: not an ASCII {what} file (byte {e.start + len(bom) * raw.startswith(bom)})") from None
     except OSError as e:
         raise UserError(f"cannot read {what} file {path}: {e.strerror}") from None
     return text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
