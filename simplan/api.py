@@ -13,6 +13,7 @@ The CLI (`simplan run/plan/execute`) is a thin layer over these functions.
 
 from __future__ import annotations
 
+import inspect
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -214,6 +215,16 @@ def time_plan(plan: Plan, scenario: Scenario | str | dict, **options) -> Referen
     scenario = load_scenario(scenario)
     if not isinstance(plan, Plan):
         raise UserError(f"plan: expected a simplan Plan, got {type(plan).__name__}")
+    allowed = [k for k in inspect.signature(timing.time_plan).parameters if k not in ("plan", "limits")]
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:  # bogus=1 was Python's TypeError
+        raise UserError(f"time_plan: unknown option {short(unknown[0])} (options: {', '.join(allowed)})")
+    if "timing" in options:
+        _timing(options["timing"])
+    if "control_dt" in options:  # 1e-9 asks for 10^10 samples a plan second
+        from simplan import fields
+
+        fields.number(options["control_dt"], "time_plan: control_dt", 0.001, 1.0)
     return timing.time_plan(check_bounds(plan, coordinate_bound(scenario)), scenario.limits, **options)
 
 
@@ -377,7 +388,7 @@ def _prepare_video(video, renderer: str) -> tuple[Path | None, str | None]:
 
     GL is only possible when MUJOCO_GL can still be chosen (before mujoco is imported) or was chosen."""
     from simplan.outputs import check_new_file
-    from simplan.render import INSTALL_HINT, check_gl_env, select_gl_backend
+    from simplan.render import INSTALL_HINT, check_gl_env, gl_works, select_gl_backend
 
     if renderer not in VIDEO_RENDERERS:
         raise UserError(f"video renderer {str(renderer)[:40]!r}: choose one of {', '.join(VIDEO_RENDERERS)}")
@@ -387,8 +398,13 @@ def _prepare_video(video, renderer: str) -> tuple[Path | None, str | None]:
     path = check_new_file(str(video), "video", (".mp4", ".gif"))
     if renderer == "matplotlib":
         return path, "matplotlib"
-    if chosen and chosen not in _NO_GL:
-        return path, "gl"
+    if chosen and chosen not in _NO_GL:  # the user's backend, tried before the run: its failure came at the
+        # first frame, after planning (MUJOCO_GL=egl with PYOPENGL_PLATFORM=osmesa, glfw without a display)
+        if renderer == "gl":
+            select_gl_backend(required=True)  # one line: "MUJOCO_GL=… is set but cannot render here …"
+            return path, "gl"
+        if gl_works(chosen):
+            return path, "gl"
     if not chosen and "mujoco" not in sys.modules and select_gl_backend(required=False):
         return path, "gl"
     if renderer == "gl" and chosen:
@@ -397,7 +413,8 @@ def _prepare_video(video, renderer: str) -> tuple[Path | None, str | None]:
         raise UserError(INSTALL_HINT if "mujoco" not in sys.modules else
                         "video renderer 'gl': mujoco was imported before MUJOCO_GL was chosen; "
                         "set MUJOCO_GL=egl (or osmesa) before importing simplan, or use 'matplotlib'")  # fmt: skip
-    why = (f"MUJOCO_GL={chosen}" if chosen else "no off-screen GL works" if "mujoco" not in sys.modules
+    why = (f"MUJOCO_GL={chosen}" + (" cannot render here" if chosen not in _NO_GL else "") if chosen
+           else "no off-screen GL works" if "mujoco" not in sys.modules
            else "mujoco was loaded before a GL was chosen")  # fmt: skip
     print(f"simplan: {why}; drawing the video with matplotlib", file=sys.stderr)
     return path, "matplotlib"

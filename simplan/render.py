@@ -36,13 +36,21 @@ INSTALL_HINT = (
 
 
 def _probe(backend: str, timeout: float = 60.0) -> bool:
-    """Render 8×8 pixels in a fresh process (a failing GL library can abort a process)."""
-    env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend)
+    """Render 8×8 pixels in a fresh process (a failing GL library can abort a process), in the environment
+    this process will render in: a PYOPENGL_PLATFORM the user set stays (the probe used to replace it, so
+    PYOPENGL_PLATFORM=osmesa passed the EGL probe, then failed the run's first frame, after planning)."""
+    env = dict(os.environ, MUJOCO_GL=backend)
+    env.setdefault("PYOPENGL_PLATFORM", backend)
     try:
         res = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, timeout=timeout)
     except (OSError, subprocess.TimeoutExpired):
         return False
     return res.returncode == 0
+
+
+def gl_works(backend: str) -> bool:
+    """Whether MuJoCo renders with MUJOCO_GL=`backend` in this environment (probed in a fresh process)."""
+    return _probe(backend)
 
 
 _VALID_GL = ("egl", "osmesa", "glx", "glfw", "enable", "enabled", "on", "true", "1")
@@ -69,14 +77,16 @@ def select_gl_backend(required: bool = True) -> str | None:
     Must be called before `mujoco` is imported anywhere in the process.
     """
     chosen = check_gl_env()
+    platform = os.environ.get("PYOPENGL_PLATFORM", "").strip()
     if chosen:
         if required and not _probe(chosen):  # say what was really tried: the user's choice only
+            also = f" with PYOPENGL_PLATFORM={platform[:20]}" if platform and platform != chosen else ""
             raise UserError(
-                f"MUJOCO_GL={chosen} is set but cannot render here; unset it to let simplan try "
+                f"MUJOCO_GL={chosen} is set but cannot render here{also}; unset {'them' if also else 'it'} to let simplan try "
                 f"{' then '.join(_BACKENDS)}, or run without --video"
             )
         return chosen
-    for backend in _BACKENDS:
+    for backend in sorted(_BACKENDS, key=lambda b: b != platform):  # the user's PYOPENGL_PLATFORM first
         if _probe(backend):
             if "mujoco" in sys.modules:  # too late: mujoco read MUJOCO_GL when it was imported
                 raise RuntimeError("select_gl_backend() must run before anything imports mujoco")

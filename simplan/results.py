@@ -122,7 +122,10 @@ class Run:
         from simplan.plan import safe_output_path
         from simplan.run_page import write_run_page
 
-        path, png = safe_output_path(path), self._png()
+        path = safe_output_path(path)
+        if path.suffix.lower() not in (".html", ".htm"):  # page("p.png") wrote HTML under a picture's name
+            raise UserError(f"page {short(path)}: use a .html file name")
+        png = self._png()
         return _publish(path, lambda tmp: write_run_page(tmp, self.report, png, self.report.get("video")))
 
     def save(self, folder: str | Path, *, picture: bool = True, page: bool = True, if_taken: str = "refuse") -> Path:

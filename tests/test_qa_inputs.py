@@ -760,3 +760,48 @@ def test_an_array_in_a_user_planners_info_is_saved(tmp_path):
     from simplan.plan import load_plan
 
     assert load_plan(out / "plan.npz").info == {"costs": [0.0, 1.0, 2.0]}
+
+
+def test_a_gl_backend_that_cannot_render_is_found_before_the_run(tmp_path):
+    """MUJOCO_GL=egl with PYOPENGL_PLATFORM=osmesa (left from another tool): the run planned, then died at
+    its first frame, 'cannot render video (ImportError …)', exit 2 and nothing written; PYOPENGL_PLATFORM=osmesa
+    alone passed the EGL probe (which replaced it) and failed the same way. Now the user's backend is probed
+    first, in the environment the run renders in: `--video-renderer auto` draws with matplotlib, `gl` is
+    refused before the run."""
+    import os
+    import subprocess
+    import sys
+
+    import imageio.v3 as iio
+
+    scenario = _swap2(tmp_path)
+    env = {**os.environ, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "osmesa", "PYTHONPATH": str(Path(__file__).parents[1])}
+
+    def simplan_cli(*args):
+        return subprocess.run([sys.executable, "-m", "simplan.cli", "run", str(scenario), "--planner", "straight", *args],
+                              cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)  # fmt: skip
+
+    r = simplan_cli("--out", "o", "--video", "v.mp4", "--video-renderer", "gl")
+    assert r.returncode == 2 and "MUJOCO_GL=egl is set but cannot render here with PYOPENGL_PLATFORM=osmesa" in r.stderr
+    assert not (tmp_path / "o").exists() and not (tmp_path / "v.mp4").exists()
+    r = simplan_cli("--out", "o", "--video", "v.mp4")
+    assert r.returncode == 0, r.stderr[-500:]
+    assert "MUJOCO_GL=egl cannot render here; drawing the video with matplotlib" in r.stderr
+    assert iio.imread(tmp_path / "v.mp4", index=None).shape[0] > 50
+
+
+def test_time_plan_options_and_page_names_are_checked(straight_run, tmp_path, monkeypatch):
+    """simplan.time_plan(plan, s, bogus=1) was Python's TypeError and control_dt=1e-9 asked for 10⁹ samples
+    a plan second; run.page("p.png") wrote an HTML page under a picture's name."""
+    monkeypatch.chdir(tmp_path)
+    scenario, plan = _scenario2(), simplan.Plan(_positions2(40), 0.25)
+    for kwargs, message in [
+        ({"bogus": 1}, "time_plan: unknown option 'bogus' (options: control_dt, "),
+        ({"control_dt": 1e-9}, "time_plan: control_dt: must be in [0.001, 1], got 1e-09"),
+    ]:
+        with pytest.raises(simplan.UserError) as e:
+            simplan.time_plan(plan, scenario, **kwargs)
+        assert str(e.value).startswith(message)
+    with pytest.raises(simplan.UserError, match=r"^page p\.png: use a \.html file name$"):
+        straight_run.page("p.png")
+    assert not Path("p.png").exists()
