@@ -9,6 +9,7 @@ import yaml
 
 from simplan.errors import UserError
 from simplan.events import Event
+from simplan.feasibility import check_plan
 from simplan.loaders import load_scenario
 from simplan.loop import (
     LoopConfig,
@@ -266,3 +267,18 @@ def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
     rep = run_closed_loop(s, planner, LoopConfig(time_limit=50.0, replan_on_events=True, safety_filter=True)).report
     assert rep["execution"]["robot_robot_contacts"] == 0
     assert rep["success"], rep["closed_loop"]
+
+
+def test_a_replan_takes_a_prior_as_long_as_the_last_plan():
+    """On a map the planner follows a long prior plan, so its plans have more waypoints than the model's
+    horizon; the closed loop hands that plan's remainder back as the next prior. plan() refused any prior
+    but the model's 60 waypoints, so every closed loop on a map ended at its first replan (fifteenth
+    session: `simplan run b-door-1.6-6.yaml --closed-loop` → "prior: expected trajectory (6, 60, 2)")."""
+    planner = _planner()
+    s = builtin("swap-2")
+    traj = _line(s, 64)
+    plan = planner.plan(s, seed=0, prior=masked_prior(traj, 64))
+    assert plan.positions.shape == (2, 64, 2) and check_plan(plan.positions, s, plan.dt)["feasible"]
+    for bad, words in ((_line(s, 62), "multiple of 4"), (np.full((2, 64, 2), np.nan), "NaN"), (traj[:1], "(2, T, 2)")):
+        with pytest.raises(UserError, match=words.replace("(", r"\(").replace(")", r"\)")):
+            planner.plan(s, seed=0, prior=masked_prior(bad, 60))

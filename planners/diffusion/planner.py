@@ -288,7 +288,7 @@ class DiffusionPlanner:
         closed loop's shifted remainder of its last plan); it overrides the --prior spec."""
         given_prior = prior is not None
         if given_prior:
-            prior = _as_prior(prior, scenario.n_robots, self.horizon)
+            prior = _as_prior(prior, scenario.n_robots)
         else:
             spec = self.prior_spec or default_prior(scenario)
             prior = make_prior(spec, scenario, self.horizon, seed=seed, long_horizon=True)
@@ -428,12 +428,22 @@ def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:
     return replace(config, prior_floor=PRIOR_FLOOR, start_level=min(start, config.steps - 1))
 
 
-def _as_prior(prior, n: int, horizon: int) -> Prior:
+# A given prior's waypoints (a closed loop's remainder of its last plan keeps that plan's length, which on a
+# map is long_horizon's, not the model's): a multiple of the U-Net's two halvings, at most this many
+# (the longest prior the planner makes itself, the warehouse's 16 agents, has 800).
+PRIOR_WAYPOINTS_MAX = 4096
+
+
+def _as_prior(prior, n: int) -> Prior:
     traj = np.asarray(prior.trajectory, float)
     mask = np.asarray(prior.mask, bool)
-    if traj.shape != (n, horizon, 2) or mask.shape != (n, horizon):
+    if traj.ndim != 3 or traj.shape[0] != n or traj.shape[2] != 2 or mask.shape != traj.shape[:2]:
         raise UserError(
-            f"prior: expected trajectory ({n}, {horizon}, 2) and mask ({n}, {horizon}), "
-            f"got {traj.shape} and {mask.shape}"
+            f"prior: expected trajectory ({n}, T, 2) and mask ({n}, T), got {traj.shape} and {mask.shape}"
         )
+    horizon = traj.shape[1]
+    if horizon % 4 or not 4 <= horizon <= PRIOR_WAYPOINTS_MAX:
+        raise UserError(f"prior: {horizon} waypoints; a prior has a multiple of 4, 4..{PRIOR_WAYPOINTS_MAX}")
+    if not np.isfinite(traj).all():
+        raise UserError("prior: the trajectory has NaN or infinite values")
     return Prior(trajectory=traj, mask=mask, spec=str(getattr(prior, "spec", "programmatic")))
