@@ -200,3 +200,19 @@ def test_cruise_time_to_go_bounds_every_profile_of_the_search_from_below():
             assert cruise_time_to_go(path, s) <= left + 0.005  # reach() reads 5 ms samples
         assert cruise_time_to_go(path, path.length) == 0.0
         assert cruise_time_to_go(path, 0.0) > 0.8 * prof.finish  # not vacuous
+
+
+def test_a_leader_that_does_not_move_has_nothing_to_go():
+    """A closed loop times its captured robots' last straight metres from their current velocities; one
+    within 0.1 mm of its goal has no path (no stretches) but still leads the robot that passes it. The
+    search's chain bound asked that leader's cruise time to go and raised IndexError (fifteenth
+    session: `simplan run d-highway-15x2-6.yaml --closed-loop` with a stopped robot, a traceback)."""
+    starts = np.array([[0.0, 0.0], [1.0, 1.0]])
+    goals = starts + np.array([[4.07e-05, 0.0], [0.29, 0.0]])
+    line = starts[:, None] + np.linspace(0.0, 1.0, 20)[None, :, None] * (goals - starts)[:, None]
+    limits = Limits(v_max=1.0, a_max=2.0, j_max=10.0)
+    v0 = np.array([[0.543, 0.404], [0.163, -0.294]])
+    ref = time_plan(Plan(positions=line, dt=0.005), limits, initial_velocity=v0, timing="robots",
+                    robot_v_max=np.array([0.3, 0.3]))  # fmt: skip
+    assert ref.info["proof"]["ok"]
+    assert np.linalg.norm(ref.positions[:, -1] - goals, axis=-1).max() < 0.02

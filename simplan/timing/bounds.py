@@ -14,7 +14,10 @@ from simplan.timing.paths import RobotPath
 
 def cruise_time_to_go(path: RobotPath, s):
     """Seconds from arc length(s) s to the path's end at each stretch's cruise rate: a lower bound for
-    every profile of the search (their rates stay at or below these)."""
+    every profile of the search (their rates stay at or below these). A robot that does not move (no
+    stretches: a leader whose plan holds it within 0.1 mm) has nothing to go."""
+    if not path.lims:
+        return np.zeros(np.shape(s))
     e, rates = path.edges, np.array([lim[0] for lim in path.lims])
     after = np.r_[np.cumsum((np.diff(e) / rates)[::-1])[::-1], 0.0]  # from each edge to the end
     k = np.clip(np.searchsorted(e, s, side="right") - 1, 0, len(rates) - 1)
