@@ -1,0 +1,79 @@
+"""The closed loop on maps: each map scenario with each scripted disturbance, default planner, in MuJoCo.
+Prints one markdown row per run (success, contacts, working robots at goal, sim seconds, replans,
+replans refused by the plan check, CPU seconds) and, with --out, writes them as a JSON list.
+
+    python scripts/closed_loop/maps_bench.py [--maps b-door-1.6-6,c-rooms-2x2-4,d-highway-15x2-6]
+        [--kinds push,slow,stop] [--seed 0] [--time-limit 90] [--out rows.json]
+
+Maps are files of scripts/maps/scenarios/ (the map benchmark). Disturbances (fixed, not aimed at the
+plan): push = robot 2 shoved 1.5 m/s along +y at t = 2 s; slow = robot 0 limited to 0.3 m/s from
+t = 0.5 s; stop = robot 1 fails at t = 3 s and stays, an obstacle to the others. Replan every 1 s and
+right after each event, the safety filter on (`simplan run --closed-loop --replan-on-events`).
+Measured in docs/closed_loop_maps.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+from simplan.startup import start
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "maps" / "scenarios"
+EVENTS = {
+    "push": {"type": "push", "time": 2.0, "robot": 2, "dv": [0.0, 1.5]},
+    "slow": {"type": "speed_limit", "time": 0.5, "robot": 0, "v_max": 0.3},
+    "stop": {"type": "stop", "time": 3.0, "robot": 1},
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--maps", default="b-door-1.6-6,c-rooms-2x2-4,d-highway-15x2-6")
+    ap.add_argument("--kinds", default=",".join(EVENTS), help="comma-separated subset of " + ", ".join(EVENTS))
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--time-limit", type=float, default=90.0)
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    start()
+    from planners.diffusion.planner import DiffusionPlanner
+    from simplan.events import parse_events
+    from simplan.loaders import load_scenario
+    from simplan.loop import LoopConfig, run_closed_loop
+
+    planner = DiffusionPlanner()
+    rows = []
+    print("| scenario | success | contacts r–r / r–o | at goal | sim s | replans | refused | CPU s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name in args.maps.split(","):
+        base = load_scenario(str(SCENARIOS / f"{name}.yaml"))
+        for kind in args.kinds.split(","):
+            s = dataclasses.replace(base, events=parse_events([EVENTS[kind]], f"{kind} event", base.n_robots))
+            config = LoopConfig(time_limit=args.time_limit, replan_on_events=True, safety_filter=True)
+            cpu = time.process_time()
+            rep = run_closed_loop(s, planner, config, seed=args.seed).report
+            cpu = time.process_time() - cpu
+            loop, ex = rep["closed_loop"], rep["execution"]
+            row = {
+                "scenario": f"{name}-{kind}",
+                "success": bool(rep["success"]),
+                "contacts": [ex["robot_robot_contacts"], ex["robot_obstacle_contacts"]],
+                "at_goal": f"{loop['working_robots_reached']}/{loop['working_robots']}",
+                "sim_s": round(ex["sim_seconds"], 1),
+                "replans": loop["replans"],
+                "refused": len(loop["rejected_infeasible"]),
+                "cpu_s": round(cpu, 1),
+            }
+            rows.append(row)
+            print(f"| {row['scenario']} | {row['success']} | {row['contacts'][0]} / {row['contacts'][1]} | "
+                  f"{row['at_goal']} | {row['sim_s']} | {row['replans']} | {row['refused']} | {row['cpu_s']} |",
+                  flush=True)  # fmt: skip
+    if args.out:
+        Path(args.out).write_text(json.dumps(rows, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
