@@ -106,9 +106,13 @@ def write_tables(rows: list[dict], out_dir: Path, title: str = "simplan bench") 
         "| length max / mean / min (m) | makespan (s) | plan time (s) | sim × real time |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+
+    def cell(text) -> str:  # a '|' in a file name or a label split the row into extra columns
+        return str(text).replace("|", "\\|")
+
     for a in agg:
         lines.append(
-            f"| {a['scenario']} | {a['planner']} | {a['seeds']}"
+            f"| {cell(a['scenario'])} | {cell(a['planner'])} | {a['seeds']}"
             + (f" ({a['errors']} errors)" if a["errors"] else "")
             + f" | {100 * a['success_rate']:.0f} % | {pm(a['contacts'], 1)} | {pm(a['planned_min_dist_m'], 3)} "
             f"| {pm(a['executed_min_dist_m'], 3)} | {pm(a['length_max_m'])} / {pm(a['length_mean_m'])} / "

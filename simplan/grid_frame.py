@@ -13,6 +13,7 @@ import numpy as np
 
 from simplan.errors import UserError
 from simplan.limits import GRID_SIDE_MAX as MAX_SIDE
+from simplan.limits import PLAN_STEP_MAX, RADIUS_MIN, short
 
 _FRAME_KEYS = {"map", "scen", "agents", "width_cells", "height_cells", "cell_m", "axes"}
 
@@ -60,12 +61,12 @@ class GridFrame:
         for key, v in (("width_cells", w), ("height_cells", h)):
             if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_SIDE:
                 raise UserError(f"{where}.{key}: expected an integer in 1..{MAX_SIDE}, got {v!r}")
-        if (
+        if (  # --cell's bounds: one grid step is one plan step (1e-300 gave cell -9223372036854775808)
             isinstance(cell, bool)
             or not isinstance(cell, (int, float))
-            or not (math.isfinite(cell) and cell > 0)
+            or not (math.isfinite(cell) and 2 * RADIUS_MIN <= cell <= PLAN_STEP_MAX)
         ):
-            raise UserError(f"{where}.cell_m: expected a number > 0, got {cell!r}")
+            raise UserError(f"{where}.cell_m: expected a number in [{2 * RADIUS_MIN:g}, {PLAN_STEP_MAX:g}], got {short(cell)}")
         agents = data.get("agents")
         if agents is not None and (isinstance(agents, bool) or not isinstance(agents, int) or agents < 1):
             raise UserError(f"{where}.agents: expected an integer ≥ 1, got {agents!r}")

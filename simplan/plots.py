@@ -26,6 +26,15 @@ CLOSEST_COLOR = "#111111"
 class RunFigure(Figure):
     """A Figure that shows itself as a PNG in notebooks without pyplot (no backend switch needed)."""
 
+    def savefig(self, *args, **kwargs):
+        """Figure.savefig, without matplotlib's 'Glyph … missing from font' warnings: a scenario named in
+        CJK or emoji printed two lines of UserWarning on every run (the glyphs are drawn as boxes)."""
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=r"Glyph \d+ .*missing from font", category=UserWarning)
+            return super().savefig(*args, **kwargs)
+
     def _repr_png_(self) -> bytes:
         import io
 

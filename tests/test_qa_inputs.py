@@ -805,3 +805,36 @@ def test_time_plan_options_and_page_names_are_checked(straight_run, tmp_path, mo
     with pytest.raises(simplan.UserError, match=r"^page p\.png: use a \.html file name$"):
         straight_run.page("p.png")
     assert not Path("p.png").exists()
+
+
+def test_a_scenario_named_in_cjk_draws_its_picture_without_warnings(tmp_path):
+    """A scenario named '机器人' printed two lines of matplotlib's 'UserWarning: Glyph 26426 … missing from
+    font(s) DejaVu Sans' on stderr on every run (run.png and the page's picture)."""
+    import warnings
+
+    scenario = simplan.make_scenario([[-3, 0], [3, 2]], [[3, 0], [-3, 2]], name="机器人 ☃")
+    run = simplan.run(scenario, "straight", progress=False)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        run.plot(tmp_path / "p.png")
+    assert [str(w.message) for w in caught if "Glyph" in str(w.message)] == []
+
+
+def test_a_bar_in_a_scenario_file_name_keeps_the_results_table_in_its_columns(tmp_path):
+    """`bench --scenarios 'a|b.yaml'` wrote the row `| a|b.yaml | …`: 12 columns under an 11-column header."""
+    import re
+
+    scenario = _swap2(tmp_path, "a|b.yaml")
+    assert main(["bench", "--scenarios", str(scenario), "--planners", "straight", "--seeds", "0", "--out", str(tmp_path / "b")]) == 0
+    table = [line for line in (tmp_path / "b" / "results.md").read_text().splitlines() if line.startswith("|")]
+    assert {len(re.split(r"(?<!\\)\|", line)) for line in table} == {13}  # 11 columns between 12 bars
+
+
+def test_a_saved_grid_frames_cell_is_bounded_like_the_cell_option(tmp_path, capsys):
+    """A saved grid scenario's `cell_m: 1e-300` was read, then said `robot 0's start cell
+    (-9223372036854775808,-9223372036854775808) is off the 4 × 1 map` (a float's overflow into an int)."""
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump({"robots": [{"start": [0.5, 0.5], "goal": [3.5, 0.5]}],
+                                    "grid": {"map": "m.map", "width_cells": 4, "height_cells": 1, "cell_m": 1e-300}}))  # fmt: skip
+    assert main(["run", str(path), "--planner", "grid-prioritized", "--out", str(tmp_path / "o")]) == 2
+    assert "grid.cell_m: expected a number in [0.02, 50], got 1e-300" in _error_line(capsys)
