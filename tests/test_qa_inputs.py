@@ -838,3 +838,11 @@ def test_a_saved_grid_frames_cell_is_bounded_like_the_cell_option(tmp_path, caps
                                     "grid": {"map": "m.map", "width_cells": 4, "height_cells": 1, "cell_m": 1e-300}}))  # fmt: skip
     assert main(["run", str(path), "--planner", "grid-prioritized", "--out", str(tmp_path / "o")]) == 2
     assert "grid.cell_m: expected a number in [0.02, 50], got 1e-300" in _error_line(capsys)
+
+
+def test_a_scen_made_on_windows_names_its_map_by_a_windows_path(tmp_path):
+    """A .scen line naming `C:\\maps\\m.map` was 'task names map 'C:\\\\maps\\\\m.map', not 'm.map'' (a
+    POSIX Path keeps backslashes in the name); `maps/m.map` was read."""
+    map_path, scen = _grid_files(tmp_path, ["...."] * 2, [(0, 0, 3, 1)])
+    scen.write_text(scen.read_text().replace("\tm.map\t", "\tC:\\maps\\m.map\t"))
+    assert main(["run", str(map_path), "--scen", str(scen), "--planner", "grid-prioritized", "--out", str(tmp_path / "o")]) == 0

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PureWindowsPath
 
 import numpy as np
 
@@ -156,7 +156,8 @@ def _parse_task(line: str, k: int, path: Path, grid: GridMap) -> Task:
     cols = np.cumsum([0] + [len(f) + 1 for f in fields])  # 1-based column of each field, roughly
     if len(fields) != 9:
         raise UserError(f"{path}:{k}:1: expected 9 fields ({', '.join(_SCEN_FIELDS)}), got {len(fields)}")
-    if Path(fields[1]).name != grid.name:
+    if PureWindowsPath(fields[1]).name != grid.name:  # a .scen made on Windows may name C:\maps\room.map
+        # (PureWindowsPath splits at both / and \, Path.name kept the whole Windows path)
         raise UserError(f"{path}:{k}:{cols[1] + 1}: task names map {fields[1][:60]!r}, not {grid.name!r}")
     ints = []
     for j in (0, 2, 3, 4, 5, 6, 7):
