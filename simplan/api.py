@@ -265,6 +265,8 @@ def run(
     closed_loop, safety_filter = _flag(closed_loop, "closed_loop"), _flag(safety_filter, "safety_filter", none=True)
     progress, replan_on_events = _flag(progress, "progress"), _flag(replan_on_events, "replan_on_events")
     video_path, renderer = _prepare_video(video, video_renderer)
+    if log is not None and not callable(log):  # log=5 was a TypeError at the first replan
+        raise UserError(f"log: expected a function of one line (or None), got {short(log)}")
     if closed_loop:
         log = log if log is not None else _progress_log(progress)
         return _closed_loop(scenario, planner, seed, options, safety_filter is not False, video_path,

@@ -32,6 +32,9 @@ def number(value, where: str, lo: float | None = None, hi: float | None = None, 
     if positive and v <= 0:
         raise UserError(f"{where}: must be > 0, got {short(value)}")
     if (lo is not None and v < lo) or (hi is not None and v > hi):
+        if lo is None or hi is None:  # one side only: '[{lo:g}, …' raised TypeError on None (time_limit=1e9)
+            side = f"≥ {lo:g}" if hi is None else f"≤ {hi:g}"
+            raise UserError(f"{where}: must be {side}{' and > 0' if positive else ''}, got {short(value)}")
         raise UserError(f"{where}: must be in [{lo:g}, {hi:g}], got {short(value)}")
     return v
 

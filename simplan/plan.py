@@ -50,6 +50,13 @@ class Plan:
             raise UserError(f"plan info: expected a dict of the planner's facts, got {type(self.info).__name__}")
         if not isinstance(self.arrays, dict):
             raise UserError(f"plan arrays: expected a dict of numpy arrays, got {type(self.arrays).__name__}")
+        for key, value in self.arrays.items():  # an object array was pickled into plan.npz by save_plan
+            try:
+                numeric = isinstance(key, str) and not np.asarray(value).dtype.hasobject
+            except (TypeError, ValueError):  # ragged lists
+                numeric = False
+            if not numeric:
+                raise UserError(f"plan arrays: {short(key)} must name a numpy array without objects (plan files hold no pickles)")
         object.__setattr__(self, "positions", p)
         object.__setattr__(self, "dt", float(self.dt))
 
@@ -86,6 +93,7 @@ def save_plan(plan: Plan, path: str | Path) -> None:
     with open(path, "wb") as f:
         np.savez(
             f,
+            allow_pickle=False,
             positions=plan.positions,
             dt=np.float64(plan.dt),
             # (default=float: an array in a user's planner's info was a TypeError after the whole run)

@@ -846,3 +846,28 @@ def test_a_scen_made_on_windows_names_its_map_by_a_windows_path(tmp_path):
     map_path, scen = _grid_files(tmp_path, ["...."] * 2, [(0, 0, 3, 1)])
     scen.write_text(scen.read_text().replace("\tm.map\t", "\tC:\\maps\\m.map\t"))
     assert main(["run", str(map_path), "--scen", str(scen), "--planner", "grid-prioritized", "--out", str(tmp_path / "o")]) == 0
+
+
+def test_closed_loop_arguments_out_of_range_or_of_the_wrong_type_are_one_user_error():
+    """simplan.run(..., closed_loop=True, time_limit=1e9) was `TypeError: unsupported format string passed
+    to NoneType.__format__` (fields.number formatted a missing lower bound); log=5 a TypeError at the first
+    replan, after planning."""
+    scenario = _scenario2()
+    with pytest.raises(simplan.UserError, match=r"^time_limit: must be ≤ 3600 and > 0, got 1000000000\.0$"):
+        simplan.run(scenario, "straight", closed_loop=True, time_limit=1e9, progress=False)
+    with pytest.raises(simplan.UserError, match=r"^log: expected a function of one line \(or None\), got 5$"):
+        simplan.run(scenario, "straight", closed_loop=True, log=5, progress=False)
+
+
+def test_a_plans_extra_arrays_are_never_pickled(tmp_path):
+    """save_plan says "never pickles", but a Plan's `arrays={"x": [{"a": 1}]}` (a user's planner's
+    diagnostics) was written as a pickled object array into plan.npz."""
+    import zipfile
+
+    with pytest.raises(simplan.UserError, match="^plan arrays: 'x' must name a numpy array without objects"):
+        simplan.Plan(_positions2(), 0.5, arrays={"x": [{"a": 1}]})
+    from simplan.plan import save_plan
+
+    save_plan(simplan.Plan(_positions2(), 0.5, arrays={"costs": [1.0, 2.0]}), tmp_path / "p.npz")
+    with zipfile.ZipFile(tmp_path / "p.npz") as zf:
+        assert all(b"'descr': '|O'" not in zf.read(name)[:128] for name in zf.namelist())
