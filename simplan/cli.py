@@ -420,6 +420,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("simplan: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:  # within every input bound, yet more than this machine has: say so, no traceback
+        print("simplan: error: out of memory (the input is within simplan's bounds, but too large for the "
+              "memory available here: docs/input-contract.md)", file=sys.stderr)  # fmt: skip
+        return 1
 
 
 if __name__ == "__main__":

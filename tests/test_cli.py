@@ -188,3 +188,18 @@ def test_execute_refuses_bad_plans_in_one_line(tmp_path, positions, dt, fragment
     path = tmp_path / "bad.npz"
     np.savez(path, positions=positions, dt=dt)
     assert_bad_input(simplan("execute", "swap-4", path, cwd=tmp_path), fragment)
+
+
+def test_out_of_memory_is_one_line_not_a_traceback(monkeypatch, capsys):
+    """Within every input bound a run may still need more memory than the machine has (docs/qa.md,
+    fifteenth session: the timing of a plan at the size bound under `ulimit -v 4000000` was a MemoryError
+    traceback): one line, exit 1 (not bad input)."""
+    from simplan import cli
+
+    def exhausted(args):
+        raise MemoryError
+
+    monkeypatch.setattr(cli, "cmd_scenarios", exhausted)
+    assert cli.main(["scenarios"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("simplan: error: out of memory") and err.count("\n") == 1 and "Traceback" not in err

@@ -193,3 +193,20 @@ def test_meeting_records_on_a_dense_plan_with_its_larger_chunks():
         want = _plain_records(walks, d)
         assert len(want.fol) > 10  # (records: the first meetings, not every close pair)
         assert _same(meeting_records(walks, d), want)
+
+
+@pytest.mark.parametrize("points", [8, 200, 5000])
+def test_path_deviation_in_blocks_is_the_one_pass_float(monkeypatch, points):
+    """path_deviation evaluates a block of plan segments at a time (a plan at the size bound took 4.9 GB
+    in one pass, 3.5 GB with the blocks, fifteenth session): the largest of the blocks' largest is the
+    very float of one pass, whatever the block size (down to one segment a block)."""
+    from simplan.timing import team
+
+    rng = np.random.default_rng(points)
+    plans = [Plan(np.cumsum(rng.normal(0, 0.05, (n, t, 2)), axis=1), 0.1) for n, t in ((1, 2), (3, 7), (5, 90), (12, 61))]
+    for plan in plans:
+        spline = team_spline(plan)[2]
+        monkeypatch.setattr(team, "_DEVIATION_POINTS", 1 << 40)
+        whole = team.path_deviation(spline, plan.positions)
+        monkeypatch.setattr(team, "_DEVIATION_POINTS", points)
+        assert team.path_deviation(spline, plan.positions) == whole

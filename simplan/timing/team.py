@@ -424,26 +424,50 @@ class PhaseSamples:
         return (self.t, *out)
 
 
+# path_deviation's spline samples (robots × samples) evaluated at once: its arrays are a few of these
+# (× 16 bytes) each. A plan at the size limit (256 robots × 19 531 waypoints, 40 M samples) had them
+# take 5 GB in one pass (docs/qa.md, fifteenth session).
+_DEVIATION_POINTS = 1 << 20
+
+
 def path_deviation(spline: BSpline, plan_positions: np.ndarray, per_segment: int = 8) -> float:
     """Largest distance from the reference path (the spline) to the robot's planned polyline.
 
     A point of the spline between waypoints k and k+1 is compared with the polyline segments k-2..k+2
-    (its own stretch of the plan), which keeps this linear in the plan length.
+    (its own stretch of the plan), which keeps this linear in the plan length. Evaluated a block of plan
+    segments at a time (_DEVIATION_POINTS): the largest of the blocks' largest is the same float.
     """
     n, horizon, _ = plan_positions.shape
     if horizon < 2:
         return 0.0
     tau = np.linspace(0.0, spline.t[-1], per_segment * (horizon - 1) + 1)
-    pts = spline(tau).reshape(len(tau), n, 2)  # (G, N, 2)
-    # Samples grouped by the plan segment they fall in (per_segment each; the last sample, the goal,
-    # goes with the last segment), so each window offset is one (T-1, N) array of segments broadcast
-    # over its samples instead of a gather per sample.
-    seg = np.concatenate([pts[:-1].reshape(horizon - 1, per_segment, n, 2), np.zeros((1, per_segment, n, 2))])
-    seg[-1, 0], tail = pts[-1], 1  # the goal sample, and how many samples the extra row holds
     plan_t = plan_positions.transpose(1, 0, 2)  # (T, N, 2)
-    index = np.minimum(np.arange(horizon), horizon - 2)  # each row's segment (the extra row: the last)
-    valid = np.ones(seg.shape[:3], bool)
-    valid[-1, tail:] = False  # the extra row's padding
+    rows = max(1, _DEVIATION_POINTS // (per_segment * n))
+    # (np.max: a NaN block's NaN carries through, as in one pass)
+    blocks = [_rows_deviation(spline, tau, plan_t, per_segment, a, min(a + rows, horizon - 1))
+              for a in range(0, horizon - 1, rows)]  # fmt: skip
+    return float(np.max(blocks))
+
+
+def _rows_deviation(spline, tau, plan_t, per_segment: int, a: int, b: int) -> float:
+    """path_deviation over the spline's samples in plan segments a..b−1 (and the goal when b is the last)."""
+    horizon, n = plan_t.shape[:2]
+    last = b == horizon - 1
+    pts = spline(tau[a * per_segment : b * per_segment + (1 if last else 0)]).reshape(-1, n, 2)  # (G, N, 2)
+    # Samples grouped by the plan segment they fall in (per_segment each; the last sample, the goal,
+    # goes with the last segment), so each window offset is one (rows, N) array of segments broadcast
+    # over its samples instead of a gather per sample.
+    body = pts[: (b - a) * per_segment].reshape(b - a, per_segment, n, 2)
+    index = np.arange(a, b)  # each row's segment
+    valid = np.ones(body.shape[:3], bool)
+    if last:  # an extra row holds the goal sample (padded), on the last segment
+        seg = np.concatenate([body, np.zeros((1, per_segment, n, 2))])
+        seg[-1, 0] = pts[-1]
+        index = np.r_[index, horizon - 2]
+        valid = np.concatenate([valid, np.zeros((1, per_segment, n), bool)])
+        valid[-1, 0] = True
+    else:
+        seg = body
     # The largest over samples of the smallest distance over the window: first as sums of squares
     # (cheap), then the hypot distances of the samples whose sum comes near the largest (about one),
     # the same float as taking every hypot (see phase.max_norm2d). The window's minimum is at most the
