@@ -216,3 +216,12 @@ def test_a_leader_that_does_not_move_has_nothing_to_go():
                     robot_v_max=np.array([0.3, 0.3]))  # fmt: skip
     assert ref.info["proof"]["ok"]
     assert np.linalg.norm(ref.positions[:, -1] - goals, axis=-1).max() < 0.02
+
+
+def test_a_reference_sampled_at_no_time_is_one_line():
+    limits = Limits(v_max=1.0, a_max=2.0, j_max=10.0)
+    line = np.linspace([[0.0, 0.0]], [[1.0, 0.0]], 10).transpose(1, 0, 2)
+    ref = time_plan(Plan(positions=line, dt=0.1), limits)
+    with pytest.raises(UserError, match="t must be a time"):
+        ref.sample(float("nan"))
+    assert np.allclose(ref.sample(float("inf"))[0], [[1.0, 0.0]]) and np.allclose(ref.sample(-1.0)[0], [[0.0, 0.0]])

@@ -7,6 +7,9 @@ from functools import cached_property
 
 import numpy as np
 
+from simplan.errors import UserError
+from simplan.limits import short
+
 FINISH_TOL_M = 1e-6  # finish_times' default: at its final position within this, at rest
 
 
@@ -42,6 +45,8 @@ class Reference:
         pva = self._pva
         x = float(t) / self.control_dt
         last = len(self.t) - 1
+        if x != x:  # NaN: no time (it was int()'s ValueError below)
+            raise UserError(f"Reference.sample: t must be a time in seconds, got {short(t)}")
         if x <= 0:
             out = pva[0]
         elif x >= last:
