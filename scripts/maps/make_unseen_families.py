@@ -4,6 +4,11 @@ eleventh session): a plus-shaped crossing, a ring around a block, a zig-zag of s
 benchmark's layouts (make_map_bench.draw: valid starts and goals, every goal reachable).
 
     python -m scripts.maps.make_unseen_families [--out /tmp/unseen]   # from the repository root
+    python -m scripts.maps.make_unseen_families --seed-offset 7100 --robots 16 --out /tmp/unseen-7100-16
+
+`--seed-offset` is added to every layout's seed (new obstacles, starts and goals; 0: the files of docs/maps.md,
+eleventh session); `--robots N` gives every layout N robots instead of the catalogue's count (a plus crossing
+takes a multiple of 4) and names the file after it.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from scripts.maps import make_map_bench
 from scripts.maps.make_map_bench import WALL, both_ways, draw, enclosure, free_points, scene, wall_with_gaps
 from simplan.geometry import Box, Circle
 
@@ -32,13 +38,14 @@ def plus(n, arm_w, seed, radius=0.3):
                 cx, cy = sx * (h + (L - h) / 2), sy * (h + (L - h) / 2)
                 obs.append(Box((cx, cy), (L - h, L - h), 0.0))
         obs += enclosure(2 * L, 2 * L)
-        ends = [
-            ((L - 1.6, -h + 0.4), (L - 0.4, h - 0.4)),
-            ((-L + 0.4, -h + 0.4), (-L + 1.6, h - 0.4)),
-            ((-h + 0.4, L - 1.6), (h - 0.4, L - 0.4)),
-            ((-h + 0.4, -L + 0.4), (h - 0.4, -L + 1.6)),
-        ]
         k = n // 4
+        d = 0.4 + 1.2 + 1.0 * max(0, k - 2)  # the arm's end holds k robots: one more metre each beyond two
+        ends = [
+            ((L - d, -h + 0.4), (L - 0.4, h - 0.4)),
+            ((-L + 0.4, -h + 0.4), (-L + d, h - 0.4)),
+            ((-h + 0.4, L - d), (h - 0.4, L - 0.4)),
+            ((-h + 0.4, -L + 0.4), (h - 0.4, -L + d)),
+        ]
         pts = [free_points(rng, obs, k, b, radius, 2 * radius + 0.4) for b in ends]
         if any(p is None for p in pts):
             return None
@@ -122,29 +129,48 @@ def pillars(n, seed, radius=0.3, pitch=2.2, r=0.35):
     return draw(make, seed, radius)
 
 
-CATALOGUE = [
-    ("f-plus-2.0-8", lambda: plus(8, 2.0, 700)),
-    ("f-plus-1.4-4", lambda: plus(4, 1.4, 701)),
-    ("f-ring-8", lambda: ring(8, 710)),
-    ("f-ring-12", lambda: ring(12, 711)),
-    ("f-zigzag-1.4-6", lambda: zigzag(6, 1.4, 720)),
-    ("f-zigzag-2.0-8", lambda: zigzag(8, 2.0, 721)),
-    ("f-slanted-1.6-6", lambda: slanted(6, 1.6, 730)),
-    ("f-pillars-10", lambda: pillars(10, 740)),
+CATALOGUE = [  # (name stem, robots, make(robots))
+    ("f-plus-2.0", 8, lambda n: plus(n, 2.0, 700)),
+    ("f-plus-1.4", 4, lambda n: plus(n, 1.4, 701)),
+    ("f-ring", 8, lambda n: ring(n, 710)),
+    ("f-ring", 12, lambda n: ring(n, 711)),
+    ("f-zigzag-1.4", 6, lambda n: zigzag(n, 1.4, 720)),
+    ("f-zigzag-2.0", 8, lambda n: zigzag(n, 2.0, 721)),
+    ("f-slanted-1.6", 6, lambda n: slanted(n, 1.6, 730)),
+    ("f-pillars", 10, lambda n: pillars(n, 740)),
 ]
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="/tmp/unseen")
-    out = Path(ap.parse_args(argv).out)
+    ap.add_argument("--seed-offset", type=int, default=0, help="added to every layout seed (0: the documented files)")
+    ap.add_argument("--robots", type=int, default=0, help="robots in every layout (0: the catalogue's counts)")
+    args = ap.parse_args(argv)
+    if args.robots < 0 or args.robots == 1:
+        ap.error("--robots must be 0 (the catalogue's) or at least 2")
+    make_map_bench.SEED_OFFSET = args.seed_offset
+    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    for name, make in CATALOGUE:
-        starts, goals, obstacles = make()
+    written = set()
+    for stem, robots, make in CATALOGUE:
+        n = args.robots or robots
+        if stem.startswith("f-plus") and n % 4:
+            n = max(4, n - n % 4)  # a quarter of the robots at each arm's end
+        name = f"{stem}-{n}"
+        if name in written:  # the two rings at one count: the second is another layout
+            name = f"{stem}-{n}-b"
+        written.add(name)
+        try:
+            starts, goals, obstacles = make(n)
+        except RuntimeError as exc:  # too many robots for the layout's start and goal areas
+            print(f"skipped {name}: {exc}")
+            written.discard(name)
+            continue
         (out / f"{name}.yaml").write_text(
             yaml.safe_dump(scene(name, starts, goals, obstacles), sort_keys=False, width=200)
         )
-    print(f"wrote {len(CATALOGUE)} scenarios to {out}")
+    print(f"wrote {len(written)} scenarios to {out}")
 
 
 if __name__ == "__main__":
