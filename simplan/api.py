@@ -314,9 +314,8 @@ def _execute(scenario, plan, label, seed, wall, safety, video_path, renderer, pr
     from simplan import pipeline
     from simplan.feasibility import check_plan, describe
     from simplan.outcome import build_report
-    from simplan.plan import check_bounds, coordinate_bound
 
-    plan = check_bounds(plan, coordinate_bound(scenario))  # a Plan made in code: a plan file's bounds
+    # (the plan has met a plan file's bounds where it came in: pipeline.make_plan, execute, load_plan)
     check = check_plan(plan.positions, scenario, plan.dt)
     if not check["feasible"]:  # said before executing; execution still runs, for diagnosis
         print(f"{scenario.name}: {describe(check)}; executing it anyway for diagnosis", file=sys.stderr)

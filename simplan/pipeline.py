@@ -34,7 +34,7 @@ def make_plan(scenario: Scenario, planner, seed: int = 0, **options) -> tuple[Pl
         raise UserError(f"planner '{planner}' returned {type(plan).__name__}, not a simplan Plan")
     if plan.n_robots != scenario.n_robots:
         raise UserError(f"planner '{planner}' returned {plan.n_robots} robots for {scenario.n_robots}")
-    return plan, wall
+    return check_bounds(plan, coordinate_bound(scenario)), wall  # (a user's planner: a plan file's bounds)
 
 
 def execute_plan(
@@ -80,7 +80,6 @@ def time_and_execute(
     from simplan.sim import execute  # imported late: MUJOCO_GL must be chosen before mujoco loads
     from simplan.timing import time_plan
 
-    plan = check_bounds(plan, coordinate_bound(scenario))  # a Plan made in code: a plan file's bounds
     _check_duration(plan.n_robots, float(path_lengths(plan.positions).max()) / scenario.limits.v_max, "at least")
     reference = time_plan(plan, scenario.limits, timing=timing)
     _check_duration(plan.n_robots, reference.duration_s, "")
