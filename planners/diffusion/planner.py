@@ -86,6 +86,11 @@ def default_prior(scenario: Scenario) -> str:
         return "uniform-sparse:30"
     astar = (f"prioritized-astar@max_expansions={PRIOR_EXPANSIONS}+order_budget={PRIOR_ORDER_NODES}"
              f"+time_limit={PRIOR_ASTAR_SECONDS}")
+    # When the capped prior fails (a robot that waits long in traffic on a big map needs more: every
+    # restart left one unrouted), prioritized-astar is asked once more without the cap, in its first
+    # priority order only, before orca-bias's plan (3-6x slower in time there): 32 robots on 40 x 40-cell
+    # rooms maps and e-blocks-100 (docs/maps.md, fifteenth session). Where the capped prior passes,
+    # nothing changes.
     uncapped = f"prioritized-astar@orders=1+time_limit={PRIOR_ASTAR_SECONDS}"
     return f"first-feasible:{astar}|{uncapped}|orca-bias"
 
@@ -127,10 +132,6 @@ SWEEP = 2  # points between waypoints that the refine's hinges also hold clear a
 # CPU s for the prioritized-astar prior (its own time limit): a slow prior cannot eat the plan's budget
 PRIOR_ASTAR_SECONDS = 20
 PRIOR_EXPANSIONS = 20_000  # per robot, for the prioritized-astar prior (bounds its cost on big teams)
-# When that capped prior fails (a robot that waits long in traffic on a big map needs more: every restart
-# left one unrouted), prioritized-astar is asked once more without the cap, in its first priority order
-# only, before orca-bias's plan (3-6x slower in time there): 32 robots on 40 x 40-cell rooms maps and
-# e-blocks-100 (docs/maps.md, fifteenth session). Where the capped prior passes, nothing changes.
 # The prior's extra priority orders stop at this many search nodes (prioritized-astar's order_budget):
 # about 11 CPU s here, well inside PRIOR_ASTAR_SECONDS, so the prior depends on the seed only where the
 # default 4 M (about 21 s here) could meet that clock on a slower machine. At the prior's settings the

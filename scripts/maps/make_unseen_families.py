@@ -160,16 +160,15 @@ def main(argv=None) -> None:
         name = f"{stem}-{n}"
         if name in written:  # the two rings at one count: the second is another layout
             name = f"{stem}-{n}-b"
-        written.add(name)
         try:
             starts, goals, obstacles = make(n)
         except RuntimeError as exc:  # too many robots for the layout's start and goal areas
             print(f"skipped {name}: {exc}")
-            written.discard(name)
             continue
         (out / f"{name}.yaml").write_text(
             yaml.safe_dump(scene(name, starts, goals, obstacles), sort_keys=False, width=200)
         )
+        written.add(name)
     print(f"wrote {len(written)} scenarios to {out}")
 
 
