@@ -45,14 +45,15 @@ class Reference:
         pva = self._pva
         x = float(t) / self.control_dt
         last = len(self.t) - 1
-        if x != x:  # NaN: no time (it was int()'s ValueError below)
-            raise UserError(f"Reference.sample: t must be a time in seconds, got {short(t)}")
         if x <= 0:
             out = pva[0]
         elif x >= last:
             out = pva[last]
         else:
-            i = int(x)
+            try:  # (the sim calls this every control step: NaN, which only fails here, costs no test)
+                i = int(x)
+            except ValueError:
+                raise UserError(f"Reference.sample: t must be a time in seconds, got {short(t)}") from None
             f = x - i
             out = pva[i] + f * (pva[i + 1] - pva[i])
         return out[0], out[1], out[2]
