@@ -59,6 +59,10 @@ class Execution:
         """Contact episodes between a robot and an obstacle."""
         return sum(not c.robot_robot for c in self.contacts)
 
+    def settle_times(self, goals: np.ndarray) -> np.ndarray:
+        """(N,) when each robot came within the goal tolerance of its goal for good (inf: it did not)."""
+        return settle_times(self.times, self.positions, goals, self.goal_tolerance)
+
     def to_dict(self) -> dict:
         """report.json's `execution` section."""
         return {
@@ -80,3 +84,15 @@ class Execution:
             **({"events": self.events} if self.events else {}),
             **({"safety_filter": self.safety_filter} if self.safety_filter is not None else {}),
         }
+
+
+def settle_times(times: np.ndarray, positions: np.ndarray, goals: np.ndarray, tol: float) -> np.ndarray:
+    """(N,) first time of `times` (K,) after which each robot of `positions` (N, K, 2) stays within tol
+    of its goal (inf if it is not there at the end)."""
+    far = np.linalg.norm(positions - np.asarray(goals)[:, None], axis=-1) > tol  # (N, K)
+    out = np.full(len(goals), np.inf)
+    for i, row in enumerate(far):
+        if not row[-1]:
+            last = np.flatnonzero(row)
+            out[i] = times[last[-1] + 1] if len(last) else times[0]
+    return out

@@ -27,6 +27,9 @@ robot is at its goal or the time limit passes.
 Every plan passes the exact swept check (simplan.feasibility, against the sub-problem's radius, obstacles
 and captured discs) before the loop switches to it; a plan that fails is not followed: the loop keeps the
 last reference (or holds still before the first) and tries again next period (`rejected_infeasible`).
+Where that remainder is itself blocked by what changed (a robot that failed, an obstacle that appeared),
+a refused replan is first made again without the prior (`fresh_plans`): on a map the planner's own
+space-time prior then routes the others around the blockage instead of through a wall.
 
 Success is simplan.outcome's one rule (stopped robots' goals do not count). The planning wall time is
 measured per replan; physics pauses meanwhile.
@@ -231,7 +234,7 @@ def run_closed_loop(
                     [scenario.limits.v_max] + [v for i, v in sim.events.speed_limits.items() if i in active]
                 ),
             )
-            parts, wall, prior, shift, flips = [], 0.0, None, None, None
+            parts, wall, prior, shift, flips, fresh = [], 0.0, None, None, None, False
             if planned:
                 sub = _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints)
                 if prev is not None:  # also for planners without priors: it tells mode changes
@@ -241,8 +244,21 @@ def run_closed_loop(
                     plan = planner.plan(sub, seed=seed + len(replans), prior=prior)
                 else:
                     plan = planner.plan(sub, seed=seed + len(replans))
-                wall = _time.perf_counter() - wall0
                 check = check_plan(plan.positions, sub, plan.dt)
+                # A replan that keeps to a remainder now blocked by a failed robot or a new obstacle may
+                # find no way around it (a robot failed in a door: every replan cut a wall, 89 refused):
+                # then once more from scratch, the planner's own prior (docs/closed_loop_maps.md).
+                if (
+                    not check["feasible"]
+                    and prior is not None
+                    and hints.uses_prior
+                    and _remainder_blocked(prior.trajectory, prev[0].dt, sub, scenario, sim, pos)
+                ):
+                    again = planner.plan(sub, seed=seed + len(replans))
+                    again_check = check_plan(again.positions, sub, again.dt)
+                    if again_check["feasible"]:
+                        plan, check, fresh = again, again_check, True
+                wall = _time.perf_counter() - wall0
                 if not check["feasible"]:  # never switch to a plan that fails its own check
                     rejected.append({"time_s": round(now, 4), "violations": check["violation_count"]})
                     if first_rejected is None:
@@ -295,6 +311,7 @@ def run_closed_loop(
                     "robots_captured": len(captured),
                     "prior": prior.spec if prior is not None and hints.uses_prior else None,
                     "plan_index_shift": shift,
+                    "fresh_plan": fresh if planned else False,
                     "duration_s": team_ref.duration_s,
                     "stretch": team_ref.stretch,
                 }
@@ -305,6 +322,7 @@ def run_closed_loop(
                     f"  t={now:5.2f} s  replan {len(replans)}: {len(planned)} planned, {len(captured)} captured, "
                     f"{wall:.2f} s wall, stretch {team_ref.stretch:.2f}"
                     + (f", {flips} pair(s) switched sides" if flips else "")
+                    + (", planned afresh: the last plan is blocked" if planned and fresh else "")
                 )
             t_next = now + config.replan_period
             if config.replan_on_events and sim.events.next_time < t_next:
@@ -326,6 +344,7 @@ def run_closed_loop(
         "replans": len(replans),
         "rejected_infeasible": rejected,
         "mode_changes": sum(p["mode_change"] for p in replans),
+        "fresh_plans": sum(p["fresh_plan"] for p in replans),
         "replan_wall_seconds": {
             "total": float(sum(walls)),
             "mean": float(np.mean(walls)) if walls else None,
@@ -372,6 +391,17 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
         obstacles=obstacles,
         limits=limits,
     )
+
+
+def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Scenario, sim, pos) -> bool:
+    """Whether the last plan's remainder `traj` (waypoints dt apart) runs into what the world has gained
+    since the start: obstacles that appeared, robots that failed (the exact swept check against those
+    alone; the map's own obstacles the last plan cleared)."""
+    changed = tuple(sim.events.obstacles[len(scenario.obstacles) :])
+    changed += tuple(Circle(tuple(pos[i]), scenario.robot_radius) for i in sim.events.stopped)
+    if not changed:
+        return False
+    return not check_plan(traj, replace(sub, obstacles=changed), dt)["feasible"]
 
 
 def _remainder_prior(prev, now, pos, goals, planned) -> tuple[Prior, float]:

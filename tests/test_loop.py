@@ -282,3 +282,86 @@ def test_a_replan_takes_a_prior_as_long_as_the_last_plan():
     for bad, words in ((_line(s, 62), "multiple of 4"), (np.full((2, 64, 2), np.nan), "NaN"), (traj[:1], "(2, T, 2)")):
         with pytest.raises(UserError, match=words.replace("(", r"\(").replace(")", r"\)")):
             planner.plan(s, seed=0, prior=masked_prior(bad, 60))
+
+
+class _CuttingPlanner(_SpyPlanner):
+    """Given a prior, plans straight through whatever is in the way (a replan held to a remainder that
+    cuts an obstacle); without one, straight unless an obstacle touches the line, then around it."""
+
+    def plan(self, scenario, seed=0, prior=None):
+        self.calls.append((scenario, prior))
+        line = _line(scenario)
+        if prior is not None or len(scenario.obstacles) == 0:
+            return Plan(positions=line, dt=0.1)
+        if check_plan(line, scenario, 0.1)["feasible"]:
+            return Plan(positions=line, dt=0.1)
+        a, b = scenario.starts[0], scenario.goals[0]
+        via = np.array([0.5, -1.5])  # below the obstacles these tests put at (0.5, 0) and (0.5, 1.5)
+        up, down = np.linspace(0, 1, 30)[:, None], np.linspace(0, 1, 31)[1:, None]
+        legs = np.r_[a + up * (via - a), via + down * (b - via)]
+        return Plan(positions=legs[None, :60], dt=0.1)
+
+
+def _one_robot(*events, obstacles=()):
+    robot = {"start": [-2.5, 0], "goal": [3.0, 0]}
+    return scenario_from_dict({"name": "t", "robots": [robot], "obstacles": list(obstacles), "events": list(events)})
+
+
+def test_a_refused_replan_whose_remainder_is_blocked_is_made_again_without_the_prior():
+    """An obstacle appears on the last plan's remainder: the replan held to it cuts the obstacle and is
+    refused; the loop then plans once more without the prior and follows that plan around it (before,
+    it kept the blocked reference: on a door map a robot that failed in the door left every replan
+    cutting a wall, 89 refused, docs/closed_loop_maps.md)."""
+    disc = {"type": "circle", "center": [0.5, 0.0], "radius": 0.3}
+    appear = {"type": "obstacle", "time": 1.0, "obstacle": disc}
+    spy = _CuttingPlanner()
+    rep = run_closed_loop(_one_robot(appear), spy, LoopConfig(time_limit=12.0, replan_on_events=True)).report
+    cl = rep["closed_loop"]
+    fresh = [r for r in rep["replans"] if r["fresh_plan"]]
+    assert fresh and fresh[0]["time_s"] >= 1.0 and cl["fresh_plans"] == len(fresh)
+    # each fresh plan is a prior-less call right after a call with the prior
+    priors = [p is not None for _, p in spy.calls]
+    assert sum(1 for a, b in zip(priors, priors[1:]) if a and not b) == len(fresh)
+    assert rep["success"] and rep["execution"]["robot_obstacle_contacts"] == 0
+
+
+def test_a_refused_replan_whose_remainder_is_clear_is_not_made_again():
+    """The same refusal where nothing changed on the remainder (a map obstacle only the replan cuts): the
+    loop keeps following the last plan, no second call."""
+    wall = {"type": "circle", "center": [0.5, 1.5], "radius": 0.3}
+    spy = _CuttingPlanner()
+
+    def cutting(scenario, seed=0, prior=None):  # replans with the prior bulge through the map's obstacle
+        plan = _CuttingPlanner.plan(spy, scenario, seed, prior)
+        if prior is None or scenario.starts[0, 0] > 0.8:  # (until the robot is past it)
+            return plan
+        bulge = plan.positions.copy()
+        bulge[0, :, 1] += 1.5 * np.sin(np.linspace(0, np.pi, bulge.shape[1]))
+        return Plan(positions=bulge, dt=0.1)
+
+    spy.plan = cutting
+    rep = run_closed_loop(_one_robot(obstacles=[wall]), spy, LoopConfig(time_limit=12.0)).report
+    assert rep["closed_loop"]["rejected_infeasible"] and rep["closed_loop"]["fresh_plans"] == 0
+    assert [p is None for _, p in spy.calls].count(True) == 1  # only the first plan had no prior
+    assert rep["success"]
+
+
+@pytest.mark.slow
+def test_a_robot_that_fails_in_the_door_does_not_hold_the_others_back():
+    """b-door-1.6-6 (a map-benchmark file, default planner, safety filter on): robot 1 fails at t = 3 s in
+    the door. Every replan held to the last plan's remainder cut a wall and was refused (89 of 90), and
+    the others stayed behind it until the 90 s limit: 3 of 5 working robots at their goals (fifteenth
+    session, docs/closed_loop_maps.md). Planned afresh where that remainder is blocked, all 5 arrive."""
+    from pathlib import Path
+
+    from planners.diffusion.planner import DiffusionPlanner
+    from simplan.events import parse_events
+
+    base = load_scenario(str(Path(__file__).parents[1] / "scripts" / "maps" / "scenarios" / "b-door-1.6-6.yaml"))
+    s = dataclasses.replace(base, events=parse_events([{"type": "stop", "time": 3.0, "robot": 1}], "stop", 6))
+    config = LoopConfig(time_limit=90.0, replan_on_events=True, safety_filter=True)
+    rep = run_closed_loop(s, DiffusionPlanner(weights=os.environ.get("SIMPLAN_TEST_WEIGHTS")), config).report
+    cl, ex = rep["closed_loop"], rep["execution"]
+    assert rep["success"] and cl["working_robots_reached"] == 5, cl
+    assert ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0
+    assert cl["fresh_plans"] >= 1

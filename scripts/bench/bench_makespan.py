@@ -25,6 +25,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from stopwatch import measure  # noqa: E402  (this folder's helper)
 
+from simplan.execution import settle_times  # noqa: E402
+
 SCENARIOS = [
     "swap-4",
     "swap-6",
@@ -47,13 +49,7 @@ SPEED_HEADING = "## Cost of the timing itself"  # the section's heading starts s
 
 def finish_times(times: np.ndarray, positions: np.ndarray, goals: np.ndarray, tol: float = GOAL_TOL):
     """(N,) first time after which each robot stays within tol of its goal (inf if it never settles)."""
-    far = np.linalg.norm(positions - goals[:, None], axis=-1) > tol  # (N, S)
-    out = np.full(len(goals), np.inf)
-    for i, row in enumerate(far):
-        if not row[-1]:
-            last = np.flatnonzero(row)
-            out[i] = times[last[-1] + 1] if len(last) else times[0]
-    return out
+    return settle_times(times, positions, goals, tol)
 
 
 def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:

@@ -1,15 +1,17 @@
 """The closed loop on maps: each map scenario with each scripted disturbance, default planner, in MuJoCo.
 Prints one markdown row per run (success, contacts, working robots at goal, sim seconds, replans,
-replans refused by the plan check, CPU seconds) and, with --out, writes them as a JSON list.
+replans refused by the plan check, CPU seconds), then for each map run both undisturbed and slowed the
+settle time of the robots that never meet the slowed robot, slowed / undisturbed; with --out, writes
+the rows (with per-robot settle times and closest approaches to robot 0) as a JSON list.
 
     python scripts/closed_loop/maps_bench.py [--maps b-door-1.6-6,c-rooms-2x2-4,d-highway-15x2-6]
-        [--kinds push,slow,stop] [--seed 0] [--time-limit 90] [--out rows.json]
+        [--kinds none,push,slow,stop] [--seed 0] [--time-limit 90] [--out rows.json]
 
 Maps are files of scripts/maps/scenarios/ (the map benchmark). Disturbances (fixed, not aimed at the
-plan): push = robot 2 shoved 1.5 m/s along +y at t = 2 s; slow = robot 0 limited to 0.3 m/s from
-t = 0.5 s; stop = robot 1 fails at t = 3 s and stays, an obstacle to the others. Replan every 1 s and
-right after each event, the safety filter on (`simplan run --closed-loop --replan-on-events`).
-Measured in docs/closed_loop_maps.md.
+plan): none = undisturbed; push = robot 2 shoved 1.5 m/s along +y at t = 2 s; slow = robot 0 limited
+to 0.3 m/s from t = 0.5 s; stop = robot 1 fails at t = 3 s and stays, an obstacle to the others.
+Replan every 1 s and right after each event, the safety filter on (`simplan run --closed-loop
+--replan-on-events`). Measured in docs/closed_loop_maps.md.
 """
 
 from __future__ import annotations
@@ -20,10 +22,13 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
+
 from simplan.startup import start
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "maps" / "scenarios"
 EVENTS = {
+    "none": None,
     "push": {"type": "push", "time": 2.0, "robot": 2, "dv": [0.0, 1.5]},
     "slow": {"type": "speed_limit", "time": 0.5, "robot": 0, "v_max": 0.3},
     "stop": {"type": "stop", "time": 3.0, "robot": 1},
@@ -51,11 +56,14 @@ def main() -> None:
     for name in args.maps.split(","):
         base = load_scenario(str(SCENARIOS / f"{name}.yaml"))
         for kind in args.kinds.split(","):
-            s = dataclasses.replace(base, events=parse_events([EVENTS[kind]], f"{kind} event", base.n_robots))
+            events = [EVENTS[kind]] if EVENTS[kind] else []
+            s = dataclasses.replace(base, events=parse_events(events, f"{kind} event", base.n_robots))
             config = LoopConfig(time_limit=args.time_limit, replan_on_events=True, safety_filter=True)
             cpu = time.process_time()
-            rep = run_closed_loop(s, planner, config, seed=args.seed).report
+            result = run_closed_loop(s, planner, config, seed=args.seed)
             cpu = time.process_time() - cpu
+            rep, tracks = result.report, result.execution.positions
+            closest = np.linalg.norm(tracks - tracks[:1], axis=-1).min(axis=1)  # (robot 0's own: 0)
             loop, ex = rep["closed_loop"], rep["execution"]
             row = {
                 "scenario": f"{name}-{kind}",
@@ -66,13 +74,39 @@ def main() -> None:
                 "replans": loop["replans"],
                 "refused": len(loop["rejected_infeasible"]),
                 "cpu_s": round(cpu, 1),
+                "fresh_plans": loop["fresh_plans"],
+                # per robot: when it settled at its goal, and how close it came to robot 0 (the slowed one)
+                "settled_s": [round(float(t), 2) for t in result.execution.settle_times(s.goals)],
+                "closest_to_robot0_m": [round(float(d), 3) for d in closest],
             }
             rows.append(row)
             print(f"| {row['scenario']} | {row['success']} | {row['contacts'][0]} / {row['contacts'][1]} | "
                   f"{row['at_goal']} | {row['sim_s']} | {row['replans']} | {row['refused']} | {row['cpu_s']} |",
                   flush=True)  # fmt: skip
+    far_from_slowed(rows)
     if args.out:
         Path(args.out).write_text(json.dumps(rows, indent=1) + "\n")
+
+
+MEET_M = 1.5  # m: a robot that never comes this close to the slowed robot (centres) never meets it
+
+
+def far_from_slowed(rows: list[dict]) -> None:
+    """For each map run both undisturbed and slowed: the latest settle time of the robots that never
+    came within MEET_M of the slowed robot 0 in the slowed run, slowed / undisturbed (issue #15's target
+    for the closed loop: within 1.3×)."""
+    by = {r["scenario"]: r for r in rows}
+    for name, slow in by.items():
+        base = by.get(name.removesuffix("-slow") + "-none")
+        if not name.endswith("-slow") or base is None:
+            continue
+        far = [i for i, d in enumerate(slow["closest_to_robot0_m"]) if i and d > MEET_M]
+        if not far:
+            print(f"{name}: every robot comes within {MEET_M} m of robot 0")
+            continue
+        a, b = max(base["settled_s"][i] for i in far), max(slow["settled_s"][i] for i in far)
+        print(f"{name}: robots {far} never within {MEET_M} m of robot 0: settled {a:.1f} s undisturbed, "
+              f"{b:.1f} s slowed ({b / a:.2f}x)")  # fmt: skip
 
 
 if __name__ == "__main__":
