@@ -18,6 +18,10 @@ robot is at its goal or the time limit passes.
   obstacles to the others meanwhile (discs of the planner's `captured_radius` at their position and
   goal). With the planner's `timing_speedup` this keeps the loop from closing in on its goals only
   geometrically (each fresh plan wandering near the goal).
+- On a map (the scenario has obstacles of its own) the prior is `anchored`: the planner keeps to it
+  where nothing needs otherwise (the diffusion refine's REPLAN_ANCHOR). Free to leave it, each replan's
+  refine pulled the first waypoints back from a wall the robot started near, and the next replan did it
+  again: robots crept in place (docs/closed_loop_maps.md, sixteenth session).
 - The prior mask is uniform-sparse with K = PRIOR_WAYPOINTS = 60 (every waypoint): with K = 30 swap-4
   had not converged after 40 s of sim time; with K = 60 it finished with 0 mode changes.
 - What is specific to a planner comes from its `loop_hints` (simplan.protocol.LoopHints): whether it
@@ -239,6 +243,9 @@ def run_closed_loop(
                 sub = _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints)
                 if prev is not None:  # also for planners without priors: it tells mode changes
                     prior, shift = _remainder_prior(prev, now, pos, scenario.goals, planned)
+                    # on a map the replan keeps to it where nothing needs otherwise: a replan free to
+                    # leave it backed away from walls it started near, again every period (a livelock)
+                    prior = replace(prior, anchored=bool(scenario.obstacles))
                 wall0 = _time.perf_counter()
                 if prior is not None and hints.uses_prior:
                     plan = planner.plan(sub, seed=seed + len(replans), prior=prior)

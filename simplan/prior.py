@@ -21,6 +21,9 @@ class Prior:
     spec: str  # how it was made, for report.json
     seconds: float | None = None  # the source plan's duration, when it came from a timed plan
     plan: object | None = None  # that timed plan itself (simplan.plan.Plan), unresampled
+    # a closed loop's remainder of its last plan on a map: the planner keeps to it where nothing needs
+    # otherwise (the diffusion refine's anchor, planners/diffusion/planner.py REPLAN_ANCHOR)
+    anchored: bool = False
 
     def describe(self) -> dict:
         return {"spec": self.spec, "masked_waypoints": int(self.mask[0].sum())}

@@ -75,3 +75,25 @@ def test_bending_term_rounds_the_kinks_the_hinges_leave(monkeypatch):
         bends.append(np.linalg.norm(out[:, 2:] - 2 * out[:, 1:-1] + out[:, :-2], axis=-1).max())
         assert min_pairwise_distance(out)[0] > 1.0
     assert bends[1] < 0.7 * bends[0]
+
+
+def test_an_anchored_refine_does_not_back_away_from_an_obstacle_it_starts_near():
+    """A closed loop's replan starts where the robot is, 0.8 m from an obstacle's surface, inside the
+    comfort hinge's 1.0 m, on a path that passes it at 0.5 m. Plain, the refine pulls the first waypoints
+    back, away from the obstacle (each replan a second later did it again: a robot crept in place for
+    80 s, docs/closed_loop_maps.md); anchored to the prior (weight 1) every waypoint moves forward."""
+    from planners.diffusion.planner import DiffusionPlanner
+    from simplan.scenario import Scenario
+
+    s = Scenario(name="t", starts=np.array([[-0.8, 0.0]]), goals=np.array([[3.0, 0.0]]), robot_radius=0.3,
+                 obstacles=(Circle((0.0, 0.9), 0.4),))  # fmt: skip
+    config = DiffusionPlanner(preset="fast")._config_for(s, True, 0.1)
+    cost = config.refine_cost or config.cost
+    line = np.linspace(s.starts[0], s.goals[0], 60)[None]
+    assert s.obstacle_field.sdf(s.starts)[0] < cost.d_safe  # premise: it starts inside the comfort hinge
+    plain = refine(line, s.goals, s.obstacle_field, cost, config.refine_iters, config.pin_goal)
+    anchored = refine(line, s.goals, s.obstacle_field, cost, config.refine_iters, config.pin_goal,
+                      anchor=(line, np.ones((1, 60)), 1.0))  # fmt: skip
+    assert plain[0, :10, 0].min() < s.starts[0, 0] - 0.02  # the retreat
+    assert np.all(np.diff(anchored[0, :20, 0]) > 0)
+    assert min_obstacle_clearance(anchored, s.obstacle_field) >= min_obstacle_clearance(line, s.obstacle_field)

@@ -55,6 +55,8 @@ class SamplerConfig:
     # L-BFGS iterations on the final sample (refine.py), with refine_cost's weights (None: `cost`)
     refine_iters: int = 0
     refine_cost: CostConfig | None = None
+    # × Σ mask ‖x − prior‖² in the refine (0: none; a closed loop's replans, planner.REPLAN_ANCHOR)
+    refine_anchor: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -212,8 +214,11 @@ def guided_sample(
     raw = positions.copy() if config.refine_iters > 0 else None
     if config.refine_iters > 0:
         refine_cost = config.refine_cost or config.cost
+        anchor = None
+        if prior is not None and config.refine_anchor > 0:
+            anchor = (np.tile(prior.trajectory, (b, 1, 1)), np.tile(prior.mask, (b, 1)), config.refine_anchor)
         positions = refine(
-            positions, goals, obstacles, refine_cost, config.refine_iters, config.pin_goal, b
+            positions, goals, obstacles, refine_cost, config.refine_iters, config.pin_goal, b, anchor
         )
     return SampleResult(
         positions=positions,

@@ -301,7 +301,7 @@ class DiffusionPlanner:
             prior = make_prior(spec, scenario, self.horizon, seed=seed, long_horizon=True)
         polishing = self.polish and not given_prior
         b = self.candidates or default_candidates(scenario, polishing)
-        draws = [self._draw(scenario, prior, seed, b, polishing)]
+        draws = [self._draw(scenario, prior, seed, b, polishing, anchored=given_prior and prior.anchored)]
         other, other_record = None, None
         # A second prior, another planner's whole plan, when the planner picks its prior and polishes: in free
         # space orca-bias's (its one-sided passing is a roundabout; the straight line's candidates pick their
@@ -385,10 +385,15 @@ class DiffusionPlanner:
             plan_positions, plan_dt = done.positions, done.dt
         return Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
 
-    def _draw(self, scenario: Scenario, prior: Prior | None, seed: int, b: int, polishing: bool) -> Draw:
-        """B joint candidates sampled around `prior` and the one choose() picks among them."""
+    def _draw(
+        self, scenario: Scenario, prior: Prior | None, seed: int, b: int, polishing: bool, anchored: bool = False
+    ) -> Draw:
+        """B joint candidates sampled around `prior` and the one choose() picks among them; anchored: the
+        refine keeps to the prior (a closed loop's remainder on a map, Prior.anchored: REPLAN_ANCHOR)."""
         dt = prior.seconds / (prior.trajectory.shape[1] - 1) if prior is not None and prior.seconds else self.dt
         config = self._config_for(scenario, prior is not None, dt)
+        if anchored and prior is not None and config.refine_iters > 0:
+            config = replace(config, refine_anchor=REPLAN_ANCHOR)
         if prior is not None and prior.spec.startswith(("planner:", "file:", "first-feasible:")):
             config = _follow_plan_prior(config)
         result = self._sample(scenario, prior, config, seed, b)
@@ -397,7 +402,9 @@ class DiffusionPlanner:
 
         def repair(team):  # one more refine from where the first stopped (L-BFGS restarts fresh)
             cost = config.refine_cost or config.cost
-            return refine(team, scenario.goals, scenario.obstacle_field, cost, config.refine_iters, config.pin_goal)
+            anchor = (prior.trajectory, prior.mask, config.refine_anchor) if config.refine_anchor > 0 else None
+            return refine(team, scenario.goals, scenario.obstacle_field, cost, config.refine_iters, config.pin_goal,
+                          anchor=anchor)  # fmt: skip
 
         # what the polish is for (the shortest timing) picks among the candidates that pass, when it runs
         rank = (lambda team: team_makespan_s(Plan(team, dt), scenario.limits)) if polishing else None
@@ -424,6 +431,14 @@ class Draw:
 def _polished_makespan(record: dict, unpolished_s: float) -> float:
     """The team-timed makespan polish_plan's record reports for the plan it returned."""
     return record["makespan_after_s"] if record.get("accepted") else unpolished_s
+
+
+# × Σ mask ‖x − prior‖² in a replan's refine (Prior.anchored: a closed loop's remainder of its last plan on a map):
+# without it the obstacle comfort hinge pulled a replan's first waypoints back from a nearby obstacle
+# before the path passed it, and each replan a second later did the same (a-field-medium-8, robot 1
+# failed: robot 5 crept 3 m from its goal for 80 s; docs/closed_loop_maps.md, sixteenth session). Weight 1
+# (the path energy's): there weights 1, 10 and 100 gave the same first waypoints to the centimetre.
+REPLAN_ANCHOR = 1.0
 
 
 def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:
@@ -453,4 +468,5 @@ def _as_prior(prior, n: int) -> Prior:
         raise UserError(f"prior: {horizon} waypoints; a prior has a multiple of 4, 4..{PRIOR_WAYPOINTS_MAX}")
     if not np.isfinite(traj).all():
         raise UserError("prior: the trajectory has NaN or infinite values")
-    return Prior(trajectory=traj, mask=mask, spec=str(getattr(prior, "spec", "programmatic")))
+    return Prior(trajectory=traj, mask=mask, spec=str(getattr(prior, "spec", "programmatic")),
+                 anchored=getattr(prior, "anchored", False) is True)  # fmt: skip

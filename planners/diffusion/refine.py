@@ -40,10 +40,13 @@ def refine(
     iters: int,
     pin_goal: bool,
     candidates: int = 1,
+    anchor: tuple[np.ndarray, np.ndarray, float] | None = None,
 ) -> np.ndarray:
     """Minimise `cost` over the waypoints of `positions` (B·N, T, 2) world metres (B candidates of N
     robots, candidate-major, refined together: the cost is a sum over candidates), start (and goal when
-    pinned) held fixed; returns the refined (B·N, T, 2). iters ≤ 0 returns the input unchanged."""
+    pinned) held fixed; returns the refined (B·N, T, 2). iters ≤ 0 returns the input unchanged.
+    anchor: (trajectory (B·N, T, 2), mask (B·N, T), weight): weight × Σ mask ‖x − trajectory‖² is added
+    (a closed loop's replan keeps to its prior, the last plan's remainder, where no hinge needs otherwise)."""
     x = torch.as_tensor(np.asarray(positions, float), dtype=torch.float64)
     if iters <= 0 or x.shape[1] < 3:
         return x.numpy().copy()
@@ -74,10 +77,17 @@ def refine(
         mean_step = (x[:, 1:] - x[:, :-1]).norm(dim=-1).mean(dim=1).reshape(candidates, -1)
         pace = (PACE_OVER_MEAN * mean_step.amax(dim=1, keepdim=True)).expand_as(mean_step).reshape(-1, 1)
 
+    if anchor is not None:
+        a_traj = torch.as_tensor(np.asarray(anchor[0], float), dtype=torch.float64)
+        a_mask = torch.as_tensor(np.asarray(anchor[1], float), dtype=torch.float64)[..., None]
+        a_weight = float(anchor[2])
+
     def closure():
         opt.zero_grad()
         xx = full(z)
         value = planning_cost(xx) + BENDING_WEIGHT * smoothness_cost(xx) + PACE_WEIGHT * pace_cost(xx, pace)
+        if anchor is not None:
+            value = value + a_weight * (a_mask * (xx - a_traj) ** 2).sum()
         value.backward()
         return value
 
