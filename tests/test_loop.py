@@ -101,6 +101,7 @@ def test_each_replan_gets_the_shifted_remainder_of_the_last_plan():
         shift = rep["replans"][k]["plan_index_shift"]
         assert np.allclose(prior.trajectory, shifted_remainder(_line(prev_scn), shift, 60))
         assert 0 < shift < 60
+        assert prior.anchored is False  # (free space: only a map's replans keep to the remainder)
     assert all(r["mode_change"] is False for r in rep["replans"])
 
 
@@ -343,6 +344,7 @@ def test_a_refused_replan_whose_remainder_is_clear_is_not_made_again():
     rep = run_closed_loop(_one_robot(obstacles=[wall]), spy, LoopConfig(time_limit=12.0)).report
     assert rep["closed_loop"]["rejected_infeasible"] and rep["closed_loop"]["fresh_plans"] == 0
     assert [p is None for _, p in spy.calls].count(True) == 1  # only the first plan had no prior
+    assert all(p.anchored for _, p in spy.calls[1:])  # a map's replans keep to the remainder
     assert rep["success"]
 
 
