@@ -210,7 +210,7 @@ def test_a_leader_that_does_not_move_has_nothing_to_go():
     starts = np.array([[0.0, 0.0], [1.0, 1.0]])
     goals = starts + np.array([[4.07e-05, 0.0], [0.29, 0.0]])
     line = starts[:, None] + np.linspace(0.0, 1.0, 20)[None, :, None] * (goals - starts)[:, None]
-    limits = Limits(v_max=1.0, a_max=2.0, j_max=10.0)
+    limits = Limits()  # (the map file's: the defaults)
     v0 = np.array([[0.543, 0.404], [0.163, -0.294]])
     ref = time_plan(Plan(positions=line, dt=0.005), limits, initial_velocity=v0, timing="robots",
                     robot_v_max=np.array([0.3, 0.3]))  # fmt: skip
@@ -219,9 +219,34 @@ def test_a_leader_that_does_not_move_has_nothing_to_go():
 
 
 def test_a_reference_sampled_at_no_time_is_one_line():
-    limits = Limits(v_max=1.0, a_max=2.0, j_max=10.0)
+    limits = Limits()  # (the map file's: the defaults)
     line = np.linspace([[0.0, 0.0]], [[1.0, 0.0]], 10).transpose(1, 0, 2)
     ref = time_plan(Plan(positions=line, dt=0.1), limits)
     with pytest.raises(UserError, match="t must be a time"):
         ref.sample(float("nan"))
     assert np.allclose(ref.sample(float("inf"))[0], [[1.0, 0.0]]) and np.allclose(ref.sample(-1.0)[0], [[0.0, 0.0]])
+
+
+def test_a_slowed_robot_drags_the_others_only_where_the_search_is_given_up(monkeypatch):
+    """A real closed-loop replan (d-highway-15x2-6, robot 0 weakened to 0.3 m/s, t = 1.5 s; the loop's own
+    plan, current velocities and limits). With the plain budget the per-robot search spent it and the team
+    clock ran all six at 0.3 m/s (49.8 s); searched with HETEROGENEOUS_BUDGET × the budget it settles,
+    proven, and the robots that never queue behind robot 0 finish in about 11 s."""
+    from pathlib import Path
+
+    import simplan.timing as timing
+
+    z = np.load(Path(__file__).parent / "data" / "slowed_highway_replan.npz")
+    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
+    limits = Limits()  # (the map file's: the defaults)
+
+    def timed():
+        return time_plan(plan, limits, initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+
+    ref = timed()
+    assert ref.method == "robots" and ref.info["proof"]["ok"]
+    finish = ref.finish_times()
+    assert finish[[1, 3, 5]].max() < 0.4 * finish[0]
+    monkeypatch.setattr(timing, "HETEROGENEOUS_BUDGET", 1)
+    plain = timed()  # (premise: the plain budget gives up here)
+    assert plain.method != "robots" and plain.finish_times()[[1, 3, 5]].max() > 2 * finish[[1, 3, 5]].max()

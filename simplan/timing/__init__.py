@@ -35,7 +35,7 @@ from simplan.timing.planned import time_planned
 from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
 from simplan.timing.reference import Reference
 from simplan.timing.release import never_released_last, release_points, time_release
-from simplan.timing.robots import Unresolved, alone_too_slow, time_robots
+from simplan.timing.robots import HETEROGENEOUS_BUDGET, Unresolved, alone_too_slow, time_robots
 from simplan.timing.sampling import sample_robots
 from simplan.timing.team import path_deviation, team_phase, team_spline, time_team
 
@@ -256,8 +256,9 @@ def _time_robots(
         paths = fits.paths(v, a, j, v0, sampled=False)  # (sampled below, where the search settles)
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
-            paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up, regroup=regroup
-        )
+            paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up, regroup=regroup,
+            budget_scale=HETEROGENEOUS_BUDGET if np.ptp(v_max) > 0 else 1,
+        )  # fmt: skip
         paths = regroup.sample_paths(fits.sampled(paths))
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)
         ref = Reference.sampled(t, pos, vel, acc, control_dt, "robots", deviation + max(p.fit_error for p in paths))

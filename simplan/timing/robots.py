@@ -54,6 +54,12 @@ PROFILES_PER_ROBOT = 50
 # Eleventh session; 686 since the twelfth's scale search). Twelfth session: on 98 held-out plans half
 # this budget lost 5 of 13 wins, twice it won 7 more at a quarter more CPU (docs/makespan.md)
 PROFILES_MAX = 32 * PROFILES_PER_ROBOT
+# Both × this where the robots' limits differ (a weakened robot in a closed loop): the fallback then is the
+# team clock at the slowest robot's limit, which drags every robot to its speed. Measured (sixteenth
+# session, d-highway-15x2-6, robot 0 at 0.3 m/s): 19 of 25 replans' timings spent the budget and fell
+# back, and robots 2.3 m from it at their closest settled 2.3-2.8 × later than undisturbed; at 4 × (and
+# at 20 ×) they settle 1.0-1.1 × later (docs/closed_loop_maps.md)
+HETEROGENEOUS_BUDGET = 4
 
 
 # chain_bounds runs where its first round already comes within this share of the clock to beat. Measured
@@ -493,12 +499,15 @@ def alone_too_slow(fits: PathFits, limits_v, a_max: float, j_max: float, v0, giv
         raise Unresolved(f"a robot alone on its path needs {slowest:.2f} s, more than {give_up_s:.2f} s")
 
 
-def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60, regroup=None) -> list:
+def time_robots(
+    paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60, regroup=None, budget_scale: int = 1
+) -> list:
     """Profiles for every robot that satisfy every constraint (Gauss–Seidel over robots). constraints:
     a list, or a function that makes it (called only once no robot alone is already too slow).
     regroup(paths, constraints): a joint.Joint whose entities (ladder groups timed as one: joint.py)
     are searched first, their profiles handed back per robot and `settled` set where they are the
-    result; or None (every robot on its own)."""
+    result; or None (every robot on its own). budget_scale: the search budgets × this
+    (HETEROGENEOUS_BUDGET where the robots' limits differ)."""
     profiles = [free_profile(p) if p.q is not None else None for p in paths]
     _none_alone_too_slow(profiles, give_up_s)  # (before the constraints are made)
     constraints = constraints() if callable(constraints) else constraints
@@ -507,7 +516,7 @@ def time_robots(paths: list[RobotPath], constraints, give_up_s: float, sweeps: i
         constraints = Constraints(*(np.array([c[k] for c in rows], t) for k, t in enumerate((int, float) * 2)))
 
     def budget():
-        return Budget(min(PROFILES_PER_ROBOT * len(paths), PROFILES_MAX))
+        return Budget(budget_scale * min(PROFILES_PER_ROBOT * len(paths), PROFILES_MAX))
 
     joint = regroup(paths, constraints) if regroup is not None else None
     if joint is None:
