@@ -68,6 +68,7 @@ def print_closed_loop_summary(report: dict, out_dir: Path) -> None:
         + (f", {w['mean']:.2f} s mean / {w['max']:.2f} s max wall" if w["mean"] is not None else "")
         + f", {cl['mode_changes']} mode changes"
         + (f", {refused} refused (failed the plan check)" if refused else "")
+        + (f", {cl['fresh_plans']} planned afresh (the last plan blocked)" if cl.get("fresh_plans") else "")
     )
     print_physics(ex)
     print_safety(ex)
