@@ -6,7 +6,7 @@ robot is at its goal or the time limit passes.
   (`time_plan(..., initial_velocity=)`), followed from the current sim time; physics never stops.
 - The prior is the last plan shifted by the *plan* time executed so far (the ruckig phase runs slower
   than the plan: stretch, ramp-up), which is read off the reference itself (`plan_index_reached`),
-  then held at its last waypoint to fill the horizon, with a uniform-sparse mask (K = 60 by default).
+  then held at its last waypoint to fill the horizon, with every waypoint masked.
   It keeps the team in the coordination mode it was in; `mode_change` in each replan record says
   whether some pair's passing side (sign of r × ṙ at the pair's closest approach) flipped anyway.
 - Stopped robots (event `stop`) are done: they leave the planning problem and become circular
@@ -19,11 +19,15 @@ robot is at its goal or the time limit passes.
   goal). With the planner's `timing_speedup` this keeps the loop from closing in on its goals only
   geometrically (each fresh plan wandering near the goal).
 - On a map (the scenario has obstacles of its own) the prior is `anchored`: the planner keeps to it
-  where nothing needs otherwise (the diffusion refine's REPLAN_ANCHOR). Free to leave it, each replan's
-  refine pulled the first waypoints back from a wall the robot started near, and the next replan did it
-  again: robots crept in place (docs/closed_loop_maps.md, sixteenth session).
-- The prior mask is uniform-sparse with K = PRIOR_WAYPOINTS = 60 (every waypoint): with K = 30 swap-4
-  had not converged after 40 s of sim time; with K = 60 it finished with 0 mode changes.
+  where nothing needs otherwise (the diffusion planner holds it as a route, as it holds a planner's plan,
+  where it clears the obstacles, and its refine keeps to it: REPLAN_ANCHOR). Free to leave it, replans
+  cut walls and were refused, and each replan's refine pulled the first waypoints back from a wall the
+  robot started near, the next replan again: robots crept in place (docs/closed_loop_maps.md, sixteenth
+  session).
+- The prior mask guides every waypoint: with K = 30 of the model's 60 swap-4 had not converged after 40 s
+  of sim time; with all 60 it finished with 0 mode changes. A longer plan (on a map the planner follows a
+  prior plan, with more waypoints) keeps every waypoint too: 60 of them left the replans free to cut the
+  walls between.
 - What is specific to a planner comes from its `loop_hints` (simplan.protocol.LoopHints): whether it
   takes the prior, the timing speed-up, the captured robots' radius. Planners without hints get no
   prior, plans timed as planned, full-size captured robots.
@@ -58,7 +62,6 @@ from simplan.scenario import Scenario
 from simplan.timing import Reference, time_plan
 
 GOAL_TOLERANCE = 0.1  # m: a robot is at its goal (also the loop's stop condition)
-PRIOR_WAYPOINTS = 60  # K of the prior's uniform-sparse mask
 SETTLE_S = 1.0  # s of physics after the last reference ends, for the robots to settle
 CAPTURE_M = 0.5  # m from its goal: a robot leaves the planning and runs straight in
 
@@ -421,7 +424,7 @@ def _remainder_prior(prev, now, pos, goals, planned) -> tuple[Prior, float]:
     rest = shifted_remainder(p_plan.positions, shift, p_plan.horizon)
     fill = straight_line(pos, goals, p_plan.horizon)
     traj = np.stack([rest[p_rows.index(i)] if i in p_rows else fill[i] for i in planned])
-    return masked_prior(traj, PRIOR_WAYPOINTS), shift
+    return masked_prior(traj, traj.shape[1]), shift  # (every waypoint)
 
 
 def _first_scenario(scenario: Scenario, plan: Plan) -> Scenario:

@@ -10,6 +10,7 @@ import yaml
 from simplan.errors import UserError
 from simplan.events import Event
 from simplan.feasibility import check_plan
+from simplan.geometry import Circle
 from simplan.loaders import load_scenario
 from simplan.loop import (
     LoopConfig,
@@ -367,3 +368,25 @@ def test_a_robot_that_fails_in_the_door_does_not_hold_the_others_back():
     assert rep["success"] and cl["working_robots_reached"] == 5, cl
     assert ex["robot_robot_contacts"] == 0 and ex["robot_obstacle_contacts"] == 0
     assert cl["fresh_plans"] >= 1
+
+
+def test_a_long_plans_remainder_guides_every_waypoint():
+    """On a map the planner's plans follow a long prior plan (more than the model's 60 waypoints); a
+    remainder guiding 60 of them left replans free to cut the walls between (docs/closed_loop_maps.md)."""
+    from simplan.loop import _remainder_prior
+
+    s = builtin("swap-2")
+    plan = Plan(positions=_line(s, 64), dt=0.1)
+    ref = time_plan(plan, s.limits)
+    prior, shift = _remainder_prior((plan, [0, 1], ref, 0.0), 0.5, ref.sample(0.5)[0], s.goals, [0, 1])
+    assert prior.trajectory.shape == (2, 64, 2) and prior.mask.all() and shift > 0
+
+
+def test_a_remainder_is_held_as_a_route_only_where_it_clears_the_obstacles():
+    from planners.diffusion.planner import _clear_route
+
+    s = scenario_from_dict({**BASE, "obstacles": [{"type": "circle", "center": [0.0, 1.0], "radius": 0.3}]})
+    clear = masked_prior(_line(s), 60)
+    assert _clear_route(clear, s)
+    blocked = dataclasses.replace(s, obstacles=s.obstacles + (Circle((0.0, 0.0), 0.3),))
+    assert not _clear_route(clear, blocked)  # robot 0's remainder runs through the new disc

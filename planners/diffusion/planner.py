@@ -29,7 +29,13 @@ from planners.base import bool_option, number_option, reject_options
 from planners.diffusion.choose import Choice, choose, violation_summary
 from planners.diffusion.costs import CostConfig
 from planners.diffusion.guided import SamplerConfig, guided_sample
-from planners.diffusion.priors import Prior, make_prior, runner_up_priors, shorter_route_prior
+from planners.diffusion.priors import (
+    REPAIRABLE_DEPTH_M,
+    Prior,
+    make_prior,
+    runner_up_priors,
+    shorter_route_prior,
+)
 from planners.diffusion.process import DiffusionSchedule, ScheduleConfig
 from planners.diffusion.refine import refine
 from planners.diffusion.time_polish import PolishConfig, polish_plan, team_makespan_s
@@ -394,6 +400,8 @@ class DiffusionPlanner:
         config = self._config_for(scenario, prior is not None, dt)
         if anchored and prior is not None and config.refine_iters > 0:
             config = replace(config, refine_anchor=REPLAN_ANCHOR)
+            if _clear_route(prior, scenario):  # held as a planner's plan is: the sample keeps its route
+                config = _follow_plan_prior(config)
         if prior is not None and prior.spec.startswith(("planner:", "file:", "first-feasible:")):
             config = _follow_plan_prior(config)
         result = self._sample(scenario, prior, config, seed, b)
@@ -439,6 +447,17 @@ def _polished_makespan(record: dict, unpolished_s: float) -> float:
 # failed: robot 5 crept 3 m from its goal for 80 s; docs/closed_loop_maps.md, sixteenth session). Weight 1
 # (the path energy's): there weights 1, 10 and 100 gave the same first waypoints to the centimetre.
 REPLAN_ANCHOR = 1.0
+
+
+def _clear_route(prior: Prior, scenario: Scenario) -> bool:
+    """Whether an anchored prior (a closed loop's remainder on a map) is a route to keep as a planner's
+    plan is kept (_follow_plan_prior): its waypoints and segment midpoints keep every robot's disc out of
+    the obstacles but for what the refine repairs (REPAIRABLE_DEPTH_M). One that runs into an obstacle
+    that appeared or a robot that failed is not: the sample must leave it."""
+    traj = prior.trajectory
+    points = np.concatenate([traj, 0.5 * (traj[:, 1:] + traj[:, :-1])], axis=1).reshape(-1, 2)
+    depth = scenario.robot_radius - scenario.obstacle_field.sdf(points)
+    return float(depth.max(initial=-np.inf)) <= REPAIRABLE_DEPTH_M
 
 
 def _follow_plan_prior(config: SamplerConfig) -> SamplerConfig:
