@@ -398,8 +398,9 @@ class DiffusionPlanner:
         refine keeps to the prior (a closed loop's remainder on a map, Prior.anchored: REPLAN_ANCHOR)."""
         dt = prior.seconds / (prior.trajectory.shape[1] - 1) if prior is not None and prior.seconds else self.dt
         config = self._config_for(scenario, prior is not None, dt)
-        if anchored and prior is not None and config.refine_iters > 0:
-            config = replace(config, refine_anchor=REPLAN_ANCHOR)
+        if anchored and prior is not None:
+            if config.refine_iters > 0:
+                config = replace(config, refine_anchor=REPLAN_ANCHOR)
             if _clear_route(prior, scenario):  # held as a planner's plan is: the sample keeps its route
                 config = _follow_plan_prior(config)
         if prior is not None and prior.spec.startswith(("planner:", "file:", "first-feasible:")):
