@@ -321,7 +321,7 @@ def run_closed_loop(
                     "robots_captured": len(captured),
                     "prior": prior.spec if prior is not None and hints.uses_prior else None,
                     "plan_index_shift": shift,
-                    "fresh_plan": fresh if planned else False,
+                    "fresh_plan": fresh,
                     "duration_s": team_ref.duration_s,
                     "stretch": team_ref.stretch,
                 }
@@ -332,7 +332,7 @@ def run_closed_loop(
                     f"  t={now:5.2f} s  replan {len(replans)}: {len(planned)} planned, {len(captured)} captured, "
                     f"{wall:.2f} s wall, stretch {team_ref.stretch:.2f}"
                     + (f", {flips} pair(s) switched sides" if flips else "")
-                    + (", planned afresh: the last plan is blocked" if planned and fresh else "")
+                    + (", planned afresh: the last plan is blocked" if fresh else "")
                 )
             t_next = now + config.replan_period
             if config.replan_on_events and sim.events.next_time < t_next:
@@ -389,7 +389,7 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
     appeared obstacles and captured robots (at their position and goal) as obstacles."""
     r = scenario.robot_radius
     captured_r = r if hints.captured_radius is None else hints.captured_radius
-    obstacles = tuple(sim.events.obstacles) + tuple(Circle(tuple(pos[i]), r) for i in sim.events.stopped)
+    obstacles = tuple(scenario.obstacles) + _world_changes(scenario, sim, pos)
     obstacles += tuple(
         Circle(tuple(p), captured_r) for i in sorted(captured) for p in (pos[i], scenario.goals[i])
     )
@@ -403,12 +403,18 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
     )
 
 
+def _world_changes(scenario: Scenario, sim, pos) -> tuple:
+    """What the world has gained since the start: the obstacles that appeared, and the robots that
+    failed as discs of robot_radius where they stand."""
+    appeared = tuple(sim.events.obstacles[len(scenario.obstacles) :])
+    return appeared + tuple(Circle(tuple(pos[i]), scenario.robot_radius) for i in sim.events.stopped)
+
+
 def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Scenario, sim, pos) -> bool:
     """Whether the last plan's remainder `traj` (waypoints dt apart) runs into what the world has gained
     since the start: obstacles that appeared, robots that failed (the exact swept check against those
     alone; the map's own obstacles the last plan cleared)."""
-    changed = tuple(sim.events.obstacles[len(scenario.obstacles) :])
-    changed += tuple(Circle(tuple(pos[i]), scenario.robot_radius) for i in sim.events.stopped)
+    changed = _world_changes(scenario, sim, pos)
     if not changed:
         return False
     return not check_plan(traj, replace(sub, obstacles=changed), dt)["feasible"]

@@ -307,7 +307,7 @@ class DiffusionPlanner:
             prior = make_prior(spec, scenario, self.horizon, seed=seed, long_horizon=True)
         polishing = self.polish and not given_prior
         b = self.candidates or default_candidates(scenario, polishing)
-        draws = [self._draw(scenario, prior, seed, b, polishing, anchored=given_prior and prior.anchored)]
+        draws = [self._draw(scenario, prior, seed, b, polishing)]
         other, other_record = None, None
         # A second prior, another planner's whole plan, when the planner picks its prior and polishes: in free
         # space orca-bias's (its one-sided passing is a roundabout; the straight line's candidates pick their
@@ -391,14 +391,12 @@ class DiffusionPlanner:
             plan_positions, plan_dt = done.positions, done.dt
         return Plan(positions=plan_positions, dt=plan_dt, info=info, arrays=arrays)
 
-    def _draw(
-        self, scenario: Scenario, prior: Prior | None, seed: int, b: int, polishing: bool, anchored: bool = False
-    ) -> Draw:
-        """B joint candidates sampled around `prior` and the one choose() picks among them; anchored: the
-        refine keeps to the prior (a closed loop's remainder on a map, Prior.anchored: REPLAN_ANCHOR)."""
+    def _draw(self, scenario: Scenario, prior: Prior | None, seed: int, b: int, polishing: bool) -> Draw:
+        """B joint candidates sampled around `prior` and the one choose() picks among them; an anchored
+        prior (a closed loop's remainder on a map, Prior.anchored) is kept to (REPLAN_ANCHOR, _clear_route)."""
         dt = prior.seconds / (prior.trajectory.shape[1] - 1) if prior is not None and prior.seconds else self.dt
         config = self._config_for(scenario, prior is not None, dt)
-        if anchored and prior is not None:
+        if prior is not None and prior.anchored:
             if config.refine_iters > 0:
                 config = replace(config, refine_anchor=REPLAN_ANCHOR)
             if _clear_route(prior, scenario):  # held as a planner's plan is: the sample keeps its route

@@ -47,11 +47,6 @@ NOTES_MARK = "<!-- notes: kept when the tables are regenerated -->"
 SPEED_HEADING = "## Cost of the timing itself"  # the section's heading starts so (its detail may change)
 
 
-def finish_times(times: np.ndarray, positions: np.ndarray, goals: np.ndarray, tol: float = GOAL_TOL):
-    """(N,) first time after which each robot stays within tol of its goal (inf if it never settles)."""
-    return settle_times(times, positions, goals, tol)
-
-
 def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:
     from simplan import pipeline
     from simplan.bench import Variant
@@ -66,7 +61,7 @@ def run_cell(scenario_name: str, planner: str, seed: int) -> list[dict]:
     for timing in TIMINGS:
         ref, _, cpu = measure(lambda timing=timing: time_plan(plan, scenario.limits, timing=timing))
         ex = execute(scenario, ref)
-        done = finish_times(ex.times, ex.positions, scenario.goals)
+        done = ex.settle_times(scenario.goals)  # (execute's goal tolerance: GOAL_TOL)
         bound = ref.info["lower_bound_s"]
         d = ex.to_dict()
         rows.append(
@@ -124,7 +119,7 @@ def closed_loop_finish(planner_name: str, seed: int, timing: str, slowed: bool) 
     cfg = LoopConfig(safety_filter=True, timing=timing, time_limit=60.0)
     res = run_closed_loop(sc, make_planner(planner_name), cfg, seed=seed, video=track)
     ex = res.report["execution"]
-    done = finish_times(np.array(track.times), np.stack(track.positions, axis=1), sc.goals)
+    done = settle_times(np.array(track.times), np.stack(track.positions, axis=1), sc.goals, GOAL_TOL)
     return done, ex["robot_robot_contacts"] + ex["robot_obstacle_contacts"]
 
 

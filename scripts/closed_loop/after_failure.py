@@ -1,5 +1,5 @@
 """Is the problem a failed robot leaves solvable at all? For each map file: the closed loop of
-maps_bench.py's `stop` disturbance (robot 1 fails at t = 3 s) runs to t = 4 s; the working robots' problem
+maps_bench.py's `stop` disturbance (robot 1 fails at t = 3 s) runs to one second after it; the working robots' problem
 from there (the failed robot a disc obstacle) is then planned by prioritized-astar and orca-bias, and each
 plan's exact check and largest goal miss are printed.
 
@@ -12,13 +12,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-from pathlib import Path
 
 import numpy as np
+from maps_bench import EVENTS, SCENARIOS  # (this folder's: the same disturbance on the same files)
 
 from simplan.startup import start
-
-SCENARIOS = Path(__file__).resolve().parents[1] / "maps" / "scenarios"
 
 
 def main() -> None:
@@ -36,13 +34,15 @@ def main() -> None:
 
     for name in args.maps.split(","):
         base = load_scenario(str(SCENARIOS / f"{name}.yaml"))
-        s = dataclasses.replace(base, events=parse_events([{"type": "stop", "time": 3.0, "robot": 1}], "stop", base.n_robots))
-        config = LoopConfig(time_limit=4.0, replan_on_events=True, safety_filter=True)
+        stop = EVENTS["stop"]
+        s = dataclasses.replace(base, events=parse_events([stop], "stop", base.n_robots))
+        config = LoopConfig(time_limit=stop["time"] + 1.0, replan_on_events=True, safety_filter=True)
         pos = run_closed_loop(s, DiffusionPlanner(), config).execution.positions[:, -1]
-        working = [i for i in range(s.n_robots) if i != 1]
+        failed = stop["robot"]
+        working = [i for i in range(s.n_robots) if i != failed]
         left = dataclasses.replace(s, name=f"{name}-left", starts=pos[working], goals=s.goals[working], events=(),
-                                   obstacles=tuple(s.obstacles) + (Circle(tuple(pos[1]), s.robot_radius),))  # fmt: skip
-        print(f"{name}: robot 1 failed at {np.round(pos[1], 2).tolist()}")
+                                   obstacles=tuple(s.obstacles) + (Circle(tuple(pos[failed]), s.robot_radius),))  # fmt: skip
+        print(f"{name}: robot {failed} failed at {np.round(pos[failed], 2).tolist()}")
         for planner in ("prioritized-astar", "orca-bias"):
             plan, _ = pipeline.make_plan(left, planner, seed=0)
             check = check_plan(plan.positions, left, plan.dt)
