@@ -64,6 +64,7 @@ from simplan.timing import Reference, time_plan
 GOAL_TOLERANCE = 0.1  # m: a robot is at its goal (also the loop's stop condition)
 SETTLE_S = 1.0  # s of physics after the last reference ends, for the robots to settle
 CAPTURE_M = 0.5  # m from its goal: a robot leaves the planning and runs straight in
+REACH_PAD_M = 0.05  # m: beyond v_max × the time since the last plan, how far along it a robot is looked for
 
 
 @dataclass(frozen=True)
@@ -94,32 +95,45 @@ class ClosedLoopResult:
     execution: Execution | None = None
 
 
-def shifted_remainder(positions: np.ndarray, shift: float, horizon: int | None = None) -> np.ndarray:
-    """(N, T', 2) plan → (N, T, 2): waypoint j of the result is the plan at fractional index shift + j
-    (linear between waypoints), held at the last waypoint past the plan's end."""
+def shifted_remainder(positions: np.ndarray, shift, horizon: int | None = None) -> np.ndarray:
+    """(N, T', 2) plan → (N, T, 2): waypoint j of robot i's result is its plan at fractional index
+    shift[i] + j (linear between waypoints; `shift` one float for all, or one per robot), held at the
+    last waypoint past the plan's end."""
     positions = np.asarray(positions, float)
     n, t_src, _ = positions.shape
     horizon = t_src if horizon is None else int(horizon)
-    x = np.clip(float(shift) + np.arange(horizon), 0.0, t_src - 1)
-    i = np.minimum(np.floor(x).astype(int), t_src - 2) if t_src > 1 else np.zeros(horizon, int)
-    f = (x - i)[None, :, None] if t_src > 1 else np.zeros((1, horizon, 1))
+    shift = np.broadcast_to(np.asarray(shift, float), (n,))
+    x = np.clip(shift[:, None] + np.arange(horizon), 0.0, t_src - 1)  # (N, T)
+    i = np.minimum(np.floor(x).astype(int), t_src - 2) if t_src > 1 else np.zeros((n, horizon), int)
+    f = (x - i)[..., None] if t_src > 1 else np.zeros((n, horizon, 1))
     j = np.minimum(i + 1, t_src - 1)
-    return positions[:, i] + f * (positions[:, j] - positions[:, i])
+    rows = np.arange(n)[:, None]
+    return positions[rows, i] + f * (positions[rows, j] - positions[rows, i])
 
 
-def plan_index_reached(plan_positions: np.ndarray, where: np.ndarray, max_index: float) -> float:
-    """The fractional waypoint index (plan time / dt) the team's reference is at, fitted to `where`
-    (N, 2): one team clock, so the index whose plan positions are closest to all robots at once.
-    Searched in [0, max_index] (the phase never runs faster than the plan: index ≤ elapsed / dt)."""
-    t_src = plan_positions.shape[1]
-    hi = float(np.clip(max_index, 0.0, t_src - 1))
+def plan_index_reached(plan_positions: np.ndarray, where: np.ndarray, reach_m) -> np.ndarray:
+    """Each robot's fractional waypoint index (its plan time / dt) that its reference has reached, fitted
+    to `where` (N, 2): per robot, since the per-robot timing moves each at its own pace (one team index
+    fitted to all at once put a slowed robot's remainder ahead of it and the others' behind them, and a
+    map's anchored replan held them back there: docs/closed_loop_maps.md, seventeenth session). Searched
+    up to where the plan's path is `reach_m` long (N, or one for all: how far the robot can have gone),
+    so a path that comes back near a point is not read ahead."""
+    pts = np.asarray(plan_positions, float)
+    n, t_src, _ = pts.shape
+    steps = np.linalg.norm(np.diff(pts, axis=1), axis=-1)  # (N, T − 1)
+    arc = np.concatenate([np.zeros((n, 1)), np.cumsum(steps, axis=1)], axis=1)
+    reach = np.broadcast_to(np.asarray(reach_m, float), (n,))
+    # (the grid only as far as some robot can be: a long plan's whole length would be N × 50 T samples)
+    hi = float(min(t_src - 1, max(np.searchsorted(arc[r], reach[r], side="right") for r in range(n))))
     grid = np.linspace(0.0, hi, max(2, int(hi / 0.02) + 1))
-    pts = shifted_remainder(plan_positions, 0.0, t_src)  # (N, T, 2)
-    i = np.minimum(np.floor(grid).astype(int), t_src - 2)
+    i = np.minimum(np.floor(grid).astype(int), t_src - 2) if t_src > 1 else np.zeros(len(grid), int)
     f = (grid - i)[None, :, None]
-    interp = pts[:, i] + f * (pts[:, i + 1] - pts[:, i])  # (N, G, 2)
-    err = ((interp - np.asarray(where)[:, None]) ** 2).sum(axis=(0, 2))
-    return float(grid[int(np.argmin(err))])
+    j = np.minimum(i + 1, t_src - 1)
+    interp = pts[:, i] + f * (pts[:, j] - pts[:, i])  # (N, G, 2)
+    err = ((interp - np.asarray(where, float)[:, None]) ** 2).sum(axis=-1)  # (N, G)
+    arc_g = arc[:, i] + f[..., 0] * (arc[:, j] - arc[:, i])
+    err[arc_g > reach[:, None]] = np.inf  # (never index 0)
+    return grid[np.argmin(err, axis=1)]
 
 
 def masked_prior(traj: np.ndarray, k: int) -> Prior:
@@ -245,7 +259,7 @@ def run_closed_loop(
             if planned:
                 sub = _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints)
                 if prev is not None:  # also for planners without priors: it tells mode changes
-                    prior, shift = _remainder_prior(prev, now, pos, scenario.goals, planned)
+                    prior, shift = _remainder_prior(prev, now, pos, scenario.goals, planned, scenario.limits.v_max)
                     # on a map the replan keeps to it where nothing needs otherwise: a replan free to
                     # leave it backed away from walls it started near, again every period (a livelock)
                     prior = replace(prior, anchored=bool(scenario.obstacles))
@@ -320,7 +334,7 @@ def run_closed_loop(
                     "robots_planned": len(planned),
                     "robots_captured": len(captured),
                     "prior": prior.spec if prior is not None and hints.uses_prior else None,
-                    "plan_index_shift": shift,
+                    "plan_index_shift": None if shift is None else [float(x) for x in shift],
                     "fresh_plan": fresh,
                     "duration_s": team_ref.duration_s,
                     "stretch": team_ref.stretch,
@@ -420,13 +434,13 @@ def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Sce
     return not check_plan(traj, replace(sub, obstacles=changed), dt)["feasible"]
 
 
-def _remainder_prior(prev, now, pos, goals, planned) -> tuple[Prior, float]:
+def _remainder_prior(prev, now, pos, goals, planned, v_max: float) -> tuple[Prior, np.ndarray]:
     """The last plan from where the team's reference is now on (robots it did not plan: straight lines),
-    as the prior; and the plan index reached."""
+    as the prior; and the plan index each robot of the last plan reached (looked for within v_max × the time since)."""
     p_plan, p_rows, p_ref, p_t0 = prev
     elapsed = now - p_t0
     at = p_ref.sample(elapsed)[0][p_rows]
-    shift = plan_index_reached(p_plan.positions, at, elapsed / p_plan.dt + 1e-6)
+    shift = plan_index_reached(p_plan.positions, at, v_max * elapsed + REACH_PAD_M)
     rest = shifted_remainder(p_plan.positions, shift, p_plan.horizon)
     fill = straight_line(pos, goals, p_plan.horizon)
     traj = np.stack([rest[p_rows.index(i)] if i in p_rows else fill[i] for i in planned])

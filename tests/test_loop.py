@@ -58,11 +58,37 @@ def test_plan_index_reached_reads_plan_time_off_the_reference():
     ref = time_plan(plan, s.limits)
     for t in (0.0, 2.0, 4.0):
         at = ref.sample(t)[0]
-        k = plan_index_reached(plan.positions, at, t / plan.dt + 1e-6)
+        k = plan_index_reached(plan.positions, at, s.limits.v_max * t + 0.05)
         expect = (
             np.linalg.norm(at - s.starts, axis=-1).mean() / np.linalg.norm(s.goals - s.starts, axis=-1).mean()
         )
         assert k == pytest.approx(expect * 59, abs=0.05)
+
+
+def test_each_robots_remainder_starts_where_its_own_reference_is():
+    """The per-robot timing moves a slowed robot at its own pace: one team index fitted to all robots at
+    once started its remainder ahead of it and the others' behind them (on a map the anchored replan then
+    held them back: docs/closed_loop_maps.md, seventeenth session)."""
+    s = scenario_from_dict(BASE)  # two lanes 2 m apart: they never meet
+    plan = Plan(positions=_line(s), dt=0.1)
+    ref = time_plan(plan, s.limits, timing="robots", robot_v_max=np.array([0.3, 1.0]))
+    assert ref.method == "robots"
+    t = 3.0
+    at = ref.sample(t)[0]
+    k = plan_index_reached(plan.positions, at, s.limits.v_max * t + 0.05)
+    rest = shifted_remainder(plan.positions, k, 60)
+    assert k[0] < 0.5 * k[1]
+    assert np.linalg.norm(rest[:, 0] - at, axis=-1).max() < 0.02  # each from where it is
+    team = np.full(2, k.mean())  # (what one index for both would start from, at best)
+    assert np.linalg.norm(shifted_remainder(plan.positions, team, 60)[:, 0] - at, axis=-1).min() > 0.5
+
+
+def test_a_robot_is_not_read_ahead_where_its_path_comes_back():
+    out, back = np.linspace(0, 2, 21), np.linspace(2, 0, 21)[1:]  # out along y = 0, back along y = 0.05
+    pos = np.stack([np.r_[out, back], np.r_[0 * out, 0 * back + 0.05]], -1)[None]
+    at = np.array([[0.4, 0.04]])  # nearer the way back (index 36, 3.6 m along) than the way out (index 4)
+    assert plan_index_reached(pos, at, 1.0)[0] == pytest.approx(4.0, abs=0.05)
+    assert plan_index_reached(pos, at, 4.0)[0] == pytest.approx(36.0, abs=0.05)
 
 
 def test_passing_side_flips_when_a_pair_passes_the_other_way():
@@ -101,7 +127,7 @@ def test_each_replan_gets_the_shifted_remainder_of_the_last_plan():
         _, prior = spy.calls[k]
         shift = rep["replans"][k]["plan_index_shift"]
         assert np.allclose(prior.trajectory, shifted_remainder(_line(prev_scn), shift, 60))
-        assert 0 < shift < 60
+        assert 0 < min(shift) and max(shift) < 60
         assert prior.anchored is False  # (free space: only a map's replans keep to the remainder)
     assert all(r["mode_change"] is False for r in rep["replans"])
 
@@ -378,8 +404,8 @@ def test_a_long_plans_remainder_guides_every_waypoint():
     s = builtin("swap-2")
     plan = Plan(positions=_line(s, 64), dt=0.1)
     ref = time_plan(plan, s.limits)
-    prior, shift = _remainder_prior((plan, [0, 1], ref, 0.0), 0.5, ref.sample(0.5)[0], s.goals, [0, 1])
-    assert prior.trajectory.shape == (2, 64, 2) and prior.mask.all() and shift > 0
+    prior, shift = _remainder_prior((plan, [0, 1], ref, 0.0), 0.5, ref.sample(0.5)[0], s.goals, [0, 1], 1.0)
+    assert prior.trajectory.shape == (2, 64, 2) and prior.mask.all() and (shift > 0).all()
 
 
 def test_a_remainder_is_held_as_a_route_only_where_it_clears_the_obstacles():
