@@ -250,3 +250,28 @@ def test_a_slowed_robot_drags_the_others_only_where_the_search_is_given_up(monke
     monkeypatch.setattr(timing, "HETEROGENEOUS_BUDGET", 1)
     plain = timed()  # (premise: the plain budget gives up here)
     assert plain.method != "robots" and plain.finish_times()[[1, 3, 5]].max() > 2 * finish[[1, 3, 5]].max()
+
+
+def test_where_the_search_gives_up_a_slowed_robots_group_alone_falls_back_to_its_clock():
+    """A real closed-loop replan (d-highway-15x2-6, robot 0 weakened to 0.3 m/s, t = 8.5 s) whose robots
+    are two interaction groups: 0, 2, 4 in one lane and 1, 3, 5 in the other, never near each other. The
+    per-robot search spends even HETEROGENEOUS_BUDGET × the budget on the first group; the team clock then
+    ran all six at 0.3 m/s (31.1 s). Each group is now timed on its own: the second group at its own pace."""
+    from pathlib import Path
+
+    from simplan.timing import interaction_grid, swept_min_distance, team_spline
+    from simplan.timing.groups import interaction_groups
+
+    z = np.load(Path(__file__).parent / "data" / "slowed_highway_two_groups.npz")
+    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
+    _, grid_positions, distance = interaction_grid(team_spline(plan, 0.015), swept_min_distance(plan.positions))
+    assert sorted(interaction_groups(grid_positions, distance)) == [[0, 2, 4], [1, 3, 5]]  # (premise)
+    v_max = z["robot_v_max"]
+    ref = time_plan(plan, Limits(), initial_velocity=z["v0"], timing="robots", robot_v_max=v_max)
+    assert ref.method == "groups" and ref.info["proof"]["ok"] and "gave up" in ref.info["fallback"]
+    finish = ref.finish_times()
+    assert finish[[1, 3, 5]].max() < 0.3 * finish[[0, 2, 4]].min()
+    team = time_plan(plan, Limits(), initial_velocity=z["v0"], timing="team", robot_v_max=v_max).finish_times()
+    assert finish[0] <= team.max() * 1.25 and finish[[1, 3, 5]].max() < 0.3 * team.max()
+    same = time_plan(plan, Limits(), initial_velocity=z["v0"], timing="robots")  # (equal limits: no groups here)
+    assert same.method != "groups"

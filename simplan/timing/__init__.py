@@ -25,7 +25,7 @@ import numpy as np
 from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
-from simplan.timing.groups import interaction_groups, time_groups
+from simplan.timing.groups import assembled, interaction_groups, time_groups
 from simplan.timing.joint import Regroup
 from simplan.timing.meetings import close_pairs, meeting_records, precedence_arrays
 from simplan.timing.online import time_online
@@ -42,6 +42,8 @@ from simplan.timing.team import path_deviation, team_phase, team_spline, time_te
 TIMINGS = ("team", "groups", "release", "robots", "planned", "online")
 CONFLICT_PAD_M = 0.05
 HETEROGENEOUS_SLACK = 1.25
+# by_groups looks for interaction groups on teams of at most this many robots (it lists every close pair)
+GROUPS_MAX = 32
 
 
 def time_plan(
@@ -142,6 +144,35 @@ def time_plan(
             plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), records
         )
 
+    def by_groups(why):
+        """Where the team's search gives up and the robots' limits differ: each interaction group (robots
+        that never come near another group's, at any times) timed on its own by this chain, so only a
+        weakened robot's own group falls back to a clock at its limit; None where there is one group, the
+        result is unproven or slower than the team's clock (× HETEROGENEOUS_SLACK). Measured: a replan of
+        a highway with one robot at 0.3 m/s had two groups of 3; the search gave up on the slowed robot's
+        and the team clock took the other three to 0.3 m/s too (docs/closed_loop_maps.md, seventeenth
+        session)."""
+        if not np.ptp(v_max) > 0 or n > GROUPS_MAX:
+            return None
+        try:
+            groups = interaction_groups(grid_positions, distance, pairs())
+        except UserError:  # (more close pairs than may be listed)
+            return None
+        if len(groups) < 2:
+            return None
+        parts = [
+            (rows, time_plan(Plan(positions=plan.positions[rows], dt=plan.dt), limits, control_dt,
+                             None if v0 is None else v0[rows], waypoint_tolerance, segments, "robots", v_max[rows]))
+            for rows in groups
+        ]  # fmt: skip
+        ref = assembled(parts, n, control_dt, "groups")
+        if makespan(ref) > HETEROGENEOUS_SLACK * makespan(clock()[0]) + control_dt:
+            return None
+        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        if not proof["ok"]:
+            return None
+        return _with_info(ref, proof, bound, timing, f"{why}; timed per interaction group ({len(groups)} groups)")
+
     def online():  # the online timing (online.py) where it is proven and beats the best clock
         slack = HETEROGENEOUS_SLACK if np.ptp(v_max) > 0 else 1.0
         clock_makespan = makespan(clock()[0])
@@ -189,7 +220,8 @@ def time_plan(
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
-        return best_clock(f"{timing} timing gave up: {e}")
+        why = f"{timing} timing gave up: {e}"
+        return (by_groups(why) if timing == "robots" else None) or best_clock(why)
     if timing == "robots" and slack == 1.0 and ref.finish_times().max() > clock_makespan:
         return best_clock("robots timing not faster than one clock")
     proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)

@@ -48,11 +48,16 @@ def time_groups(plan: Plan, limits, v_max, groups, control_dt, v0, waypoint_tole
                 ),
             )
         )
+    return assembled(parts, plan.n_robots, control_dt, "groups")
+
+
+def assembled(parts, n: int, control_dt: float, method: str) -> Reference:
+    """One Reference of N robots from (rows, Reference of those rows) parts, each from t = 0 at
+    control_dt; a part that ends first holds its robots at their goals, at rest."""
     steps = max(len(ref.t) for _, ref in parts)
-    n = plan.n_robots
     pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
     for rows, ref in parts:
         pos[rows], vel[rows], acc[rows] = held_at_rest(ref.positions, ref.velocities, ref.accelerations, steps)
     t = np.arange(steps) * control_dt
     deviation = max(ref.max_path_deviation_m for _, ref in parts)
-    return Reference.sampled(t, pos, vel, acc, control_dt, "groups", deviation, max(ref.stretch for _, ref in parts))
+    return Reference.sampled(t, pos, vel, acc, control_dt, method, deviation, max(ref.stretch for _, ref in parts))
