@@ -2,7 +2,7 @@
 Prints one markdown row per run (success, contacts, working robots at goal, sim seconds, replans,
 replans refused by the plan check, CPU seconds), then for each map run both undisturbed and slowed the
 settle time of the robots that never meet the slowed robot, slowed / undisturbed; with --out, writes
-the rows (with per-robot settle times and closest approaches to robot 0) as a JSON list.
+the rows (with per-robot settle times, closest approaches to robot 0 and to its track) as a JSON list.
 
     python scripts/closed_loop/maps_bench.py [--maps b-door-1.6-6,c-rooms-2x2-4,d-highway-15x2-6]
         [--kinds none,push,slow,stop] [--seed 0] [--time-limit 90] [--out rows.json]
@@ -64,6 +64,7 @@ def main() -> None:
             cpu = time.process_time() - cpu
             rep, tracks = result.report, result.execution.positions
             closest = np.linalg.norm(tracks - tracks[:1], axis=-1).min(axis=1)  # (robot 0's own: 0)
+            crossed = path_closest(tracks, 0)
             loop, ex = rep["closed_loop"], rep["execution"]
             row = {
                 "scenario": f"{name}-{kind}",
@@ -75,9 +76,12 @@ def main() -> None:
                 "refused": len(loop["rejected_infeasible"]),
                 "cpu_s": round(cpu, 1),
                 "fresh_plans": loop["fresh_plans"],
+                "robot_radius": s.robot_radius,
                 # per robot: when it settled at its goal, and how close it came to robot 0 (the slowed one)
                 "settled_s": [round(float(t), 2) for t in result.execution.settle_times(s.goals)],
                 "closest_to_robot0_m": [round(float(d), 3) for d in closest],
+                # ... and how close its track came to any point of robot 0's track, at any times
+                "path_closest_to_robot0_m": [round(float(d), 3) for d in crossed],
             }
             rows.append(row)
             print(f"| {row['scenario']} | {row['success']} | {row['contacts'][0]} / {row['contacts'][1]} | "
@@ -89,24 +93,42 @@ def main() -> None:
 
 
 MEET_M = 1.5  # m: a robot that never comes this close to the slowed robot (centres) never meets it
+# ... and one whose track never comes within 2 radii + this of any point of the slowed robot's track, at
+# any times, never shares space with it (a robot queued behind it through a door does)
+SHARE_PAD_M = 0.3
+
+
+def path_closest(tracks: np.ndarray, k: int) -> np.ndarray:
+    """(N,) the closest each robot's track (N, S, 2) comes to any point of robot k's track, at any times."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(tracks[k, ::5])
+    return np.array([tree.query(tracks[i, ::5])[0].min() for i in range(len(tracks))])
 
 
 def far_from_slowed(rows: list[dict]) -> None:
-    """For each map run both undisturbed and slowed: the latest settle time of the robots that never
-    came within MEET_M of the slowed robot 0 in the slowed run, slowed / undisturbed (issue #15's target
-    for the closed loop: within 1.3×)."""
+    """For each map run both undisturbed and slowed: the latest settle time of the robots that never meet
+    the slowed robot 0 in the slowed run, slowed / undisturbed (issue #15's target for the closed loop:
+    within 1.3×), for two readings of "meet": centres within MEET_M at the same time, and tracks within
+    2 radii + SHARE_PAD_M at any times (sharing space with it: a robot queued behind it through a door)."""
     by = {r["scenario"]: r for r in rows}
     for name, slow in by.items():
         base = by.get(name.removesuffix("-slow") + "-none")
         if not name.endswith("-slow") or base is None:
             continue
-        far = [i for i, d in enumerate(slow["closest_to_robot0_m"]) if i and d > MEET_M]
-        if not far:
-            print(f"{name}: every robot comes within {MEET_M} m of robot 0")
-            continue
-        a, b = max(base["settled_s"][i] for i in far), max(slow["settled_s"][i] for i in far)
-        print(f"{name}: robots {far} never within {MEET_M} m of robot 0: settled {a:.1f} s undisturbed, "
-              f"{b:.1f} s slowed ({b / a:.2f}x)")  # fmt: skip
+        share = 2 * slow["robot_radius"] + SHARE_PAD_M
+        for key, d, far_words, all_words in (
+            ("closest_to_robot0_m", MEET_M, f"never within {MEET_M} m of robot 0",
+             f"every robot comes within {MEET_M} m of robot 0"),
+            ("path_closest_to_robot0_m", share, f"whose tracks never come within {share:.2f} m of robot 0's",
+             f"every robot's track comes within {share:.2f} m of robot 0's"),
+        ):  # fmt: skip
+            far = [i for i, x in enumerate(slow[key]) if i and x > d]
+            if not far:
+                print(f"{name}: {all_words}")
+                continue
+            a, b = max(base["settled_s"][i] for i in far), max(slow["settled_s"][i] for i in far)
+            print(f"{name}: robots {far} {far_words}: settled {a:.1f} s undisturbed, {b:.1f} s slowed ({b / a:.2f}x)")
 
 
 if __name__ == "__main__":
