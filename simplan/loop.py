@@ -17,8 +17,8 @@ robot is at its goal or the time limit passes.
 - Goals farther than one horizon can reach are no special case: each plan goes as far as it goes.
 - Robots within CAPTURE_M (0.5 m) of their goals leave the planning and run straight in (ruckig), being
   obstacles to the others meanwhile (discs of the planner's `captured_radius` at their position and
-  goal; full size once at their goals). With the planner's `timing_speedup` this keeps the loop from
-  closing in on its goals only geometrically (each fresh plan wandering near the goal).
+  goal). With the planner's `timing_speedup` this keeps the loop from closing in on its goals only
+  geometrically (each fresh plan wandering near the goal).
 - On a map (the scenario has obstacles of its own) the prior is `anchored`: the planner keeps to it
   where nothing needs otherwise (the diffusion planner holds it as a route, as it holds a planner's plan,
   where it clears the obstacles, and its refine keeps to it: REPLAN_ANCHOR). Free to leave it, replans
@@ -65,9 +65,9 @@ from simplan.timing import Reference, time_plan
 GOAL_TOLERANCE = 0.1  # m: a robot is at its goal (also the loop's stop condition)
 SETTLE_S = 1.0  # s of physics after the last reference ends, for the robots to settle
 CAPTURE_M = 0.5  # m from its goal: a robot leaves the planning and runs straight in
-# a robot is stalled when it came less than STALL_M closer to its goal over the last STALL_S of replans
-STALL_S = 10.0
-STALL_M = 0.25
+# a robot is stalled when its arrival slipped by STALL_SLIP × the time passed over STALL_S of replans
+STALL_S = 5.0
+STALL_SLIP = 0.8
 REACH_PAD_M = 0.05  # m: beyond v_max × the time since the last plan, how far along it a robot is looked for
 
 
@@ -232,7 +232,7 @@ def run_closed_loop(
     last = None  # (team reference, its start time)
     first = None  # (plan, reference, wall) of the first plan, for the report's plan/timing sections
     prev = None  # (plan, active, reference, t0)
-    progress: dict[int, list] = {}  # robot → [(replan time, its distance to its goal then)]
+    etas: dict[int, list] = {}  # robot → [(replan time, when that replan's reference has it arrive)]
     done, reason = False, "time limit"
     with recording(video) as recorder:
         while sim.time < config.time_limit - 1e-9:
@@ -270,11 +270,11 @@ def run_closed_loop(
                     # leave it backed away from walls it started near, again every period (a livelock)
                     prior = replace(prior, anchored=bool(scenario.obstacles))
                 wall0 = _time.perf_counter()
-                # A robot that came no closer to its goal for STALL_S makes no progress (the anchored
-                # replans of a map held one in a gap too narrow to pass, 70 s): that replan is made
-                # afresh, without the prior, where the fresh plan passes the check.
+                # A robot whose arrival keeps slipping by as much time as passes makes no progress (the
+                # anchored replans of a map held a robot in a gap too narrow to pass, 70 s): that replan
+                # is made afresh, without the prior, where the fresh plan passes the check.
                 use_prior = prior is not None and hints.uses_prior
-                stalled = _stalled(progress, planned, now, err) if use_prior else []
+                stalled = _stalled(etas, planned, now) if use_prior else []
                 if stalled:
                     plan = planner.plan(sub, seed=seed + len(replans))
                     check = check_plan(plan.positions, sub, plan.dt)
@@ -337,8 +337,9 @@ def run_closed_loop(
             team_ref = _full_reference(parts, pos, sim.control_dt)
             sim.follow(team_ref)
             last = (team_ref, now)
+            arrive = now + team_ref.finish_times()
             for i in planned:  # (a fresh plan starts each robot's record again)
-                progress[i] = ([] if fresh else progress.get(i, [])) + [(now, float(err[i]))]
+                etas[i] = ([] if fresh else etas.get(i, [])) + [(now, float(arrive[i]))]
             replans.append(
                 {
                     "time_s": round(now, 4),
@@ -415,18 +416,13 @@ def run_closed_loop(
 
 def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: LoopHints) -> Scenario:
     """The planning problem now: the planned robots from where they are; stopped robots (full size),
-    appeared obstacles and captured robots as obstacles: those at their goals full size (they stay: a plan
-    past a smaller disc threads gaps the robots and the safety filter cannot, and the robot waited there
-    for 60 s: docs/closed_loop_maps.md, seventeenth session), those still running in as the planner's
-    `captured_radius` at their position and goal."""
+    appeared obstacles and captured robots (at their position and goal) as obstacles."""
     r = scenario.robot_radius
     captured_r = r if hints.captured_radius is None else hints.captured_radius
     obstacles = tuple(scenario.obstacles) + _world_changes(scenario, sim, pos)
-    parked = np.linalg.norm(pos - scenario.goals, axis=-1) <= GOAL_TOLERANCE
-    for i in sorted(captured):
-        obstacles += (Circle(tuple(pos[i]), r),) if parked[i] else tuple(
-            Circle(tuple(p), captured_r) for p in (pos[i], scenario.goals[i])
-        )
+    obstacles += tuple(
+        Circle(tuple(p), captured_r) for i in sorted(captured) for p in (pos[i], scenario.goals[i])
+    )
     return Scenario(
         name=f"{scenario.name}@{now:.2f}s",
         starts=pos[planned],
@@ -437,14 +433,16 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
     )
 
 
-def _stalled(progress: dict, planned: list, now: float, dist) -> list:
-    """The planned robots that came less than STALL_M closer to their goals (dist: each robot's distance
-    now) since STALL_S ago or longer (progress: each robot's [(replan time, distance to its goal)])."""
+def _stalled(etas: dict, planned: list, now: float) -> list:
+    """The planned robots whose arrival, as the replans' references had it, slipped by at least
+    STALL_SLIP × the time passed over the last STALL_S or more (robots, in the planned order)."""
     out = []
     for i in planned:
-        past = [d for t, d in progress.get(i, []) if t <= now - STALL_S + 1e-9]
-        if past and past[-1] - dist[i] < STALL_M:
-            out.append(i)
+        past = [(t, e) for t, e in etas.get(i, []) if t <= now - STALL_S + 1e-9]
+        if past:
+            (t_a, e_a), (t_b, e_b) = past[-1], etas[i][-1]
+            if t_b - t_a > 0 and e_b - e_a >= STALL_SLIP * (t_b - t_a):
+                out.append(i)
     return out
 
 

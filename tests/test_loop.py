@@ -158,15 +158,13 @@ class _BackingPlanner:
 
 
 def test_a_robot_that_makes_no_progress_is_planned_afresh():
-    from simplan.loop import STALL_M, STALL_S, _stalled
+    from simplan.loop import STALL_S, _stalled
 
-    record = {0: [(0.0, 4.0), (1.0, 3.9), (STALL_S - 1, 3.9)]}  # (robot 0's distances to its goal)
-    assert _stalled(record, [0], STALL_S, [4.0 - 2 * STALL_M]) == []  # progress
-    assert _stalled(record, [0], STALL_S, [4.0 - 0.5 * STALL_M]) == [0]
-    assert _stalled(record, [0], STALL_S + 1, [3.9 - 0.5 * STALL_M]) == [0]  # (the latest record old enough)
-    assert _stalled(record, [0], STALL_S - 0.5, [4.0]) == []  # (not STALL_S of records yet)
+    assert _stalled({0: [(0.0, 9.0), (5.0, 9.2)]}, [0], 5.0) == []  # arrival kept: progress
+    assert _stalled({0: [(0.0, 9.0), (5.0, 13.5)]}, [0], 5.0) == [0]  # slipped 4.5 s in 5 s
+    assert _stalled({0: [(1.0, 9.0), (4.0, 13.0)]}, [0], 4.0) == []  # (not STALL_S of records yet)
     s = scenario_from_dict({"name": "t", "robots": [{"start": [-2, 0], "goal": [2, 0]}]})
-    rep = run_closed_loop(s, _BackingPlanner(), LoopConfig(time_limit=40.0)).report
+    rep = run_closed_loop(s, _BackingPlanner(), LoopConfig(time_limit=30.0)).report
     assert rep["success"], rep["closed_loop"]
     first = next(r for r in rep["replans"] if r["fresh_plan"])
     assert first["stalled"] == [0] and STALL_S <= first["time_s"] <= STALL_S + 2
@@ -458,17 +456,3 @@ def test_a_remainder_is_held_as_a_route_only_where_it_clears_the_obstacles():
     assert _clear_route(clear, s)
     blocked = dataclasses.replace(s, obstacles=s.obstacles + (Circle((0.0, 0.0), 0.3),))
     assert not _clear_route(clear, blocked)  # robot 0's remainder runs through the new disc
-
-
-def test_a_captured_robot_at_its_goal_is_a_full_size_obstacle_one_running_in_the_planners_disc():
-    from simplan.loop import _sub_scenario
-
-    s = scenario_from_dict(
-        {"name": "t", "robots": [{"start": [-2, 0], "goal": [2, 0]}, {"start": [0, 2], "goal": [0, 3]},
-                                 {"start": [3, 3], "goal": [3, 4]}]}
-    )  # fmt: skip
-    sim = Simulation(s)
-    pos = np.array([[-2.0, 0.0], [0.0, 3.02], [3.0, 3.6]])  # robot 1 at its goal, robot 2 0.4 m short
-    sub = _sub_scenario(s, sim, 0.0, pos, [0], {1, 2}, s.limits, LoopHints(captured_radius=0.1))
-    discs = [(tuple(round(c, 2) for c in o.center), o.radius) for o in sub.obstacles]
-    assert discs == [((0.0, 3.02), s.robot_radius), ((3.0, 3.6), 0.1), ((3.0, 4.0), 0.1)]
