@@ -273,21 +273,25 @@ def run_closed_loop(
                 # A robot whose arrival keeps slipping by as much time as passes makes no progress (the
                 # anchored replans of a map held a robot in a gap too narrow to pass, 70 s): that replan
                 # is made afresh, without the prior, where the fresh plan passes the check.
-                use_prior = prior is not None and hints.uses_prior
-                stalled = _stalled(etas, planned, now) if use_prior else []
+                stalled = _stalled(etas, planned, now) if prior is not None and hints.uses_prior else []
                 if stalled:
                     plan = planner.plan(sub, seed=seed + len(replans))
                     check = check_plan(plan.positions, sub, plan.dt)
-                    fresh, why = (True, "no progress") if check["feasible"] else (False, None)
+                    fresh = bool(check["feasible"])
+                    why = "no progress" if fresh else None
+                if not fresh and prior is not None and hints.uses_prior:
+                    plan = planner.plan(sub, seed=seed + len(replans), prior=prior)
+                elif not fresh:
+                    plan = planner.plan(sub, seed=seed + len(replans))
                 if not fresh:
-                    plan = planner.plan(sub, seed=seed + len(replans), **({"prior": prior} if use_prior else {}))
                     check = check_plan(plan.positions, sub, plan.dt)
                 # A replan that keeps to a remainder now blocked by a failed robot or a new obstacle may
                 # find no way around it (a robot failed in a door: every replan cut a wall, 89 refused):
                 # then once more from scratch, the planner's own prior (docs/closed_loop_maps.md).
                 if (
                     not check["feasible"]
-                    and use_prior
+                    and prior is not None
+                    and hints.uses_prior
                     and _remainder_blocked(prior.trajectory, prev[0].dt, sub, scenario, sim, pos)
                 ):
                     again = planner.plan(sub, seed=seed + len(replans))
@@ -464,9 +468,8 @@ def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Sce
 
 
 def _remainder_prior(prev, now, pos, goals, planned, v_max: float) -> tuple[Prior, np.ndarray]:
-    """The last plan from where each robot's reference is now on (robots it did not plan: straight lines),
-    as the prior; and the plan index each robot of the last plan reached (looked for within v_max × the
-    time since)."""
+    """The last plan from where the team's reference is now on (robots it did not plan: straight lines),
+    as the prior; and the plan index each robot of the last plan reached (looked for within v_max × the time since)."""
     p_plan, p_rows, p_ref, p_t0 = prev
     elapsed = now - p_t0
     at = p_ref.sample(elapsed)[0][p_rows]
