@@ -4,10 +4,9 @@ robot is at its goal or the time limit passes.
 
 - Hand-over is seamless: each new reference starts at the robots' current positions and velocities
   (`time_plan(..., initial_velocity=)`), followed from the current sim time; physics never stops.
-- The prior is the last plan, each robot's part shifted by the *plan* time that robot has executed so far
-  (the per-robot timing moves robots at their own paces, the ruckig phase slower than the plan: stretch,
-  ramp-up), which is read off the reference itself (`plan_index_reached`), then held at its last
-  waypoint to fill the horizon, with every waypoint masked.
+- The prior is the last plan shifted by the *plan* time executed so far (the ruckig phase runs slower
+  than the plan: stretch, ramp-up), which is read off the reference itself (`plan_index_reached`),
+  then held at its last waypoint to fill the horizon, with every waypoint masked.
   It keeps the team in the coordination mode it was in; `mode_change` in each replan record says
   whether some pair's passing side (sign of r × ṙ at the pair's closest approach) flipped anyway.
 - Stopped robots (event `stop`) are done: they leave the planning problem and become circular
@@ -65,9 +64,6 @@ from simplan.timing import Reference, time_plan
 GOAL_TOLERANCE = 0.1  # m: a robot is at its goal (also the loop's stop condition)
 SETTLE_S = 1.0  # s of physics after the last reference ends, for the robots to settle
 CAPTURE_M = 0.5  # m from its goal: a robot leaves the planning and runs straight in
-# a robot is stalled when its arrival slipped by STALL_SLIP × the time passed over STALL_S of replans
-STALL_S = 5.0
-STALL_SLIP = 0.8
 REACH_PAD_M = 0.05  # m: beyond v_max × the time since the last plan, how far along it a robot is looked for
 
 
@@ -232,7 +228,6 @@ def run_closed_loop(
     last = None  # (team reference, its start time)
     first = None  # (plan, reference, wall) of the first plan, for the report's plan/timing sections
     prev = None  # (plan, active, reference, t0)
-    etas: dict[int, list] = {}  # robot → [(replan time, when that replan's reference has it arrive)]
     done, reason = False, "time limit"
     with recording(video) as recorder:
         while sim.time < config.time_limit - 1e-9:
@@ -260,8 +255,7 @@ def run_closed_loop(
                     [scenario.limits.v_max] + [v for i, v in sim.events.speed_limits.items() if i in active]
                 ),
             )
-            parts, wall, prior, shift, flips, fresh, why = [], 0.0, None, None, None, False, None
-            stalled = []
+            parts, wall, prior, shift, flips, fresh = [], 0.0, None, None, None, False
             if planned:
                 sub = _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints)
                 if prev is not None:  # also for planners without priors: it tells mode changes
@@ -270,21 +264,11 @@ def run_closed_loop(
                     # leave it backed away from walls it started near, again every period (a livelock)
                     prior = replace(prior, anchored=bool(scenario.obstacles))
                 wall0 = _time.perf_counter()
-                # A robot whose arrival keeps slipping by as much time as passes makes no progress (the
-                # anchored replans of a map held a robot in a gap too narrow to pass, 70 s): that replan
-                # is made afresh, without the prior, where the fresh plan passes the check.
-                stalled = _stalled(etas, planned, now) if prior is not None and hints.uses_prior else []
-                if stalled:
-                    plan = planner.plan(sub, seed=seed + len(replans))
-                    check = check_plan(plan.positions, sub, plan.dt)
-                    fresh = bool(check["feasible"])
-                    why = "no progress" if fresh else None
-                if not fresh and prior is not None and hints.uses_prior:
+                if prior is not None and hints.uses_prior:
                     plan = planner.plan(sub, seed=seed + len(replans), prior=prior)
-                elif not fresh:
+                else:
                     plan = planner.plan(sub, seed=seed + len(replans))
-                if not fresh:
-                    check = check_plan(plan.positions, sub, plan.dt)
+                check = check_plan(plan.positions, sub, plan.dt)
                 # A replan that keeps to a remainder now blocked by a failed robot or a new obstacle may
                 # find no way around it (a robot failed in a door: every replan cut a wall, 89 refused):
                 # then once more from scratch, the planner's own prior (docs/closed_loop_maps.md).
@@ -297,7 +281,7 @@ def run_closed_loop(
                     again = planner.plan(sub, seed=seed + len(replans))
                     again_check = check_plan(again.positions, sub, again.dt)
                     if again_check["feasible"]:
-                        plan, check, fresh, why = again, again_check, True, "the last plan is blocked"
+                        plan, check, fresh = again, again_check, True
                 wall = _time.perf_counter() - wall0
                 if not check["feasible"]:  # never switch to a plan that fails its own check
                     rejected.append({"time_s": round(now, 4), "violations": check["violation_count"]})
@@ -341,9 +325,6 @@ def run_closed_loop(
             team_ref = _full_reference(parts, pos, sim.control_dt)
             sim.follow(team_ref)
             last = (team_ref, now)
-            arrive = now + team_ref.finish_times()
-            for i in planned:  # (a fresh plan starts each robot's record again)
-                etas[i] = ([] if fresh else etas.get(i, [])) + [(now, float(arrive[i]))]
             replans.append(
                 {
                     "time_s": round(now, 4),
@@ -355,7 +336,6 @@ def run_closed_loop(
                     "prior": prior.spec if prior is not None and hints.uses_prior else None,
                     "plan_index_shift": None if shift is None else [float(x) for x in shift],
                     "fresh_plan": fresh,
-                    "stalled": stalled,
                     "duration_s": team_ref.duration_s,
                     "stretch": team_ref.stretch,
                 }
@@ -366,7 +346,7 @@ def run_closed_loop(
                     f"  t={now:5.2f} s  replan {len(replans)}: {len(planned)} planned, {len(captured)} captured, "
                     f"{wall:.2f} s wall, stretch {team_ref.stretch:.2f}"
                     + (f", {flips} pair(s) switched sides" if flips else "")
-                    + (f", planned afresh: {why}" if fresh else "")
+                    + (", planned afresh: the last plan is blocked" if fresh else "")
                 )
             t_next = now + config.replan_period
             if config.replan_on_events and sim.events.next_time < t_next:
@@ -435,19 +415,6 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
         obstacles=obstacles,
         limits=limits,
     )
-
-
-def _stalled(etas: dict, planned: list, now: float) -> list:
-    """The planned robots whose arrival, as the replans' references had it, slipped by at least
-    STALL_SLIP × the time passed over the last STALL_S or more (robots, in the planned order)."""
-    out = []
-    for i in planned:
-        past = [(t, e) for t, e in etas.get(i, []) if t <= now - STALL_S + 1e-9]
-        if past:
-            (t_a, e_a), (t_b, e_b) = past[-1], etas[i][-1]
-            if t_b - t_a > 0 and e_b - e_a >= STALL_SLIP * (t_b - t_a):
-                out.append(i)
-    return out
 
 
 def _world_changes(scenario: Scenario, sim, pos) -> tuple:

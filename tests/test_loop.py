@@ -132,46 +132,6 @@ def test_each_replan_gets_the_shifted_remainder_of_the_last_plan():
     assert all(r["mode_change"] is False for r in rep["replans"])
 
 
-class _BackingPlanner:
-    """Given a prior, backs 0.5 m away from the goal before going to it (what the map's anchored refine
-    did beside a wall, every replan) until it has once planned afresh after its first plan (a new route,
-    that the replans then keep to); otherwise the straight line."""
-
-    name = "backing"
-    loop_hints = LoopHints(uses_prior=True)
-
-    def __init__(self):
-        self.calls, self.left = 0, False
-
-    def plan(self, scenario, seed=0, prior=None):
-        self.left = self.left or (prior is None and self.calls > 0)
-        self.calls += 1
-        line = _line(scenario)
-        if prior is not None and not self.left:
-            away = scenario.starts - 0.5 * (scenario.goals - scenario.starts) / np.linalg.norm(
-                scenario.goals - scenario.starts, axis=-1, keepdims=True
-            )
-            back = scenario.starts[:, None] + np.linspace(0, 1, 20)[None, :, None] * (away - scenario.starts)[:, None]
-            ahead = away[:, None] + np.linspace(0, 1, 40)[None, :, None] * (scenario.goals - away)[:, None]
-            line = np.concatenate([back, ahead], axis=1)
-        return Plan(positions=line, dt=0.1)
-
-
-def test_a_robot_that_makes_no_progress_is_planned_afresh():
-    from simplan.loop import STALL_S, _stalled
-
-    assert _stalled({0: [(0.0, 9.0), (5.0, 9.2)]}, [0], 5.0) == []  # arrival kept: progress
-    assert _stalled({0: [(0.0, 9.0), (5.0, 13.5)]}, [0], 5.0) == [0]  # slipped 4.5 s in 5 s
-    assert _stalled({0: [(1.0, 9.0), (4.0, 13.0)]}, [0], 4.0) == []  # (not STALL_S of records yet)
-    s = scenario_from_dict({"name": "t", "robots": [{"start": [-2, 0], "goal": [2, 0]}]})
-    rep = run_closed_loop(s, _BackingPlanner(), LoopConfig(time_limit=30.0)).report
-    assert rep["success"], rep["closed_loop"]
-    first = next(r for r in rep["replans"] if r["fresh_plan"])
-    assert first["stalled"] == [0] and STALL_S <= first["time_s"] <= STALL_S + 2
-    assert rep["closed_loop"]["fresh_plans"] >= 1
-    assert not run_closed_loop(s, _BackingPlanner(), LoopConfig(time_limit=STALL_S - 1)).report["success"]
-
-
 def test_robots_already_at_their_goals_end_the_loop_at_once():
     s = builtin("swap-2")
     s = dataclasses.replace(s, starts=s.goals.copy())
