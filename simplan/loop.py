@@ -16,8 +16,9 @@ robot is at its goal or the time limit passes.
 - Goals farther than one horizon can reach are no special case: each plan goes as far as it goes.
 - Robots within CAPTURE_M (0.5 m) of their goals leave the planning and run straight in (ruckig), being
   obstacles to the others meanwhile (discs of the planner's `captured_radius` at their position and
-  goal). With the planner's `timing_speedup` this keeps the loop from closing in on its goals only
-  geometrically (each fresh plan wandering near the goal).
+  goal; once at their goals, full-size discs, like failed robots). With the planner's `timing_speedup`
+  this keeps the loop from closing in on its goals only geometrically (each fresh plan wandering near
+  the goal).
 - On a map (the scenario has obstacles of its own) the prior is `anchored`: the planner keeps to it
   where nothing needs otherwise (the diffusion planner holds it as a route, as it holds a planner's plan,
   where it clears the obstacles, and its refine keeps to it: REPLAN_ANCHOR). Free to leave it, replans
@@ -276,7 +277,7 @@ def run_closed_loop(
                     not check["feasible"]
                     and prior is not None
                     and hints.uses_prior
-                    and _remainder_blocked(prior.trajectory, prev[0].dt, sub, scenario, sim, pos)
+                    and _remainder_blocked(prior.trajectory, prev[0].dt, sub, scenario, sim, pos, captured)
                 ):
                     again = planner.plan(sub, seed=seed + len(replans))
                     again_check = check_plan(again.positions, sub, again.dt)
@@ -403,10 +404,9 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
     appeared obstacles and captured robots (at their position and goal) as obstacles."""
     r = scenario.robot_radius
     captured_r = r if hints.captured_radius is None else hints.captured_radius
-    obstacles = tuple(scenario.obstacles) + _world_changes(scenario, sim, pos)
-    obstacles += tuple(
-        Circle(tuple(p), captured_r) for i in sorted(captured) for p in (pos[i], scenario.goals[i])
-    )
+    obstacles = tuple(scenario.obstacles) + _world_changes(scenario, sim, pos, captured)
+    running_in = sorted(captured - _parked(scenario, pos, captured))
+    obstacles += tuple(Circle(tuple(p), captured_r) for i in running_in for p in (pos[i], scenario.goals[i]))
     return Scenario(
         name=f"{scenario.name}@{now:.2f}s",
         starts=pos[planned],
@@ -417,26 +417,35 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
     )
 
 
-def _world_changes(scenario: Scenario, sim, pos) -> tuple:
-    """What the world has gained since the start: the obstacles that appeared, and the robots that
-    failed as discs of robot_radius where they stand."""
+def _parked(scenario: Scenario, pos, captured) -> set:
+    """The captured robots at their goals (within GOAL_TOLERANCE): there they stay."""
+    return {i for i in captured if np.linalg.norm(pos[i] - scenario.goals[i]) <= GOAL_TOLERANCE}
+
+
+def _world_changes(scenario: Scenario, sim, pos, captured=frozenset()) -> tuple:
+    """What the world has gained since the start: the obstacles that appeared, and as discs of
+    robot_radius where they stand the robots that failed and the captured ones parked at their goals
+    (a 0.1 m disc there let a plan thread a gap beside one that the robot and its safety filter could
+    not, and it waited 60 s: docs/closed_loop_maps.md, seventeenth session)."""
     appeared = tuple(sim.events.obstacles[len(scenario.obstacles) :])
-    return appeared + tuple(Circle(tuple(pos[i]), scenario.robot_radius) for i in sim.events.stopped)
+    still = sorted(set(sim.events.stopped) | _parked(scenario, pos, captured))
+    return appeared + tuple(Circle(tuple(pos[i]), scenario.robot_radius) for i in still)
 
 
-def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Scenario, sim, pos) -> bool:
+def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Scenario, sim, pos, captured) -> bool:
     """Whether the last plan's remainder `traj` (waypoints dt apart) runs into what the world has gained
-    since the start: obstacles that appeared, robots that failed (the exact swept check against those
-    alone; the map's own obstacles the last plan cleared)."""
-    changed = _world_changes(scenario, sim, pos)
+    since the start: obstacles that appeared, robots that failed or parked (the exact swept check against
+    those alone; the map's own obstacles the last plan cleared)."""
+    changed = _world_changes(scenario, sim, pos, captured)
     if not changed:
         return False
     return not check_plan(traj, replace(sub, obstacles=changed), dt)["feasible"]
 
 
 def _remainder_prior(prev, now, pos, goals, planned, v_max: float) -> tuple[Prior, np.ndarray]:
-    """The last plan from where the team's reference is now on (robots it did not plan: straight lines),
-    as the prior; and the plan index each robot of the last plan reached (looked for within v_max × the time since)."""
+    """The last plan from where each robot's reference is now on (robots it did not plan: straight lines),
+    as the prior; and the plan index each robot of the last plan reached (looked for within v_max × the
+    time since)."""
     p_plan, p_rows, p_ref, p_t0 = prev
     elapsed = now - p_t0
     at = p_ref.sample(elapsed)[0][p_rows]

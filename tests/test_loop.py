@@ -416,3 +416,24 @@ def test_a_remainder_is_held_as_a_route_only_where_it_clears_the_obstacles():
     assert _clear_route(clear, s)
     blocked = dataclasses.replace(s, obstacles=s.obstacles + (Circle((0.0, 0.0), 0.3),))
     assert not _clear_route(clear, blocked)  # robot 0's remainder runs through the new disc
+
+
+def test_a_robot_parked_at_its_goal_is_a_full_size_obstacle_one_running_in_the_planners_disc():
+    """A parked robot stays: seen as a 0.1 m disc, a replan threaded a gap beside it that the robot and its
+    safety filter could not pass (docs/closed_loop_maps.md, seventeenth session); a remainder through it
+    is blocked, so a refused replan is made afresh."""
+    from simplan.loop import _remainder_blocked, _sub_scenario
+
+    s = scenario_from_dict(
+        {"name": "t", "robots": [{"start": [-2, 0], "goal": [2, 0]}, {"start": [0, 2], "goal": [0, 0.05]},
+                                 {"start": [3, 3], "goal": [3, 4]}]}
+    )  # fmt: skip
+    sim = Simulation(s)
+    pos = np.array([[-2.0, 0.0], [0.0, 0.02], [3.0, 3.6]])  # robot 1 at its goal, robot 2 0.4 m short
+    sub = _sub_scenario(s, sim, 0.0, pos, [0], {1, 2}, s.limits, LoopHints(captured_radius=0.1))
+    discs = [(tuple(round(c, 2) for c in o.center), o.radius) for o in sub.obstacles]
+    assert discs == [((0.0, 0.02), s.robot_radius), ((3.0, 3.6), 0.1), ((3.0, 4.0), 0.1)]
+    through = _line(dataclasses.replace(s, starts=pos[:1], goals=s.goals[:1]))  # robot 0 straight through it
+    assert _remainder_blocked(through, 0.1, sub, s, sim, pos, {1, 2})
+    assert not _remainder_blocked(through + [0.0, -1.0], 0.1, sub, s, sim, pos, {1, 2})
+    assert not _remainder_blocked(through, 0.1, sub, s, sim, pos, {2})  # (robot 1 not captured: no disc)
