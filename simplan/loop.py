@@ -265,10 +265,13 @@ def run_closed_loop(
                     # leave it backed away from walls it started near, again every period (a livelock)
                     prior = replace(prior, anchored=bool(scenario.obstacles))
                 wall0 = _time.perf_counter()
+                # (a seed per attempt: a refused replan tried again from the same state with the same seed
+                # is the same plan, refused again: swap-32's first plan, for 60 s)
+                attempt = seed + len(replans) + len(rejected)
                 if prior is not None and hints.uses_prior:
-                    plan = planner.plan(sub, seed=seed + len(replans), prior=prior)
+                    plan = planner.plan(sub, seed=attempt, prior=prior)
                 else:
-                    plan = planner.plan(sub, seed=seed + len(replans))
+                    plan = planner.plan(sub, seed=attempt)
                 check = check_plan(plan.positions, sub, plan.dt)
                 # A replan that keeps to a remainder now blocked by a failed robot or a new obstacle may
                 # find no way around it (a robot failed in a door: every replan cut a wall, 89 refused):
@@ -279,7 +282,7 @@ def run_closed_loop(
                     and hints.uses_prior
                     and _remainder_blocked(prior.trajectory, prev[0].dt, sub, scenario, sim, pos, captured)
                 ):
-                    again = planner.plan(sub, seed=seed + len(replans))
+                    again = planner.plan(sub, seed=attempt)
                     again_check = check_plan(again.positions, sub, again.dt)
                     if again_check["feasible"]:
                         plan, check, fresh = again, again_check, True

@@ -132,6 +132,32 @@ def test_each_replan_gets_the_shifted_remainder_of_the_last_plan():
     assert all(r["mode_change"] is False for r in rep["replans"])
 
 
+class _SeededPlanner:
+    """Seed 0: both robots straight through each other (refused by the check); any other seed: the
+    second robot 1 m aside first (feasible). Records the seeds asked for."""
+
+    name = "seeded"
+    loop_hints = LoopHints(uses_prior=True)
+
+    def __init__(self):
+        self.seeds = []
+
+    def plan(self, scenario, seed=0, prior=None):
+        self.seeds.append(seed)
+        line = _line(scenario)
+        if seed != 0 and scenario.n_robots == 2:
+            line[1, 1:-1, 1] += np.sin(np.linspace(0, np.pi, 60))[1:-1] * 1.5
+        return Plan(positions=line, dt=0.1)
+
+
+def test_a_refused_replan_is_tried_again_with_another_seed():
+    """From an unchanged state the same seed is the same plan, refused again (swap-32's first plan, for 60 s)."""
+    spy = _SeededPlanner()
+    rep = run_closed_loop(builtin("swap-2"), spy, LoopConfig(time_limit=20.0)).report
+    assert spy.seeds[:2] == [0, 1] and rep["closed_loop"]["rejected_infeasible"][0]["time_s"] == 0.0
+    assert rep["success"] and rep["execution"]["robot_robot_contacts"] == 0
+
+
 def test_robots_already_at_their_goals_end_the_loop_at_once():
     s = builtin("swap-2")
     s = dataclasses.replace(s, starts=s.goals.copy())

@@ -60,8 +60,8 @@ def compare(scenario, args, **loop_options) -> dict:
         if "closed_loop" in rep:
             c = rep["closed_loop"]
             line += (
-                f"; {c['replans']} replans ({c['replan_wall_seconds']['mean']:.2f} s mean wall), "
-                f"{c['mode_changes']} mode changes"
+                f"; {c['replans']} replans ({c['replan_wall_seconds']['mean'] or 0:.2f} s mean wall), "
+                f"{len(c['rejected_infeasible'])} refused, {c['mode_changes']} mode changes"
             )
         print(line)
     print(f"reports in {out}/open and {out}/closed")
