@@ -294,7 +294,7 @@ def test_push_that_causes_a_contact_open_loop_is_survived_closed_loop():
     approach. Open loop PD drags it back into robot 1; the closed loop (replanning right after the
     event, the safety filter at control rate) lets both replan without touching. Push time and direction
     come from the open-loop execution itself. (Without the filter this passed only by luck: replanning
-    alone survives 1 of 10 pushes toward a neighbour, docs/closed_loop.md; it has failed since 0bde11e.)"""
+    alone survives 1–2 of 10 pushes toward a neighbour, docs/closed_loop.md; it has failed since 0bde11e.)"""
     planner = _planner()
     s0 = builtin("swap-2")
     plan = planner.plan(s0, seed=0)
