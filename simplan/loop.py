@@ -425,7 +425,7 @@ def _parked(scenario: Scenario, pos, captured) -> set:
     return {i for i in captured if np.linalg.norm(pos[i] - scenario.goals[i]) <= GOAL_TOLERANCE}
 
 
-def _world_changes(scenario: Scenario, sim, pos, captured=frozenset()) -> tuple:
+def _world_changes(scenario: Scenario, sim, pos, captured: set) -> tuple:
     """What the world has gained since the start: the obstacles that appeared, and as discs of
     robot_radius where they stand the robots that failed and the captured ones parked at their goals
     (a 0.1 m disc there let a plan thread a gap beside one that the robot and its safety filter could
@@ -435,7 +435,7 @@ def _world_changes(scenario: Scenario, sim, pos, captured=frozenset()) -> tuple:
     return appeared + tuple(Circle(tuple(pos[i]), scenario.robot_radius) for i in still)
 
 
-def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Scenario, sim, pos, captured) -> bool:
+def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Scenario, sim, pos, captured: set) -> bool:
     """Whether the last plan's remainder `traj` (waypoints dt apart) runs into what the world has gained
     since the start: obstacles that appeared, robots that failed or parked (the exact swept check against
     those alone; the map's own obstacles the last plan cleared)."""
