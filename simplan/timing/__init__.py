@@ -25,7 +25,7 @@ import numpy as np
 from simplan.errors import UserError
 from simplan.plan import Plan
 from simplan.scenario import Limits
-from simplan.timing.groups import assembled, interaction_groups, time_groups
+from simplan.timing.groups import interaction_groups, team_timer, time_groups
 from simplan.timing.joint import Regroup
 from simplan.timing.meetings import close_pairs, meeting_records, precedence_arrays
 from simplan.timing.online import time_online
@@ -65,6 +65,13 @@ def time_plan(
     _check_options(control_dt, waypoint_tolerance, segments)
     n = plan.n_robots
     v_max = np.full(n, limits.v_max) if robot_v_max is None else np.asarray(robot_v_max, float).reshape(n)
+    # Robots of different limits (a weakened one): the team clock runs everyone at the slowest one's, so the
+    # per-robot and online results are kept up to HETEROGENEOUS_SLACK × its makespan (measured: a robot
+    # slowed to 0.3 m/s needed 9.97 s alone on its re-fitted path against the team's 9.78 s, and the
+    # fallback then dragged the far robots to 0.3 m/s), the search gets HETEROGENEOUS_BUDGET × its budget,
+    # and where it gives up each interaction group is timed on its own (by_groups).
+    mixed = bool(np.ptp(v_max) > 0)
+    slack = HETEROGENEOUS_SLACK if mixed else 1.0
     plan_min = swept_min_distance(plan.positions)  # the value of plan.min_pairwise_distance, by branch and bound
     bound = lower_bound_s(plan.positions[:, 0], plan.positions[:, -1], v_max, limits.a_max, limits.j_max)
     v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
@@ -141,7 +148,8 @@ def time_plan(
 
     def robots(beat):
         return _time_robots(
-            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), records
+            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), records,
+            HETEROGENEOUS_BUDGET if mixed else 1,
         )
 
     def by_groups(why):
@@ -152,7 +160,7 @@ def time_plan(
         a highway with one robot at 0.3 m/s had two groups of 3; the search gave up on the slowed robot's
         and the team clock took the other three to 0.3 m/s too (docs/closed_loop_maps.md, seventeenth
         session)."""
-        if not np.ptp(v_max) > 0 or n > GROUPS_MAX:
+        if not mixed or n > GROUPS_MAX:
             return None
         try:
             groups = interaction_groups(grid_positions, distance, pairs())
@@ -160,12 +168,9 @@ def time_plan(
             return None
         if len(groups) < 2:
             return None
-        parts = [
-            (rows, time_plan(Plan(positions=plan.positions[rows], dt=plan.dt), limits, control_dt,
-                             None if v0 is None else v0[rows], waypoint_tolerance, segments, "robots", v_max[rows]))
-            for rows in groups
-        ]  # fmt: skip
-        ref = assembled(parts, n, control_dt, "groups")
+        ref = time_groups(plan, groups, control_dt, lambda sub, rows: time_plan(
+            sub, limits, control_dt, None if v0 is None else v0[rows], waypoint_tolerance, segments, "robots", v_max[rows]
+        ))  # fmt: skip
         if makespan(ref) > HETEROGENEOUS_SLACK * makespan(clock()[0]) + control_dt:
             return None
         proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
@@ -174,7 +179,6 @@ def time_plan(
         return _with_info(ref, proof, bound, timing, f"{why}; timed per interaction group ({len(groups)} groups)")
 
     def online():  # the online timing (online.py) where it is proven and beats the best clock
-        slack = HETEROGENEOUS_SLACK if np.ptp(v_max) > 0 else 1.0
         clock_makespan = makespan(clock()[0])
         try:
             ref = time_online(spline, grid, limits, v_max, control_dt, v0, pairs(), slack * clock_makespan
@@ -201,15 +205,10 @@ def time_plan(
             groups = interaction_groups(grid_positions, distance, pairs())
             if len(groups) == 1:
                 return team_result("all robots interact: one group (team timing)")
-            ref = time_groups(plan, limits, v_max, groups, control_dt, v0, waypoint_tolerance, segments)
+            ref = time_groups(plan, groups, control_dt, team_timer(limits, v_max, control_dt, v0, waypoint_tolerance, segments))
         else:
             # Per-robot timing is not always faster than one clock: it gives up as soon as some robot
-            # would finish after the best clock's makespan (then that clock is used). Where the
-            # robots' limits differ the team clock runs everyone at the slowest robot's limit, so the
-            # per-robot result is kept up to HETEROGENEOUS_SLACK × that makespan (measured: a robot slowed
-            # to 0.3 m/s needed 9.97 s alone on its re-fitted path against the team's 9.78 s, and the
-            # fallback then dragged the far robots to 0.3 m/s).
-            slack = HETEROGENEOUS_SLACK if np.ptp(v_max) > 0 else 1.0
+            # would finish after the best clock's makespan × slack (then that clock is used).
             clock_makespan = makespan(clock()[0])
             try:  # (+ one control step: the clock's makespan is on the samples, a profile's is not)
                 ref = robots(slack * clock_makespan + control_dt)
@@ -278,7 +277,8 @@ def _precedence(paths, grid_positions, distance, records):
 
 
 def _time_robots(
-    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, records
+    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, records,
+    budget_scale,
 ):
     scale = 1.0
     fits = PathFits(spline, grid)  # (the paths' fits do not depend on the limits: made once)
@@ -289,7 +289,7 @@ def _time_robots(
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
             paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up, regroup=regroup,
-            budget_scale=HETEROGENEOUS_BUDGET if np.ptp(v_max) > 0 else 1,
+            budget_scale=budget_scale,
         )  # fmt: skip
         paths = regroup.sample_paths(fits.sampled(paths))
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)

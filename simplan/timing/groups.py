@@ -34,30 +34,27 @@ def interaction_groups(grid_positions: np.ndarray, distance: float, pairs=None) 
     return [np.flatnonzero(label == c).tolist() for c in range(k)]
 
 
-def time_groups(plan: Plan, limits, v_max, groups, control_dt, v0, waypoint_tolerance, segments) -> Reference:
-    """Each group on its own team phase; the reference holds finished groups at their goals."""
-    parts = []
-    for rows in groups:
-        sub = Plan(positions=plan.positions[rows], dt=plan.dt)
+def team_timer(limits, v_max, control_dt, v0, waypoint_tolerance, segments):
+    """time_groups' `time_one` of the group timing: a group on its own team phase (team.py), at the
+    slowest member's speed limit."""
+
+    def time_one(sub: Plan, rows) -> Reference:
         lim = replace(limits, v_max=float(np.min(v_max[rows])))
-        parts.append(
-            (
-                rows,
-                time_team(
-                    sub, lim, control_dt, None if v0 is None else v0[rows], waypoint_tolerance, segments
-                ),
-            )
-        )
-    return assembled(parts, plan.n_robots, control_dt, "groups")
+        return time_team(sub, lim, control_dt, None if v0 is None else v0[rows], waypoint_tolerance, segments)
+
+    return time_one
 
 
-def assembled(parts, n: int, control_dt: float, method: str) -> Reference:
-    """One Reference of N robots from (rows, Reference of those rows) parts, each from t = 0 at
-    control_dt; a part that ends first holds its robots at their goals, at rest."""
+def time_groups(plan: Plan, groups, control_dt: float, time_one) -> Reference:
+    """Each group timed on its own, `time_one(its sub-plan, its rows)` → a Reference from t = 0 at
+    control_dt (team_timer's for the group timing; the default chain for robots of different limits, see
+    time_plan); one Reference of all robots that holds the groups that finish first at their goals, at rest."""
+    parts = [(rows, time_one(Plan(positions=plan.positions[rows], dt=plan.dt), rows)) for rows in groups]
     steps = max(len(ref.t) for _, ref in parts)
+    n = plan.n_robots
     pos, vel, acc = np.zeros((n, steps, 2)), np.zeros((n, steps, 2)), np.zeros((n, steps, 2))
     for rows, ref in parts:
         pos[rows], vel[rows], acc[rows] = held_at_rest(ref.positions, ref.velocities, ref.accelerations, steps)
     t = np.arange(steps) * control_dt
     deviation = max(ref.max_path_deviation_m for _, ref in parts)
-    return Reference.sampled(t, pos, vel, acc, control_dt, method, deviation, max(ref.stretch for _, ref in parts))
+    return Reference.sampled(t, pos, vel, acc, control_dt, "groups", deviation, max(ref.stretch for _, ref in parts))
