@@ -4,9 +4,10 @@ robot is at its goal or the time limit passes.
 
 - Hand-over is seamless: each new reference starts at the robots' current positions and velocities
   (`time_plan(..., initial_velocity=)`), followed from the current sim time; physics never stops.
-- The prior is the last plan shifted by the *plan* time executed so far (the ruckig phase runs slower
-  than the plan: stretch, ramp-up), which is read off the reference itself (`plan_index_reached`),
-  then held at its last waypoint to fill the horizon, with every waypoint masked.
+- The prior is the last plan, each robot's part shifted by the *plan* time that robot has executed so far
+  (the per-robot timing moves robots at their own paces, the ruckig phase slower than the plan: stretch,
+  ramp-up), which is read off the reference itself (`plan_index_reached`), then held at its last
+  waypoint to fill the horizon, with every waypoint masked.
   It keeps the team in the coordination mode it was in; `mode_change` in each replan record says
   whether some pair's passing side (sign of r × ṙ at the pair's closest approach) flipped anyway.
 - Stopped robots (event `stop`) are done: they leave the planning problem and become circular
@@ -96,6 +97,16 @@ class ClosedLoopResult:
     execution: Execution | None = None
 
 
+def _at_index(values: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """values (N, T, ...) at fractional indices x (N, G) in [0, T − 1], linear between waypoints."""
+    n, t_src = values.shape[:2]
+    i = np.minimum(np.floor(x).astype(int), t_src - 2) if t_src > 1 else np.zeros(x.shape, int)
+    f = (x - i).reshape(x.shape + (1,) * (values.ndim - 2)) if t_src > 1 else np.zeros(x.shape + values.shape[2:])
+    j = np.minimum(i + 1, t_src - 1)
+    rows = np.arange(n)[:, None]
+    return values[rows, i] + f * (values[rows, j] - values[rows, i])
+
+
 def shifted_remainder(positions: np.ndarray, shift, horizon: int | None = None) -> np.ndarray:
     """(N, T', 2) plan → (N, T, 2): waypoint j of robot i's result is its plan at fractional index
     shift[i] + j (linear between waypoints; `shift` one float for all, or one per robot), held at the
@@ -104,12 +115,7 @@ def shifted_remainder(positions: np.ndarray, shift, horizon: int | None = None) 
     n, t_src, _ = positions.shape
     horizon = t_src if horizon is None else int(horizon)
     shift = np.broadcast_to(np.asarray(shift, float), (n,))
-    x = np.clip(shift[:, None] + np.arange(horizon), 0.0, t_src - 1)  # (N, T)
-    i = np.minimum(np.floor(x).astype(int), t_src - 2) if t_src > 1 else np.zeros((n, horizon), int)
-    f = (x - i)[..., None] if t_src > 1 else np.zeros((n, horizon, 1))
-    j = np.minimum(i + 1, t_src - 1)
-    rows = np.arange(n)[:, None]
-    return positions[rows, i] + f * (positions[rows, j] - positions[rows, i])
+    return _at_index(positions, np.clip(shift[:, None] + np.arange(horizon), 0.0, t_src - 1))
 
 
 def plan_index_reached(plan_positions: np.ndarray, where: np.ndarray, reach_m) -> np.ndarray:
@@ -126,15 +132,11 @@ def plan_index_reached(plan_positions: np.ndarray, where: np.ndarray, reach_m) -
     reach = np.broadcast_to(np.asarray(reach_m, float), (n,))
     # (the grid only as far as some robot can be: a long plan's whole length would be N × 50 T samples)
     hi = float(min(t_src - 1, max(np.searchsorted(arc[r], reach[r], side="right") for r in range(n))))
-    grid = np.linspace(0.0, hi, max(2, int(hi / 0.02) + 1))
-    i = np.minimum(np.floor(grid).astype(int), t_src - 2) if t_src > 1 else np.zeros(len(grid), int)
-    f = (grid - i)[None, :, None]
-    j = np.minimum(i + 1, t_src - 1)
-    interp = pts[:, i] + f * (pts[:, j] - pts[:, i])  # (N, G, 2)
-    err = ((interp - np.asarray(where, float)[:, None]) ** 2).sum(axis=-1)  # (N, G)
-    arc_g = arc[:, i] + f[..., 0] * (arc[:, j] - arc[:, i])
-    err[arc_g > reach[:, None]] = np.inf  # (never index 0)
-    return grid[np.argmin(err, axis=1)]
+    count = max(2, int(hi / 0.02) + 1)
+    grid = np.broadcast_to(np.linspace(0.0, hi, count), (n, count))
+    err = ((_at_index(pts, grid) - np.asarray(where, float)[:, None]) ** 2).sum(axis=-1)  # (N, G)
+    err[_at_index(arc, grid) > reach[:, None]] = np.inf  # (never index 0)
+    return grid[0, np.argmin(err, axis=1)]
 
 
 def masked_prior(traj: np.ndarray, k: int) -> Prior:
@@ -256,7 +258,7 @@ def run_closed_loop(
                     [scenario.limits.v_max] + [v for i, v in sim.events.speed_limits.items() if i in active]
                 ),
             )
-            parts, wall, prior, shift, flips, fresh = [], 0.0, None, None, None, False
+            parts, wall, prior, shift, flips, fresh, use_prior = [], 0.0, None, None, None, False, False
             if planned:
                 sub = _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints)
                 if prev is not None:  # also for planners without priors: it tells mode changes
@@ -268,18 +270,15 @@ def run_closed_loop(
                 # (a seed per attempt: a refused replan tried again from the same state with the same seed
                 # is the same plan, refused again: swap-32's first plan, for 60 s)
                 attempt = seed + len(replans) + len(rejected)
-                if prior is not None and hints.uses_prior:
-                    plan = planner.plan(sub, seed=attempt, prior=prior)
-                else:
-                    plan = planner.plan(sub, seed=attempt)
+                use_prior = prior is not None and hints.uses_prior
+                plan = planner.plan(sub, seed=attempt, prior=prior) if use_prior else planner.plan(sub, seed=attempt)
                 check = check_plan(plan.positions, sub, plan.dt)
                 # A replan that keeps to a remainder now blocked by a failed robot or a new obstacle may
                 # find no way around it (a robot failed in a door: every replan cut a wall, 89 refused):
                 # then once more from scratch, the planner's own prior (docs/closed_loop_maps.md).
                 if (
                     not check["feasible"]
-                    and prior is not None
-                    and hints.uses_prior
+                    and use_prior
                     and _remainder_blocked(prior.trajectory, prev[0].dt, sub, scenario, sim, pos, captured)
                 ):
                     again = planner.plan(sub, seed=attempt)
@@ -337,7 +336,7 @@ def run_closed_loop(
                     "mode_flips": flips or 0,
                     "robots_planned": len(planned),
                     "robots_captured": len(captured),
-                    "prior": prior.spec if prior is not None and hints.uses_prior else None,
+                    "prior": prior.spec if use_prior else None,
                     "plan_index_shift": None if shift is None else [float(x) for x in shift],
                     "fresh_plan": fresh,
                     "duration_s": team_ref.duration_s,
@@ -407,8 +406,9 @@ def _sub_scenario(scenario, sim, now, pos, planned, captured, limits, hints: Loo
     appeared obstacles and captured robots (at their position and goal) as obstacles."""
     r = scenario.robot_radius
     captured_r = r if hints.captured_radius is None else hints.captured_radius
-    obstacles = tuple(scenario.obstacles) + _world_changes(scenario, sim, pos, captured)
-    running_in = sorted(captured - _parked(scenario, pos, captured))
+    parked = _parked(scenario, pos, captured)
+    obstacles = tuple(scenario.obstacles) + _world_changes(scenario, sim, pos, parked)
+    running_in = sorted(captured - parked)
     obstacles += tuple(Circle(tuple(p), captured_r) for i in running_in for p in (pos[i], scenario.goals[i]))
     return Scenario(
         name=f"{scenario.name}@{now:.2f}s",
@@ -425,13 +425,13 @@ def _parked(scenario: Scenario, pos, captured) -> set:
     return {i for i in captured if np.linalg.norm(pos[i] - scenario.goals[i]) <= GOAL_TOLERANCE}
 
 
-def _world_changes(scenario: Scenario, sim, pos, captured: set) -> tuple:
+def _world_changes(scenario: Scenario, sim, pos, parked: set) -> tuple:
     """What the world has gained since the start: the obstacles that appeared, and as discs of
-    robot_radius where they stand the robots that failed and the captured ones parked at their goals
+    robot_radius where they stand the robots that failed and those `parked` at their goals (_parked)
     (a 0.1 m disc there let a plan thread a gap beside one that the robot and its safety filter could
     not, and it waited 60 s: docs/closed_loop_maps.md, seventeenth session)."""
     appeared = tuple(sim.events.obstacles[len(scenario.obstacles) :])
-    still = sorted(set(sim.events.stopped) | _parked(scenario, pos, captured))
+    still = sorted(set(sim.events.stopped) | parked)
     return appeared + tuple(Circle(tuple(pos[i]), scenario.robot_radius) for i in still)
 
 
@@ -439,7 +439,7 @@ def _remainder_blocked(traj: np.ndarray, dt: float, sub: Scenario, scenario: Sce
     """Whether the last plan's remainder `traj` (waypoints dt apart) runs into what the world has gained
     since the start: obstacles that appeared, robots that failed or parked (the exact swept check against
     those alone; the map's own obstacles the last plan cleared)."""
-    changed = _world_changes(scenario, sim, pos, captured)
+    changed = _world_changes(scenario, sim, pos, _parked(scenario, pos, captured))
     if not changed:
         return False
     return not check_plan(traj, replace(sub, obstacles=changed), dt)["feasible"]
