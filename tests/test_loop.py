@@ -72,7 +72,7 @@ def test_each_robots_remainder_starts_where_its_own_reference_is():
     s = scenario_from_dict(BASE)  # two lanes 2 m apart: they never meet
     plan = Plan(positions=_line(s), dt=0.1)
     ref = time_plan(plan, s.limits, timing="robots", robot_v_max=np.array([0.3, 1.0]))
-    assert ref.method == "robots"
+    assert ref.method in ("robots", "groups")  # (each its own group here: never near each other)
     t = 3.0
     at = ref.sample(t)[0]
     k = plan_index_reached(plan.positions, at, s.limits.v_max * t + 0.05)

@@ -40,6 +40,18 @@ def test_ladder_groups_join_only_pairs_that_follow_each_other_both_ways_for_long
     assert [g.tolist() for g in joint.ladder_groups(_records(small, big), big, step)] == [list(range(joint.GROUP_MAX))]
 
 
+def test_a_short_plans_ladder_is_measured_against_its_own_duration():
+    # A closed loop's replan runs its remainder in 1.5 s of plan time: a door passed side by side there
+    # is a third of the plan, but far less than LADDER_S seconds.
+    step, plan_s = 0.0125, 1.5
+    each_way = int(np.ceil(joint.LADDER_SHARE * plan_s / step)) + 1
+    cons = _records({(0, 1): each_way, (1, 0): each_way, (2, 3): each_way, (3, 2): each_way // 2}, 4)
+    assert each_way * step < joint.LADDER_S
+    assert joint.ladder_groups(cons, 4, step) == []  # (a plan's duration unknown: LADDER_S alone)
+    assert [g.tolist() for g in joint.ladder_groups(cons, 4, step, plan_s=plan_s)] == [[0, 1]]
+    assert joint.ladder_groups(cons, 4, step, plan_s=6.0) == []  # a plan of 6 s or more: LADDER_S
+
+
 @pytest.fixture(scope="module")
 def rooms():
     scenario = load_scenario(ROOMS)

@@ -53,7 +53,7 @@ def test_far_apart_robots_each_run_at_their_own_pace():
     plan = Plan(pos, 0.1)
     team = time_plan(plan, LIMITS, timing="team")
     robots = time_plan(plan, LIMITS, timing="robots")
-    assert robots.method in ("robots", "release") and robots.info["proof"]["ok"]  # own pace, both
+    assert robots.method in ("robots", "release", "groups") and robots.info["proof"]["ok"]  # own pace, all
     finish = robots.finish_times()
     assert finish[1] < 0.5 * finish[0]  # the short robot is done long before the long one
     assert team.finish_times()[1] > 0.9 * team.finish_times()[0]  # on one clock it is not
@@ -177,7 +177,7 @@ def test_a_slowed_robot_does_not_drag_the_others_onto_its_limit():
     kw = dict(control_dt=0.01, initial_velocity=f["v0"], robot_v_max=f["v_max"])
     team = time_plan(plan, LIMITS, timing="team", **kw)
     robots = time_plan(plan, LIMITS, timing="robots", **kw)
-    assert robots.method in ("robots", "release") and robots.info["proof"]["ok"]  # own pace, both
+    assert robots.method in ("robots", "release", "groups") and robots.info["proof"]["ok"]  # own pace, all
     assert robots.finish_times().max() > team.finish_times().max()  # the case the slack is for
     assert robots.finish_times()[2:].max() < 0.2 * team.finish_times()[2:].max()
 
@@ -232,9 +232,11 @@ def test_a_slowed_robot_drags_the_others_only_where_the_search_is_given_up(monke
     plan, current velocities and limits). With the plain budget the per-robot search spent it and the team
     clock ran all six at 0.3 m/s (49.8 s); searched with HETEROGENEOUS_BUDGET × the budget it settles,
     proven, and the robots that never queue behind robot 0 finish in about 11 s."""
+    import math
     from pathlib import Path
 
     import simplan.timing as timing
+    from simplan.timing import joint
 
     z = np.load(Path(__file__).parent / "data" / "slowed_highway_replan.npz")
     plan = Plan(positions=z["positions"], dt=float(z["dt"]))
@@ -248,14 +250,17 @@ def test_a_slowed_robot_drags_the_others_only_where_the_search_is_given_up(monke
     finish = ref.finish_times()
     assert finish[[1, 3, 5]].max() < 0.4 * finish[0]
     monkeypatch.setattr(timing, "HETEROGENEOUS_BUDGET", 1)
-    plain = timed()  # (premise: the plain budget gives up here)
+    plain = timed()  # the plain budget settles only with the robots queued in lane timed as groups, later
+    assert plain.method == "robots" and plain.finish_times()[[1, 3, 5]].max() > 1.3 * finish[[1, 3, 5]].max()
+    monkeypatch.setattr(joint, "LADDER_SHARE", math.inf)
+    plain = timed()  # ... and gives up without them
     assert plain.method != "robots" and plain.finish_times()[[1, 3, 5]].max() > 2 * finish[[1, 3, 5]].max()
 
 
-def test_where_the_search_gives_up_a_slowed_robots_group_alone_falls_back_to_its_clock():
+def test_a_slowed_robots_interaction_group_alone_falls_back_to_its_clock():
     """A real closed-loop replan (d-highway-15x2-6, robot 0 weakened to 0.3 m/s, t = 8.5 s) whose robots
     are two interaction groups: 0, 2, 4 in one lane and 1, 3, 5 in the other, never near each other. The
-    per-robot search spends even HETEROGENEOUS_BUDGET × the budget on the first group; the team clock then
+    per-robot search spent even HETEROGENEOUS_BUDGET × the budget on the first group; the team clock then
     ran all six at 0.3 m/s (31.1 s). Each group is now timed on its own: the second group at its own pace."""
     from pathlib import Path
 
@@ -268,10 +273,35 @@ def test_where_the_search_gives_up_a_slowed_robots_group_alone_falls_back_to_its
     assert sorted(interaction_groups(grid_positions, distance)) == [[0, 2, 4], [1, 3, 5]]  # (premise)
     v_max = z["robot_v_max"]
     ref = time_plan(plan, Limits(), initial_velocity=z["v0"], timing="robots", robot_v_max=v_max)
-    assert ref.method == "groups" and ref.info["proof"]["ok"] and "gave up" in ref.info["fallback"]
+    assert ref.method == "groups" and ref.info["proof"]["ok"] and "interaction group" in ref.info["fallback"]
     finish = ref.finish_times()
     assert finish[[1, 3, 5]].max() < 0.3 * finish[[0, 2, 4]].min()
     team = time_plan(plan, Limits(), initial_velocity=z["v0"], timing="team", robot_v_max=v_max).finish_times()
     assert finish[0] <= team.max() * 1.25 and finish[[1, 3, 5]].max() < 0.3 * team.max()
     same = time_plan(plan, Limits(), initial_velocity=z["v0"], timing="robots")  # (equal limits: no groups here)
     assert same.method != "groups"
+
+
+def test_robots_passing_a_door_together_in_a_replan_are_timed_as_one_not_slowed_by_their_ladder(monkeypatch):
+    # A replan of c-rooms-2x2-4 (closed loop, seed 0, t = 1.5 s): robot 0 slowed to 0.3 m/s sets the
+    # makespan; robots 2 and 3, in motion, pass a door close together (constraints both ways for 0.5 s
+    # of the plan's 1.5 s). Timed robot by robot they held each other up to 13.5 s; as one group (its
+    # phase started at their velocities) both finish ~2 s sooner, at a makespan no longer.
+    import math
+    from pathlib import Path
+
+    from simplan.timing import joint
+
+    z = np.load(Path(__file__).parent / "data" / "slowed_rooms_ladder.npz")
+    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
+    options = dict(initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+    ref = time_plan(plan, Limits(), **options)
+    assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
+    finish = ref.finish_times()
+    assert finish[2] == pytest.approx(finish[3], abs=0.02)  # one phase for both
+    monkeypatch.setattr(joint, "LADDER_SHARE", math.inf)  # the ladder in seconds alone: no group here
+    apart = time_plan(plan, Limits(), **options)
+    assert apart.method == "robots" and apart.info["proof"]["ok"]
+    before = apart.finish_times()
+    assert finish.max() <= before.max() + 0.02
+    assert finish[[2, 3]].max() < 0.9 * before[[2, 3]].max()

@@ -69,7 +69,7 @@ def time_plan(
     # per-robot and online results are kept up to HETEROGENEOUS_SLACK × its makespan (measured: a robot
     # slowed to 0.3 m/s needed 9.97 s alone on its re-fitted path against the team's 9.78 s, and the
     # fallback then dragged the far robots to 0.3 m/s), the search gets HETEROGENEOUS_BUDGET × its budget,
-    # and where it gives up each interaction group is timed on its own (by_groups).
+    # and each interaction group is timed on its own (by_groups), the team's search only where there is one.
     mixed = bool(np.ptp(v_max) > 0)
     slack = HETEROGENEOUS_SLACK if mixed else 1.0
     plan_min = swept_min_distance(plan.positions)  # the value of plan.min_pairwise_distance, by branch and bound
@@ -152,14 +152,15 @@ def time_plan(
             HETEROGENEOUS_BUDGET if mixed else 1,
         )
 
-    def by_groups(why):
-        """Where the team's search gives up and the robots' limits differ: each interaction group (robots
-        that never come near another group's, at any times) timed on its own by this chain, so only a
-        weakened robot's own group falls back to a clock at its limit; None where there is one group, the
-        result is unproven or slower than the team's clock (× HETEROGENEOUS_SLACK). Measured: a replan of
-        a highway with one robot at 0.3 m/s had two groups of 3; the search gave up on the slowed robot's
-        and the team clock took the other three to 0.3 m/s too (docs/closed_loop_maps.md, seventeenth
-        session)."""
+    def by_groups():
+        """Where the robots' limits differ: each interaction group (robots that never come near another
+        group's, at any times) timed on its own by this chain, so only a weakened robot's own group can fall
+        back to a clock at its limit, and the others' clocks and searches are their own; None where there
+        is one group, the result is unproven or slower than the team's clock (× HETEROGENEOUS_SLACK).
+        Measured: a replan of a highway with one robot at 0.3 m/s had two groups of 3; the team's search
+        gave up on the slowed robot's and the team clock took the other three to 0.3 m/s too
+        (docs/closed_loop_maps.md, seventeenth session); where it settles, the far group's robots
+        finished up to 0.5 s later than timed on their own (eighteenth session)."""
         if not mixed or n > GROUPS_MAX:
             return None
         try:
@@ -176,7 +177,8 @@ def time_plan(
         proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
         if not proof["ok"]:
             return None
-        return _with_info(ref, proof, bound, timing, f"{why}; timed per interaction group ({len(groups)} groups)")
+        why = f"robots of different limits: timed per interaction group ({len(groups)} groups)"
+        return _with_info(ref, proof, bound, timing, why)
 
     def online():  # the online timing (online.py) where it is proven and beats the best clock
         clock_makespan = makespan(clock()[0])
@@ -194,6 +196,9 @@ def time_plan(
 
     if timing == "online":
         return online()
+    grouped = by_groups() if timing == "robots" else None
+    if grouped is not None:
+        return grouped
     try:
         if timing == "release":
             return best_clock(None if clock()[1] else "release timing not proven faster: team timing")
@@ -219,10 +224,12 @@ def time_plan(
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
-        why = f"{timing} timing gave up: {e}"
-        return (by_groups(why) if timing == "robots" else None) or best_clock(why)
+        return best_clock(f"{timing} timing gave up: {e}")
     if timing == "robots" and slack == 1.0 and ref.finish_times().max() > clock_makespan:
         return best_clock("robots timing not faster than one clock")
+    # (robots of different limits: a later makespan is kept for the robots that finish sooner, not for none)
+    if timing == "robots" and slack > 1.0 and ref.finish_times().sum() >= clock()[0].finish_times().sum():
+        return best_clock("robots timing not sooner in all than one clock")
     proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
     if not proof["ok"]:
         return best_clock(f"{timing} timing failed its proof")

@@ -5,8 +5,8 @@ other slowly, as ORCA's plans do), each is the other's leader at one grid time a
 the next: hundreds of constraints each way (a "ladder"). The per-robot search then creeps: every
 rebuild of one moves the other's releases on by a grid step, a repair each, and it spends its budget.
 Such robots are joined (connected components of the pairs with at least LADDER_S seconds of plan time
-of constraints each way) and timed as ONE path: the members' smoothed plan paths as one path in the
-plane^m, resampled by its arc length and re-fitted (paths.py's fit, in 2m columns), with one phase.
+of constraints each way, or a sixth of a shorter plan's time) and timed as ONE path: the members'
+smoothed plan paths as one path in the plane^m, resampled by its arc length and re-fitted (paths.py's fit, in 2m columns), with one phase.
 The group is then always in a configuration of the plan (its own clearance), so the constraints among
 its members hold by construction and are dropped. A constraint with a robot outside carries over, a
 member's arc length turned into the group's arc length where the member first is that far along (a
@@ -37,6 +37,10 @@ from simplan.timing.phase import derivatives, phase_limits_many, stretch_max_nor
 from simplan.timing.pieces import power_series
 
 LADDER_S = 1.0  # s of plan time with constraints both ways that join two robots
+# ... or this share of the plan's duration where that is less: plan time is the planner's own clock, and a
+# closed loop's replans run a 6 m remainder in 1.5 s of it (a ladder there spans 0.5 s). A plan of 6 s or
+# more (every first plan the benchmarks cache) is joined as before.
+LADDER_SHARE = 1 / 6
 GROUP_MAX = 8  # larger components stay single robots
 # No groups in teams of more robots (where robots.PROFILES_MAX caps the search's budget): on the 24 crowd
 # plans of 36-100 robots measured, no search settled with groups or without, and the groups' attempt cost
@@ -49,16 +53,16 @@ _MARGIN = 1e-4
 _BEHIND_M = 1e-9  # a member's arc length counts as reached this close below it
 
 
-def ladder_groups(cons: Constraints, n: int, grid_step: float, moving=None) -> list[np.ndarray]:
+def ladder_groups(cons: Constraints, n: int, grid_step: float, moving=None, plan_s=math.inf) -> list[np.ndarray]:
     """The groups (ascending robot indices, ≥ 2 robots each) of robots joined by ladders: pairs with
-    at least LADDER_S s (records × grid step) of constraints each way, both robots moving (moving: (n,)
-    bools, None: all). A robot that stays put meets a passing one both ways at once, but its constraints
-    as a follower bind nothing (it never reaches a threshold), and in a group they would hold the group
-    at its start."""
+    at least min(LADDER_S, LADDER_SHARE × plan_s) s (records × grid step) of constraints each way, both
+    robots moving (moving: (n,) bools, None: all). A robot that stays put meets a passing one both ways
+    at once, but its constraints as a follower bind nothing (it never reaches a threshold), and in a
+    group they would hold the group at its start."""
     if not math.isfinite(LADDER_S) or len(cons.fol) == 0 or n < 2:
         return []
     counts = np.bincount(np.asarray(cons.fol) * n + np.asarray(cons.lead), minlength=n * n).reshape(n, n)
-    ladder = np.minimum(counts, counts.T) * grid_step >= LADDER_S
+    ladder = np.minimum(counts, counts.T) * grid_step >= min(LADDER_S, LADDER_SHARE * plan_s)
     if moving is not None:
         ladder &= np.outer(moving, moving)
     if not ladder.any():
@@ -73,7 +77,7 @@ class Joint:
     between entities, and each robot's path for sampling the result."""
 
     def __init__(self, fits: PathFits, paths: list[RobotPath], cons: Constraints, groups, v_max, a_max: float,
-                 j_max: float):  # fmt: skip
+                 j_max: float, initial_velocity=None):  # fmt: skip
         n = len(paths)
         self.entity_of = np.arange(n)
         in_group = np.zeros(n, bool)
@@ -87,7 +91,8 @@ class Joint:
         self.along = {}  # member: (its dense arc lengths, its group's at the same samples)
         for e, members in enumerate(groups, len(singles)):
             self.entity_of[members] = e
-            path, combined = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max)
+            v0 = None if initial_velocity is None else initial_velocity[members]
+            path, combined = group_paths(fits, members, float(np.min(v_max[members])), a_max, j_max, v0)
             self.entities.append(path)
             self._groups.append((members, path, combined))
             for m in members:
@@ -129,23 +134,25 @@ class Joint:
 
 
 class Regroup:
-    """robots.time_robots' `regroup`: the Joint of the ladder groups (None where there are none, where
-    robots start in motion: a group's path starts from rest, or in teams over TEAM_MAX), kept to sample
-    the result."""
+    """robots.time_robots' `regroup`: the Joint of the ladder groups (None where there are none, or in
+    teams over TEAM_MAX), kept to sample the result. Robots in motion (a closed loop's replan) start their
+    group's phase at the rate that best explains their velocities along it, as a single robot's phase and
+    the team's do."""
 
     def __init__(self, fits: PathFits, grid, v_max, a_max: float, j_max: float, initial_velocity=None):
         self.fits, self.grid_step = fits, float(grid[1] - grid[0]) if len(grid) > 1 else 1.0
+        self.plan_s = float(grid[-1] - grid[0]) if len(grid) > 1 else math.inf
         self.limits = (v_max, a_max, j_max)
-        self.in_motion = initial_velocity is not None and bool(np.any(initial_velocity))
+        self.v0 = initial_velocity if initial_velocity is not None and np.any(initial_velocity) else None
         self.joint = None
 
     def __call__(self, paths: list[RobotPath], cons: Constraints):
         self.joint = None
-        if self.in_motion or len(paths) > TEAM_MAX:
+        if len(paths) > TEAM_MAX:
             return None
         moving = np.array([p.q is not None for p in paths], bool)
-        groups = ladder_groups(cons, len(paths), self.grid_step, moving)
-        self.joint = Joint(self.fits, paths, cons, groups, *self.limits) if groups else None
+        groups = ladder_groups(cons, len(paths), self.grid_step, moving, self.plan_s)
+        self.joint = Joint(self.fits, paths, cons, groups, *self.limits, self.v0) if groups else None
         return self.joint
 
     def sample_paths(self, paths: list[RobotPath]) -> list[RobotPath]:
@@ -153,10 +160,12 @@ class Regroup:
         return self.joint.sample_paths(paths) if self.joint is not None and self.joint.settled else paths
 
 
-def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: float):
+def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: float, v0=None):
     """(the group's path for the search, the group's arc length at each dense sample). The phase limits
     per stretch are the smallest of the members' (phase_limits_many of each member's largest |q'|, |q''|, |q'''| there: a phase within each member's limits is within
-    the smallest), merged as paths.py merges a robot's."""
+    the smallest), merged as paths.py merges a robot's. v0: the members' velocities (g, 2), or None (at
+    rest): the phase starts at their least-squares rate along q'(0), within the first stretch's rate (as
+    paths.PathFits.paths starts one robot's)."""
     x, y = fits.x[members], fits.y[members]
     steps = np.sqrt((np.diff(x, axis=1) ** 2 + np.diff(y, axis=1) ** 2).sum(axis=0))
     combined = np.r_[0.0, np.cumsum(steps)]
@@ -175,7 +184,11 @@ def group_paths(fits: PathFits, members, v_max: float, a_max: float, j_max: floa
     lims = np.min([phase_limits_many(bounds[0][:, r], bounds[1][:, r], bounds[2][:, r], v_max, a_max, j_max, cap)
                    for r in range(g)], axis=0)  # fmt: skip
     edges, stretch_lims = merge_stretches({0: (length, lims)})[0]
-    path = RobotPath(q, length, np.zeros(2), edges, stretch_lims, combined[fits.grid_idx], 0.0)
+    rate0 = 0.0
+    if v0 is not None:
+        d1 = q.derivative()(0.0)
+        rate0 = float(np.clip(np.dot(d1, np.ravel(v0)) / max(np.dot(d1, d1), 1e-12), 0.0, stretch_lims[0][0]))
+    path = RobotPath(q, length, np.zeros(2), edges, stretch_lims, combined[fits.grid_idx], rate0)
     return path, combined
 
 

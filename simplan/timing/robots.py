@@ -523,7 +523,9 @@ def time_robots(
         return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
     # The groups' search first; where it gives up, the robots' own runs on the budget it left. Where it
     # settles, the robots' own runs too, on a budget of its own, and is kept unless the groups' makespan
-    # is shorter (measured, thirteenth session: it was longer on 4 of 347 plans; docs/makespan.md).
+    # is shorter (measured, thirteenth session: it was longer on 4 of 347 plans; docs/makespan.md), or
+    # the same while the robots finish sooner in all: where one robot sets the makespan on either path
+    # (a weakened robot in a closed loop, outside the groups), the groups' are the better result for the rest.
     spent = budget()
     ahead = joint.entity_profiles(profiles, free_profile)
     try:
@@ -532,10 +534,17 @@ def time_robots(
         return _search(paths, constraints, give_up_s, sweeps, profiles, spent)
     beat = max(p.finish for p in found if p is not None)
     try:
-        return _search(paths, constraints, min(give_up_s, beat), sweeps, profiles, budget())
+        own = _search(paths, constraints, min(give_up_s, beat), sweeps, profiles, budget())
     except Unresolved:
-        joint.settled = True
-        return found
+        own = None
+    if own is not None and _finish_sum(own) <= _finish_sum(found):
+        return own
+    joint.settled = True
+    return found
+
+
+def _finish_sum(profiles) -> float:
+    return sum(p.finish for p in profiles if p is not None)
 
 
 def _none_alone_too_slow(profiles, give_up_s: float) -> None:
