@@ -6,7 +6,8 @@ the next: hundreds of constraints each way (a "ladder"). The per-robot search th
 rebuild of one moves the other's releases on by a grid step, a repair each, and it spends its budget.
 Such robots are joined (connected components of the pairs with at least LADDER_S seconds of plan time
 of constraints each way, or a sixth of a shorter plan's time) and timed as ONE path: the members'
-smoothed plan paths as one path in the plane^m, resampled by its arc length and re-fitted (paths.py's fit, in 2m columns), with one phase.
+smoothed plan paths as one path in the plane^m, resampled by its arc length and re-fitted (paths.py's
+fit, in 2m columns), with one phase.
 The group is then always in a configuration of the plan (its own clearance), so the constraints among
 its members hold by construction and are dropped. A constraint with a robot outside carries over, a
 member's arc length turned into the group's arc length where the member first is that far along (a

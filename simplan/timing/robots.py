@@ -521,17 +521,18 @@ def time_robots(
     joint = regroup(paths, constraints) if regroup is not None else None
     if joint is None:
         return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
-    # The groups' search first; where it gives up, the robots' own runs on the budget it left. Where it
+    # The groups' search first; where it gives up, the robots' own runs on a budget of its own (on the
+    # budget it left, a closed loop's replan with a ladder fell back to a clock 7 s later than the
+    # robots' own search alone settles: docs/closed_loop_maps.md, eighteenth session). Where it
     # settles, the robots' own runs too, on a budget of its own, and is kept unless the groups' makespan
     # is shorter (measured, thirteenth session: it was longer on 4 of 347 plans; docs/makespan.md), or
     # the same while the robots finish sooner in all: where one robot sets the makespan on either path
     # (a weakened robot in a closed loop, outside the groups), the groups' are the better result for the rest.
-    spent = budget()
     ahead = joint.entity_profiles(profiles, free_profile)
     try:
-        found = joint.robot_profiles(_search(joint.entities, joint.constraints, give_up_s, sweeps, ahead, spent))
+        found = joint.robot_profiles(_search(joint.entities, joint.constraints, give_up_s, sweeps, ahead, budget()))
     except Unresolved:
-        return _search(paths, constraints, give_up_s, sweeps, profiles, spent)
+        return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
     beat = max(p.finish for p in found if p is not None)
     try:
         own = _search(paths, constraints, min(give_up_s, beat), sweeps, profiles, budget())
