@@ -305,3 +305,36 @@ def test_robots_passing_a_door_together_in_a_replan_are_timed_as_one_not_slowed_
     before = apart.finish_times()
     assert finish.max() <= before.max() + 0.02
     assert finish[[2, 3]].max() < 0.9 * before[[2, 3]].max()
+
+
+def test_where_the_groups_search_gives_up_the_robots_own_search_has_a_budget_of_its_own(monkeypatch):
+    # A replan of c-rooms-2x3-6-r015 (closed loop, robot 0 at 0.3 m/s, seed 0): two robots pass a door
+    # together and are searched as one first; that search spends its whole budget. On what it left, the
+    # robots' own search gave up too and a clock 7 s later was used; alone it settles.
+    import math
+    from pathlib import Path
+
+    from simplan.timing import joint, robots
+
+    z = np.load(Path(__file__).parent / "data" / "slowed_rooms_groups_give_up.npz")
+    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
+    options = dict(initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+    searches, search = [], robots._search
+
+    def recorded(paths, *args):
+        try:
+            out = search(paths, *args)
+        except robots.Unresolved:
+            searches.append((len(paths), False))
+            raise
+        searches.append((len(paths), True))
+        return out
+
+    monkeypatch.setattr(robots, "_search", recorded)
+    ref = time_plan(plan, Limits(), **options)
+    assert searches[:2] == [(5, False), (6, True)]  # the groups' (5 entities) gives up, the robots' own settles
+    assert ref.method == "robots" and ref.info["proof"]["ok"]
+    monkeypatch.setattr(joint, "LADDER_SHARE", math.inf)  # no groups: the robots' own search alone
+    alone = time_plan(plan, Limits(), **options)
+    assert alone.method == "robots"
+    assert ref.finish_times().max() <= alone.finish_times().max() + 0.02
