@@ -27,12 +27,19 @@ from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, team_timer, time_groups
 from simplan.timing.joint import Regroup
-from simplan.timing.meetings import close_pairs, meeting_records, precedence_arrays
+from simplan.timing.meetings import clear_leads, close_pairs, meeting_records, precedence_arrays
 from simplan.timing.online import time_online
 from simplan.timing.paths import PathFits
 from simplan.timing.phase import norm2d
 from simplan.timing.planned import time_planned
-from simplan.timing.proof import INTERACTION_M, limit_ratios, lower_bound_s, prove, swept_min_distance
+from simplan.timing.proof import (
+    DISTANCE_TOLERANCE_M,
+    INTERACTION_M,
+    limit_ratios,
+    lower_bound_s,
+    prove,
+    swept_min_distance,
+)
 from simplan.timing.reference import Reference
 from simplan.timing.release import never_released_last, release_points, time_release
 from simplan.timing.robots import HETEROGENEOUS_BUDGET, Unresolved, alone_too_slow, time_robots
@@ -41,6 +48,11 @@ from simplan.timing.team import path_deviation, team_phase, team_spline, time_te
 
 TIMINGS = ("team", "groups", "release", "robots", "planned", "online")
 CONFLICT_PAD_M = 0.05
+# A precedence record's leader point is moved on until the pair is this much clearer than the proof needs
+# there (meetings.clear_leads): it releases the follower at grid samples, and between samples the pair
+# comes a little closer. Measured on five replans of two maps (docs/closed_loop_maps.md, eighteenth
+# session): 2 cm left one 1 mm short of the proof; 3.5 cm proved four of five; 5 cm three.
+RECORD_MARGIN_M = 0.035
 HETEROGENEOUS_SLACK = 1.25
 # by_groups looks for interaction groups on teams of at most this many robots (it lists every close pair)
 GROUPS_MAX = 32
@@ -146,10 +158,13 @@ def time_plan(
         ref, proof = clock()
         return team_result(why) if proof is None else _with_info(ref, proof, bound, timing, why)
 
+    # (where the per-robot search releases a follower: the proof's clearance + RECORD_MARGIN_M)
+    clear_m = (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else 0.0) - DISTANCE_TOLERANCE_M + RECORD_MARGIN_M
+
     def robots(beat):
         return _time_robots(
             plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), records,
-            HETEROGENEOUS_BUDGET if mixed else 1,
+            HETEROGENEOUS_BUDGET if mixed else 1, clear_m,
         )
 
     def by_groups():
@@ -279,13 +294,14 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
     return replace(ref, info=info)
 
 
-def _precedence(paths, grid_positions, distance, records):
-    return precedence_arrays(paths, grid_positions, distance, records())
+def _precedence(paths, grid_positions, distance, records, clear_m):
+    made = records()
+    return clear_leads(precedence_arrays(paths, grid_positions, distance, made), made, paths, grid_positions, clear_m)
 
 
 def _time_robots(
     plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, records,
-    budget_scale,
+    budget_scale, clear_m,
 ):
     scale = 1.0
     fits = PathFits(spline, grid)  # (the paths' fits do not depend on the limits: made once)
@@ -295,7 +311,8 @@ def _time_robots(
         paths = fits.paths(v, a, j, v0, sampled=False)  # (sampled below, where the search settles)
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
-            paths, functools.partial(_precedence, paths, grid_positions, distance, records), give_up, regroup=regroup,
+            paths, functools.partial(_precedence, paths, grid_positions, distance, records, clear_m), give_up,
+            regroup=regroup,
             budget_scale=budget_scale,
         )  # fmt: skip
         paths = regroup.sample_paths(fits.sampled(paths))

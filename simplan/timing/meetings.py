@@ -338,3 +338,43 @@ def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distan
     rec = value > before
     fol_r, fol_g, lead_r, lead_g = fol_r[rec], fol_g[rec], lead_r[rec], lead_g[rec]
     return Constraints(fol_r, s_grid[fol_r, fol_g], lead_r, s_grid[lead_r, lead_g])
+
+
+# How far past a record's leader sample its lead point may move (grid steps), in fractions of a step
+LEAD_STEPS = 2
+LEAD_FRACTIONS = 8
+
+
+def clear_leads(cons: Constraints, records: Records, paths: list[RobotPath], grid_positions: np.ndarray,
+                clear_m: float) -> Constraints:  # fmt: skip
+    """cons (precedence_arrays' of `records`, in their order) with each record's lead point moved on
+    along its leader's samples, by fractions of a grid step and at most LEAD_STEPS steps, until the
+    leader there is at least clear_m from the follower's threshold sample. Why: a record releases the
+    follower once the leader has reached its last conflicting sample, where the two may be closer than
+    the plan ever has them by up to one grid step's motion. Robots that move close side by side (a
+    ladder) are released there at every step: a closed loop's replans (fast plan clocks, 12.5 cm
+    grid steps) failed the proof's clearance by up to 8 cm (docs/closed_loop_maps.md, eighteenth
+    session). A static leader's point stays (it never moves)."""
+    if len(cons.fol) == 0:
+        return cons
+    g = grid_positions.shape[1]
+    at = grid_positions[records.fol, records.fol_g]  # (K, 2) each record's threshold sample
+    near = np.linalg.norm(grid_positions[records.lead, records.lead_g] - at, axis=-1) < clear_m
+    k = np.flatnonzero(near)
+    if len(k) == 0:
+        return cons
+    s_grid = np.stack([p.s_grid for p in paths])
+    lead, a = records.lead[k], records.lead_g[k]
+    f = np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS
+    steps = np.arange(LEAD_STEPS)
+    lo = np.minimum(a[:, None] + steps[None], g - 1)  # (k, S) each step's start sample
+    hi = np.minimum(lo + 1, g - 1)
+    w = f[None, None, :, None]  # (1, 1, F, 1)
+    pts = (1 - w) * grid_positions[lead[:, None], lo][:, :, None] + w * grid_positions[lead[:, None], hi][:, :, None]
+    s = (1 - w[..., 0]) * s_grid[lead[:, None], lo][:, :, None] + w[..., 0] * s_grid[lead[:, None], hi][:, :, None]
+    pts, s = pts.reshape(len(k), -1, 2), s.reshape(len(k), -1)  # (k, S·F) in order along the path
+    clear = np.linalg.norm(pts - at[k][:, None], axis=-1) >= clear_m
+    first = np.where(clear.any(axis=1), clear.argmax(axis=1), s.shape[1] - 1)
+    lead_s = cons.lead_s.astype(float).copy()
+    lead_s[k] = np.maximum(lead_s[k], s[np.arange(len(k)), first])
+    return Constraints(cons.fol, cons.thr, cons.lead, lead_s)
