@@ -1,0 +1,77 @@
+"""A precedence record's lead point moved on until the pair is clear (meetings.clear_leads), against a plain
+loop, and on a real closed-loop replan whose per-robot timing failed the proof's clearance without it."""
+
+from pathlib import Path
+
+import numpy as np
+
+from simplan.plan import Plan
+from simplan.scenario import Limits
+from simplan.timing import meetings, time_plan
+from simplan.timing.meetings import Constraints, Records, clear_leads
+from simplan.timing.paths import RobotPath
+
+
+def _plain(records, s_grid, grid_positions, lead_s, clear_m):
+    """clear_leads, one record and one candidate point at a time."""
+    out = lead_s.copy()
+    g = grid_positions.shape[1]
+    for k in range(len(records.fol)):
+        at = grid_positions[records.fol[k], records.fol_g[k]]
+        i, a = records.lead[k], records.lead_g[k]
+        if np.linalg.norm(grid_positions[i, a] - at) >= clear_m:
+            continue
+        chosen = None
+        for st in range(meetings.LEAD_STEPS):
+            lo, hi = min(a + st, g - 1), min(a + st + 1, g - 1)
+            for q in range(1, meetings.LEAD_FRACTIONS + 1):
+                w = q / meetings.LEAD_FRACTIONS
+                s = (1 - w) * s_grid[i, lo] + w * s_grid[i, hi]
+                chosen = s
+                if np.linalg.norm((1 - w) * grid_positions[i, lo] + w * grid_positions[i, hi] - at) >= clear_m:
+                    break
+            else:
+                continue
+            break
+        out[k] = max(out[k], chosen)
+    return out
+
+
+def test_clear_leads_equal_a_plain_loop_on_random_walks():
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        n, g = int(rng.integers(2, 5)), int(rng.integers(3, 30))
+        grid_positions = np.cumsum(rng.normal(0, 0.1, (n, g, 2)), axis=1)
+        s_grid = np.concatenate([np.zeros((n, 1)), np.cumsum(np.linalg.norm(np.diff(grid_positions, axis=1), axis=-1), axis=1)], 1)
+        m = int(rng.integers(1, 20))
+        fol, lead = rng.integers(0, n, m), rng.integers(0, n, m)
+        lead = np.where(lead == fol, (lead + 1) % n, lead)
+        fol_g, lead_g = rng.integers(0, g, m), rng.integers(0, g, m)
+        records = Records(fol, fol_g, lead, lead_g, np.full(n, -1))
+        cons = Constraints(fol, s_grid[fol, fol_g], lead, s_grid[lead, lead_g])
+        paths = [RobotPath(None, 0.0, np.zeros(2), np.array([0.0]), [], s_grid[r], 0.0) for r in range(n)]
+        clear_m = float(rng.uniform(0.05, 0.5))
+        got = clear_leads(cons, records, paths, grid_positions, clear_m)
+        want = _plain(records, s_grid, grid_positions, cons.lead_s, clear_m)
+        np.testing.assert_allclose(got.lead_s, want, rtol=0, atol=1e-12)
+        assert np.all(got.lead_s >= cons.lead_s) and got.fol is cons.fol and got.thr is cons.thr
+
+
+def test_a_replans_ladders_released_at_grid_samples_keep_the_planned_clearance(monkeypatch):
+    # A replan of b-twodoors-1.4-8 (closed loop, robot 0 at 0.3 m/s, seed 0, t = 10.5 s): robots pass the
+    # doors side by side, and the per-robot timing released them at grid samples 12.5 cm of motion
+    # apart, 3 cm closer than the plan's minimum − 5 cm (robots 0 and 7): the proof failed and the team
+    # clock ran all eight at 0.3 m/s (39.3 s). With the records' lead points clear, it is proven.
+    import simplan.timing as timing
+
+    z = np.load(Path(__file__).parent / "data" / "slowed_twodoors_ladders.npz")
+    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
+    options = dict(initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+    ref = time_plan(plan, Limits(), **options)
+    assert ref.method == "robots" and ref.info["proof"]["ok"]
+    finish = ref.finish_times()
+    team = time_plan(plan, Limits(), **{**options, "timing": "team"}).finish_times()
+    assert finish[[4, 6, 7]].max() < 0.7 * team.max()
+    monkeypatch.setattr(timing, "RECORD_MARGIN_M", -1.0)  # (premise: the records as made, none moved)
+    plain = time_plan(plan, Limits(), **options)
+    assert plain.method == "team" and "failed its proof" in plain.info["fallback"]
