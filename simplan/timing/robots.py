@@ -10,13 +10,16 @@ its own path, coupled to the others only where the plan has them interact.
 2. Coordination kept as precedence (a continuous-time action-dependency graph): on a plan-time grid
    g (0.05 s), robot i at g_a and robot j at g_b with a < b CONFLICT when |p_i(g_a) − p_j(g_b)| < D (the
    plan's own minimum distance minus the tolerance). Then j may not reach arc length S_j(g_b) before i has
-   reached S_i(g_a): whoever passed the shared region first in the plan passes it first again. Every
+   reached S_i(g_a): whoever passed the shared region first in the plan passes it first again. (S_i(g_a)
+   moved on, within two grid steps, until i there is clear of j's sample by the proof's clearance + a
+   margin: meetings.clear_leads; released at the grid sample itself, a pair side by side came closer.) Every
    constraint goes from an earlier to a strictly later plan time, so the graph has no cycles (no
    deadlock; the plan's own schedule satisfies all of them but those where the follower already waited
    at its threshold while the leader passed: 0.8 % of a prioritized-astar crowd's records, none on
-   diffusion's plans, docs/makespan.md, eleventh session). Per (follower, leader) pair only the record
-   constraints are kept (the leader's index grows with the follower's), found without listing every
-   close pair (meetings.meeting_records: a crowd has ~60 close pairs per record).
+   diffusion's plans, docs/makespan.md, eleventh session; a lead point clear_leads moved past the
+   follower's plan time can close a cycle, and then the search gives up). Per (follower, leader) pair
+   only the record constraints are kept (the leader's index grows with the follower's), found without
+   listing every close pair (meetings.meeting_records: a crowd has ~60 close pairs per record).
 3. Release times R = W_leader(S_leader) (first time the leader's phase reaches it) are met by the
    follower: a delayed start when it is still at rest at its start, else a slower cruise over the stretch
    before the threshold (the largest of a bisection's scales, scale_search.py), else a stop at the
