@@ -1,4 +1,4 @@
-"""A precedence record's lead point moved on until the pair is clear (meetings.clear_leads), against a plain
+"""A precedence record's lead point moved on until the pair is clear (meetings.cleared_leads), against a plain
 loop, and on a real closed-loop replan whose per-robot timing failed the proof's clearance without it."""
 
 from pathlib import Path
@@ -8,17 +8,16 @@ import numpy as np
 from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing import meetings, time_plan
-from simplan.timing.meetings import Constraints, Records, clear_leads
-from simplan.timing.paths import RobotPath
+from simplan.timing.meetings import cleared_leads
 
 
-def _plain(records, s_grid, grid_positions, lead_s, clear_m):
-    """clear_leads, one record and one candidate point at a time."""
+def _plain(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m):
+    """cleared_leads, one record and one candidate point at a time."""
     out = lead_s.copy()
     g = grid_positions.shape[1]
-    for k in range(len(records.fol)):
-        at = grid_positions[records.fol[k], records.fol_g[k]]
-        i, a = records.lead[k], records.lead_g[k]
+    for k in range(len(fol)):
+        at = grid_positions[fol[k], fol_g[k]]
+        i, a = lead[k], lead_g[k]
         if np.linalg.norm(grid_positions[i, a] - at) >= clear_m:
             continue
         chosen = None
@@ -37,24 +36,23 @@ def _plain(records, s_grid, grid_positions, lead_s, clear_m):
     return out
 
 
-def test_clear_leads_equal_a_plain_loop_on_random_walks():
+def test_cleared_leads_equal_a_plain_loop_on_random_walks():
     rng = np.random.default_rng(7)
     for _ in range(40):
         n, g = int(rng.integers(2, 5)), int(rng.integers(3, 30))
         grid_positions = np.cumsum(rng.normal(0, 0.1, (n, g, 2)), axis=1)
-        s_grid = np.concatenate([np.zeros((n, 1)), np.cumsum(np.linalg.norm(np.diff(grid_positions, axis=1), axis=-1), axis=1)], 1)
+        steps = np.linalg.norm(np.diff(grid_positions, axis=1), axis=-1)
+        s_grid = np.concatenate([np.zeros((n, 1)), np.cumsum(steps, axis=1)], axis=1)
         m = int(rng.integers(1, 20))
         fol, lead = rng.integers(0, n, m), rng.integers(0, n, m)
         lead = np.where(lead == fol, (lead + 1) % n, lead)
         fol_g, lead_g = rng.integers(0, g, m), rng.integers(0, g, m)
-        records = Records(fol, fol_g, lead, lead_g, np.full(n, -1))
-        cons = Constraints(fol, s_grid[fol, fol_g], lead, s_grid[lead, lead_g])
-        paths = [RobotPath(None, 0.0, np.zeros(2), np.array([0.0]), [], s_grid[r], 0.0) for r in range(n)]
+        lead_s = s_grid[lead, lead_g]
         clear_m = float(rng.uniform(0.05, 0.5))
-        got = clear_leads(cons, records, paths, grid_positions, clear_m)
-        want = _plain(records, s_grid, grid_positions, cons.lead_s, clear_m)
-        np.testing.assert_allclose(got.lead_s, want, rtol=0, atol=1e-12)
-        assert np.all(got.lead_s >= cons.lead_s) and got.fol is cons.fol and got.thr is cons.thr
+        got = cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m)
+        want = _plain(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+        assert np.all(got >= lead_s)
 
 
 def test_a_replans_ladders_released_at_grid_samples_keep_the_planned_clearance(monkeypatch):

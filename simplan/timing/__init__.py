@@ -27,7 +27,7 @@ from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing.groups import interaction_groups, team_timer, time_groups
 from simplan.timing.joint import Regroup
-from simplan.timing.meetings import clear_leads, close_pairs, meeting_records, precedence_arrays
+from simplan.timing.meetings import close_pairs, meeting_records, precedence_arrays
 from simplan.timing.online import time_online
 from simplan.timing.paths import PathFits
 from simplan.timing.phase import norm2d
@@ -49,7 +49,7 @@ from simplan.timing.team import path_deviation, team_phase, team_spline, time_te
 TIMINGS = ("team", "groups", "release", "robots", "planned", "online")
 CONFLICT_PAD_M = 0.05
 # A precedence record's leader point is moved on until the pair is this much clearer than the proof needs
-# there (meetings.clear_leads): it releases the follower at grid samples, and between samples the pair
+# there (meetings.cleared_leads): it releases the follower at grid samples, and between samples the pair
 # comes a little closer. Measured on five replans of two maps (docs/closed_loop_maps.md, eighteenth
 # session): 2 cm left one 1 mm short of the proof; 3.5 cm proved four of five; 5 cm three.
 RECORD_MARGIN_M = 0.035
@@ -295,8 +295,7 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
 
 
 def _precedence(paths, grid_positions, distance, records, clear_m):
-    made = records()
-    return clear_leads(precedence_arrays(paths, grid_positions, distance, made), made, paths, grid_positions, clear_m)
+    return precedence_arrays(paths, grid_positions, distance, records(), clear_m)
 
 
 def _time_robots(

@@ -299,10 +299,13 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
     return list(zip(c.fol.tolist(), c.thr.tolist(), c.lead.tolist(), c.lead_s.tolist()))
 
 
-def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None):
+def precedence_arrays(
+    paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None, clear_m: float | None = None
+):
     """precedence's Constraints as arrays. grid_positions: (N, G, 2) smoothed plan positions on the
     plan-time grid; pairs: their Records (meeting_records, made here if None) or their close_pairs
-    Meetings (the plain computation, below, that meeting_records is tested against)."""
+    Meetings (the plain computation, below, that meeting_records is tested against). clear_m: each
+    record's lead point moved on until the pair is that far apart (cleared_leads), None: as made."""
     n, g, _ = grid_positions.shape
     none = Constraints(np.zeros(0, int), np.zeros(0), np.zeros(0, int), np.zeros(0))
     if n < 2 or distance <= 0:
@@ -310,9 +313,15 @@ def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distan
     s_grid = np.stack([p.s_grid for p in paths])  # (N, G)
     if pairs is None:
         pairs = meeting_records(grid_positions, distance)
+
+    def made(fol, fol_g, lead, lead_g):
+        lead_s = s_grid[lead, lead_g]
+        if clear_m is not None:
+            lead_s = cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m)
+        return Constraints(fol, s_grid[fol, fol_g], lead, lead_s)
+
     if isinstance(pairs, Records):
-        fol, lead = pairs.fol, pairs.lead
-        return Constraints(fol, s_grid[fol, pairs.fol_g], lead, s_grid[lead, pairs.lead_g])
+        return made(pairs.fol, pairs.fol_g, pairs.lead, pairs.lead_g)
     ri, gi, rj, gj = pairs
     keep = gi != gj
     ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
@@ -336,8 +345,7 @@ def precedence_arrays(paths: list[RobotPath], grid_positions: np.ndarray, distan
     value = key * (g + 1) + lead_g
     before = np.r_[-1, np.maximum.accumulate(value)[:-1]]
     rec = value > before
-    fol_r, fol_g, lead_r, lead_g = fol_r[rec], fol_g[rec], lead_r[rec], lead_g[rec]
-    return Constraints(fol_r, s_grid[fol_r, fol_g], lead_r, s_grid[lead_r, lead_g])
+    return made(fol_r[rec], fol_g[rec], lead_r[rec], lead_g[rec])
 
 
 # How far past a record's leader sample its lead point may move (grid steps), in fractions of a step
@@ -345,36 +353,32 @@ LEAD_STEPS = 2
 LEAD_FRACTIONS = 8
 
 
-def clear_leads(cons: Constraints, records: Records, paths: list[RobotPath], grid_positions: np.ndarray,
-                clear_m: float) -> Constraints:  # fmt: skip
-    """cons (precedence_arrays' of `records`, in their order) with each record's lead point moved on
-    along its leader's samples, by fractions of a grid step and at most LEAD_STEPS steps, until the
-    leader there is at least clear_m from the follower's threshold sample. Why: a record releases the
-    follower once the leader has reached its last conflicting sample, where the two may be closer than
-    the plan ever has them by up to one grid step's motion. Robots that move close side by side (a
-    ladder) are released there at every step: a closed loop's replans (fast plan clocks, 12.5 cm
-    grid steps) failed the proof's clearance by up to 8 cm (docs/closed_loop_maps.md, eighteenth
-    session). A static leader's point stays (it never moves)."""
-    if len(cons.fol) == 0:
-        return cons
+def cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid: np.ndarray, grid_positions: np.ndarray,
+                  clear_m: float) -> np.ndarray:  # fmt: skip
+    """Each record's lead arc length (lead_s, from its leader's grid index lead_g) moved on along its
+    leader's samples, by fractions of a grid step and at most LEAD_STEPS steps, until the leader there
+    is at least clear_m from the follower's sample fol_g (the last candidate if none is). Why: a record
+    releases the follower once the leader has reached its last conflicting sample, where the two may be
+    closer than the plan ever has them by up to one grid step's motion. Robots that move close side by
+    side (a ladder) are released there at every step: a closed loop's replans (fast plan clocks, 12.5
+    cm grid steps) failed the proof's clearance by up to 8 cm (docs/closed_loop_maps.md, eighteenth
+    session). A static leader's point stays (its arc length never grows)."""
+    lead_s = np.asarray(lead_s, float).copy()
+    if len(lead_s) == 0:
+        return lead_s
     g = grid_positions.shape[1]
-    at = grid_positions[records.fol, records.fol_g]  # (K, 2) each record's threshold sample
-    near = np.linalg.norm(grid_positions[records.lead, records.lead_g] - at, axis=-1) < clear_m
-    k = np.flatnonzero(near)
+    at = grid_positions[fol, fol_g]  # (K, 2) each record's threshold sample
+    k = np.flatnonzero(np.linalg.norm(grid_positions[lead, lead_g] - at, axis=-1) < clear_m)
     if len(k) == 0:
-        return cons
-    s_grid = np.stack([p.s_grid for p in paths])
-    lead, a = records.lead[k], records.lead_g[k]
-    f = np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS
-    steps = np.arange(LEAD_STEPS)
-    lo = np.minimum(a[:, None] + steps[None], g - 1)  # (k, S) each step's start sample
+        return lead_s
+    i, a = lead[k], lead_g[k]
+    w = (np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS)[None, None, :]  # (1, 1, F)
+    lo = np.minimum(a[:, None] + np.arange(LEAD_STEPS)[None], g - 1)  # (k, S) each step's first sample
     hi = np.minimum(lo + 1, g - 1)
-    w = f[None, None, :, None]  # (1, 1, F, 1)
-    pts = (1 - w) * grid_positions[lead[:, None], lo][:, :, None] + w * grid_positions[lead[:, None], hi][:, :, None]
-    s = (1 - w[..., 0]) * s_grid[lead[:, None], lo][:, :, None] + w[..., 0] * s_grid[lead[:, None], hi][:, :, None]
+    pts = (1 - w[..., None]) * grid_positions[i[:, None], lo][:, :, None] + w[..., None] * grid_positions[i[:, None], hi][:, :, None]
+    s = (1 - w) * s_grid[i[:, None], lo][:, :, None] + w * s_grid[i[:, None], hi][:, :, None]
     pts, s = pts.reshape(len(k), -1, 2), s.reshape(len(k), -1)  # (k, S·F) in order along the path
     clear = np.linalg.norm(pts - at[k][:, None], axis=-1) >= clear_m
     first = np.where(clear.any(axis=1), clear.argmax(axis=1), s.shape[1] - 1)
-    lead_s = cons.lead_s.astype(float).copy()
     lead_s[k] = np.maximum(lead_s[k], s[np.arange(len(k)), first])
-    return Constraints(cons.fol, cons.thr, cons.lead, lead_s)
+    return lead_s

@@ -12,11 +12,11 @@ its own path, coupled to the others only where the plan has them interact.
    plan's own minimum distance minus the tolerance). Then j may not reach arc length S_j(g_b) before i has
    reached S_i(g_a): whoever passed the shared region first in the plan passes it first again. (S_i(g_a)
    moved on, within two grid steps, until i there is clear of j's sample by the proof's clearance + a
-   margin: meetings.clear_leads; released at the grid sample itself, a pair side by side came closer.) Every
+   margin: meetings.cleared_leads; released at the grid sample itself, a pair side by side came closer.) Every
    constraint goes from an earlier to a strictly later plan time, so the graph has no cycles (no
    deadlock; the plan's own schedule satisfies all of them but those where the follower already waited
    at its threshold while the leader passed: 0.8 % of a prioritized-astar crowd's records, none on
-   diffusion's plans, docs/makespan.md, eleventh session; a lead point clear_leads moved past the
+   diffusion's plans, docs/makespan.md, eleventh session; a lead point cleared_leads moved past the
    follower's plan time can close a cycle, and then the search gives up). Per (follower, leader) pair
    only the record constraints are kept (the leader's index grows with the follower's), found without
    listing every close pair (meetings.meeting_records: a crowd has ~60 close pairs per record).
