@@ -159,7 +159,8 @@ def time_plan(
         return team_result(why) if proof is None else _with_info(ref, proof, bound, timing, why)
 
     # (where the per-robot search releases a follower: the proof's clearance + RECORD_MARGIN_M)
-    clear_m = (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else 0.0) - DISTANCE_TOLERANCE_M + RECORD_MARGIN_M
+    clear_m = (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else 0.0) - DISTANCE_TOLERANCE_M
+    clear_m += RECORD_MARGIN_M
 
     def robots(beat):
         return _time_robots(

@@ -54,7 +54,9 @@ _MARGIN = 1e-4
 _BEHIND_M = 1e-9  # a member's arc length counts as reached this close below it
 
 
-def ladder_groups(cons: Constraints, n: int, grid_step: float, moving=None, plan_s=math.inf) -> list[np.ndarray]:
+def ladder_groups(
+    cons: Constraints, n: int, grid_step: float, moving=None, plan_s: float = math.inf
+) -> list[np.ndarray]:
     """The groups (ascending robot indices, ≥ 2 robots each) of robots joined by ladders: pairs with
     at least min(LADDER_S, LADDER_SHARE × plan_s) s (records × grid step) of constraints each way, both
     robots moving (moving: (n,) bools, None: all). A robot that stays put meets a passing one both ways

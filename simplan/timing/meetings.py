@@ -300,7 +300,8 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
 
 
 def precedence_arrays(
-    paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None, clear_m: float | None = None
+    paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None,
+    clear_m: float | None = None,
 ):
     """precedence's Constraints as arrays. grid_positions: (N, G, 2) smoothed plan positions on the
     plan-time grid; pairs: their Records (meeting_records, made here if None) or their close_pairs
@@ -375,7 +376,8 @@ def cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid: np.ndarray, grid_pos
     w = (np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS)[None, None, :]  # (1, 1, F)
     lo = np.minimum(a[:, None] + np.arange(LEAD_STEPS)[None], g - 1)  # (k, S) each step's first sample
     hi = np.minimum(lo + 1, g - 1)
-    pts = (1 - w[..., None]) * grid_positions[i[:, None], lo][:, :, None] + w[..., None] * grid_positions[i[:, None], hi][:, :, None]
+    p_lo, p_hi = grid_positions[i[:, None], lo][:, :, None], grid_positions[i[:, None], hi][:, :, None]
+    pts = (1 - w[..., None]) * p_lo + w[..., None] * p_hi
     s = (1 - w) * s_grid[i[:, None], lo][:, :, None] + w * s_grid[i[:, None], hi][:, :, None]
     pts, s = pts.reshape(len(k), -1, 2), s.reshape(len(k), -1)  # (k, S·F) in order along the path
     clear = np.linalg.norm(pts - at[k][:, None], axis=-1) >= clear_m

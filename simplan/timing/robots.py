@@ -533,7 +533,8 @@ def time_robots(
     # (a weakened robot in a closed loop, outside the groups), the groups' are the better result for the rest.
     ahead = joint.entity_profiles(profiles, free_profile)
     try:
-        found = joint.robot_profiles(_search(joint.entities, joint.constraints, give_up_s, sweeps, ahead, budget()))
+        grouped = _search(joint.entities, joint.constraints, give_up_s, sweeps, ahead, budget())
+        found = joint.robot_profiles(grouped)
     except Unresolved:
         return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
     beat = max(p.finish for p in found if p is not None)
