@@ -36,7 +36,8 @@ def _plain(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m):
     return out
 
 
-def test_cleared_leads_equal_a_plain_loop_on_random_walks():
+def test_cleared_leads_equal_a_plain_loop_on_random_walks(monkeypatch):
+    monkeypatch.setattr(meetings, "LEADS_PER_PASS", 3)  # (several passes: the same as one)
     rng = np.random.default_rng(7)
     for _ in range(40):
         n, g = int(rng.integers(2, 5)), int(rng.integers(3, 30))

@@ -352,6 +352,7 @@ def precedence_arrays(
 # How far past a record's leader sample its lead point may move (grid steps), in fractions of a step
 LEAD_STEPS = 2
 LEAD_FRACTIONS = 8
+LEADS_PER_PASS = 1 << 16  # records moved on per array pass (16 candidate points each)
 
 
 def cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid: np.ndarray, grid_positions: np.ndarray,
@@ -372,15 +373,17 @@ def cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid: np.ndarray, grid_pos
     k = np.flatnonzero(np.linalg.norm(grid_positions[lead, lead_g] - at, axis=-1) < clear_m)
     if len(k) == 0:
         return lead_s
-    i, a = lead[k], lead_g[k]
     w = (np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS)[None, None, :]  # (1, 1, F)
-    lo = np.minimum(a[:, None] + np.arange(LEAD_STEPS)[None], g - 1)  # (k, S) each step's first sample
-    hi = np.minimum(lo + 1, g - 1)
-    p_lo, p_hi = grid_positions[i[:, None], lo][:, :, None], grid_positions[i[:, None], hi][:, :, None]
-    pts = (1 - w[..., None]) * p_lo + w[..., None] * p_hi
-    s = (1 - w) * s_grid[i[:, None], lo][:, :, None] + w * s_grid[i[:, None], hi][:, :, None]
-    pts, s = pts.reshape(len(k), -1, 2), s.reshape(len(k), -1)  # (k, S·F) in order along the path
-    clear = np.linalg.norm(pts - at[k][:, None], axis=-1) >= clear_m
-    first = np.where(clear.any(axis=1), clear.argmax(axis=1), s.shape[1] - 1)
-    lead_s[k] = np.maximum(lead_s[k], s[np.arange(len(k)), first])
+    for c in range(0, len(k), LEADS_PER_PASS):  # (a crowd's records a pass at a time: small temporaries)
+        kc = k[c : c + LEADS_PER_PASS]
+        i, a = lead[kc], lead_g[kc]
+        lo = np.minimum(a[:, None] + np.arange(LEAD_STEPS)[None], g - 1)  # (k, S) each step's first sample
+        hi = np.minimum(lo + 1, g - 1)
+        p_lo, p_hi = grid_positions[i[:, None], lo][:, :, None], grid_positions[i[:, None], hi][:, :, None]
+        pts = (1 - w[..., None]) * p_lo + w[..., None] * p_hi
+        s = (1 - w) * s_grid[i[:, None], lo][:, :, None] + w * s_grid[i[:, None], hi][:, :, None]
+        pts, s = pts.reshape(len(kc), -1, 2), s.reshape(len(kc), -1)  # (k, S·F) in order along the path
+        clear = np.linalg.norm(pts - at[kc][:, None], axis=-1) >= clear_m
+        first = np.where(clear.any(axis=1), clear.argmax(axis=1), s.shape[1] - 1)
+        lead_s[kc] = np.maximum(lead_s[kc], s[np.arange(len(kc)), first])
     return lead_s
