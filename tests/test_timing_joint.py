@@ -180,3 +180,25 @@ def test_a_robot_that_stays_put_joins_no_group():
     assert regroup(paths, cons) is None
     ref = time_plan(plan, limits, timing="robots")
     assert ref.method == "robots" and ref.info["proof"]["ok"]
+
+
+def test_a_group_in_motion_starts_at_its_members_least_squares_rate():
+    # The c-rooms-2x2-4 replan (tests/data/slowed_rooms_ladder.npz): robots 2 and 3, moving, are a ladder.
+    from pathlib import Path
+
+    z = np.load(Path(__file__).parent / "data" / "slowed_rooms_ladder.npz")
+    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
+    fitted = team_spline(plan)
+    grid, grid_positions, distance = interaction_grid(fitted, swept_min_distance(plan.positions))
+    fits = PathFits(fitted[2], grid)
+    v, v0 = z["robot_v_max"], z["v0"]
+    paths = fits.paths(v, 2.0, 10.0, v0)
+    cons = precedence_arrays(paths, grid_positions, distance, meeting_records(grid_positions, distance))
+    moving = joint.Regroup(fits, grid, v, 2.0, 10.0, v0)(paths, cons)
+    assert moving is not None and [m.tolist() for m, _, _ in moving._groups] == [[2, 3]]
+    members, path, _ = moving._groups[0]
+    d1 = path.q.derivative()(0.0)  # (4,): both members' tangents on the group's arc length
+    want = float(np.dot(d1, v0[members].ravel()) / np.dot(d1, d1))
+    assert path.rate0 == pytest.approx(min(want, path.lims[0][0])) and path.rate0 > 0
+    at_rest = joint.Regroup(fits, grid, v, 2.0, 10.0, None)(paths, cons)
+    assert at_rest._groups[0][1].rate0 == 0.0
