@@ -250,6 +250,9 @@ def test_a_slowed_robot_drags_the_others_only_where_the_search_is_given_up(monke
     finish = ref.finish_times()
     assert finish[[1, 3, 5]].max() < 0.4 * finish[0]
     monkeypatch.setattr(timing, "HETEROGENEOUS_BUDGET", 1)
+    reordered = timed()  # the plain budget, robot 0 let wait where the others pass first (reorder.py): as soon
+    assert reordered.method == "robots" and reordered.finish_times()[[1, 3, 5]].max() <= finish[[1, 3, 5]].max() + 0.05
+    monkeypatch.setattr(timing, "reordered", lambda m, *a, **k: (None, 0))  # the plan's order alone
     plain = timed()  # the plain budget settles only with the robots queued in lane timed as groups, later
     assert plain.method == "robots" and plain.finish_times()[[1, 3, 5]].max() > 1.3 * finish[[1, 3, 5]].max()
     monkeypatch.setattr(joint, "LADDER_SHARE", math.inf)

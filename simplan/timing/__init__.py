@@ -42,7 +42,8 @@ from simplan.timing.proof import (
 )
 from simplan.timing.reference import Reference
 from simplan.timing.release import never_released_last, release_points, time_release
-from simplan.timing.robots import HETEROGENEOUS_BUDGET, Unresolved, alone_too_slow, time_robots
+from simplan.timing.reorder import reordered
+from simplan.timing.robots import HETEROGENEOUS_BUDGET, Unresolved, alone_too_slow, free_profile, time_robots
 from simplan.timing.sampling import sample_robots
 from simplan.timing.team import path_deviation, team_phase, team_spline, time_team
 
@@ -162,11 +163,48 @@ def time_plan(
     clear_m = (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else 0.0) - DISTANCE_TOLERANCE_M
     clear_m += RECORD_MARGIN_M
 
-    def robots(beat):
+    def robots(beat, pairs_of=None):
         return _time_robots(
-            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(), records,
-            HETEROGENEOUS_BUDGET if mixed else 1, clear_m,
+            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(),
+            pairs_of or (lambda _paths: records()), HETEROGENEOUS_BUDGET if mixed else 1, clear_m,
         )
+
+    def passages(paths, most=None):  # the plan's close pairs, zones flipped where it pays (reorder.py)
+        free = [free_profile(p) if p.q is not None else None for p in paths]
+
+        def reach(i, s):
+            return None if free[i] is None else free[i].reach(s)
+
+        s_grid = np.stack([p.s_grid for p in paths])
+        oriented, k = reordered(pairs(), grid_positions, s_grid, reach, v_max, clear_m, most)
+        if k == 0:  # (the plan's own order: nothing to search again)
+            raise Unresolved("no zone to flip")
+        flipped[0] = k
+        return oriented
+
+    flipped = [0]  # zones the last reordered search flipped
+
+    def reordered_result(beat):
+        """The per-robot result with a slower leader's zones flipped (robots of different limits), its
+        proof; None where no zone is flipped, the search gives up or the proof fails."""
+        if timing != "robots" or not mixed or n > GROUPS_MAX:
+            return None
+        try:
+            pairs()
+        except UserError:  # (more close pairs than may be listed)
+            return None
+        # Zones are flipped pair by pair, so flips can close a cycle (a robot waits for one that waits for
+        # it): then half as many, those that shorten the longest wait most, down to one.
+        most, ref = None, None
+        while ref is None:
+            try:
+                ref = robots(beat, functools.partial(passages, most=most))
+            except (Unresolved, RuntimeError):
+                if flipped[0] <= 1:
+                    return None
+                most, flipped[0] = flipped[0] // 2, 0
+        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        return (ref, proof) if proof["ok"] else None
 
     def by_groups():
         """Where the robots' limits differ: each interaction group (robots that never come near another
@@ -215,6 +253,7 @@ def time_plan(
     grouped = by_groups() if timing == "robots" else None
     if grouped is not None:
         return grouped
+    clock_makespan = None
     try:
         if timing == "release":
             return best_clock(None if clock()[1] else "release timing not proven faster: team timing")
@@ -240,16 +279,31 @@ def time_plan(
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
+        if mixed and timing == "robots" and clock_makespan is not None and (other := _sooner(reordered_result(slack * clock_makespan + control_dt), clock())):
+            return _with_info(*other, bound, timing, None)
         return best_clock(f"{timing} timing gave up: {e}")
     if timing == "robots" and slack == 1.0 and ref.finish_times().max() > clock_makespan:
         return best_clock("robots timing not faster than one clock")
     # (robots of different limits: a later makespan is kept for the robots that finish sooner, not for none)
     if timing == "robots" and slack > 1.0 and ref.finish_times().sum() >= clock()[0].finish_times().sum():
-        return best_clock("robots timing not sooner in all than one clock")
+        other = _sooner(reordered_result(slack * clock_makespan + control_dt), clock())
+        return _with_info(*other, bound, timing, None) if other else best_clock("robots timing not sooner in all than one clock")
     proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+    if timing == "robots" and mixed:  # (a slower leader's zones flipped: kept where its robots finish sooner)
+        other = _sooner(reordered_result(slack * clock_makespan + control_dt), (ref, proof) if proof["ok"] else clock())
+        if other is not None:
+            return _with_info(*other, bound, timing, None)
     if not proof["ok"]:
         return best_clock(f"{timing} timing failed its proof")
     return _with_info(ref, proof, bound, timing, None)
+
+
+def _sooner(candidate, than):
+    """candidate ((reference, proof) or None) where its robots finish sooner in all than `than`'s
+    reference (a (reference, proof) pair), else None."""
+    if candidate is None or candidate[0].finish_times().sum() >= than[0].finish_times().sum():
+        return None
+    return candidate
 
 
 MAX_SEGMENTS = 4096  # far more stretches than any plan's knot intervals need (a guard against allocations)
@@ -295,12 +349,12 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
     return replace(ref, info=info)
 
 
-def _precedence(paths, grid_positions, distance, records, clear_m):
-    return precedence_arrays(paths, grid_positions, distance, records(), clear_m)
+def _precedence(paths, grid_positions, distance, pairs_of, clear_m):
+    return precedence_arrays(paths, grid_positions, distance, pairs_of(paths), clear_m)
 
 
 def _time_robots(
-    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, records,
+    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, pairs_of,
     budget_scale, clear_m,
 ):
     scale = 1.0
@@ -311,7 +365,7 @@ def _time_robots(
         paths = fits.paths(v, a, j, v0, sampled=False)  # (sampled below, where the search settles)
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
-            paths, functools.partial(_precedence, paths, grid_positions, distance, records, clear_m), give_up,
+            paths, functools.partial(_precedence, paths, grid_positions, distance, pairs_of, clear_m), give_up,
             regroup=regroup,
             budget_scale=budget_scale,
         )  # fmt: skip

@@ -304,8 +304,9 @@ def precedence_arrays(
     clear_m: float | None = None,
 ):
     """precedence's Constraints as arrays. grid_positions: (N, G, 2) smoothed plan positions on the
-    plan-time grid; pairs: their Records (meeting_records, made here if None) or their close_pairs
-    Meetings (the plain computation, below, that meeting_records is tested against). clear_m: each
+    plan-time grid; pairs: their Records (meeting_records, made here if None), their close_pairs
+    Meetings (the plain computation, below, that meeting_records is tested against), or close pairs
+    oriented already (reorder.Passages: each one's leader first, whatever the plan time). clear_m: each
     record's lead point moved on until the pair is that far apart (cleared_leads), None: as made."""
     n, g, _ = grid_positions.shape
     none = Constraints(np.zeros(0, int), np.zeros(0), np.zeros(0, int), np.zeros(0))
@@ -323,12 +324,15 @@ def precedence_arrays(
 
     if isinstance(pairs, Records):
         return made(pairs.fol, pairs.fol_g, pairs.lead, pairs.lead_g)
-    ri, gi, rj, gj = pairs
-    keep = gi != gj
-    ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
-    early = gi < gj  # orient: leader = earlier plan time
-    lead_r, lead_g = np.where(early, ri, rj), np.where(early, gi, gj)
-    fol_r, fol_g = np.where(early, rj, ri), np.where(early, gj, gi)
+    if isinstance(pairs, Meetings):
+        ri, gi, rj, gj = pairs
+        keep = gi != gj
+        ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
+        early = gi < gj  # orient: leader = earlier plan time
+        lead_r, lead_g = np.where(early, ri, rj), np.where(early, gi, gj)
+        fol_r, fol_g = np.where(early, rj, ri), np.where(early, gj, gi)
+    else:  # (lead, lead_g, fol, fol_g) oriented already: reorder.Passages
+        lead_r, lead_g, fol_r, fol_g = (np.asarray(x, np.int64) for x in pairs)
     if len(lead_r) == 0:
         return none
     if float(n) * n * g * g < 2.0**62:  # one int64 key sorts like the four (pairs are unique): faster
