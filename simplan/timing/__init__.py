@@ -55,6 +55,10 @@ CONFLICT_PAD_M = 0.05
 # session): 2 cm left one 1 mm short of the proof; 3.5 cm proved four of five; 5 cm three.
 RECORD_MARGIN_M = 0.035
 HETEROGENEOUS_SLACK = 1.25
+# The reordered searches' budget scale (robots' limits differ; reorder.py). Measured on 12 replans of two
+# maps (docs/closed_loop_maps.md, nineteenth session): at HETEROGENEOUS_BUDGET the timing cost up to 4.3 ×
+# the CPU of the plan's order alone, for the same results.
+REORDER_BUDGET = 1
 # by_groups looks for interaction groups on teams of at most this many robots (it lists every close pair)
 GROUPS_MAX = 32
 
@@ -163,10 +167,11 @@ def time_plan(
     clear_m = (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else 0.0) - DISTANCE_TOLERANCE_M
     clear_m += RECORD_MARGIN_M
 
-    def robots(beat, pairs_of=None):
+    def robots(beat, pairs_of=None, budget_scale=None):
         return _time_robots(
             plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(),
-            pairs_of or (lambda _paths: records()), HETEROGENEOUS_BUDGET if mixed else 1, clear_m,
+            pairs_of or (lambda _paths: records()),
+            budget_scale or (HETEROGENEOUS_BUDGET if mixed else 1), clear_m,
         )
 
     def passages(paths, most=None):  # the plan's close pairs, zones flipped where it pays (reorder.py)
@@ -194,15 +199,16 @@ def time_plan(
         except UserError:  # (more close pairs than may be listed)
             return None
         # Zones are flipped pair by pair, so flips can close a cycle (a robot waits for one that waits for
-        # it): then half as many, those that shorten the longest wait most, down to one.
+        # it): then the one flip that shortens the longest wait most, alone. Each on the plain budget: a
+        # search that fails spends it all, and the plan's order has had HETEROGENEOUS_BUDGET × it.
         most, ref = None, None
         while ref is None:
             try:
-                ref = robots(beat, functools.partial(passages, most=most))
+                ref = robots(beat, functools.partial(passages, most=most), REORDER_BUDGET)
             except (Unresolved, RuntimeError):
                 if flipped[0] <= 1:
                     return None
-                most, flipped[0] = flipped[0] // 2, 0
+                most, flipped[0] = 1, 0
         proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
         return (ref, proof) if proof["ok"] else None
 
