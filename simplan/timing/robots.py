@@ -10,7 +10,8 @@ its own path, coupled to the others only where the plan has them interact.
 2. Coordination kept as precedence (a continuous-time action-dependency graph): on a plan-time grid
    g (0.05 s), robot i at g_a and robot j at g_b with a < b CONFLICT when |p_i(g_a) − p_j(g_b)| < D (the
    plan's own minimum distance minus the tolerance). Then j may not reach arc length S_j(g_b) before i has
-   reached S_i(g_a): whoever passed the shared region first in the plan passes it first again. (S_i(g_a)
+   reached S_i(g_a): whoever passed the shared region first in the plan passes it first again (where the
+   robots' limits differ, time_plan also tries each zone's order re-chosen: reorder.py). (S_i(g_a)
    moved on, within two grid steps, until i there is clear of j's sample by the proof's clearance + a
    margin: meetings.cleared_leads; released at the grid sample itself, a pair side by side came closer.) Every
    constraint goes from an earlier to a strictly later plan time, so the graph has no cycles (no
