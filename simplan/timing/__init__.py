@@ -55,6 +55,12 @@ CONFLICT_PAD_M = 0.05
 # session): 2 cm left one 1 mm short of the proof; 3.5 cm proved four of five; 5 cm three.
 RECORD_MARGIN_M = 0.035
 HETEROGENEOUS_SLACK = 1.25
+# Where the robots' limits differ and the per-robot result fails its proof, it is searched again with each
+# record's lead point also cleared of the follower's path this many grid steps on from its threshold
+# (meetings.cleared_leads): a weakened leader crept past by its follower failed the proof by 0.04 mm to 2 cm
+# on three of six replans of b-door-1.2-4, and the team clock then ran all four robots at 0.3 m/s; cleared
+# so from the start, two of the other three gave up (docs/closed_loop_maps.md, nineteenth session).
+FOLLOW_STEPS = 1
 # The reordered searches' budget scale (robots' limits differ; reorder.py). Measured on 12 replans of two
 # maps (docs/closed_loop_maps.md, nineteenth session): at HETEROGENEOUS_BUDGET the timing cost up to 4.3 ×
 # the CPU of the plan's order alone, for the same results.
@@ -167,12 +173,23 @@ def time_plan(
     clear_m = (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else 0.0) - DISTANCE_TOLERANCE_M
     clear_m += RECORD_MARGIN_M
 
-    def robots(beat, pairs_of=None, budget_scale=None):
+    def robots(beat, pairs_of=None, budget_scale=None, follow_steps=0):
         return _time_robots(
             plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(),
             pairs_of or (lambda _paths: records()),
-            budget_scale or (HETEROGENEOUS_BUDGET if mixed else 1), clear_m,
+            budget_scale or (HETEROGENEOUS_BUDGET if mixed else 1), clear_m, follow_steps,
         )
+
+    def cleared_further(beat):
+        """Where the robots' limits differ and the per-robot result failed its proof: searched again with
+        every lead point cleared of the follower's path FOLLOW_STEPS on (cleared_leads); (reference, proof)
+        where that is proven, else None. Only then: on the replans that proved, it settled less often."""
+        try:
+            ref = robots(beat, follow_steps=FOLLOW_STEPS)
+        except (Unresolved, RuntimeError):
+            return None
+        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        return (ref, proof) if proof["ok"] else None
 
     def passages(paths, most=None):  # the plan's close pairs, zones flipped where it pays (reorder.py)
         free = [free_profile(p) if p.q is not None else None for p in paths]
@@ -295,6 +312,8 @@ def time_plan(
         other = _sooner(reordered_result(slack * clock_makespan + control_dt), clock())
         return _with_info(*other, bound, timing, None) if other else best_clock("robots timing not sooner in all than one clock")
     proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+    if timing == "robots" and mixed and not proof["ok"] and (again := _sooner(cleared_further(slack * clock_makespan + control_dt), clock())):
+        ref, proof = again
     if timing == "robots" and mixed:  # (a slower leader's zones flipped: kept where its robots finish sooner)
         other = _sooner(reordered_result(slack * clock_makespan + control_dt), (ref, proof) if proof["ok"] else clock())
         if other is not None:
@@ -355,13 +374,13 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
     return replace(ref, info=info)
 
 
-def _precedence(paths, grid_positions, distance, pairs_of, clear_m):
-    return precedence_arrays(paths, grid_positions, distance, pairs_of(paths), clear_m)
+def _precedence(paths, grid_positions, distance, pairs_of, clear_m, follow_steps):
+    return precedence_arrays(paths, grid_positions, distance, pairs_of(paths), clear_m, follow_steps)
 
 
 def _time_robots(
     plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, pairs_of,
-    budget_scale, clear_m,
+    budget_scale, clear_m, follow_steps=0,
 ):
     scale = 1.0
     fits = PathFits(spline, grid)  # (the paths' fits do not depend on the limits: made once)
@@ -371,7 +390,7 @@ def _time_robots(
         paths = fits.paths(v, a, j, v0, sampled=False)  # (sampled below, where the search settles)
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
-            paths, functools.partial(_precedence, paths, grid_positions, distance, pairs_of, clear_m), give_up,
+            paths, functools.partial(_precedence, paths, grid_positions, distance, pairs_of, clear_m, follow_steps), give_up,
             regroup=regroup,
             budget_scale=budget_scale,
         )  # fmt: skip

@@ -301,13 +301,14 @@ def precedence(paths: list[RobotPath], grid_positions: np.ndarray, distance: flo
 
 def precedence_arrays(
     paths: list[RobotPath], grid_positions: np.ndarray, distance: float, pairs=None,
-    clear_m: float | None = None,
+    clear_m: float | None = None, follow_steps: int = 0,
 ):
     """precedence's Constraints as arrays. grid_positions: (N, G, 2) smoothed plan positions on the
     plan-time grid; pairs: their Records (meeting_records, made here if None), their close_pairs
     Meetings (the plain computation, below, that meeting_records is tested against), or close pairs
     oriented already (reorder.Passages: each one's leader first, whatever the plan time). clear_m: each
-    record's lead point moved on until the pair is that far apart (cleared_leads), None: as made."""
+    record's lead point moved on until the pair is that far apart (cleared_leads, follow_steps its), None:
+    as made."""
     n, g, _ = grid_positions.shape
     none = Constraints(np.zeros(0, int), np.zeros(0), np.zeros(0, int), np.zeros(0))
     if n < 2 or distance <= 0:
@@ -319,7 +320,7 @@ def precedence_arrays(
     def made(fol, fol_g, lead, lead_g):
         lead_s = s_grid[lead, lead_g]
         if clear_m is not None:
-            lead_s = cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m)
+            lead_s = cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m, follow_steps)
         return Constraints(fol, s_grid[fol, fol_g], lead, lead_s)
 
     if isinstance(pairs, Records):
@@ -360,34 +361,54 @@ LEADS_PER_PASS = 1 << 16  # records moved on per array pass (16 candidate points
 
 
 def cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid: np.ndarray, grid_positions: np.ndarray,
-                  clear_m: float) -> np.ndarray:  # fmt: skip
+                  clear_m: float, follow_steps: int = 0) -> np.ndarray:  # fmt: skip
     """Each record's lead arc length (lead_s, from its leader's grid index lead_g) moved on along its
     leader's samples, by fractions of a grid step and at most LEAD_STEPS steps, until the leader there
-    is at least clear_m from the follower's sample fol_g (the last candidate if none is). Why: a record
-    releases the follower once the leader has reached its last conflicting sample, where the two may be
-    closer than the plan ever has them by up to one grid step's motion. Robots that move close side by
-    side (a ladder) are released there at every step: a closed loop's replans (fast plan clocks, 12.5
-    cm grid steps) failed the proof's clearance by up to 8 cm (docs/closed_loop_maps.md, eighteenth
-    session). A static leader's point stays (its arc length never grows)."""
+    is at least clear_m from the follower's sample fol_g (the last candidate if none is) and, with
+    follow_steps > 0, from the follower's path on from there that many grid steps (in the same
+    fractions). Why: a record releases the follower once the leader has reached its last conflicting
+    sample, where the two may be closer than the plan ever has them by up to one grid step's motion.
+    Robots that move close side by side (a ladder) are released there at every step: a closed loop's
+    replans (fast plan clocks, 12.5 cm grid steps) failed the proof's clearance by up to 8 cm
+    (docs/closed_loop_maps.md, eighteenth session). And a follower released at fol_g runs on towards
+    its next threshold while the leader is still at the lead point: a weakened leader crept past by its
+    follower failed the proof by 0.04 mm to 2 cm (nineteenth session), hence follow_steps. A static
+    leader's point stays (its arc length never grows)."""
     lead_s = np.asarray(lead_s, float).copy()
     if len(lead_s) == 0:
         return lead_s
     g = grid_positions.shape[1]
+    w = (np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS)[None, None, :]  # (1, 1, F)
+
+    def along(robot, start, steps):  # (k, 1 + steps·F) points of each robot's path on from its sample
+        lo = np.minimum(start[:, None] + np.arange(steps)[None], g - 1)  # (k, S) each step's first sample
+        hi = np.minimum(lo + 1, g - 1)
+        p_lo, p_hi = grid_positions[robot[:, None], lo][:, :, None], grid_positions[robot[:, None], hi][:, :, None]
+        pts = ((1 - w[..., None]) * p_lo + w[..., None] * p_hi).reshape(len(robot), -1, 2)
+        s = ((1 - w) * s_grid[robot[:, None], lo][:, :, None] + w * s_grid[robot[:, None], hi][:, :, None])
+        return pts, s.reshape(len(robot), -1)
+
     at = grid_positions[fol, fol_g]  # (K, 2) each record's threshold sample
-    k = np.flatnonzero(np.linalg.norm(grid_positions[lead, lead_g] - at, axis=-1) < clear_m)
+    near = np.linalg.norm(grid_positions[lead, lead_g] - at, axis=-1) < clear_m
+    if follow_steps:  # (then also where the follower's path on from there comes that near)
+        for c in range(0, len(lead_s), LEADS_PER_PASS):
+            sl = slice(c, c + LEADS_PER_PASS)
+            path, _ = along(np.asarray(fol[sl]), np.asarray(fol_g[sl]), follow_steps)
+            gap = np.linalg.norm(path - grid_positions[lead[sl], lead_g[sl]][:, None], axis=-1).min(axis=1)
+            near[sl] |= gap < clear_m
+    k = np.flatnonzero(near)
     if len(k) == 0:
         return lead_s
-    w = (np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS)[None, None, :]  # (1, 1, F)
     for c in range(0, len(k), LEADS_PER_PASS):  # (a crowd's records a pass at a time: small temporaries)
         kc = k[c : c + LEADS_PER_PASS]
-        i, a = lead[kc], lead_g[kc]
-        lo = np.minimum(a[:, None] + np.arange(LEAD_STEPS)[None], g - 1)  # (k, S) each step's first sample
-        hi = np.minimum(lo + 1, g - 1)
-        p_lo, p_hi = grid_positions[i[:, None], lo][:, :, None], grid_positions[i[:, None], hi][:, :, None]
-        pts = (1 - w[..., None]) * p_lo + w[..., None] * p_hi
-        s = (1 - w) * s_grid[i[:, None], lo][:, :, None] + w * s_grid[i[:, None], hi][:, :, None]
-        pts, s = pts.reshape(len(kc), -1, 2), s.reshape(len(kc), -1)  # (k, S·F) in order along the path
-        clear = np.linalg.norm(pts - at[kc][:, None], axis=-1) >= clear_m
+        pts, s = along(lead[kc], lead_g[kc], LEAD_STEPS)  # (k, S·F) in order along the path
+        if follow_steps:
+            path, _ = along(fol[kc], fol_g[kc], follow_steps)
+            follower = np.concatenate([at[kc][:, None], path], axis=1)  # (k, 1 + steps·F, 2)
+            gap = np.linalg.norm(pts[:, :, None] - follower[:, None], axis=-1).min(axis=2)
+        else:
+            gap = np.linalg.norm(pts - at[kc][:, None], axis=-1)
+        clear = gap >= clear_m
         first = np.where(clear.any(axis=1), clear.argmax(axis=1), s.shape[1] - 1)
         lead_s[kc] = np.maximum(lead_s[kc], s[np.arange(len(kc)), first])
     return lead_s
