@@ -1,14 +1,12 @@
 """A precedence record's lead point moved on until the pair is clear (meetings.cleared_leads), against a plain
 loop, and on a real closed-loop replan whose per-robot timing failed the proof's clearance without it."""
 
-from pathlib import Path
-
 import numpy as np
 
-from simplan.plan import Plan
 from simplan.scenario import Limits
 from simplan.timing import meetings, time_plan
 from simplan.timing.meetings import cleared_leads
+from tests.replans import load_replan
 
 
 def _plain(fol, fol_g, lead, lead_g, lead_s, s_grid, grid_positions, clear_m, follow_steps=0):
@@ -74,9 +72,7 @@ def test_a_replans_ladders_released_at_grid_samples_keep_the_planned_clearance(m
     # clock ran all eight at 0.3 m/s (39.3 s). With the records' lead points clear, it is proven.
     import simplan.timing as timing
 
-    z = np.load(Path(__file__).parent / "data" / "slowed_twodoors_ladders.npz")
-    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
-    options = dict(initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+    plan, options = load_replan("slowed_twodoors_ladders")
     ref = time_plan(plan, Limits(), **options)
     assert ref.method == "robots" and ref.info["proof"]["ok"]
     finish = ref.finish_times()
@@ -94,9 +90,7 @@ def test_a_weakened_leader_crept_past_is_cleared_of_its_followers_path_where_the
     # again with each lead point also clear of the follower's path a grid step on, it is proven.
     import simplan.timing as timing
 
-    z = np.load(Path(__file__).parent / "data" / "slowed_door_creep.npz")
-    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
-    options = dict(initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+    plan, options = load_replan("slowed_door_creep")
     ref = time_plan(plan, Limits(), **options)
     assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
     team = time_plan(plan, Limits(), **{**options, "timing": "team"}).finish_times()

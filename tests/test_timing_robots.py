@@ -11,6 +11,7 @@ from simplan.timing import time_plan
 from simplan.timing.phase import PhaseTable, solve_piece
 from simplan.timing.proof import lower_bound_s, prove, rest_to_rest_s
 from simplan.timing.reference import Reference
+from tests.replans import load_replan
 
 LIMITS = Limits(v_max=1.0, a_max=2.0, j_max=10.0)
 
@@ -291,13 +292,10 @@ def test_robots_passing_a_door_together_in_a_replan_are_timed_as_one_not_slowed_
     # of the plan's 1.5 s). Timed robot by robot they held each other up to 13.5 s; as one group (its
     # phase started at their velocities) both finish ~2 s sooner, at a makespan no longer.
     import math
-    from pathlib import Path
 
     from simplan.timing import joint
 
-    z = np.load(Path(__file__).parent / "data" / "slowed_rooms_ladder.npz")
-    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
-    options = dict(initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+    plan, options = load_replan("slowed_rooms_ladder")
     ref = time_plan(plan, Limits(), **options)
     assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
     finish = ref.finish_times()
@@ -315,13 +313,10 @@ def test_where_the_groups_search_gives_up_the_robots_own_search_has_a_budget_of_
     # together and are searched as one first; that search spends its whole budget. On what it left, the
     # robots' own search gave up too and a clock 7 s later was used; alone it settles.
     import math
-    from pathlib import Path
 
     from simplan.timing import joint, robots
 
-    z = np.load(Path(__file__).parent / "data" / "slowed_rooms_groups_give_up.npz")
-    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
-    options = dict(initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+    plan, options = load_replan("slowed_rooms_groups_give_up")
     searches, search = [], robots._search
 
     def recorded(paths, *args):
