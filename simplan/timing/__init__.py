@@ -5,7 +5,9 @@
 last interaction (release.py). `timing="robots"` (the command line's default): each robot at its own
 time-optimal pace along its own path, coupled only where the plan has robots interact (robots.py); it
 must beat the best proven clock, which is the automatic fallback whenever the per-robot result fails
-its proof or is slower (measured in docs/makespan.md: on the dense swaps it is). `timing="planned"`: the
+its proof or is slower (measured in docs/makespan.md: on the dense swaps it is). Where the robots' limits
+differ (a weakened robot in a closed loop) it also tries each zone's order of passage re-chosen (reorder.py)
+and, where its result fails the proof, its lead points cleared further (meetings.cleared_leads). `timing="planned"`: the
 plan on its own clock, rest to rest (planned.py), where that meets the limits and the proof. The best
 clock (also `release`'s result) is the shortest proven one of {planned, release, team}.
 `timing="online"`: every robot at its own pace in the plan's order of passage, simulated forward in
