@@ -176,11 +176,15 @@ def time_plan(
     clear_m += RECORD_MARGIN_M
 
     def robots(beat, pairs_of=None, budget_scale=None, follow_steps=0):
-        return _time_robots(
-            plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, beat, deviation(),
-            pairs_of or (lambda _paths: records()),
-            budget_scale or (HETEROGENEOUS_BUDGET if mixed else 1), clear_m, follow_steps,
-        )
+        """The per-robot search's reference (Unresolved where it gives up). pairs_of(paths): the close pairs
+        its precedence is made of (None: the plan's records, in the plan's order)."""
+
+        def precedence(paths):
+            pairs = records() if pairs_of is None else pairs_of(paths)
+            return precedence_arrays(paths, grid_positions, distance, pairs, clear_m, follow_steps)
+
+        scale = budget_scale or (HETEROGENEOUS_BUDGET if mixed else 1)
+        return _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, beat, deviation(), precedence, scale)
 
     def cleared_further(beat):
         """Where the robots' limits differ and the per-robot result failed its proof: searched again with
@@ -200,18 +204,15 @@ def time_plan(
             return None if free[i] is None else free[i].reach(s)
 
         s_grid = np.stack([p.s_grid for p in paths])
-        oriented, k = reordered(pairs(), grid_positions, s_grid, reach, v_max, clear_m, most)
-        if k == 0:  # (the plan's own order: nothing to search again)
-            raise Unresolved("no zone to flip")
-        flipped[0] = k
+        oriented, pays = reordered(pairs(), grid_positions, s_grid, reach, v_max, clear_m, most)
+        if pays == 0 or (most is not None and pays <= most):  # (the plan's order, or every flip: searched)
+            raise Unresolved("no zone to flip but those searched")
         return oriented
 
-    flipped = [0]  # zones the last reordered search flipped
-
     def reordered_result(beat):
-        """The per-robot result with a slower leader's zones flipped (robots of different limits), its
-        proof; None where no zone is flipped, the search gives up or the proof fails."""
-        if timing != "robots" or not mixed or n > GROUPS_MAX:
+        """The per-robot result with zones flipped where it pays (robots of different limits), its proof;
+        None where no zone is, the search gives up or the proof fails."""
+        if n > GROUPS_MAX:
             return None
         try:
             pairs()
@@ -220,16 +221,34 @@ def time_plan(
         # Zones are flipped pair by pair, so flips can close a cycle (a robot waits for one that waits for
         # it): then the one flip that shortens the longest wait most, alone. Each on the plain budget: a
         # search that fails spends it all, and the plan's order has had HETEROGENEOUS_BUDGET × it.
-        most, ref = None, None
-        while ref is None:
+        for most in (None, 1):
             try:
                 ref = robots(beat, functools.partial(passages, most=most), REORDER_BUDGET)
+                break
             except (Unresolved, RuntimeError):
-                if flipped[0] <= 1:
-                    return None
-                most, flipped[0] = 1, 0
+                continue
+        else:
+            return None
         proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
         return (ref, proof) if proof["ok"] else None
+
+    def weakened(primary, why):
+        """Robots of different limits: the per-robot result `primary` (None where its search gave up),
+        kept where it is proven and its robots finish sooner in all than on the best clock; where it failed
+        its proof, searched again with its lead points cleared further (cleared_further); then the zones
+        re-ordered (reordered_result), kept where its robots finish sooner in all than what was kept. None
+        kept: the best clock, with `why`."""
+        beat, kept = slack * clock_makespan + control_dt, None
+        if primary is not None and primary.finish_times().sum() >= clock()[0].finish_times().sum():
+            why = "robots timing not sooner in all than one clock"
+        elif primary is not None:
+            proof = prove(primary, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+            if proof["ok"]:
+                kept = (primary, proof)
+            else:
+                why, kept = f"{timing} timing failed its proof", _sooner(cleared_further(beat), clock())
+        kept = _sooner(reordered_result(beat), kept or clock()) or kept
+        return _with_info(*kept, bound, timing, None) if kept else best_clock(why)
 
     def by_groups():
         """Where the robots' limits differ: each interaction group (robots that never come near another
@@ -304,22 +323,15 @@ def time_plan(
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
-        if mixed and timing == "robots" and clock_makespan is not None and (other := _sooner(reordered_result(slack * clock_makespan + control_dt), clock())):
-            return _with_info(*other, bound, timing, None)
+        if mixed and clock_makespan is not None:  # (set by the per-robot branch alone)
+            return weakened(None, f"{timing} timing gave up: {e}")
         return best_clock(f"{timing} timing gave up: {e}")
-    if timing == "robots" and slack == 1.0 and ref.finish_times().max() > clock_makespan:
-        return best_clock("robots timing not faster than one clock")
     # (robots of different limits: a later makespan is kept for the robots that finish sooner, not for none)
-    if timing == "robots" and slack > 1.0 and ref.finish_times().sum() >= clock()[0].finish_times().sum():
-        other = _sooner(reordered_result(slack * clock_makespan + control_dt), clock())
-        return _with_info(*other, bound, timing, None) if other else best_clock("robots timing not sooner in all than one clock")
+    if timing == "robots" and mixed:
+        return weakened(ref, None)
+    if timing == "robots" and ref.finish_times().max() > clock_makespan:
+        return best_clock("robots timing not faster than one clock")
     proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
-    if timing == "robots" and mixed and not proof["ok"] and (again := _sooner(cleared_further(slack * clock_makespan + control_dt), clock())):
-        ref, proof = again
-    if timing == "robots" and mixed:  # (a slower leader's zones flipped: kept where its robots finish sooner)
-        other = _sooner(reordered_result(slack * clock_makespan + control_dt), (ref, proof) if proof["ok"] else clock())
-        if other is not None:
-            return _with_info(*other, bound, timing, None)
     if not proof["ok"]:
         return best_clock(f"{timing} timing failed its proof")
     return _with_info(ref, proof, bound, timing, None)
@@ -376,14 +388,9 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
     return replace(ref, info=info)
 
 
-def _precedence(paths, grid_positions, distance, pairs_of, clear_m, follow_steps):
-    return precedence_arrays(paths, grid_positions, distance, pairs_of(paths), clear_m, follow_steps)
-
-
-def _time_robots(
-    plan, spline, grid, grid_positions, limits, v_max, control_dt, v0, distance, give_up, deviation, pairs_of,
-    budget_scale, clear_m, follow_steps=0,
-):
+def _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, give_up, deviation, precedence, budget_scale):
+    """The per-robot reference: precedence(paths) makes the search's Constraints for the paths fitted here
+    (called only once no robot alone is too slow)."""
     scale = 1.0
     fits = PathFits(spline, grid)  # (the paths' fits do not depend on the limits: made once)
     alone_too_slow(fits, v_max, limits.a_max, limits.j_max, v0, give_up)
@@ -392,9 +399,7 @@ def _time_robots(
         paths = fits.paths(v, a, j, v0, sampled=False)  # (sampled below, where the search settles)
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
-            paths, functools.partial(_precedence, paths, grid_positions, distance, pairs_of, clear_m, follow_steps), give_up,
-            regroup=regroup,
-            budget_scale=budget_scale,
+            paths, functools.partial(precedence, paths), give_up, regroup=regroup, budget_scale=budget_scale,
         )  # fmt: skip
         paths = regroup.sample_paths(fits.sampled(paths))
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)

@@ -380,7 +380,9 @@ def cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid: np.ndarray, grid_pos
     g = grid_positions.shape[1]
     w = (np.arange(1, LEAD_FRACTIONS + 1) / LEAD_FRACTIONS)[None, None, :]  # (1, 1, F)
 
-    def along(robot, start, steps):  # (k, 1 + steps·F) points of each robot's path on from its sample
+    fol, fol_g, lead, lead_g = (np.asarray(x) for x in (fol, fol_g, lead, lead_g))
+
+    def along(robot, start, steps):  # (k, steps·F) points of each robot's path on from its sample, their s
         lo = np.minimum(start[:, None] + np.arange(steps)[None], g - 1)  # (k, S) each step's first sample
         hi = np.minimum(lo + 1, g - 1)
         p_lo, p_hi = grid_positions[robot[:, None], lo][:, :, None], grid_positions[robot[:, None], hi][:, :, None]
@@ -388,26 +390,18 @@ def cleared_leads(fol, fol_g, lead, lead_g, lead_s, s_grid: np.ndarray, grid_pos
         s = ((1 - w) * s_grid[robot[:, None], lo][:, :, None] + w * s_grid[robot[:, None], hi][:, :, None])
         return pts, s.reshape(len(robot), -1)
 
-    at = grid_positions[fol, fol_g]  # (K, 2) each record's threshold sample
-    near = np.linalg.norm(grid_positions[lead, lead_g] - at, axis=-1) < clear_m
-    if follow_steps:  # (then also where the follower's path on from there comes that near)
-        for c in range(0, len(lead_s), LEADS_PER_PASS):
-            sl = slice(c, c + LEADS_PER_PASS)
-            path, _ = along(np.asarray(fol[sl]), np.asarray(fol_g[sl]), follow_steps)
-            gap = np.linalg.norm(path - grid_positions[lead[sl], lead_g[sl]][:, None], axis=-1).min(axis=1)
-            near[sl] |= gap < clear_m
-    k = np.flatnonzero(near)
-    if len(k) == 0:
-        return lead_s
-    for c in range(0, len(k), LEADS_PER_PASS):  # (a crowd's records a pass at a time: small temporaries)
-        kc = k[c : c + LEADS_PER_PASS]
-        pts, s = along(lead[kc], lead_g[kc], LEAD_STEPS)  # (k, S·F) in order along the path
+    for c in range(0, len(lead_s), LEADS_PER_PASS):  # (a crowd's records a pass at a time: small temporaries)
+        part = np.arange(c, min(c + LEADS_PER_PASS, len(lead_s)))
+        # the follower's threshold sample, and with follow_steps its path on from there: (k, P, 2)
+        follower = grid_positions[fol[part], fol_g[part]][:, None]
         if follow_steps:
-            path, _ = along(fol[kc], fol_g[kc], follow_steps)
-            follower = np.concatenate([at[kc][:, None], path], axis=1)  # (k, 1 + steps·F, 2)
-            gap = np.linalg.norm(pts[:, :, None] - follower[:, None], axis=-1).min(axis=2)
-        else:
-            gap = np.linalg.norm(pts - at[kc][:, None], axis=-1)
+            follower = np.concatenate([follower, along(fol[part], fol_g[part], follow_steps)[0]], axis=1)
+        near = np.linalg.norm(follower - grid_positions[lead[part], lead_g[part]][:, None], axis=-1).min(axis=1)
+        kc, follower = part[near < clear_m], follower[near < clear_m]
+        if len(kc) == 0:
+            continue
+        pts, s = along(lead[kc], lead_g[kc], LEAD_STEPS)  # (k, S·F) in order along the path
+        gap = np.linalg.norm(pts[:, :, None] - follower[:, None], axis=-1).min(axis=2)
         clear = gap >= clear_m
         first = np.where(clear.any(axis=1), clear.argmax(axis=1), s.shape[1] - 1)
         lead_s[kc] = np.maximum(lead_s[kc], s[np.arange(len(kc)), first])

@@ -72,18 +72,18 @@ def zones(meetings: Meetings, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 def reordered(meetings: Meetings, grid_positions: np.ndarray, s_grid: np.ndarray, reach, v_max: np.ndarray,
               clear_m: float, most: int | None = None, margin_s: float = REORDER_MARGIN_S) -> tuple[Passages, int]:  # fmt: skip
-    """(Passages, zones flipped): the plan's order (leader = earlier plan time, same-time pairs dropped)
-    but for the zones flipped, all of whose pairs are kept (module docstring). grid_positions: (N, G, 2)
+    """(Passages, zones whose flip pays): the plan's order (leader = earlier plan time, same-time pairs
+    dropped) but for the zones flipped, all of whose pairs are kept (module docstring). grid_positions: (N, G, 2)
     the plan samples the meetings are of; s_grid: (N, G) each robot's arc length there; reach(robot, s):
     when that robot alone on its path first reaches the arc lengths s (an array; None for a robot that
     does not move); v_max: (N,) each robot's speed limit; clear_m: how far apart a robot parked at its
-    end in a zone and the other passing it must stay; most: flip at most this many zones, those whose
-    flip shortens the longest wait most (None: every one that shortens it)."""
+    end in a zone and the other passing it must stay; most: flip at most this many of the zones whose
+    flip pays, those whose flip shortens the longest wait most (None: every one)."""
     g = grid_positions.shape[1]
     ri, gi, rj, gj, zone = zones(meetings, g)
     i_leads = gi < gj  # the plan's order, pair by pair (same-time pairs: dropped below)
     keep = gi != gj
-    flips, flipped = [], 0  # (how much shorter the longest wait, who goes first, the zone's pairs)
+    flips = []  # (how much shorter the longest wait, who goes first, the zone's pairs)
     if len(ri):
         order = np.argsort(zone, kind="stable")
         starts = np.r_[0, np.flatnonzero(np.diff(zone[order])) + 1]
@@ -116,12 +116,11 @@ def reordered(meetings: Meetings, grid_positions: np.ndarray, s_grid: np.ndarray
     for _, best, idx in flips[:most]:
         # (same-time pairs kept too: the plan's own clock no longer holds the two apart there)
         i_leads[idx], keep[idx] = best, True
-        flipped += 1
     i_leads = i_leads[keep]
     ri, gi, rj, gj = ri[keep], gi[keep], rj[keep], gj[keep]
     return (
         Passages(np.where(i_leads, ri, rj), np.where(i_leads, gi, gj), np.where(i_leads, rj, ri), np.where(i_leads, gj, gi)),
-        flipped,
+        len(flips),
     )
 
 
