@@ -234,17 +234,15 @@ def test_a_slowed_robot_drags_the_others_only_where_the_search_is_given_up(monke
     clock ran all six at 0.3 m/s (49.8 s); searched with HETEROGENEOUS_BUDGET × the budget it settles,
     proven, and the robots that never queue behind robot 0 finish in about 11 s."""
     import math
-    from pathlib import Path
 
     import simplan.timing as timing
     from simplan.timing import joint
 
-    z = np.load(Path(__file__).parent / "data" / "slowed_highway_replan.npz")
-    plan = Plan(positions=z["positions"], dt=float(z["dt"]))
+    plan, options = load_replan("slowed_highway_replan")
     limits = Limits()  # (the map file's: the defaults)
 
     def timed():
-        return time_plan(plan, limits, initial_velocity=z["v0"], timing="robots", robot_v_max=z["robot_v_max"])
+        return time_plan(plan, limits, **options)
 
     ref = timed()
     assert ref.method == "robots" and ref.info["proof"]["ok"]
