@@ -202,3 +202,50 @@ def test_a_group_in_motion_starts_at_its_members_least_squares_rate():
     assert path.rate0 == pytest.approx(min(want, path.lims[0][0])) and path.rate0 > 0
     at_rest = joint.Regroup(fits, grid, v, 2.0, 10.0, None)(paths, cons)
     assert at_rest._groups[0][1].rate0 == 0.0
+
+
+def test_a_ladder_joins_only_robots_of_the_same_speed_limit():
+    step = 0.05
+    need = int(np.ceil(joint.LADDER_S / step))
+    cons = _records({(0, 1): need, (1, 0): need, (1, 2): need, (2, 1): need}, 3)
+    assert [g.tolist() for g in joint.ladder_groups(cons, 3, step)] == [[0, 1, 2]]
+    # robot 0 weakened: its ladder with robot 1 would run robots 1 and 2 at its pace; robots 1, 2 still join
+    slowed = np.array([0.3, 1.0, 1.0])
+    assert [g.tolist() for g in joint.ladder_groups(cons, 3, step, v_max=slowed)] == [[1, 2]]
+
+
+def test_a_queue_behind_a_weakened_robot_is_not_timed_at_its_pace(monkeypatch):
+    # A recorded closed-loop replan (b-bottleneck-1.2-6, robot 0 slowed to 0.3 m/s): six robots queue
+    # through one bottleneck, laddered with each other and with robot 0. Joined with robot 0, the one
+    # group ran at 0.3 m/s and the team clock won (every robot 52 s); without it, the others run at theirs.
+    from simplan.scenario import Limits
+    from tests.replans import load_replan
+
+    plan, options = load_replan("slowed_bottleneck_queue")
+    ref = time_plan(plan, Limits(), **options)
+    assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
+    team = time_plan(plan, Limits(), **{**options, "timing": "team"}).finish_times()
+    assert ref.finish_times().sum() < 0.8 * team.sum()
+    assert ref.finish_times().max() < 0.8 * team.max()
+    ladders = joint.ladder_groups  # (premise: with robot 0 in the ladders, no robot beats the clock)
+    monkeypatch.setattr(joint, "ladder_groups", lambda *a: ladders(*a[:5]))
+    joined = time_plan(plan, Limits(), **options)
+    assert joined.finish_times().min() > ref.finish_times().max() + 10.0
+
+
+def test_where_ladders_of_one_limit_give_up_they_are_joined_across_limits(monkeypatch):
+    # A recorded replan of d-highway-20x3-8 (robot 0 at 0.3 m/s, laddered with robots 2, 4, 6): timed
+    # without robot 0 in their ladder the search creeps and gives up; joined with it (robot 0's group at
+    # its pace) it settles, and the others finish far sooner than on the team clock.
+    from simplan.scenario import Limits
+    from tests.replans import load_replan
+
+    plan, options = load_replan("slowed_highway_ladder_across")
+    ref = time_plan(plan, Limits(), **options)
+    assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
+    team = time_plan(plan, Limits(), **{**options, "timing": "team"}).finish_times()
+    assert np.sort(ref.finish_times())[:4].max() < 0.5 * team.max()  # (robots 1, 3, 5, 7)
+    call = joint.Regroup.__call__  # (premise: without the joined retry the team clock is all that is left)
+    monkeypatch.setattr(joint.Regroup, "__call__", lambda self, paths, cons, across=False: call(self, paths, cons))
+    alone = time_plan(plan, Limits(), **options)
+    assert alone.method != "robots" and alone.finish_times().min() > 0.9 * team.max()

@@ -4,8 +4,9 @@ Where two robots move close together for a long time (side by side through a doo
 other slowly, as ORCA's plans do), each is the other's leader at one grid time and its follower at
 the next: hundreds of constraints each way (a "ladder"). The per-robot search then creeps: every
 rebuild of one moves the other's releases on by a grid step, a repair each, and it spends its budget.
-Such robots are joined (connected components of the pairs with at least LADDER_S seconds of plan time
-of constraints each way, or a sixth of a shorter plan's time) and timed as ONE path: the members'
+Such robots are joined (connected components of the pairs of the same speed limit with at least LADDER_S
+seconds of plan time of constraints each way, or a sixth of a shorter plan's time; where that search gives
+up, robots.time_robots joins them across limits too) and timed as ONE path: the members'
 smoothed plan paths as one path in the plane^m, resampled by its arc length and re-fitted (paths.py's
 fit, in 2m columns), with one phase.
 The group is then always in a configuration of the plan (its own clearance), so the constraints among
@@ -55,19 +56,24 @@ _BEHIND_M = 1e-9  # a member's arc length counts as reached this close below it
 
 
 def ladder_groups(
-    cons: Constraints, n: int, grid_step: float, moving=None, plan_s: float = math.inf
+    cons: Constraints, n: int, grid_step: float, moving=None, plan_s: float = math.inf, v_max=None
 ) -> list[np.ndarray]:
     """The groups (ascending robot indices, ≥ 2 robots each) of robots joined by ladders: pairs with
     at least min(LADDER_S, LADDER_SHARE × plan_s) s (records × grid step) of constraints each way, both
-    robots moving (moving: (n,) bools, None: all). A robot that stays put meets a passing one both ways
-    at once, but its constraints as a follower bind nothing (it never reaches a threshold), and in a
-    group they would hold the group at its start."""
+    robots moving (moving: (n,) bools, None: all), of the same speed limit (v_max: (n,), None: all the
+    same). A robot that stays put meets a passing one both ways at once, but its constraints as a
+    follower bind nothing (it never reaches a threshold), and in a group they would hold the group at its
+    start. A group runs at its slowest member's limits, so a weakened robot in one would drag the others
+    to its pace, and through them every robot they are laddered with (docs/closed_loop_maps.md, twentieth
+    session: a queue through a bottleneck, the whole team at 0.3 m/s)."""
     if not math.isfinite(LADDER_S) or len(cons.fol) == 0 or n < 2:
         return []
     counts = np.bincount(np.asarray(cons.fol) * n + np.asarray(cons.lead), minlength=n * n).reshape(n, n)
     ladder = np.minimum(counts, counts.T) * grid_step >= min(LADDER_S, LADDER_SHARE * plan_s)
     if moving is not None:
         ladder &= np.outer(moving, moving)
+    if v_max is not None:
+        ladder &= np.equal.outer(v_max, v_max)
     if not ladder.any():
         return []
     _, label = connected_components(csr_matrix(ladder), directed=False)
@@ -148,13 +154,19 @@ class Regroup:
         self.limits = (v_max, a_max, j_max)
         self.v0 = initial_velocity if initial_velocity is not None and np.any(initial_velocity) else None
         self.joint = None
+        self.split = False  # the last call's ladders would join more robots across their speed limits
 
-    def __call__(self, paths: list[RobotPath], cons: Constraints):
+    def __call__(self, paths: list[RobotPath], cons: Constraints, across: bool = False):
+        """The Joint of the ladder groups of robots of the same speed limit (across: of any limits)."""
         self.joint = None
         if len(paths) > TEAM_MAX:
             return None
         moving = np.array([p.q is not None for p in paths], bool)
-        groups = ladder_groups(cons, len(paths), self.grid_step, moving, self.plan_s)
+        v_max = np.broadcast_to(np.asarray(self.limits[0], float), len(paths))
+        groups = ladder_groups(cons, len(paths), self.grid_step, moving, self.plan_s, None if across else v_max)
+        if not across and np.ptp(v_max) > 0:
+            joined = ladder_groups(cons, len(paths), self.grid_step, moving, self.plan_s)
+            self.split = [g.tolist() for g in joined] != [g.tolist() for g in groups]
         self.joint = Joint(self.fits, paths, cons, groups, *self.limits, self.v0) if groups else None
         return self.joint
 

@@ -30,13 +30,15 @@ its own path, coupled to the others only where the plan has them interact.
    rate so far, would spend it), or at once where a lower bound shows some robot must finish after the
    clock to beat (each robot's remaining cruise time, and chain_bounds along the chains of constraints).
    Robots that follow each other both ways for long (ladders: hundreds of constraints each way, where
-   this iteration creeps) are first searched as one path each (joint.py), then on their own paths too.
+   this iteration creeps) are first searched as one path each (joint.py), then on their own paths too;
+   only robots of the same speed limit are joined, unless that search gives up.
 4. Nothing here is trusted: `simplan.timing.proof` checks the sampled reference (limits in the 2D norm,
    swept pairwise distance ≥ plan minimum − tolerance) and time_plan falls back to the team timing.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -522,6 +524,20 @@ def time_robots(
     def budget():
         return Budget(budget_scale * min(PROFILES_PER_ROBOT * len(paths), PROFILES_MAX))
 
+    try:
+        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, regroup)
+    except Unresolved:
+        # Ladders join robots of the same limits only (joint.ladder_groups); where the robots' limits differ
+        # and that search gives up, joined across them too: a weakened robot's group then runs at its pace,
+        # but that search can settle where the robots on their own creep (docs/closed_loop_maps.md,
+        # twentieth session: a highway's replans)
+        if regroup is None or not regroup.split:
+            raise
+        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, functools.partial(regroup, across=True))
+
+
+def _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, regroup) -> list:
+    """time_robots' search: the ladder groups' (regroup's) first, then the robots' own (see there)."""
     joint = regroup(paths, constraints) if regroup is not None else None
     if joint is None:
         return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
