@@ -249,3 +249,27 @@ def test_where_ladders_of_one_limit_give_up_they_are_joined_across_limits(monkey
     monkeypatch.setattr(joint.Regroup, "__call__", lambda self, paths, cons, across=False: call(self, paths, cons))
     alone = time_plan(plan, Limits(), **options)
     assert alone.method != "robots" and alone.finish_times().min() > 0.9 * team.max()
+
+
+def test_where_the_split_ladders_fail_the_proof_the_joined_ones_are_tried_too(monkeypatch):
+    # A recorded replan of c-rooms-2x3-6-r015 (robot 0 at 0.3 m/s, laddered with robots 1 and 5): with
+    # ladders of one limit the search settles but fails its proof; searched again with its lead points
+    # cleared further it gives up and joins robot 0's ladder (robots 0, 1, 5 at 34.4 s). The joined ladder
+    # alone, from the plain lead points, is proven and lets robots 1 and 5 finish 13 s sooner.
+    import simplan.timing.robots as robots_mod
+    from simplan.scenario import Limits
+    from tests.replans import load_replan
+
+    plan, options = load_replan("slowed_rooms_split_unproven")
+    ref = time_plan(plan, Limits(), **options)
+    assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
+    time_robots = robots_mod.time_robots  # (premise: without the joined candidate, robots 1 and 5 wait)
+
+    def no_joined(*a, ladders="same", **k):
+        if ladders == "across":
+            raise robots_mod.Unresolved("no joined candidate")
+        return time_robots(*a, **k)
+
+    monkeypatch.setattr("simplan.timing.time_robots", no_joined)
+    cleared = time_plan(plan, Limits(), **options)
+    assert cleared.finish_times()[[1, 5]].min() > ref.finish_times()[[1, 5]].max() + 10.0

@@ -175,27 +175,34 @@ def time_plan(
     clear_m = (min(plan_min, INTERACTION_M) if np.isfinite(plan_min) else 0.0) - DISTANCE_TOLERANCE_M
     clear_m += RECORD_MARGIN_M
 
-    def robots(beat, pairs_of=None, budget_scale=None, follow_steps=0):
+    def robots(beat, pairs_of=None, budget_scale=None, follow_steps=0, ladders="same"):
         """The per-robot search's reference (Unresolved where it gives up). pairs_of(paths): the close pairs
-        its precedence is made of (None: the plan's records, in the plan's order)."""
+        its precedence is made of (None: the plan's records, in the plan's order); ladders: robots.time_robots'."""
 
         def precedence(paths):
             pairs = records() if pairs_of is None else pairs_of(paths)
             return precedence_arrays(paths, grid_positions, distance, pairs, clear_m, follow_steps)
 
         scale = budget_scale or (HETEROGENEOUS_BUDGET if mixed else 1)
-        return _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, beat, deviation(), precedence, scale)
+        return _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, beat, deviation(), precedence, scale,
+                            ladders)  # fmt: skip
 
     def cleared_further(beat):
         """Where the robots' limits differ and the per-robot result failed its proof: searched again with
-        every lead point cleared of the follower's path FOLLOW_STEPS on (cleared_leads); (reference, proof)
-        where that is proven, else None. Only then: on the replans that proved, it settled less often."""
-        try:
-            ref = robots(beat, follow_steps=FOLLOW_STEPS)
-        except (Unresolved, RuntimeError):
-            return None
-        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
-        return (ref, proof) if proof["ok"] else None
+        every lead point cleared of the follower's path FOLLOW_STEPS on (cleared_leads), and with its ladders
+        joined across limits (robots.time_robots' ladders="across", where that joins other robots); the
+        sooner in all of those proven (reference, proof), else None. Only then: on the replans that proved,
+        the cleared search settled less often, and the joined one ran a weakened robot's partners at its pace."""
+        found = None
+        for options in (dict(follow_steps=FOLLOW_STEPS), dict(ladders="across")):
+            try:
+                ref = robots(beat, **options)
+            except (Unresolved, RuntimeError):
+                continue
+            proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+            if proof["ok"] and (found is None or _sooner((ref, proof), found)):
+                found = (ref, proof)
+        return found
 
     def passages(paths, most=None):  # the plan's close pairs, zones flipped where it pays (reorder.py)
         free = [free_profile(p) if p.q is not None else None for p in paths]
@@ -388,7 +395,8 @@ def _with_info(ref: Reference, proof: dict, bound: float, requested: str, fallba
     return replace(ref, info=info)
 
 
-def _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, give_up, deviation, precedence, budget_scale):
+def _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, give_up, deviation, precedence, budget_scale,
+                 ladders="same"):  # fmt: skip
     """The per-robot reference: precedence(paths) makes the search's Constraints for the paths fitted here
     (called only once no robot alone is too slow)."""
     scale = 1.0
@@ -400,6 +408,7 @@ def _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, give_up, dev
         regroup = Regroup(fits, grid, v, a, j, v0)
         profiles = time_robots(  # (the records made only once no robot alone is too slow)
             paths, functools.partial(precedence, paths), give_up, regroup=regroup, budget_scale=budget_scale,
+            ladders=ladders,
         )  # fmt: skip
         paths = regroup.sample_paths(fits.sampled(paths))
         t, pos, vel, acc = sample_robots(paths, profiles, control_dt)

@@ -154,21 +154,30 @@ class Regroup:
         self.limits = (v_max, a_max, j_max)
         self.v0 = initial_velocity if initial_velocity is not None and np.any(initial_velocity) else None
         self.joint = None
-        self.split = False  # the last call's ladders would join more robots across their speed limits
 
     def __call__(self, paths: list[RobotPath], cons: Constraints, across: bool = False):
         """The Joint of the ladder groups of robots of the same speed limit (across: of any limits)."""
         self.joint = None
         if len(paths) > TEAM_MAX:
             return None
-        moving = np.array([p.q is not None for p in paths], bool)
-        v_max = np.broadcast_to(np.asarray(self.limits[0], float), len(paths))
-        groups = ladder_groups(cons, len(paths), self.grid_step, moving, self.plan_s, None if across else v_max)
-        if not across and np.ptp(v_max) > 0:
-            joined = ladder_groups(cons, len(paths), self.grid_step, moving, self.plan_s)
-            self.split = [g.tolist() for g in joined] != [g.tolist() for g in groups]
+        groups = self._groups(paths, cons, across)
         self.joint = Joint(self.fits, paths, cons, groups, *self.limits, self.v0) if groups else None
         return self.joint
+
+    def splits(self, paths: list[RobotPath], cons: Constraints) -> bool:
+        """Whether ladders across speed limits would join robots that those of one limit leave apart."""
+        if len(paths) > TEAM_MAX or np.ptp(self._v_max(len(paths))) == 0:
+            return False
+        same, joined = self._groups(paths, cons, False), self._groups(paths, cons, True)
+        return [g.tolist() for g in same] != [g.tolist() for g in joined]
+
+    def _v_max(self, n: int) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.limits[0], float), n)
+
+    def _groups(self, paths, cons, across: bool) -> list[np.ndarray]:
+        moving = np.array([p.q is not None for p in paths], bool)
+        v_max = None if across else self._v_max(len(paths))
+        return ladder_groups(cons, len(paths), self.grid_step, moving, self.plan_s, v_max)
 
     def sample_paths(self, paths: list[RobotPath]) -> list[RobotPath]:
         """The paths the search's profiles run along: the groups' where their search settled."""

@@ -506,14 +506,17 @@ def alone_too_slow(fits: PathFits, limits_v, a_max: float, j_max: float, v0, giv
 
 
 def time_robots(
-    paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60, regroup=None, budget_scale: int = 1
-) -> list:
+    paths: list[RobotPath], constraints, give_up_s: float, sweeps: int = 60, regroup=None, budget_scale: int = 1,
+    ladders: str = "same",
+) -> list:  # fmt: skip
     """Profiles for every robot that satisfy every constraint (Gauss–Seidel over robots). constraints:
     a list, or a function that makes it (called only once no robot alone is already too slow).
     regroup(paths, constraints): a joint.Joint whose entities (ladder groups timed as one: joint.py)
     are searched first, their profiles handed back per robot and `settled` set where they are the
     result; or None (every robot on its own). budget_scale: the search budgets × this
-    (HETEROGENEOUS_BUDGET where the robots' limits differ)."""
+    (HETEROGENEOUS_BUDGET where the robots' limits differ). ladders: "same" (ladder groups of robots of the
+    same speed limit, joined across limits where that search gives up) or "across" (joined across limits
+    only; Unresolved where no ladder joins robots of different limits)."""
     profiles = [free_profile(p) if p.q is not None else None for p in paths]
     _none_alone_too_slow(profiles, give_up_s)  # (before the constraints are made)
     constraints = constraints() if callable(constraints) else constraints
@@ -524,16 +527,20 @@ def time_robots(
     def budget():
         return Budget(budget_scale * min(PROFILES_PER_ROBOT * len(paths), PROFILES_MAX))
 
+    # Ladders join robots of the same limits only (joint.ladder_groups); where the robots' limits differ and
+    # that search gives up, joined across them too: a weakened robot's group then runs at its pace, but that
+    # search can settle where the robots on their own creep (docs/closed_loop_maps.md, twentieth session)
+    across = None if regroup is None else functools.partial(regroup, across=True)
+    if ladders == "across":
+        if across is None or not regroup.splits(paths, constraints):
+            raise Unresolved("no ladder joins robots of different limits")
+        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, across)
     try:
         return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, regroup)
     except Unresolved:
-        # Ladders join robots of the same limits only (joint.ladder_groups); where the robots' limits differ
-        # and that search gives up, joined across them too: a weakened robot's group then runs at its pace,
-        # but that search can settle where the robots on their own creep (docs/closed_loop_maps.md,
-        # twentieth session: a highway's replans)
-        if regroup is None or not regroup.split:
+        if across is None or not regroup.splits(paths, constraints):
             raise
-        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, functools.partial(regroup, across=True))
+        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, across)
 
 
 def _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, regroup) -> list:
