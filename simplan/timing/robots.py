@@ -530,15 +530,16 @@ def time_robots(
     # Ladders join robots of the same limits only (joint.ladder_groups); where the robots' limits differ and
     # that search gives up, joined across them too: a weakened robot's group then runs at its pace, but that
     # search can settle where the robots on their own creep (docs/closed_loop_maps.md, twentieth session)
-    across = None if regroup is None else functools.partial(regroup, across=True)
+    splits = getattr(regroup, "splits", None)  # (a joint.Regroup; any other regroup is called as it is)
+    across = functools.partial(regroup, across=True) if splits is not None else None
     if ladders == "across":
-        if across is None or not regroup.splits(paths, constraints):
+        if across is None or not splits(paths, constraints):
             raise Unresolved("no ladder joins robots of different limits")
         return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, across)
     try:
         return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, regroup)
     except Unresolved:
-        if across is None or not regroup.splits(paths, constraints):
+        if across is None or not splits(paths, constraints):
             raise
         return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, across)
 
