@@ -35,14 +35,14 @@ EVENTS = {
 }
 
 
-def main() -> None:
+def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", default="b-door-1.6-6,c-rooms-2x2-4,d-highway-15x2-6")
     ap.add_argument("--kinds", default=",".join(EVENTS), help="comma-separated subset of " + ", ".join(EVENTS))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--time-limit", type=float, default=90.0)
     ap.add_argument("--out", default=None)
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     start()
     from planners.diffusion.planner import DiffusionPlanner
     from simplan.events import parse_events
