@@ -6,11 +6,14 @@ import pytest
 from simplan import pipeline
 from simplan.loaders import load_scenario
 from simplan.plan import Plan
+from simplan.scenario import Limits
 from simplan.timing import interaction_grid, joint, time_plan
+from simplan.timing import robots as robots_mod
 from simplan.timing.meetings import Constraints, meeting_records, precedence_arrays
 from simplan.timing.paths import PathFits
 from simplan.timing.proof import swept_min_distance
 from simplan.timing.team import team_spline
+from tests.replans import load_replan
 
 ROOMS = "scripts/maps/scenarios/c-rooms-2x2-4.yaml"  # orca-bias: two robots pass a door side by side
 
@@ -164,6 +167,24 @@ def test_no_groups_in_teams_over_team_max():
     assert regroup([None] * n, cons) is None and regroup.sample_paths("own") == "own"
 
 
+def test_the_groupings_searched_join_across_limits_only_where_that_joins_more():
+    from types import SimpleNamespace
+
+    step = 0.05
+    need = int(np.ceil(joint.LADDER_S / step))
+    cons = _records({(0, 1): need, (1, 0): need, (1, 2): need, (2, 1): need}, 3)
+    paths, grid = [SimpleNamespace(q=object())] * 3, np.arange(0.0, 10.0, step)
+
+    def listed(groupings):
+        return [[g.tolist() for g in groups] for groups in groupings]
+
+    equal = joint.Regroup(None, grid, np.ones(3), 2.0, 10.0)
+    assert listed(equal.groupings(paths, cons)) == [[[0, 1, 2]]] and equal.groupings(paths, cons, "across") == []
+    slowed = joint.Regroup(None, grid, np.array([0.3, 1.0, 1.0]), 2.0, 10.0)
+    assert listed(slowed.groupings(paths, cons)) == [[[1, 2]], [[0, 1, 2]]]
+    assert listed(slowed.groupings(paths, cons, "across")) == [[[0, 1, 2]]]
+
+
 def test_a_robot_that_stays_put_joins_no_group():
     """A robot passing slowly by one that stays put meets it both ways (each leads the other at some
     grid times: a ladder by the counts), but the still robot's constraints as a follower bind nothing,
@@ -218,9 +239,6 @@ def test_a_queue_behind_a_weakened_robot_is_not_timed_at_its_pace(monkeypatch):
     # A recorded closed-loop replan (b-bottleneck-1.2-6, robot 0 slowed to 0.3 m/s): six robots queue
     # through one bottleneck, laddered with each other and with robot 0. Joined with robot 0, the one
     # group ran at 0.3 m/s and the team clock won (every robot 52 s); without it, the others run at theirs.
-    from simplan.scenario import Limits
-    from tests.replans import load_replan
-
     plan, options = load_replan("slowed_bottleneck_queue")
     ref = time_plan(plan, Limits(), **options)
     assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
@@ -237,16 +255,17 @@ def test_where_ladders_of_one_limit_give_up_they_are_joined_across_limits(monkey
     # A recorded replan of d-highway-20x3-8 (robot 0 at 0.3 m/s, laddered with robots 2, 4, 6): timed
     # without robot 0 in their ladder the search creeps and gives up; joined with it (robot 0's group at
     # its pace) it settles, and the others finish far sooner than on the team clock.
-    from simplan.scenario import Limits
-    from tests.replans import load_replan
-
     plan, options = load_replan("slowed_highway_ladder_across")
     ref = time_plan(plan, Limits(), **options)
     assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]
     team = time_plan(plan, Limits(), **{**options, "timing": "team"}).finish_times()
     assert np.sort(ref.finish_times())[:4].max() < 0.5 * team.max()  # (robots 1, 3, 5, 7)
-    call = joint.Regroup.__call__  # (premise: without the joined retry the team clock is all that is left)
-    monkeypatch.setattr(joint.Regroup, "__call__", lambda self, paths, cons, across=False: call(self, paths, cons))
+    groupings = joint.Regroup.groupings  # (premise: without the joined retry the team clock is all that is left)
+
+    def same_limit_only(self, paths, cons, ladders="same"):
+        return groupings(self, paths, cons, ladders)[:1] if ladders == "same" else []
+
+    monkeypatch.setattr(joint.Regroup, "groupings", same_limit_only)
     alone = time_plan(plan, Limits(), **options)
     assert alone.method != "robots" and alone.finish_times().min() > 0.9 * team.max()
 
@@ -256,10 +275,6 @@ def test_where_the_split_ladders_fail_the_proof_the_joined_ones_are_tried_too(mo
     # ladders of one limit the search settles but fails its proof; searched again with its lead points
     # cleared further it gives up and joins robot 0's ladder (robots 0, 1, 5 at 34.4 s). The joined ladder
     # alone, from the plain lead points, is proven and lets robots 1 and 5 finish 13 s sooner.
-    import simplan.timing.robots as robots_mod
-    from simplan.scenario import Limits
-    from tests.replans import load_replan
-
     plan, options = load_replan("slowed_rooms_split_unproven")
     ref = time_plan(plan, Limits(), **options)
     assert ref.method == "robots" and ref.info["proof"]["ok"], ref.info["fallback"]

@@ -155,21 +155,30 @@ class Regroup:
         self.v0 = initial_velocity if initial_velocity is not None and np.any(initial_velocity) else None
         self.joint = None
 
-    def __call__(self, paths: list[RobotPath], cons: Constraints, across: bool = False):
-        """The Joint of the ladder groups of robots of the same speed limit (across: of any limits)."""
+    def __call__(self, paths: list[RobotPath], cons: Constraints, groups=None):
+        """The Joint of `groups` (None: the ladder groups of robots of the same speed limit); None where
+        there are none."""
         self.joint = None
         if len(paths) > TEAM_MAX:
             return None
-        groups = self._groups(paths, cons, across)
+        groups = self._groups(paths, cons, across=False) if groups is None else groups
         self.joint = Joint(self.fits, paths, cons, groups, *self.limits, self.v0) if groups else None
         return self.joint
 
-    def splits(self, paths: list[RobotPath], cons: Constraints) -> bool:
-        """Whether ladders across speed limits would join robots that those of one limit leave apart."""
-        if len(paths) > TEAM_MAX or np.ptp(self._v_max(len(paths))) == 0:
-            return False
-        same, joined = self._groups(paths, cons, False), self._groups(paths, cons, True)
-        return [g.tolist() for g in same] != [g.tolist() for g in joined]
+    def groupings(self, paths: list[RobotPath], cons: Constraints, ladders: str = "same") -> list:
+        """The ladder groupings time_robots searches, in turn, each a list of groups: "same", those of
+        robots of the same speed limit, then, where ladders across limits join robots those leave apart,
+        those across limits (a weakened robot's group runs at its pace, but that search can settle where
+        the robots on their own creep: docs/closed_loop_maps.md, twentieth session); "across": that
+        second one alone, [] where it is the first."""
+        if len(paths) > TEAM_MAX:
+            return [] if ladders == "across" else [[]]
+        same = self._groups(paths, cons, across=False)
+        joined = self._groups(paths, cons, across=True) if np.ptp(self._v_max(len(paths))) > 0 else same
+        differ = [g.tolist() for g in joined] != [g.tolist() for g in same]
+        if ladders == "across":
+            return [joined] if differ else []
+        return [same, joined] if differ else [same]
 
     def _v_max(self, n: int) -> np.ndarray:
         return np.broadcast_to(np.asarray(self.limits[0], float), n)

@@ -38,7 +38,6 @@ its own path, coupled to the others only where the plan has them interact.
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -511,9 +510,9 @@ def time_robots(
 ) -> list:  # fmt: skip
     """Profiles for every robot that satisfy every constraint (Gauss–Seidel over robots). constraints:
     a list, or a function that makes it (called only once no robot alone is already too slow).
-    regroup(paths, constraints): a joint.Joint whose entities (ladder groups timed as one: joint.py)
-    are searched first, their profiles handed back per robot and `settled` set where they are the
-    result; or None (every robot on its own). budget_scale: the search budgets × this
+    regroup: a joint.Regroup, whose Joints (ladder groups timed as one: joint.py) are searched first,
+    their profiles handed back per robot and `settled` set where they are the result; or None (every
+    robot on its own). budget_scale: the search budgets × this
     (HETEROGENEOUS_BUDGET where the robots' limits differ). ladders: "same" (ladder groups of robots of the
     same speed limit, joined across limits where that search gives up) or "across" (joined across limits
     only; Unresolved where no ladder joins robots of different limits)."""
@@ -527,26 +526,24 @@ def time_robots(
     def budget():
         return Budget(budget_scale * min(PROFILES_PER_ROBOT * len(paths), PROFILES_MAX))
 
-    # Ladders join robots of the same limits only (joint.ladder_groups); where the robots' limits differ and
-    # that search gives up, joined across them too: a weakened robot's group then runs at its pace, but that
-    # search can settle where the robots on their own creep (docs/closed_loop_maps.md, twentieth session)
-    splits = getattr(regroup, "splits", None)  # (a joint.Regroup; any other regroup is called as it is)
-    across = functools.partial(regroup, across=True) if splits is not None else None
-    if ladders == "across":
-        if across is None or not splits(paths, constraints):
-            raise Unresolved("no ladder joins robots of different limits")
-        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, across)
-    try:
-        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, regroup)
-    except Unresolved:
-        if across is None or not splits(paths, constraints):
-            raise
-        return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, across)
+    # The ladder groupings to search, in turn (joint.Regroup.groupings: robots of one speed limit, then, where
+    # that search gives up, joined across limits; None: every robot on its own)
+    groupings = [None] if regroup is None else regroup.groupings(paths, constraints, ladders)
+    if not groupings:
+        raise Unresolved("no ladder joins robots of different limits")
+    for k, groups in enumerate(groupings):
+        joint = None if groups is None else regroup(paths, constraints, groups)
+        try:
+            return _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, joint)
+        except Unresolved:
+            if k + 1 == len(groupings):
+                raise
+    raise AssertionError("unreachable: the last grouping returns or raises")
 
 
-def _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, regroup) -> list:
-    """time_robots' search: the ladder groups' (regroup's) first, then the robots' own (see there)."""
-    joint = regroup(paths, constraints) if regroup is not None else None
+def _grouped(paths, constraints, give_up_s, sweeps, profiles, budget, joint) -> list:
+    """time_robots' search: the ladder groups' (joint, a joint.Joint; None: none) first, then the robots'
+    own (see there)."""
     if joint is None:
         return _search(paths, constraints, give_up_s, sweeps, profiles, budget())
     # The groups' search first; where it gives up, the robots' own runs on a budget of its own (on the
