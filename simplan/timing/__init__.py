@@ -102,6 +102,9 @@ def time_plan(
     v0 = None if initial_velocity is None else np.asarray(initial_velocity, float).reshape(n, 2)
     team_limits = replace(limits, v_max=float(v_max.min()))
 
+    def proof_of(ref):  # (every result but the team clock's is proven at each robot's own limits)
+        return prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+
     fitted = team_spline(plan, waypoint_tolerance)  # fitted once: every timing below starts from it
 
     @functools.cache
@@ -144,7 +147,7 @@ def time_plan(
             return None
         if ref is None or ref.finish_times().max() >= team().ref.finish_times().max():
             return None
-        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        proof = proof_of(ref)
         return (ref, proof) if proof["ok"] else None
 
     @functools.cache
@@ -152,7 +155,7 @@ def time_plan(
         if v0 is not None and np.any(v0):
             return None
         ref = time_planned(plan, fitted, v_max, limits.a_max, limits.j_max, control_dt, waypoint_tolerance)
-        proof = None if ref is None else prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        proof = None if ref is None else proof_of(ref)
         return (ref, proof) if proof and proof["ok"] else None
 
     def makespan(ref):
@@ -187,6 +190,12 @@ def time_plan(
         return _time_robots(plan, spline, grid, limits, v_max, control_dt, v0, beat, deviation(), precedence, scale,
                             ladders)  # fmt: skip
 
+    def attempt(beat, *args, **options):  # robots(beat, ...), or None where its search gives up
+        try:
+            return robots(beat, *args, **options)
+        except (Unresolved, RuntimeError):
+            return None
+
     def cleared_further(beat):
         """Where the robots' limits differ and the per-robot result failed its proof: searched again with
         every lead point cleared of the follower's path FOLLOW_STEPS on (cleared_leads), and with its ladders
@@ -195,12 +204,9 @@ def time_plan(
         the cleared search settled less often, and the joined one ran a weakened robot's partners at its pace."""
         found = None
         for options in (dict(follow_steps=FOLLOW_STEPS), dict(ladders="across")):
-            try:
-                ref = robots(beat, **options)
-            except (Unresolved, RuntimeError):
-                continue
-            proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
-            if proof["ok"] and (found is None or _sooner((ref, proof), found)):
+            ref = attempt(beat, **options)
+            proof = None if ref is None else proof_of(ref)
+            if proof and proof["ok"] and (found is None or _sooner((ref, proof), found)):
                 found = (ref, proof)
         return found
 
@@ -229,14 +235,12 @@ def time_plan(
         # it): then the one flip that shortens the longest wait most, alone. Each on the plain budget: a
         # search that fails spends it all, and the plan's order has had HETEROGENEOUS_BUDGET × it.
         for most in (None, 1):
-            try:
-                ref = robots(beat, functools.partial(passages, most=most), REORDER_BUDGET)
+            ref = attempt(beat, functools.partial(passages, most=most), REORDER_BUDGET)
+            if ref is not None:
                 break
-            except (Unresolved, RuntimeError):
-                continue
         else:
             return None
-        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        proof = proof_of(ref)
         return (ref, proof) if proof["ok"] else None
 
     def weakened(primary, why):
@@ -245,11 +249,11 @@ def time_plan(
         its proof, searched again with its lead points cleared further (cleared_further); then the zones
         re-ordered (reordered_result), kept where its robots finish sooner in all than what was kept. None
         kept: the best clock, with `why`."""
-        beat, kept = slack * clock_makespan + control_dt, None
+        beat, kept = slack * makespan(clock()[0]) + control_dt, None
         if primary is not None and primary.finish_times().sum() >= clock()[0].finish_times().sum():
             why = "robots timing not sooner in all than one clock"
         elif primary is not None:
-            proof = prove(primary, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+            proof = proof_of(primary)
             if proof["ok"]:
                 kept = (primary, proof)
             else:
@@ -279,7 +283,7 @@ def time_plan(
         ))  # fmt: skip
         if makespan(ref) > HETEROGENEOUS_SLACK * makespan(clock()[0]) + control_dt:
             return None
-        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        proof = proof_of(ref)
         if not proof["ok"]:
             return None
         why = f"robots of different limits: timed per interaction group ({len(groups)} groups)"
@@ -294,7 +298,7 @@ def time_plan(
             return best_clock(f"online timing gave up: {e}")
         if slack == 1.0 and makespan(ref) > clock_makespan:
             return best_clock("online timing not faster")
-        proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+        proof = proof_of(ref)
         if not proof["ok"]:
             return best_clock("online timing failed its proof")
         return _with_info(ref, proof, bound, timing, None)
@@ -304,7 +308,6 @@ def time_plan(
     grouped = by_groups() if timing == "robots" else None
     if grouped is not None:
         return grouped
-    clock_makespan = None
     try:
         if timing == "release":
             return best_clock(None if clock()[1] else "release timing not proven faster: team timing")
@@ -330,7 +333,7 @@ def time_plan(
                     raise
                 ref = robots(10 * max(bound, plan.seconds) + 10)
     except (Unresolved, RuntimeError) as e:
-        if mixed and clock_makespan is not None:  # (set by the per-robot branch alone)
+        if mixed and timing == "robots":
             return weakened(None, f"{timing} timing gave up: {e}")
         return best_clock(f"{timing} timing gave up: {e}")
     # (robots of different limits: a later makespan is kept for the robots that finish sooner, not for none)
@@ -338,7 +341,7 @@ def time_plan(
         return weakened(ref, None)
     if timing == "robots" and ref.finish_times().max() > clock_makespan:
         return best_clock("robots timing not faster than one clock")
-    proof = prove(ref, plan.positions, v_max, limits.a_max, limits.j_max, plan_min)
+    proof = proof_of(ref)
     if not proof["ok"]:
         return best_clock(f"{timing} timing failed its proof")
     return _with_info(ref, proof, bound, timing, None)
