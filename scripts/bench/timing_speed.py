@@ -28,7 +28,6 @@ thirteenth session's second such set (41 files, 82 plans; runs/timing_speed/held
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import subprocess
@@ -41,6 +40,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.append(str(ROOT))  # (run as a script: scripts.bench.baseline from the checkout, after PYTHONPATH)
+from scripts.bench.baseline import baseline_source, run_worker, samples_sha1  # noqa: E402
+
 SWAPS = ["swap-4", "swap-6", "swap-8", "swap-10"]
 OTHERS = ["obstacle-swap-4", "field-6-s0", "field-8-s2", "field-8-s3"]
 MAPS = "scripts/maps/scenarios"
@@ -183,26 +185,15 @@ def worker(plans_path: str, timings: list[str], only: str = "", dump: str = "") 
                     "proof_ok": proof["ok"],
                     "min_distance_m": proof["min_distance_m"],
                     "fallback": ref.info["fallback"],
-                    "samples_sha1": _sha1(ref.t, ref.positions, ref.velocities, ref.accelerations),
+                    "samples_sha1": samples_sha1(ref),
                 }
             )
     return rows
 
 
-def _sha1(*arrays) -> str:
-    import numpy as np
-
-    return hashlib.sha1(b"".join(np.ascontiguousarray(x).tobytes() for x in arrays)).hexdigest()
-
-
 def run_version(src: Path, plans: Path, timings: list[str], only: str, dump: str = "") -> list[dict]:
-    env = dict(os.environ, PYTHONPATH=f"{src}{os.pathsep}{ROOT}")
-    cmd = [sys.executable, __file__, "--worker", "--plans", str(plans), "--timings", ",".join(timings)]
-    cmd += ["--only", only, "--dump", dump]
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True, cwd=ROOT)
-    got = json.loads(out.stdout.strip().splitlines()[-1])
-    assert got["src"].startswith(str(src)), f"{got['src']} is not the version under test ({src})"
-    return got["rows"]
+    argv = [__file__, "--worker", "--plans", str(plans), "--timings", ",".join(timings), "--only", only]
+    return run_worker(src, argv + ["--dump", dump])
 
 
 RESULT_KEYS = ("used", "makespan_s", "ratio", "proof_ok", "min_distance_m", "fallback", "samples_sha1")
@@ -316,14 +307,10 @@ def main(argv=None) -> int:
         a, b = (int(x) for x in args.seeds.split("-"))
         make_plans(plans, range(a, b + 1))
     base, new = [], []
-    with tempfile.TemporaryDirectory() as tmp:
-        src, dumps = Path(tmp) / "src", (Path(tmp) / "base", Path(tmp) / "new")
-        for d in (src, *dumps):
+    with baseline_source(args.baseline) as src, tempfile.TemporaryDirectory() as tmp:
+        dumps = (Path(tmp) / "base", Path(tmp) / "new")
+        for d in dumps:
             d.mkdir()
-        archive = subprocess.run(
-            ["git", "archive", args.baseline, "simplan"], cwd=ROOT, capture_output=True, check=True
-        ).stdout
-        subprocess.run(["tar", "-x", "-C", src], input=archive, check=True)
         for k in range(args.rounds):  # alternate: both versions see the same machine load
             first = k == 0  # (the first round also keeps the samples, after timing each call)
             base.append(run_version(src, plans, timings, args.only, str(dumps[0]) if first else ""))

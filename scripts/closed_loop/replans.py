@@ -10,30 +10,28 @@ velocities, speed limits, control step and the scenario's limits): closed-loop r
 replan differs, so timings are compared here replan by replan instead. `time` times each recorded replan with
 both versions (the baseline's `simplan/` from `git archive`, in its own process) and prints, per folder, the
 sum of the robots' finish times over all replans, how many replans each version finishes sooner in all, CPU
-seconds (time.process_time) and whether every result is proven.
+seconds (time.process_time), how many replans give the very same samples, and whether every result
+is proven.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.append(str(ROOT))  # (run as a script: scripts.* from the checkout, after PYTHONPATH)
+from scripts.bench.baseline import baseline_source, run_worker, samples_sha1  # noqa: E402
 
 
 def record(maps: list[str], seed: int, out: Path) -> None:
     import numpy as np
 
     import simplan.loop as loop
-
-    sys.path.insert(0, str(Path(__file__).parent))
-    import maps_bench
+    from scripts.closed_loop import maps_bench
 
     timed = loop.time_plan
     folder, count = None, 0
@@ -76,36 +74,24 @@ def worker(folder: str) -> list[dict]:
                         robot_v_max=z["robot_v_max"])  # fmt: skip
         cpu = time.process_time() - c
         rows.append({"replan": f.name, "used": ref.method, "finish_sum_s": float(ref.finish_times().sum()),
-                     "proof_ok": bool(ref.info["proof"]["ok"]), "cpu_s": cpu})  # fmt: skip
+                     "proof_ok": bool(ref.info["proof"]["ok"]), "cpu_s": cpu, "samples_sha1": samples_sha1(ref)})  # fmt: skip
     return rows
 
 
-def run_version(src: Path, folder: Path) -> list[dict]:
-    env = dict(os.environ, PYTHONPATH=f"{src}{os.pathsep}{ROOT}")
-    out = subprocess.run([sys.executable, __file__, "worker", str(folder)], env=env, capture_output=True,
-                         text=True, check=True, cwd=ROOT)  # fmt: skip
-    got = json.loads(out.stdout.strip().splitlines()[-1])
-    assert got["src"].startswith(str(src)), f"{got['src']} is not the version under test ({src})"
-    return got["rows"]
-
-
 def compare(folders: list[Path], baseline: str) -> None:
-    print(f"| replans | count | finish sum {baseline} → now (s) | sooner now / later now | CPU {baseline} → now (s) "
-          "| all proven now |")  # fmt: skip
-    print("|---|---|---|---|---|---|")
-    with tempfile.TemporaryDirectory() as tmp:
-        src = Path(tmp)
-        archive = subprocess.run(["git", "archive", baseline, "simplan"], cwd=ROOT, capture_output=True,
-                                 check=True).stdout  # fmt: skip
-        subprocess.run(["tar", "-x", "-C", src], input=archive, check=True)
+    print(f"| replans | count | finish sum {baseline} → now (s) | sooner now / later now | same samples "
+          f"| CPU {baseline} → now (s) | all proven now |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    with baseline_source(baseline) as src:
         for folder in folders:
-            base, new = run_version(src, folder), run_version(ROOT, folder)
+            base, new = (run_worker(v, [__file__, "worker", str(folder)]) for v in (src, ROOT))
             sooner = sum(n["finish_sum_s"] < b["finish_sum_s"] - 1e-6 for b, n in zip(base, new))
             later = sum(n["finish_sum_s"] > b["finish_sum_s"] + 1e-6 for b, n in zip(base, new))
             sums = [sum(r["finish_sum_s"] for r in rows) for rows in (base, new)]
             cpu = [sum(r["cpu_s"] for r in rows) for rows in (base, new)]
             proven = all(r["proof_ok"] for r in new)
-            print(f"| {folder.name} | {len(new)} | {sums[0]:.0f} → {sums[1]:.0f} | {sooner} / {later} | "
+            same = sum(b["samples_sha1"] == n["samples_sha1"] for b, n in zip(base, new))
+            print(f"| {folder.name} | {len(new)} | {sums[0]:.0f} → {sums[1]:.0f} | {sooner} / {later} | {same} | "
                   f"{cpu[0]:.1f} → {cpu[1]:.1f} | {'yes' if proven else 'NO'} |", flush=True)  # fmt: skip
 
 
